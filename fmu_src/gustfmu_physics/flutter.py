@@ -1,0 +1,290 @@
+"""Flutter of the typical section: eq (40), ``det A(p) = 0``, and the modes against airspeed.
+
+With R.T. Jones' approximation the flutter condition ``det A(p) = 0`` is the
+eigenvalue problem of the augmented state matrix of :mod:`gustfmu_physics.model`:
+the flutter speed is the lowest airspeed at which an eigenvalue crosses into the
+right half-plane. :func:`find_flutter` brackets the first crossing on a grid and
+refines it with Brent's method on the largest real part of the eigenvalues.
+
+:func:`flutter_exact_theodorsen` solves ``det A(i k) = 0`` with Theodorsen's exact
+``C(k)`` instead (the k-method at zero artificial damping), which shows how far the
+approximation moves the flutter point.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Literal
+
+import numpy as np
+from scipy import optimize
+
+from .frequency import appendix_matrix
+from .model import build_model
+from .parameters import ModelOptions, SectionParameters
+from .theodorsen import theodorsen_function
+
+__all__ = [
+    "FLUTTER_DEFAULTS",
+    "FlutterResult",
+    "stability_margin",
+    "find_flutter",
+    "flutter_sweep",
+    "ModalBranches",
+    "modal_branches",
+    "flutter_exact_theodorsen",
+]
+
+#: Defaults of the flutter search [m/s]: the grid starts at ``U_start`` (small, where
+#: every mode is damped for all but a near-coincidence of two natural frequencies),
+#: ends at ``U_stop``, and brackets crossings with steps of at most ``U_step``
+#: (geometric below ``U_step``, so that crossings at very low speed are found too).
+FLUTTER_DEFAULTS: dict[str, float] = {"U_start": 0.1, "U_stop": 400.0, "U_step": 0.5, "rtol": 1e-9}
+
+FlutterStatus = Literal["flutter", "none", "unstable_at_start"]
+
+
+@dataclass(frozen=True)
+class FlutterResult:
+    """Result of :func:`find_flutter`.
+
+    Attributes
+    ----------
+    status : {"flutter", "none", "unstable_at_start"}
+        "none": no eigenvalue crosses in ``[U_start, U_stop]``; "unstable_at_start":
+        already unstable at ``U_start`` (the flutter speed is below the search range).
+    flutter_speed : float or None
+        [m/s]; None unless ``status == "flutter"``.
+    flutter_frequency : float or None
+        Imaginary part of the crossing eigenvalue [rad/s] (0 for divergence).
+    mode : ndarray of complex or None
+        ``(h/b, alpha, beta)`` of the crossing eigenvector, scaled so that its largest
+        entry is 1 (h made dimensionless with the half-chord).
+    U_start, U_stop : float
+        The searched range [m/s].
+    """
+
+    status: FlutterStatus
+    flutter_speed: float | None
+    flutter_frequency: float | None
+    mode: np.ndarray | None
+    U_start: float
+    U_stop: float
+
+    def describe(self) -> str:
+        """One line in plain words."""
+        if self.status == "none":
+            return f"no flutter between U = {self.U_start:g} and {self.U_stop:g} m/s"
+        if self.status == "unstable_at_start":
+            return f"unstable already at U = {self.U_start:g} m/s: the flutter speed is below the search range"
+        kind = "divergence" if self.flutter_frequency == 0.0 else "flutter"
+        return (
+            f"{kind} at U = {self.flutter_speed:.6g} m/s, frequency {self.flutter_frequency:.6g} rad/s "
+            f"({self.flutter_frequency / (2 * np.pi):.4g} Hz)"
+        )
+
+
+def stability_margin(params: SectionParameters, options: ModelOptions | None = None) -> float:
+    """Largest real part of the eigenvalues of the state matrix [1/s] (< 0: stable)."""
+    return float(np.max(build_model(params, options).eigenvalues.real))
+
+
+def _search_grid(U_start: float, U_stop: float, U_step: float) -> np.ndarray:
+    low = np.geomspace(U_start, min(U_step, U_stop), 12) if U_start < U_step else np.array([U_start])
+    high = np.arange(low[-1], U_stop, U_step)
+    return np.unique(np.concatenate([low, high, [U_stop]]))
+
+
+def _validate_range(U_start: float, U_stop: float, U_step: float) -> None:
+    if not (np.isfinite(U_start) and U_start > 0):
+        raise ValueError(f"`U_start` = {U_start!r} must be finite and > 0")
+    if not (np.isfinite(U_stop) and U_stop > U_start):
+        raise ValueError(f"`U_stop` = {U_stop!r} must be finite and > U_start = {U_start!r}")
+    if not (np.isfinite(U_step) and U_step > 0):
+        raise ValueError(f"`U_step` = {U_step!r} must be finite and > 0")
+
+
+def find_flutter(
+    params: SectionParameters | None = None,
+    options: ModelOptions | None = None,
+    *,
+    U_start: float = FLUTTER_DEFAULTS["U_start"],
+    U_stop: float = FLUTTER_DEFAULTS["U_stop"],
+    U_step: float = FLUTTER_DEFAULTS["U_step"],
+    rtol: float = FLUTTER_DEFAULTS["rtol"],
+) -> FlutterResult:
+    """Lowest airspeed at which the section becomes unstable (eq 40).
+
+    The airspeed of ``params`` is ignored; every other parameter is kept.
+
+    Parameters
+    ----------
+    params : SectionParameters, optional
+    options : ModelOptions, optional
+    U_start, U_stop : float
+        Search range [m/s]; defaults in :data:`FLUTTER_DEFAULTS`.
+    U_step : float
+        Largest grid step used to bracket the first crossing [m/s]. A stable-unstable-
+        stable excursion narrower than this step can be missed.
+    rtol : float
+        Relative tolerance of the root (Brent's method).
+
+    Returns
+    -------
+    FlutterResult
+
+    Examples
+    --------
+    >>> r = find_flutter(options=ModelOptions(dof=2))
+    >>> round(r.flutter_speed, 1)
+    136.6
+    """
+    params = SectionParameters() if params is None else params
+    _validate_range(U_start, U_stop, U_step)
+
+    def margin(U: float) -> float:
+        return stability_margin(params.replace(U=U), options)
+
+    grid = _search_grid(U_start, U_stop, U_step)
+    if margin(grid[0]) >= 0.0:
+        return FlutterResult("unstable_at_start", None, None, None, U_start, U_stop)
+    for U_lo, U_hi in zip(grid[:-1], grid[1:]):
+        g_hi = margin(U_hi)
+        if g_hi >= 0.0:
+            U_f = optimize.brentq(margin, U_lo, U_hi, xtol=1e-12, rtol=rtol)
+            # Take the crossing mode just past the root, where its real part is >= 0.
+            U_eval = U_f * (1.0 + 4.0 * rtol) if margin(U_f) < 0.0 else U_f
+            model = build_model(params.replace(U=U_eval), options)
+            vals, vecs = np.linalg.eig(model.A)
+            i = int(np.argmax(vals.real))
+            mode = vecs[: model.n_dof, i].copy()
+            mode[0] /= params.b
+            mode /= mode[np.argmax(np.abs(mode))]
+            return FlutterResult("flutter", float(U_f), float(abs(vals[i].imag)), mode, U_start, U_stop)
+    return FlutterResult("none", None, None, None, U_start, U_stop)
+
+
+def flutter_sweep(
+    params: SectionParameters | None,
+    name: str,
+    values: np.ndarray,
+    options: ModelOptions | None = None,
+    **search: float,
+) -> list[FlutterResult]:
+    """:func:`find_flutter` for each value of one parameter (Fig. 3a sweeps ``omega_beta``).
+
+    Parameters
+    ----------
+    params : SectionParameters or None
+        The other parameters (default: the paper's).
+    name : str
+        Parameter to sweep, e.g. ``"omega_beta"``.
+    values : array_like
+    options : ModelOptions, optional
+    **search
+        Passed to :func:`find_flutter` (``U_start``, ``U_stop``, ``U_step``, ``rtol``).
+    """
+    params = SectionParameters() if params is None else params
+    return [find_flutter(params.replace(**{name: float(v)}), options, **search) for v in np.asarray(values)]
+
+
+@dataclass(frozen=True)
+class ModalBranches:
+    """Frequencies and damping of the structural modes against airspeed (Fig. 3b).
+
+    Attributes
+    ----------
+    U : ndarray, shape (n,)
+        Airspeeds [m/s].
+    frequency : ndarray, shape (n, dof)
+        Imaginary parts of the oscillatory eigenvalues [rad/s], ascending at each U
+        (NaN where fewer oscillatory modes exist).
+    damping_ratio : ndarray, shape (n, dof)
+        ``-Re(lambda) / |lambda|`` of the same eigenvalues.
+    """
+
+    U: np.ndarray
+    frequency: np.ndarray
+    damping_ratio: np.ndarray
+
+
+def modal_branches(
+    params: SectionParameters | None, U: np.ndarray, options: ModelOptions | None = None
+) -> ModalBranches:
+    """Oscillatory eigenvalues of the state matrix for each airspeed in ``U``.
+
+    The aerodynamic lag states add real eigenvalues; the structural modes are the
+    complex pairs (one per degree of freedom while they oscillate).
+    """
+    params = SectionParameters() if params is None else params
+    options = ModelOptions() if options is None else options
+    U = np.asarray(U, dtype=float)
+    n = options.dof
+    freq = np.full((U.size, n), np.nan)
+    zeta = np.full((U.size, n), np.nan)
+    for i, Ui in enumerate(U):
+        ev = build_model(params.replace(U=float(Ui)), options).eigenvalues
+        ev = ev[ev.imag > 1e-9 * np.abs(ev).max()]
+        ev = ev[np.argsort(ev.imag)][-n:]
+        freq[i, : ev.size] = ev.imag
+        zeta[i, : ev.size] = -ev.real / np.abs(ev)
+    return ModalBranches(U, freq, zeta)
+
+
+def flutter_exact_theodorsen(
+    params: SectionParameters | None = None,
+    options: ModelOptions | None = None,
+    initial: FlutterResult | None = None,
+) -> FlutterResult:
+    """Flutter point with Theodorsen's exact ``C(k)``: ``det A(i k) = 0`` (k-method, g = 0).
+
+    Solves for the airspeed ``U`` and reduced frequency ``k`` at which the corrected
+    Appendix matrix of eq (39), with ``p phi_bar`` replaced by ``C(k)`` at ``p = i k``,
+    is singular. The starting point is the flutter point with Jones' approximation.
+
+    Parameters
+    ----------
+    params : SectionParameters, optional
+    options : ModelOptions, optional
+        Only ``dof`` matters.
+    initial : FlutterResult, optional
+        Starting point (default: :func:`find_flutter` of the same configuration).
+
+    Returns
+    -------
+    FlutterResult
+        With ``mode`` the null vector of ``A(i k)``.
+
+    Raises
+    ------
+    RuntimeError
+        If the iteration does not converge.
+    """
+    params = SectionParameters() if params is None else params
+    options = ModelOptions() if options is None else options
+    initial = find_flutter(params, options) if initial is None else initial
+    if initial.status != "flutter" or not initial.flutter_frequency:
+        return initial
+    n = options.dof
+    scale = np.sqrt(np.diag(params.structural_stiffness_matrix())[:n])
+    scale = np.outer(scale, scale)
+
+    def matrix(U: float, k: float) -> np.ndarray:
+        pk = params.replace(U=U)
+        return appendix_matrix(1j * k, pk, theodorsen_function(k))[0, :n, :n] / scale
+
+    def residual(x: np.ndarray) -> list[float]:
+        d = np.linalg.det(matrix(x[0], x[1]))
+        return [d.real, d.imag]
+
+    U0 = initial.flutter_speed
+    x0 = np.array([U0, initial.flutter_frequency * params.b / U0])
+    sol = optimize.root(residual, x0, method="hybr", options={"xtol": 1e-12})
+    if not sol.success:
+        raise RuntimeError(f"exact-C(k) flutter iteration did not converge: {sol.message}")
+    U_f, k_f = float(sol.x[0]), float(sol.x[1])
+    _, _, vh = np.linalg.svd(matrix(U_f, k_f))
+    mode = vh[-1].conj()
+    mode[0] /= params.b
+    mode /= mode[np.argmax(np.abs(mode))]
+    return FlutterResult("flutter", U_f, k_f * U_f / params.b, mode, initial.U_start, initial.U_stop)

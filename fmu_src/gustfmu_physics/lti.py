@@ -1,0 +1,184 @@
+r"""Continuous linear time-invariant systems and their exact stepping with a held input.
+
+``dx/dt = A x + B u``, ``y = C x + D u`` with a single input. Over a step of length
+``dt`` with ``u`` held constant the exact solution is
+
+.. math::
+
+    x(t + dt) = \Phi x(t) + \Gamma u, \qquad
+    \Phi = e^{A\,dt}, \quad \Gamma = \int_0^{dt} e^{A s}\,ds\; B,
+
+both read off one matrix exponential of the augmented matrix ``[[A, B], [0, 0]] dt``
+(Van Loan). :class:`HeldInputStepper` keeps a few ``(Phi, Gamma)`` pairs, matched by
+step size within a relative tolerance, so a constant step costs one exponential.
+"""
+
+from __future__ import annotations
+
+from collections import OrderedDict
+from dataclasses import dataclass
+from functools import cached_property
+
+import numpy as np
+from scipy import linalg
+
+__all__ = ["StateSpace", "HeldInputStepper", "held_input_matrices"]
+
+
+@dataclass(frozen=True)
+class StateSpace:
+    """A single-input continuous LTI system.
+
+    Parameters
+    ----------
+    A : ndarray, shape (n, n)
+    B : ndarray, shape (n, 1)
+    C : ndarray, shape (p, n)
+    D : ndarray, shape (p, 1)
+
+    Examples
+    --------
+    >>> first_order = StateSpace(np.array([[-2.0]]), np.array([[2.0]]), np.eye(1), np.zeros((1, 1)))
+    >>> complex(first_order.transfer(0.0)[0, 0])
+    (1+0j)
+    """
+
+    A: np.ndarray
+    B: np.ndarray
+    C: np.ndarray
+    D: np.ndarray
+
+    @property
+    def n_states(self) -> int:
+        """Number of states."""
+        return self.A.shape[0]
+
+    @cached_property
+    def eigenvalues(self) -> np.ndarray:
+        """Eigenvalues of ``A``."""
+        return np.linalg.eigvals(self.A)
+
+    def transfer(self, s: np.ndarray | complex) -> np.ndarray:
+        """Frequency response ``C (sI - A)^-1 B + D``.
+
+        Parameters
+        ----------
+        s : array_like of complex, shape (m,)
+
+        Returns
+        -------
+        ndarray of complex, shape (m, p)
+        """
+        s = np.atleast_1d(np.asarray(s, dtype=complex))
+        eye = np.eye(self.n_states)
+        rhs = self.B[:, 0].astype(complex)
+        out = np.empty((s.size, self.C.shape[0]), dtype=complex)
+        for i, si in enumerate(s):
+            out[i] = self.C @ np.linalg.solve(si * eye - self.A, rhs) + self.D[:, 0]
+        return out
+
+    def select(self, output: int) -> StateSpace:
+        """The system with only output number ``output``."""
+        return StateSpace(self.A, self.B, self.C[output : output + 1], self.D[output : output + 1])
+
+    def series(self, first: StateSpace) -> StateSpace:
+        """The cascade ``self(first(u))``: ``first``'s single output drives ``self``."""
+        if first.C.shape[0] != 1:
+            raise ValueError("`first` must have a single output to drive a single-input system")
+        n1, n2 = first.n_states, self.n_states
+        A = np.block([[first.A, np.zeros((n1, n2))], [self.B @ first.C, self.A]])
+        B = np.vstack([first.B, self.B @ first.D])
+        C = np.hstack([self.D @ first.C, self.C])
+        D = self.D @ first.D
+        return StateSpace(A, B, C, D)
+
+    def scaled_time(self, factor: float) -> StateSpace:
+        """The same system in a time variable ``t' = t * factor`` (``d/dt' = d/dt / factor``)."""
+        return StateSpace(self.A / factor, self.B / factor, self.C, self.D)
+
+
+def held_input_matrices(A: np.ndarray, B: np.ndarray, dt: float) -> tuple[np.ndarray, np.ndarray]:
+    """``(Phi, Gamma)`` of an exact step of length ``dt`` with the input held (Van Loan).
+
+    Parameters
+    ----------
+    A : ndarray, shape (n, n)
+    B : ndarray, shape (n, 1)
+    dt : float
+        Step length, > 0.
+
+    Examples
+    --------
+    >>> Phi, Gamma = held_input_matrices(np.array([[-1.0]]), np.array([[1.0]]), np.log(2.0))
+    >>> round(float(Phi[0, 0]), 12), round(float(Gamma[0, 0]), 12)
+    (0.5, 0.5)
+    """
+    if not (np.isfinite(dt) and dt > 0.0):
+        raise ValueError(f"`dt` = {dt!r} must be finite and > 0")
+    n = A.shape[0]
+    aug = np.zeros((n + 1, n + 1))
+    aug[:n, :n] = A
+    aug[:n, n:] = B
+    E = linalg.expm(aug * dt)
+    return E[:n, :n].copy(), E[:n, n:].copy()
+
+
+class HeldInputStepper:
+    """Exact stepping of ``dx/dt = A x + B u`` with ``u`` held over each step.
+
+    Parameters
+    ----------
+    system : StateSpace
+    cache_size : int
+        How many step sizes to keep ``(Phi, Gamma)`` for (least recently used first out).
+    rtol : float
+        Two step sizes within this relative difference share one ``(Phi, Gamma)``
+        (hosts' step sizes differ by a few ulps from step to step).
+
+    Examples
+    --------
+    >>> sys1 = StateSpace(np.array([[-1.0]]), np.array([[1.0]]), np.eye(1), np.zeros((1, 1)))
+    >>> stepper = HeldInputStepper(sys1)
+    >>> x = stepper.step(np.zeros(1), 1.0, np.log(2.0))
+    >>> round(float(x[0]), 12)
+    0.5
+    """
+
+    def __init__(self, system: StateSpace, cache_size: int = 4, rtol: float = 1e-9) -> None:
+        self.system = system
+        self.cache_size = cache_size
+        self.rtol = rtol
+        self._cache: OrderedDict[float, tuple[np.ndarray, np.ndarray]] = OrderedDict()
+
+    def matrices(self, dt: float) -> tuple[np.ndarray, np.ndarray]:
+        """``(Phi, Gamma)`` for step ``dt``, from the cache when a step size matches."""
+        for key in self._cache:
+            if abs(key - dt) <= self.rtol * max(abs(key), abs(dt)):
+                self._cache.move_to_end(key)
+                return self._cache[key]
+        pair = held_input_matrices(self.system.A, self.system.B, dt)
+        self._cache[dt] = pair
+        while len(self._cache) > self.cache_size:
+            self._cache.popitem(last=False)
+        return pair
+
+    def step(self, x: np.ndarray, u: float, dt: float) -> np.ndarray:
+        """State after one step of length ``dt`` from ``x`` with input ``u`` held."""
+        Phi, Gamma = self.matrices(dt)
+        return Phi @ x + Gamma[:, 0] * u
+
+    def simulate(self, x0: np.ndarray, u: np.ndarray, dt: float) -> np.ndarray:
+        """States ``x_0 .. x_N`` for held inputs ``u_0 .. u_{N-1}`` at a constant step ``dt``.
+
+        Returns
+        -------
+        ndarray, shape (N + 1, n)
+        """
+        Phi, Gamma = self.matrices(dt)
+        u = np.asarray(u, dtype=float)
+        x = np.empty((u.size + 1, self.system.n_states))
+        x[0] = x0
+        g = Gamma[:, 0]
+        for i, ui in enumerate(u):
+            x[i + 1] = Phi @ x[i] + g * ui
+        return x

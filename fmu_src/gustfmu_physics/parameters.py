@@ -1,0 +1,312 @@
+"""Parameters of the typical section, the flow, the gust and the model options.
+
+All quantities are SI and per unit span. Names follow the paper; where the paper's
+names differ from Theodorsen's (NACA Report 496), the paper's are used:
+
+============  ==========================  ===================================
+paper         Theodorsen (NACA 496)       meaning
+============  ==========================  ===================================
+``b``         ``b``                       half-chord [m]
+``e``         ``a``                       elastic axis, half-chords aft of mid-chord
+``a``         ``c``                       hinge line, half-chords aft of mid-chord
+============  ==========================  ===================================
+
+The defaults are the paper's values (section "Flutter Characteristics" and
+"Matched-Filter-Theory Approach"). ``I_alpha``, ``I_beta`` and ``S_beta`` default to
+``b**2 m / 3``, ``b**2 m / 48`` and ``b m / 16``; they follow ``b`` and ``m`` unless
+they are given explicitly, also through :meth:`SectionParameters.replace`.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+from dataclasses import dataclass, field
+from typing import Any, Literal
+
+import numpy as np
+
+__all__ = [
+    "SectionParameters",
+    "GustParameters",
+    "ModelOptions",
+    "PARAMETER_INFO",
+    "GUST_PARAMETER_INFO",
+]
+
+#: Unit and description of every section/flow parameter, in the dataclass's order.
+PARAMETER_INFO: dict[str, tuple[str, str]] = {
+    "b": ("m", "half-chord"),
+    "e": ("1", "elastic axis, half-chords aft of mid-chord (Theodorsen's a)"),
+    "a": ("1", "control-surface hinge line, half-chords aft of mid-chord (Theodorsen's c)"),
+    "m": ("kg/m", "section mass per unit span"),
+    "I_alpha": ("kg.m", "pitch moment of inertia about the elastic axis, per unit span"),
+    "I_beta": ("kg.m", "control-surface moment of inertia about the hinge, per unit span"),
+    "S_alpha": ("kg", "static moment of the section about the elastic axis (positive: c.g. aft)"),
+    "S_beta": ("kg", "static moment of the control surface about the hinge (positive: c.g. aft)"),
+    "omega_h": ("rad/s", "uncoupled plunge natural frequency sqrt(K_h/m)"),
+    "omega_alpha": ("rad/s", "uncoupled pitch natural frequency sqrt(K_alpha/I_alpha)"),
+    "omega_beta": ("rad/s", "uncoupled control-surface natural frequency sqrt(K_beta/I_beta)"),
+    "rho": ("kg/m3", "air density"),
+    "U": ("m/s", "airspeed"),
+}
+
+#: Unit and description of the gust parameters.
+GUST_PARAMETER_INFO: dict[str, tuple[str, str]] = {
+    "L": ("m", "von Karman scale of turbulence"),
+    "sigma_g": ("m/s", "RMS gust velocity"),
+}
+
+# Allowed open intervals (low, high) of each parameter, checked by validate().
+_POSITIVE = (0.0, math.inf)
+_RANGES: dict[str, tuple[float, float]] = {
+    "b": _POSITIVE,
+    "e": (-1.0, 1.0),
+    "a": (-1.0, 1.0),
+    "m": _POSITIVE,
+    "I_alpha": _POSITIVE,
+    "I_beta": _POSITIVE,
+    "S_alpha": (-math.inf, math.inf),
+    "S_beta": (-math.inf, math.inf),
+    "omega_h": _POSITIVE,
+    "omega_alpha": _POSITIVE,
+    "omega_beta": _POSITIVE,
+    "rho": _POSITIVE,
+    "U": _POSITIVE,
+    "L": _POSITIVE,
+    "sigma_g": _POSITIVE,
+}
+
+_DERIVED = ("I_alpha", "I_beta", "S_beta")
+
+
+def _check_range(name: str, value: Any) -> float:
+    """Return ``value`` as a float, or raise ValueError naming ``name`` and its range."""
+    low, high = _RANGES[name]
+    try:
+        x = float(value)
+    except (TypeError, ValueError):
+        raise ValueError(f"`{name}` must be a real number, got {value!r}") from None
+    if not (math.isfinite(x) and low < x < high):
+        if math.isinf(high):
+            allowed = f"> {low:g}" if not math.isinf(low) else "finite"
+        else:
+            allowed = f"in ({low:g}, {high:g})"
+        raise ValueError(f"`{name}` = {value!r} is out of range: it must be {allowed}")
+    return x
+
+
+@dataclass(frozen=True)
+class SectionParameters:
+    """The typical section with control surface and its flow (paper, Fig. 2).
+
+    Parameters
+    ----------
+    b : float
+        Half-chord [m].
+    e : float
+        Elastic axis, in half-chords aft of mid-chord (Theodorsen's ``a``); ``|e| < 1``.
+    a : float
+        Hinge line, in half-chords aft of mid-chord (Theodorsen's ``c``); ``|a| < 1``.
+    m : float
+        Mass per unit span [kg/m].
+    I_alpha, I_beta : float, optional
+        Moments of inertia about the elastic axis and about the hinge [kg m]. Default
+        ``b**2 m / 3`` and ``b**2 m / 48``.
+    S_alpha : float
+        Static moment about the elastic axis [kg].
+    S_beta : float, optional
+        Static moment of the control surface about the hinge [kg]. Default ``b m / 16``.
+    omega_h, omega_alpha, omega_beta : float
+        Uncoupled natural frequencies [rad/s].
+    rho : float
+        Air density [kg/m^3].
+    U : float
+        Airspeed [m/s].
+
+    Raises
+    ------
+    ValueError
+        If a value is not finite or outside its physical range, or if the structural
+        mass matrix of eq (18) is not positive definite.
+
+    Examples
+    --------
+    >>> p = SectionParameters()
+    >>> round(p.I_alpha, 4)
+    15.3334
+    >>> round(p.replace(m=70.42).I_alpha, 4)   # derived defaults follow m
+    30.6667
+    """
+
+    b: float = 1.143
+    e: float = 0.0
+    a: float = 0.5
+    m: float = 35.21
+    I_alpha: float | None = None
+    I_beta: float | None = None
+    S_alpha: float = 0.0
+    S_beta: float | None = None
+    omega_h: float = 29.09
+    omega_alpha: float = 80.0
+    omega_beta: float = 60.0
+    rho: float = 1.2256
+    U: float = 28.6
+    _derived: frozenset[str] = field(init=False, repr=False, compare=False)
+
+    def __post_init__(self) -> None:
+        set_ = object.__setattr__
+        for name in ("b", "m"):
+            set_(self, name, _check_range(name, getattr(self, name)))
+        derived_values = {
+            "I_alpha": self.b**2 * self.m / 3.0,
+            "I_beta": self.b**2 * self.m / 48.0,
+            "S_beta": self.b * self.m / 16.0,
+        }
+        derived = set()
+        for name in _DERIVED:
+            if getattr(self, name) is None:
+                set_(self, name, derived_values[name])
+                derived.add(name)
+        set_(self, "_derived", frozenset(derived))
+        for name in PARAMETER_INFO:
+            set_(self, name, _check_range(name, getattr(self, name)))
+        eig = np.linalg.eigvalsh(self.structural_mass_matrix())
+        if eig.min() <= 0.0:
+            raise ValueError(
+                "the structural mass matrix of eq (18) is not positive definite: "
+                f"`S_alpha` = {self.S_alpha!r} and `S_beta` = {self.S_beta!r} are too large for "
+                f"`m` = {self.m!r}, `I_alpha` = {self.I_alpha!r}, `I_beta` = {self.I_beta!r} "
+                f"(hinge offset b(a-e) = {self.b * (self.a - self.e):g} m)"
+            )
+
+    # ------------------------------------------------------------------ helpers
+    def replace(self, **changes: float) -> SectionParameters:
+        """Return a copy with ``changes`` applied.
+
+        Derived defaults (``I_alpha``, ``I_beta``, ``S_beta``) that were not given
+        explicitly are derived again from the new ``b`` and ``m``.
+
+        Raises
+        ------
+        ValueError
+            If a name is not a parameter, or a value is out of range.
+        """
+        unknown = set(changes) - set(PARAMETER_INFO)
+        if unknown:
+            raise ValueError(
+                f"unknown section parameter(s) {sorted(unknown)}; valid: {', '.join(PARAMETER_INFO)}"
+            )
+        values = {
+            name: getattr(self, name)
+            for name in PARAMETER_INFO
+            if name not in self._derived or name in changes
+        }
+        values.update(changes)
+        return SectionParameters(**values)
+
+    def as_dict(self) -> dict[str, float]:
+        """The parameters as a plain ``{name: value}`` dict (SI units)."""
+        return {name: getattr(self, name) for name in PARAMETER_INFO}
+
+    @property
+    def static_coupling(self) -> float:
+        """Pitch/flap inertia coupling ``I_beta + b (a - e) S_beta`` of eq (18b, c) [kg m]."""
+        return self.I_beta + self.b * (self.a - self.e) * self.S_beta
+
+    def structural_mass_matrix(self) -> np.ndarray:
+        """Structural mass matrix of eq (18) for q = (h, alpha, beta)."""
+        c = self.static_coupling
+        return np.array(
+            [
+                [self.m, self.S_alpha, self.S_beta],
+                [self.S_alpha, self.I_alpha, c],
+                [self.S_beta, c, self.I_beta],
+            ]
+        )
+
+    def structural_stiffness_matrix(self) -> np.ndarray:
+        """Structural stiffness matrix of eq (18): diag(m w_h^2, I_a w_a^2, I_b w_b^2)."""
+        return np.diag(
+            [
+                self.m * self.omega_h**2,
+                self.I_alpha * self.omega_alpha**2,
+                self.I_beta * self.omega_beta**2,
+            ]
+        )
+
+
+@dataclass(frozen=True)
+class GustParameters:
+    """The von Karman gust model of eqs (35) and (36).
+
+    Parameters
+    ----------
+    L : float
+        Scale of turbulence [m], > 0. Default 762 m (2500 ft).
+    sigma_g : float
+        RMS gust velocity [m/s], > 0. Default 1 m/s.
+    """
+
+    L: float = 762.0
+    sigma_g: float = 1.0
+
+    def __post_init__(self) -> None:
+        for name in GUST_PARAMETER_INFO:
+            object.__setattr__(self, name, _check_range(name, getattr(self, name)))
+
+    def replace(self, **changes: float) -> GustParameters:
+        """Return a copy with ``changes`` applied (validated)."""
+        unknown = set(changes) - set(GUST_PARAMETER_INFO)
+        if unknown:
+            raise ValueError(
+                f"unknown gust parameter(s) {sorted(unknown)}; valid: {', '.join(GUST_PARAMETER_INFO)}"
+            )
+        return dataclasses.replace(self, **changes)
+
+    def as_dict(self) -> dict[str, float]:
+        """The parameters as a plain ``{name: value}`` dict (SI units)."""
+        return {name: getattr(self, name) for name in GUST_PARAMETER_INFO}
+
+
+GustMomentSign = Literal["consistent", "printed"]
+
+
+@dataclass(frozen=True)
+class ModelOptions:
+    """Options of the aeroelastic model.
+
+    Parameters
+    ----------
+    dof : {3, 2}
+        3: plunge, pitch and control surface (default). 2: the limit
+        ``omega_beta -> infinity`` of the paper: beta and eq (18c) removed.
+    hinge_gust_moment : bool
+        Include the gust hinge moment M_beta^G of eq (34) (default True, as in the
+        paper; the paper says leaving it out hardly changes the results).
+    gust_moment_sign : {"consistent", "printed"}
+        Sign of the gust pitching moment, eq (30). "consistent" (default):
+        ``M_alpha^G = -(1/2 + e) b L^G``, the sign eqs (19), (20), (29), (33) and (34)
+        imply. "printed": ``+(1/2 + e) b L^G`` as eq (30) is printed; the paper's
+        published numbers need it.
+    """
+
+    dof: Literal[2, 3] = 3
+    hinge_gust_moment: bool = True
+    gust_moment_sign: GustMomentSign = "consistent"
+
+    def __post_init__(self) -> None:
+        if self.dof not in (2, 3):
+            raise ValueError(f"`dof` = {self.dof!r} is not allowed: it must be 2 or 3")
+        if not isinstance(self.hinge_gust_moment, bool):
+            raise ValueError(f"`hinge_gust_moment` must be True or False, got {self.hinge_gust_moment!r}")
+        if self.gust_moment_sign not in ("consistent", "printed"):
+            raise ValueError(
+                f"`gust_moment_sign` = {self.gust_moment_sign!r} is not allowed: "
+                "it must be 'consistent' or 'printed'"
+            )
+
+    @property
+    def gust_moment_factor(self) -> float:
+        """-1 for the consistent sign of eq (30), +1 for the printed one."""
+        return -1.0 if self.gust_moment_sign == "consistent" else 1.0

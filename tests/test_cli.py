@@ -1,0 +1,77 @@
+"""The command line: stable JSON keys, plots, and one-line errors with exit status 2."""
+
+import json
+import subprocess
+import sys
+
+import pytest
+
+from gustfmu.cli import main
+
+
+def _json(capsys, argv):
+    assert main(argv) == 0
+    return json.loads(capsys.readouterr().out)
+
+
+def test_flutter_json_keys(capsys):
+    out = _json(capsys, ["flutter", "--json", "--dof", "2"])
+    assert {"flutter_speed", "flutter_frequency", "parameters"} <= set(out)
+    assert out["flutter_speed"] == pytest.approx(136.58, abs=0.01)
+    assert out["exact_theodorsen"]["flutter_speed"] == pytest.approx(135.17, abs=0.01)
+    assert out["parameters"]["omega_beta"] == 60.0 and out["dof"] == 2
+
+
+def test_flutter_set_and_no_flutter(capsys):
+    out = _json(capsys, ["flutter", "--json", "--set", "omega_beta=50", "--set", "U=3"])
+    assert out["parameters"]["omega_beta"] == 50.0
+    assert out["flutter_speed"] == pytest.approx(21.127, abs=0.01)
+    out = _json(capsys, ["flutter", "--json", "--dof", "2", "--U-stop", "100"])
+    assert out["flutter_speed"] is None and out["status"] == "none"
+    assert main(["flutter", "--dof", "2", "--U-stop", "100"]) == 0
+    assert "no flutter between U = 0.1 and 100 m/s" in capsys.readouterr().out
+
+
+def test_flutter_sweep_json_and_plot(capsys, tmp_path):
+    png = tmp_path / "fig3a.png"
+    out = _json(capsys, ["flutter", "--json", "--sweep", "omega_beta=10:30:10", "--plot", str(png)])
+    assert out["omega_beta"] == [10.0, 20.0, 30.0]
+    assert len(out["flutter_speed"]) == 3 and out["flutter_speed"][1] < 1.0
+    assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+
+
+def test_flutter_plot_fig3b_and_fig4(capsys, tmp_path):
+    assert main(["flutter", "--plot", str(tmp_path / "f3b.png")]) == 0
+    assert "flutter at U = 36.5886 m/s" in capsys.readouterr().out
+    out = _json(capsys, ["frequency-response", "--json", "--convention", "paper", "--plot", str(tmp_path / "f4.png")])
+    peaks = out["GH_peaks"]["h"]  # [omega, |G H_h|]: the plunge peak and the flap-pitch mode's
+    assert peaks[0][0] == pytest.approx(27.247, abs=0.01) and peaks[0][1] == pytest.approx(0.05231, abs=1e-5)
+    assert peaks[-1][0] == pytest.approx(129.93, abs=0.01)
+    assert (tmp_path / "f3b.png").stat().st_size > 10_000 and (tmp_path / "f4.png").stat().st_size > 10_000
+
+
+@pytest.mark.parametrize(
+    "argv, message",
+    [
+        (["flutter", "--set", "foo=1"], "unknown parameter 'foo'; valid names: b, e, a, m"),
+        (["flutter", "--set", "U"], "setting 'U' is not of the form NAME=VALUE"),
+        (["flutter", "--set", "U=fast"], "`U`: 'fast' is not a number"),
+        (["flutter", "--set", "a=1.5"], "`a` = 1.5 is out of range: it must be in (-1, 1)"),
+        (["flutter", "--dof", "4"], "argument --dof: invalid choice: 4"),
+        (["flutter", "--sweep", "omega_beta=5:1:1"], "STOP = 1.0 must be >= START = 5.0"),
+        (["flutter", "--sweep", "omega_beta=5:10"], "is not of the form NAME=START:STOP:STEP"),
+        (["flutter", "--U-stop", "-3"], "argument --U-stop: '-3' must be a finite number > 0"),
+        (["frequency-response", "--omega-min", "10", "--omega-max", "5"], "--omega-max 5.0 must be > --omega-min 10.0"),
+        (["nonsense"], "invalid choice: 'nonsense'"),
+    ],
+)
+def test_bad_arguments_exit_2_with_one_line(capsys, argv, message):
+    assert main(argv) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and message in err and "Traceback" not in err
+
+
+def test_console_script_runs_without_traceback():
+    proc = subprocess.run([sys.executable, "-m", "gustfmu.cli", "flutter", "--set", "rho=-1"], capture_output=True, text=True)
+    assert proc.returncode == 2
+    assert proc.stderr.strip() == "gustfmu: error: `rho` = -1.0 is out of range: it must be > 0"
