@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from pathlib import Path
+
 import numpy as np
 import pytest
 
@@ -43,3 +45,23 @@ def paper_params() -> SectionParameters:
 def random_sections(count: int, seed: int) -> list[SectionParameters]:
     rng = np.random.default_rng(seed)
     return [random_section(rng) for _ in range(count)]
+
+
+@pytest.fixture(scope="session")
+def built_fmu(tmp_path_factory) -> Path:
+    """The FMU built once per test session, into a temporary folder."""
+    from gustfmu.fmu_build import build_fmu
+
+    return build_fmu(tmp_path_factory.mktemp("fmu") / "GustSection.fmu")
+
+
+ALL_OUTPUTS = ("h", "alpha", "beta", "lift", "M_alpha", "M_beta", "E_h", "E_alpha", "E_beta")
+
+
+@pytest.fixture(scope="session")
+def fmu_session(built_fmu):
+    """One FMU instance under fmpy, reused (reset) across tests."""
+    from gustfmu.fmu_run import FmuSession
+
+    with FmuSession(built_fmu, outputs=ALL_OUTPUTS) as session:
+        yield session

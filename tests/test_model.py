@@ -103,7 +103,7 @@ def test_loads_output_satisfy_the_equations_of_motion(paper_params):
     per w_G is the Kussner steady value 2 pi rho b U."""
     model = build_model(paper_params)
     Y = model.transfer(np.array([1e-9]))[0]
-    assert model.output_names == ("h", "alpha", "beta", "L", "M_alpha", "M_beta")
+    assert model.output_names == ("h", "alpha", "beta", "lift", "M_alpha", "M_beta")
     K = np.diag(paper_params.structural_stiffness_matrix())
     np.testing.assert_allclose(Y[3:], K * Y[:3], rtol=1e-6)
     assert model.n_states == 12

@@ -9,8 +9,8 @@ r"""Continuous linear time-invariant systems and their exact stepping with a hel
     \Phi = e^{A\,dt}, \quad \Gamma = \int_0^{dt} e^{A s}\,ds\; B,
 
 both read off one matrix exponential of the augmented matrix ``[[A, B], [0, 0]] dt``
-(Van Loan). :class:`HeldInputStepper` keeps a few ``(Phi, Gamma)`` pairs, matched by
-step size within a relative tolerance, so a constant step costs one exponential.
+(Van Loan). :class:`HeldInputStepper` keeps the step matrices of a few step sizes,
+matched within a relative tolerance, so a constant step costs one exponential.
 """
 
 from __future__ import annotations
@@ -124,61 +124,89 @@ def held_input_matrices(A: np.ndarray, B: np.ndarray, dt: float) -> tuple[np.nda
 
 
 class HeldInputStepper:
-    """Exact stepping of ``dx/dt = A x + B u`` with ``u`` held over each step.
+    r"""Exact stepping of a :class:`StateSpace` with its input held over each step.
+
+    One step is one product with the cached matrix
+
+    .. math::
+
+        \begin{bmatrix} x_{k+1} \\ y_{k+1} \end{bmatrix} =
+        \begin{bmatrix} \Phi & \Gamma \\ C\Phi & C\Gamma + D \end{bmatrix}
+        \begin{bmatrix} x_k \\ u_k \end{bmatrix},
+
+    so the outputs at the end of a step see the input held over it.
 
     Parameters
     ----------
     system : StateSpace
     cache_size : int
-        How many step sizes to keep ``(Phi, Gamma)`` for (least recently used first out).
+        How many step sizes to keep matrices for (least recently used first out).
     rtol : float
-        Two step sizes within this relative difference share one ``(Phi, Gamma)``
-        (hosts' step sizes differ by a few ulps from step to step).
+        Two step sizes within this relative difference share one matrix (hosts' step
+        sizes differ by a few ulps from step to step).
 
     Examples
     --------
     >>> sys1 = StateSpace(np.array([[-1.0]]), np.array([[1.0]]), np.eye(1), np.zeros((1, 1)))
     >>> stepper = HeldInputStepper(sys1)
-    >>> x = stepper.step(np.zeros(1), 1.0, np.log(2.0))
-    >>> round(float(x[0]), 12)
-    0.5
+    >>> xy = stepper.step_matrix(np.log(2.0)) @ np.array([0.0, 1.0])
+    >>> xy.round(12).tolist()   # state and output after one step
+    [0.5, 0.5]
     """
 
     def __init__(self, system: StateSpace, cache_size: int = 4, rtol: float = 1e-9) -> None:
         self.system = system
         self.cache_size = cache_size
         self.rtol = rtol
-        self._cache: OrderedDict[float, tuple[np.ndarray, np.ndarray]] = OrderedDict()
+        self._cache: OrderedDict[float, np.ndarray] = OrderedDict()
 
-    def matrices(self, dt: float) -> tuple[np.ndarray, np.ndarray]:
-        """``(Phi, Gamma)`` for step ``dt``, from the cache when a step size matches."""
+    def step_matrix(self, dt: float) -> np.ndarray:
+        """The ``(n + p) x (n + 1)`` step matrix for step ``dt`` (cached, matched within ``rtol``)."""
         for key in self._cache:
             if abs(key - dt) <= self.rtol * max(abs(key), abs(dt)):
                 self._cache.move_to_end(key)
                 return self._cache[key]
-        pair = held_input_matrices(self.system.A, self.system.B, dt)
-        self._cache[dt] = pair
+        Phi, Gamma = held_input_matrices(self.system.A, self.system.B, dt)
+        C, D = self.system.C, self.system.D
+        matrix = np.block([[Phi, Gamma], [C @ Phi, C @ Gamma + D]])
+        self._cache[dt] = matrix
         while len(self._cache) > self.cache_size:
             self._cache.popitem(last=False)
-        return pair
+        return matrix
 
-    def step(self, x: np.ndarray, u: float, dt: float) -> np.ndarray:
-        """State after one step of length ``dt`` from ``x`` with input ``u`` held."""
-        Phi, Gamma = self.matrices(dt)
-        return Phi @ x + Gamma[:, 0] * u
+    def simulate(
+        self, u: np.ndarray, dt: float, x0: np.ndarray | None = None, u_initial: float = 0.0
+    ) -> tuple[np.ndarray, np.ndarray]:
+        """States and outputs for held inputs ``u_0 .. u_{N-1}`` at a constant step ``dt``.
 
-    def simulate(self, x0: np.ndarray, u: np.ndarray, dt: float) -> np.ndarray:
-        """States ``x_0 .. x_N`` for held inputs ``u_0 .. u_{N-1}`` at a constant step ``dt``.
+        Parameters
+        ----------
+        u : array_like, shape (N,)
+        dt : float
+        x0 : array_like, shape (n,), optional
+            Initial state (default zero).
+        u_initial : float
+            The input before the first step, seen by ``y[0]`` through ``D`` (an FMU's
+            input start value; default 0).
 
         Returns
         -------
-        ndarray, shape (N + 1, n)
+        x : ndarray, shape (N + 1, n)
+            ``x[k]`` at ``t = k dt``.
+        y : ndarray, shape (N + 1, p)
+            ``y[k]`` at ``t = k dt``: ``y[0] = C x0 + D u_initial``, then the output
+            at the end of each step with the input held over it.
         """
-        Phi, Gamma = self.matrices(dt)
+        n = self.system.n_states
         u = np.asarray(u, dtype=float)
-        x = np.empty((u.size + 1, self.system.n_states))
-        x[0] = x0
-        g = Gamma[:, 0]
-        for i, ui in enumerate(u):
-            x[i + 1] = Phi @ x[i] + g * ui
-        return x
+        M = self.step_matrix(dt)
+        x = np.empty((u.size + 1, n))
+        y = np.empty((u.size + 1, self.system.C.shape[0]))
+        x[0] = np.zeros(n) if x0 is None else x0
+        y[0] = self.system.C @ x[0] + self.system.D[:, 0] * u_initial
+        Mx, Mu = M[:, :n], M[:, n]
+        for k, uk in enumerate(u):
+            xy = Mx @ x[k] + Mu * uk
+            x[k + 1] = xy[:n]
+            y[k + 1] = xy[n:]
+        return x, y

@@ -51,7 +51,26 @@ from .lti import StateSpace
 from .parameters import ModelOptions, SectionParameters
 from .theodorsen import theodorsen_coefficients
 
-__all__ = ["AerodynamicOperators", "aerodynamic_operators", "SectionModel", "build_model"]
+__all__ = ["INPUT_INFO", "OUTPUT_INFO", "AerodynamicOperators", "aerodynamic_operators", "SectionModel", "build_model"]
+
+#: Unit and description of the input.
+INPUT_INFO: dict[str, tuple[str, str]] = {
+    "w_G": ("m/s", "vertical gust velocity, positive down (eqs 29, 33)"),
+}
+
+#: Unit and description of every output, in the order of :class:`SectionModel`'s outputs,
+#: then the strain energies (Fig. 8).
+OUTPUT_INFO: dict[str, tuple[str, str]] = {
+    "h": ("m", "plunge of the elastic axis, positive down"),
+    "alpha": ("rad", "pitch about the elastic axis, positive nose up"),
+    "beta": ("rad", "control-surface deflection about the hinge, positive trailing edge down"),
+    "lift": ("N/m", "aerodynamic force L^M + L^G of eq (18a) (motion plus gust), positive down"),
+    "M_alpha": ("N.m/m", "aerodynamic moment about the elastic axis, positive nose up"),
+    "M_beta": ("N.m/m", "aerodynamic hinge moment, positive trailing edge down"),
+    "E_h": ("J/m", "plunge strain energy m omega_h^2 h^2 / 2"),
+    "E_alpha": ("J/m", "pitch strain energy I_alpha omega_alpha^2 alpha^2 / 2"),
+    "E_beta": ("J/m", "control-surface strain energy I_beta omega_beta^2 beta^2 / 2"),
+}
 
 
 @dataclass(frozen=True)
@@ -160,7 +179,8 @@ class SectionModel(StateSpace):
     :mod:`gustfmu_physics.indicial`).
 
     Outputs, in order: ``h, alpha, beta`` [m, rad, rad], then the aerodynamic loads
-    ``L`` [N/m], ``M_alpha`` [N m/m], ``M_beta`` [N m/m] (motion plus gust). In the
+    ``lift`` (eq 18a's ``L``, positive down) [N/m], ``M_alpha`` [N m/m], ``M_beta``
+    [N m/m] (motion plus gust). In the
     2-DOF limit beta and ``M_beta`` are absent. The strain energies are quadratic:
     :meth:`strain_energies`.
 
@@ -297,5 +317,5 @@ def build_model(
         + tuple(f"kussner_{i + 1}" for i in range(n_k))
         + tuple(f"hinge_gust_{i + 1}" for i in range(n_g))
     )
-    output_names = q_names + ("L", "M_alpha", "M_beta")[:n]
+    output_names = q_names + ("lift", "M_alpha", "M_beta")[:n]
     return SectionModel(A, B, C, D, params, options, state_names, output_names, M)

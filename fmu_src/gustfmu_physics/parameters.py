@@ -32,6 +32,7 @@ __all__ = [
     "ModelOptions",
     "PARAMETER_INFO",
     "GUST_PARAMETER_INFO",
+    "PARAMETER_RANGES",
 ]
 
 #: Unit and description of every section/flow parameter, in the dataclass's order.
@@ -57,9 +58,9 @@ GUST_PARAMETER_INFO: dict[str, tuple[str, str]] = {
     "sigma_g": ("m/s", "RMS gust velocity"),
 }
 
-# Allowed open intervals (low, high) of each parameter, checked by validate().
 _POSITIVE = (0.0, math.inf)
-_RANGES: dict[str, tuple[float, float]] = {
+#: Allowed open interval ``(low, high)`` of each parameter.
+PARAMETER_RANGES: dict[str, tuple[float, float]] = {
     "b": _POSITIVE,
     "e": (-1.0, 1.0),
     "a": (-1.0, 1.0),
@@ -82,7 +83,7 @@ _DERIVED = ("I_alpha", "I_beta", "S_beta")
 
 def _check_range(name: str, value: Any) -> float:
     """Return ``value`` as a float, or raise ValueError naming ``name`` and its range."""
-    low, high = _RANGES[name]
+    low, high = PARAMETER_RANGES[name]
     try:
         x = float(value)
     except (TypeError, ValueError):

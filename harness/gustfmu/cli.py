@@ -189,6 +189,14 @@ def _cmd_frequency_response(args: argparse.Namespace) -> int:
     return 0
 
 
+def _cmd_build_fmu(args: argparse.Namespace) -> int:
+    from .fmu_build import build_fmu
+
+    path = build_fmu(args.out)
+    print(f"built {path} ({path.stat().st_size / 1024:.0f} KiB) and its reference result beside it")
+    return 0
+
+
 def _positive(text: str) -> float:
     value = float(text)
     if not (np.isfinite(value) and value > 0):
@@ -218,6 +226,10 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--omega-max", type=_positive, default=300.0, help="[rad/s] (default %(default)s)")
     p.add_argument("--points", type=int, default=600, help="number of frequencies (default %(default)s)")
     p.set_defaults(func=_cmd_frequency_response)
+
+    p = sub.add_parser("build-fmu", help="build the GustSection FMU (same as python build_fmu.py)")
+    p.add_argument("-o", "--out", default="dist/GustSection.fmu", help="output FMU (default %(default)s)")
+    p.set_defaults(func=_cmd_build_fmu)
     return parser
 
 

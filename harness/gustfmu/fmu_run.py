@@ -1,0 +1,256 @@
+"""Drive the GustSection FMU with fmpy.
+
+:class:`FmuSession` holds one FMU instance (fmpy's ``FMU2Slave``) and runs any number
+of simulations on it, resetting it between runs: parameters are set before
+initialisation, the gust input is held over each communication step, every status
+and log message is checked. :func:`simulate_fmu_checked` is fmpy's ``simulate_fmu``
+with the checks a plain call lacks: a result that ends before its stop time (the FMU
+discarded a step) raises :class:`FmuSimulationError` with the FMU's messages.
+"""
+
+from __future__ import annotations
+
+import shutil
+import tempfile
+from ctypes import byref
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+from fmpy import calloc, extract, free, read_model_description, simulate_fmu
+from fmpy.fmi1 import FMICallException
+from fmpy.fmi2 import (
+    FMU2Slave,
+    fmi2CallbackAllocateMemoryTYPE,
+    fmi2CallbackFreeMemoryTYPE,
+    fmi2CallbackFunctions,
+    fmi2CallbackLoggerTYPE,
+)
+
+__all__ = ["LogMessage", "FmuSimulationError", "FmuResult", "FmuSession", "simulate_fmu_checked"]
+
+_STATUS = ["ok", "warning", "discard", "error", "fatal", "pending"]
+
+
+@dataclass(frozen=True)
+class LogMessage:
+    """One message the FMU logged."""
+
+    status: str
+    category: str
+    message: str
+
+    def __str__(self) -> str:
+        return f"[{self.status}] {self.message}"
+
+
+class FmuSimulationError(RuntimeError):
+    """The FMU refused a call or stopped early; ``messages`` holds what it logged."""
+
+    def __init__(self, what: str, messages: list[LogMessage]) -> None:
+        errors = [m.message for m in messages if m.status in ("error", "fatal", "discard")]
+        super().__init__(what + (": " + "; ".join(errors) if errors else ""))
+        self.messages = messages
+
+
+@dataclass(frozen=True)
+class FmuResult:
+    """Outputs at the communication points ``time`` (``time[0]`` = start)."""
+
+    time: np.ndarray
+    outputs: dict[str, np.ndarray]
+    messages: list[LogMessage] = field(default_factory=list)
+
+    def __getitem__(self, name: str) -> np.ndarray:
+        return self.outputs[name]
+
+
+def _make_logger(sink: list[LogMessage]):
+    def log(_env: Any, _name: bytes, status: int, category: bytes, message: bytes) -> None:
+        label = _STATUS[status] if 0 <= status < len(_STATUS) else str(status)
+        sink.append(LogMessage(label, (category or b"").decode(errors="replace"), (message or b"").decode(errors="replace")))
+
+    return log
+
+
+class FmuSession:
+    """One instance of an FMU with a ``w_G`` input, driven step by step.
+
+    Parameters
+    ----------
+    fmu : path
+        The FMU file.
+    outputs : sequence of str
+        Outputs to record (default ``h, alpha, beta``).
+
+    Examples
+    --------
+    A step gust of 1 m/s for one second at 20 m/s::
+
+        with FmuSession(ensure_fmu()) as fmu:
+            result = fmu.simulate(np.ones(1000), 1e-3, {"U": 20.0})
+        result["h"][-1]
+    """
+
+    def __init__(self, fmu: str | Path, outputs: tuple[str, ...] = ("h", "alpha", "beta")) -> None:
+        self.path = Path(fmu)
+        self.model_description = read_model_description(str(self.path))
+        self.variables = {v.name: v for v in self.model_description.modelVariables}
+        unknown = [name for name in outputs if name not in self.variables]
+        if unknown:
+            raise ValueError(f"unknown output(s) {unknown}; the FMU has {list(self.variables)}")
+        self.output_names = tuple(outputs)
+        self._tmp = tempfile.mkdtemp(prefix="gustfmu_")  # plain ASCII path (non-ASCII crashes instantiate)
+        self._unzipdir = extract(str(self.path), unzipdir=self._tmp)
+        self.messages: list[LogMessage] = []
+        self._callbacks = fmi2CallbackFunctions()
+        self._callbacks.logger = fmi2CallbackLoggerTYPE(_make_logger(self.messages))
+        self._callbacks.allocateMemory = fmi2CallbackAllocateMemoryTYPE(calloc)
+        self._callbacks.freeMemory = fmi2CallbackFreeMemoryTYPE(free)
+        cs = self.model_description.coSimulation
+        self._fmu = FMU2Slave(
+            guid=self.model_description.guid,
+            unzipDirectory=self._unzipdir,
+            modelIdentifier=cs.modelIdentifier,
+            instanceName="gustfmu",
+        )
+        self._fmu.instantiate(callbacks=self._callbacks, loggingOn=True)
+        self._fresh = True
+        self._vr_input = self.variables["w_G"].valueReference
+        self._vr_outputs = [self.variables[n].valueReference for n in self.output_names]
+
+    # ----------------------------------------------------------------- plumbing
+    @property
+    def fmu(self) -> FMU2Slave:
+        """The underlying fmpy instance (for state get/set and other low-level calls)."""
+        return self._fmu
+
+    def _apply(self, start_values: dict[str, Any]) -> None:
+        for name, value in start_values.items():
+            var = self.variables.get(name)
+            if var is None or var.causality != "parameter":
+                valid = [v.name for v in self.model_description.modelVariables if v.causality == "parameter"]
+                raise ValueError(f"unknown parameter {name!r}; valid names: {', '.join(valid)}")
+            if var.type == "Boolean":
+                self._fmu.setBoolean([var.valueReference], [bool(value)])
+            else:
+                self._fmu.setReal([var.valueReference], [float(value)])
+
+    def initialize(self, start_values: dict[str, Any] | None = None) -> None:
+        """Reset (if used before), set parameters, initialise; raises FmuSimulationError on errors."""
+        if not self._fresh:
+            self._fmu.reset()
+        self._fresh = False
+        self.messages.clear()
+        self._apply(start_values or {})
+        self._fmu.setupExperiment(startTime=0.0)
+        self._fmu.enterInitializationMode()
+        self._fmu.exitInitializationMode()
+        errors = [m for m in self.messages if m.status in ("error", "fatal")]
+        if errors:
+            raise FmuSimulationError("initialisation failed", list(self.messages))
+
+    def outputs(self) -> list[float]:
+        """Current values of the recorded outputs."""
+        return self._fmu.getReal(self._vr_outputs)
+
+    def step(self, time: float, dt: float, w_G: float) -> None:
+        """One communication step from ``time`` with ``w_G`` held; raises FmuSimulationError."""
+        self._fmu.setReal([self._vr_input], [float(w_G)])
+        try:
+            self._fmu.doStep(time, dt)
+        except FMICallException as exc:
+            raise FmuSimulationError(f"step at t = {time:.9g} s refused ({exc})", list(self.messages)) from None
+
+    def simulate(
+        self, w_G: np.ndarray, dt: float | np.ndarray, start_values: dict[str, Any] | None = None
+    ) -> FmuResult:
+        """Run from rest with ``w_G[k]`` held over step ``k``.
+
+        Parameters
+        ----------
+        w_G : array_like, shape (N,)
+            Held input of each step [m/s].
+        dt : float or array_like of shape (N,)
+            Communication step(s) [s].
+        start_values : dict, optional
+            Parameters to set before initialisation.
+
+        Returns
+        -------
+        FmuResult
+            N + 1 communication points from t = 0.
+        """
+        w = np.asarray(w_G, dtype=float)
+        if np.ndim(dt) == 0:
+            steps = np.full(w.shape, float(dt))
+            time = np.arange(w.size + 1) * float(dt)
+        else:
+            steps = np.asarray(dt, dtype=float)
+            if steps.shape != w.shape:
+                raise ValueError(f"`dt` has shape {steps.shape}; it must be a number or have the shape of `w_G`, {w.shape}")
+            time = np.concatenate([[0.0], np.cumsum(steps)])
+        if not np.all(np.isfinite(steps) & (steps > 0)):
+            raise ValueError("every communication step `dt` must be finite and > 0")
+        self.initialize(start_values)
+        out = np.empty((w.size + 1, len(self._vr_outputs)))
+        out[0] = self.outputs()
+        for k in range(w.size):
+            self.step(time[k], steps[k], w[k])
+            out[k + 1] = self.outputs()
+        self._fmu.terminate()
+        return FmuResult(time, dict(zip(self.output_names, out.T)), list(self.messages))
+
+    def close(self) -> None:
+        """Free the instance and remove the extracted files."""
+        if self._fmu is not None:
+            self._fmu.freeInstance()
+            self._fmu = None
+        shutil.rmtree(self._tmp, ignore_errors=True)
+
+    def __enter__(self) -> FmuSession:
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        self.close()
+
+
+def simulate_fmu_checked(
+    fmu: str | Path,
+    time: np.ndarray,
+    w_G: np.ndarray,
+    start_values: dict[str, Any] | None = None,
+    outputs: tuple[str, ...] = ("h", "alpha", "beta"),
+) -> FmuResult:
+    """fmpy's ``simulate_fmu`` over the grid ``time`` with the input table ``(time, w_G)``.
+
+    fmpy holds, over each step, the input interpolated at the step's left end, so
+    ``w_G[k]`` is held from ``time[k]`` to ``time[k + 1]``. ``time`` must be uniform.
+
+    Raises
+    ------
+    FmuSimulationError
+        If the result ends before ``time[-1]`` (fmpy returns such a result silently).
+    """
+    time = np.asarray(time, dtype=float)
+    steps = np.diff(time)
+    if time.size < 2 or not np.allclose(steps, steps[0], rtol=1e-9, atol=0):
+        raise ValueError("`time` must hold at least two uniformly spaced points")
+    table = np.array(list(zip(time, np.asarray(w_G, dtype=float))), dtype=[("time", float), ("w_G", float)])
+    messages: list[LogMessage] = []
+    result = simulate_fmu(
+        str(fmu),
+        start_time=float(time[0]),
+        stop_time=float(time[-1]),
+        output_interval=float(steps[0]),
+        input=table,
+        output=list(outputs),
+        start_values=dict(start_values or {}),
+        debug_logging=True,
+        logger=_make_logger(messages),
+    )
+    end = float(result["time"][-1])
+    if end < time[-1] - 0.5 * steps[0]:
+        raise FmuSimulationError(f"the FMU stopped at t = {end:.9g} s before the stop time {time[-1]:.9g} s", messages)
+    return FmuResult(np.asarray(result["time"]), {n: np.asarray(result[n]) for n in outputs}, messages)
