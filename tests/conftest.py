@@ -9,6 +9,9 @@ import pytest
 
 from gustfmu_physics.parameters import SectionParameters
 
+#: Scripts run as separate processes by the tests, not test modules.
+collect_ignore = ["scripts"]
+
 
 def random_section(rng: np.random.Generator) -> SectionParameters:
     """A random, physically valid section (rejection-sampled for a positive definite mass matrix)."""

@@ -3,7 +3,10 @@
 from __future__ import annotations
 
 import re
+import subprocess
+import sys
 import zipfile
+from pathlib import Path
 from xml.etree import ElementTree
 
 import numpy as np
@@ -49,6 +52,10 @@ def _start_values(params: SectionParameters) -> dict[str, float]:
 # ------------------------------------------------------------------- the build
 def test_fmu_validates(built_fmu):
     assert validate_fmu(str(built_fmu)) == []
+    fmutool = Path(sys.executable).with_name("fmutool")
+    proc = subprocess.run([str(fmutool), "-input", str(built_fmu), "-check"], capture_output=True, text=True, timeout=120)
+    log = proc.stdout + proc.stderr
+    assert proc.returncode == 0 and "seems to be compliant with FMI-2.0" in log and "No semantic error" in log, log
 
 
 def test_model_description_has_units_limits_and_initial_unknowns(built_fmu):

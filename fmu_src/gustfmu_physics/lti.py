@@ -130,11 +130,13 @@ class HeldInputStepper:
 
     .. math::
 
-        \begin{bmatrix} x_{k+1} \\ y_{k+1} \end{bmatrix} =
-        \begin{bmatrix} \Phi & \Gamma \\ C\Phi & C\Gamma + D \end{bmatrix}
+        \begin{bmatrix} x_{k+1} \\ u_k \\ y_{k+1} \end{bmatrix} =
+        \begin{bmatrix} \Phi & \Gamma \\ 0 & 1 \\ C\Phi & C\Gamma + D \end{bmatrix}
         \begin{bmatrix} x_k \\ u_k \end{bmatrix},
 
-    so the outputs at the end of a step see the input held over it.
+    so the outputs at the end of a step see the input held over it, and the result
+    has the layout ``[x; u; y]`` whose head is the next product's operand (an FMU can
+    step between two such buffers without copying).
 
     Parameters
     ----------
@@ -149,9 +151,9 @@ class HeldInputStepper:
     --------
     >>> sys1 = StateSpace(np.array([[-1.0]]), np.array([[1.0]]), np.eye(1), np.zeros((1, 1)))
     >>> stepper = HeldInputStepper(sys1)
-    >>> xy = stepper.step_matrix(np.log(2.0)) @ np.array([0.0, 1.0])
-    >>> xy.round(12).tolist()   # state and output after one step
-    [0.5, 0.5]
+    >>> xuy = stepper.step_matrix(np.log(2.0)) @ np.array([0.0, 1.0])
+    >>> xuy.round(12).tolist()   # state, held input and output after one step
+    [0.5, 1.0, 0.5]
     """
 
     def __init__(self, system: StateSpace, cache_size: int = 4, rtol: float = 1e-9) -> None:
@@ -161,14 +163,17 @@ class HeldInputStepper:
         self._cache: OrderedDict[float, np.ndarray] = OrderedDict()
 
     def step_matrix(self, dt: float) -> np.ndarray:
-        """The ``(n + p) x (n + 1)`` step matrix for step ``dt`` (cached, matched within ``rtol``)."""
+        """The ``(n + 1 + p) x (n + 1)`` step matrix for step ``dt`` (cached, matched within ``rtol``)."""
         for key in self._cache:
             if abs(key - dt) <= self.rtol * max(abs(key), abs(dt)):
                 self._cache.move_to_end(key)
                 return self._cache[key]
         Phi, Gamma = held_input_matrices(self.system.A, self.system.B, dt)
         C, D = self.system.C, self.system.D
-        matrix = np.block([[Phi, Gamma], [C @ Phi, C @ Gamma + D]])
+        n = self.system.n_states
+        hold = np.zeros((1, n + 1))
+        hold[0, n] = 1.0
+        matrix = np.block([[Phi, Gamma], [hold], [C @ Phi, C @ Gamma + D]])
         self._cache[dt] = matrix
         while len(self._cache) > self.cache_size:
             self._cache.popitem(last=False)
@@ -206,7 +211,7 @@ class HeldInputStepper:
         y[0] = self.system.C @ x[0] + self.system.D[:, 0] * u_initial
         Mx, Mu = M[:, :n], M[:, n]
         for k, uk in enumerate(u):
-            xy = Mx @ x[k] + Mu * uk
-            x[k + 1] = xy[:n]
-            y[k + 1] = xy[n:]
+            xuy = Mx @ x[k] + Mu * uk
+            x[k + 1] = xuy[:n]
+            y[k + 1] = xuy[n + 1 :]
         return x, y

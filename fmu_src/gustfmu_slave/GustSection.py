@@ -114,6 +114,39 @@ def add_model_description_details(root: Element, slave: GustSection) -> Element:
     return root
 
 
+def register_variables(slave: Fmi2Slave, output_getter, parameter_setter) -> None:
+    """Register the FMU's variables on ``slave``, with their defaults as attributes.
+
+    ``output_getter(i)`` returns the getter of output number ``i`` (in the order of
+    ``OUTPUT_INFO``); ``parameter_setter(name)`` the setter of a parameter. The
+    benchmark's do-nothing slave registers the same variables through this function.
+    """
+    defaults = SectionParameters()
+    name, (_, text) = next(iter(INPUT_INFO.items()))
+    slave.w_G = 0.0
+    slave.register_variable(
+        Real(name, causality=Fmi2Causality.input, variability=Fmi2Variability.continuous, description=text, start=0.0)
+    )
+    for i, (name, (_, text)) in enumerate(OUTPUT_INFO.items()):
+        slave.register_variable(
+            Real(name, causality=Fmi2Causality.output, variability=Fmi2Variability.continuous,
+                 initial=Fmi2Initial.calculated, description=text, getter=output_getter(i))
+        )
+    for name, (_, text) in PARAMETER_INFO.items():
+        setattr(slave, name, getattr(defaults, name))
+        slave.register_variable(
+            Real(name, causality=Fmi2Causality.parameter, variability=Fmi2Variability.fixed,
+                 initial=Fmi2Initial.exact, description=text, start=getattr(defaults, name),
+                 setter=parameter_setter(name))
+        )
+    for name, (value, text) in OPTION_INFO.items():
+        setattr(slave, name, value)
+        slave.register_variable(
+            Boolean(name, causality=Fmi2Causality.parameter, variability=Fmi2Variability.fixed,
+                    initial=Fmi2Initial.exact, description=text, start=value, setter=parameter_setter(name))
+        )
+
+
 class GustSection(Fmi2Slave):
     """The typical section with control surface (paper Fig. 2) as an FMI 2.0 slave."""
 
@@ -129,56 +162,40 @@ class GustSection(Fmi2Slave):
 
     def __init__(self, **kwargs: Any) -> None:
         super().__init__(**kwargs)
-        defaults = SectionParameters()
         self._explicit: set[str] = set()
         self._parameters_changed = False
         self._fault: str | None = None
         self._stepper: HeldInputStepper | None = None
         self._params: SectionParameters | None = None
+        self._ready = False  # built, no fault, parameters unchanged: do_step's fast path
         self._n = 0
-        self._xu = np.zeros(1)  # [state; held input]
-        self._y = np.zeros(len(OUTPUT_INFO) - 3)
+        self._dt = math.nan
+        self._M = np.zeros((0, 0))
+        # Two buffers [x; u; y] that the step matrix maps into each other; _cur is the
+        # one holding the current communication point.
+        self._bufs = (np.zeros(len(OUTPUT_INFO) - 2), np.zeros(len(OUTPUT_INFO) - 2))
+        self._heads = (self._bufs[0][:1], self._bufs[1][:1])
+        self._tails = (self._bufs[0][1:], self._bufs[1][1:])
+        self._cur = 0
+        self._values = [0.0] * (len(OUTPUT_INFO) - 3)  # linear outputs at the current point, as floats
         self._k = np.zeros(3)  # stiffnesses of the strain energies
 
-        self.w_G = 0.0
-        name, (unit, text) = next(iter(INPUT_INFO.items()))
-        self.register_variable(
-            Real(name, causality=Fmi2Causality.input, variability=Fmi2Variability.continuous, description=text,
-                 start=0.0)
-        )
-        for i, (name, (unit, text)) in enumerate(OUTPUT_INFO.items()):
-            self.register_variable(
-                Real(name, causality=Fmi2Causality.output, variability=Fmi2Variability.continuous,
-                     initial=Fmi2Initial.calculated, description=text, getter=self._output_getter(i))
-            )
-        for name, (unit, text) in PARAMETER_INFO.items():
-            setattr(self, name, getattr(defaults, name))
-            self.register_variable(
-                Real(name, causality=Fmi2Causality.parameter, variability=Fmi2Variability.fixed,
-                     initial=Fmi2Initial.exact, description=text, start=getattr(defaults, name),
-                     setter=self._parameter_setter(name))
-            )
-        for name, (value, text) in OPTION_INFO.items():
-            setattr(self, name, value)
-            self.register_variable(
-                Boolean(name, causality=Fmi2Causality.parameter, variability=Fmi2Variability.fixed,
-                        initial=Fmi2Initial.exact, description=text, start=value,
-                        setter=self._parameter_setter(name))
-            )
+        register_variables(self, self._output_getter, self._parameter_setter)
 
     # ------------------------------------------------------------ variable plumbing
     def _output_getter(self, i: int):
-        n_linear = len(self._y)
+        n_linear = len(self._values)
         if i < n_linear:
-            return lambda: self._y[i]
+            return lambda: self._values[i]
         j = i - n_linear  # strain energy of degree of freedom j
-        return lambda: 0.5 * self._k[j] * self._y[j] * self._y[j]
+        return lambda: 0.5 * self._k[j] * self._values[j] ** 2
 
     def _parameter_setter(self, name: str):
         def setter(value: Any) -> None:
             setattr(self, name, value)
             self._explicit.add(name)
             self._parameters_changed = True
+            self._ready = False
 
         return setter
 
@@ -195,9 +212,14 @@ class GustSection(Fmi2Slave):
         model = build_model(params, model_options(self.hinge_gust_moment, self.printed_gust_moment_sign))
         self._params = params
         self._stepper = HeldInputStepper(model)
-        self._n = model.n_states
-        self._xu = np.zeros(self._n + 1)
-        self._y = model.C @ self._xu[: self._n]
+        n = self._n = model.n_states
+        size = n + 1 + model.C.shape[0]
+        self._bufs = (np.zeros(size), np.zeros(size))  # at rest: x = 0, u = 0, y = 0
+        self._heads = (self._bufs[0][: n + 1], self._bufs[1][: n + 1])
+        self._tails = (self._bufs[0][n + 1 :], self._bufs[1][n + 1 :])
+        self._cur = 0
+        self._values = self._tails[0].tolist()
+        self._dt = math.nan
         self._k = np.diag(params.structural_stiffness_matrix()).copy()
         self._parameters_changed = False
         if params.U > FLUTTER_DEFAULTS["U_start"]:
@@ -217,6 +239,7 @@ class GustSection(Fmi2Slave):
         try:
             self._fault = None
             self._build()
+            self._ready = True
         except ValueError as exc:
             self._fault = f"invalid parameters: {exc}"
             self.log(self._fault, Fmi2Status.error)
@@ -226,43 +249,55 @@ class GustSection(Fmi2Slave):
 
     def do_step(self, current_time: float, step_size: float) -> bool:
         try:
-            if self._fault is not None:
-                self.log(f"t = {current_time:g} s: step refused: {self._fault}", Fmi2Status.error)
-                return False
-            if self._parameters_changed:
-                self.log(
-                    f"t = {current_time:g} s: parameters are fixed; set them before fmi2ExitInitializationMode "
-                    "(or reset the instance)",
-                    Fmi2Status.error,
-                )
-                return False
             u = self.w_G
-            if not math.isfinite(u):
-                self.log(
-                    f"input w_G = {u!r} at t = {current_time:.17g} s is not finite: step discarded, state kept",
-                    Fmi2Status.error,
-                )
-                return False
-            if not (step_size > 0.0 and math.isfinite(step_size)):
-                self.log(f"communication step size {step_size!r} at t = {current_time:g} s must be > 0",
-                         Fmi2Status.error)
-                return False
-            n = self._n
-            self._xu[n] = u
-            xy = self._stepper.step_matrix(step_size) @ self._xu
-            self._xu[:n] = xy[:n]
-            self._y = xy[n:]
+            if not (self._ready and math.isfinite(u) and step_size == self._dt):
+                if not self._check_step(current_time, step_size, u):
+                    return False
+            c = self._cur
+            self._bufs[c][self._n] = u
+            c = self._cur = 1 - c
+            np.dot(self._M, self._heads[1 - c], out=self._bufs[c])
+            self._values = self._tails[c].tolist()
             return True
-        except Exception:
+        except Exception:  # never let an exception reach the binary
             self.log("internal error in do_step: " + traceback.format_exc(limit=3), Fmi2Status.error)
             return False
+
+    def _check_step(self, current_time: float, step_size: float, u: float) -> bool:
+        """do_step's slow path: refuse a step with a message, or fetch a new step matrix."""
+        if self._fault is not None:
+            self.log(f"t = {current_time:g} s: step refused: {self._fault}", Fmi2Status.error)
+            return False
+        if self._parameters_changed:
+            self.log(
+                f"t = {current_time:g} s: parameters are fixed; set them before fmi2ExitInitializationMode "
+                "(or reset the instance)",
+                Fmi2Status.error,
+            )
+            return False
+        if self._stepper is None:
+            self.log(f"t = {current_time:g} s: step before initialisation", Fmi2Status.error)
+            return False
+        if not math.isfinite(u):
+            self.log(
+                f"input w_G = {u!r} at t = {current_time:.17g} s is not finite: step discarded, state kept",
+                Fmi2Status.error,
+            )
+            return False
+        if not (step_size > 0.0 and math.isfinite(step_size)):
+            self.log(f"communication step size {step_size!r} at t = {current_time:g} s must be > 0", Fmi2Status.error)
+            return False
+        self._M = self._stepper.step_matrix(step_size)
+        self._dt = step_size
+        self._ready = True
+        return True
 
     # --------------------------------------------------------------------- state
     def _get_fmu_state(self) -> dict[str, Any]:
         try:
             state = {n: getattr(self, n) for n in (*INPUT_INFO, *PARAMETER_INFO, *OPTION_INFO)}
             state.update(
-                _x=self._xu.tolist(), _y=self._y.tolist(), _explicit=sorted(self._explicit),
+                _point=self._bufs[self._cur].tolist(), _explicit=sorted(self._explicit),
                 _fault=self._fault, _changed=self._parameters_changed,
             )
             return state
@@ -275,13 +310,17 @@ class GustSection(Fmi2Slave):
             for name in (*INPUT_INFO, *PARAMETER_INFO, *OPTION_INFO):
                 setattr(self, name, state[name])
             self._explicit = set(state["_explicit"])
-            if state["_fault"] is None and self._stepper is not None and self._rebuild_needed():
+            if state["_fault"] is None and (self._stepper is None or self._rebuild_needed()):
                 self._build()
             self._fault = state["_fault"]
             self._parameters_changed = state["_changed"]
-            self._xu = np.array(state["_x"], dtype=float)
-            self._y = np.array(state["_y"], dtype=float)
-            self._n = self._xu.size - 1
+            point = np.array(state["_point"], dtype=float)
+            if point.size != self._bufs[0].size:
+                raise ValueError(f"the saved state has {point.size} values; this instance needs {self._bufs[0].size}")
+            self._bufs[self._cur][:] = point
+            self._values = self._tails[self._cur].tolist()
+            self._ready = self._stepper is not None and self._fault is None and not self._parameters_changed
+            self._dt = math.nan
         except Exception:
             self._fault = "could not restore the FMU state: " + traceback.format_exc(limit=3)
             self.log(self._fault, Fmi2Status.error)

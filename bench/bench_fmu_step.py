@@ -1,0 +1,112 @@
+"""Cost of one communication step of GustSection.fmu against pythonfmu's floor.
+
+The floor is a do-nothing pythonfmu slave with the same variables (registered by the
+same function), built in this run. Both FMUs are timed in the same process,
+alternately, through fmpy's ``simulate_fmu`` and through a low-level ``FMU2Slave``
+loop (setReal w_G, doStep, getReal h/alpha/beta); the figures are the medians of
+``--repeats`` runs of ``--steps`` steps. Goal: GustSection <= 1.3 x the floor.
+
+Usage: python bench/bench_fmu_step.py [--steps 20000] [--repeats 5]
+"""
+
+from __future__ import annotations
+
+import argparse
+import shutil
+import statistics
+import tempfile
+import time
+from pathlib import Path
+
+import numpy as np
+from fmpy import extract, read_model_description, simulate_fmu
+from fmpy.fmi2 import FMU2Slave
+
+import gustfmu_physics
+import gustfmu_slave
+from gustfmu.fmu_build import build_fmu
+
+FLOOR_SLAVE = '''"""Do-nothing slave with GustSection's variables: pythonfmu's floor."""
+from pythonfmu import Fmi2Slave
+
+from GustSection import register_variables
+
+
+def _zero():
+    return 0.0
+
+
+class GustSectionFloor(Fmi2Slave):
+    def __init__(self, **kwargs):
+        super().__init__(**kwargs)
+        register_variables(self, lambda i: _zero, lambda name: lambda value: setattr(self, name, value))
+
+    def do_step(self, current_time, step_size):
+        return True
+'''
+
+
+def build_floor(folder: Path) -> Path:
+    from pythonfmu.builder import FmuBuilder
+
+    folder = folder / "floor"
+    folder.mkdir()
+    script = folder / "GustSectionFloor.py"
+    script.write_text(FLOOR_SLAVE)
+    # next to the floor's script, so that pythonfmu's builder imports it from there
+    shutil.copy2(gustfmu_slave.SLAVE_SCRIPT, folder / "GustSection.py")
+    return FmuBuilder.build_FMU(
+        script, dest=folder, project_files=[folder / "GustSection.py", Path(gustfmu_physics.__file__).parent]
+    )
+
+
+def time_simulate_fmu(fmu: Path, steps: int, dt: float) -> float:
+    t = np.arange(steps + 1) * dt
+    table = np.array(list(zip(t, np.sin(20 * t))), dtype=[("time", float), ("w_G", float)])
+    start = time.perf_counter()
+    simulate_fmu(str(fmu), stop_time=steps * dt, output_interval=dt, input=table, output=["h", "alpha", "beta"])
+    return (time.perf_counter() - start) / steps
+
+
+def time_low_level(fmu: Path, steps: int, dt: float) -> float:
+    md = read_model_description(str(fmu))
+    vr = {v.name: v.valueReference for v in md.modelVariables}
+    with tempfile.TemporaryDirectory() as tmp:
+        slave = FMU2Slave(guid=md.guid, unzipDirectory=extract(str(fmu), tmp),
+                          modelIdentifier=md.coSimulation.modelIdentifier, instanceName="bench")
+        slave.instantiate()
+        slave.setupExperiment(startTime=0.0)
+        slave.enterInitializationMode()
+        slave.exitInitializationMode()
+        w_in, outs = [vr["w_G"]], [vr["h"], vr["alpha"], vr["beta"]]
+        start = time.perf_counter()
+        for k in range(steps):
+            slave.setReal(w_in, [0.001 * (k % 7)])
+            slave.doStep(k * dt, dt)
+            slave.getReal(outs)
+        elapsed = time.perf_counter() - start
+        slave.terminate()
+        slave.freeInstance()
+    return elapsed / steps
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--steps", type=int, default=20000)
+    parser.add_argument("--repeats", type=int, default=9)
+    args = parser.parse_args()
+    dt = 1e-3
+    with tempfile.TemporaryDirectory() as tmp:
+        tmp = Path(tmp)
+        fmus = {"GustSection": build_fmu(tmp / "GustSection.fmu"), "floor": build_floor(tmp)}
+        for label, timer in (("simulate_fmu", time_simulate_fmu), ("FMU2Slave loop", time_low_level)):
+            samples: dict[str, list[float]] = {name: [] for name in fmus}
+            for _ in range(args.repeats):
+                for name, fmu in fmus.items():  # alternate, so load changes hit both
+                    samples[name].append(timer(fmu, args.steps, dt))
+            full, floor = (statistics.median(samples[n]) * 1e6 for n in ("GustSection", "floor"))
+            print(f"{label:15s}: GustSection {full:6.2f} us/step, floor {floor:6.2f} us/step, ratio {full / floor:.3f}")
+
+
+if __name__ == "__main__":
+    main()
