@@ -22,7 +22,7 @@ from functools import cached_property
 import numpy as np
 from scipy import linalg
 
-__all__ = ["StateSpace", "HeldInputStepper", "held_input_matrices"]
+__all__ = ["StateSpace", "HeldInputStepper", "held_input_matrices", "first_order_hold_response"]
 
 
 @dataclass(frozen=True)
@@ -121,6 +121,44 @@ def held_input_matrices(A: np.ndarray, B: np.ndarray, dt: float) -> tuple[np.nda
     aug[:n, n:] = B
     E = linalg.expm(aug * dt)
     return E[:n, :n].copy(), E[:n, n:].copy()
+
+
+def first_order_hold_response(system: StateSpace, u: np.ndarray, dt: float) -> np.ndarray:
+    """Outputs at ``t_k = k dt`` for an input interpolated linearly between its samples.
+
+    Exact for a piecewise-linear input (a first-order hold), from rest. Each step uses
+    ``expm([[A, B, 0], [0, 0, 1], [0, 0, 0]] dt)``, which maps ``[x; u_k; r]`` with the
+    slope ``r = (u_{k+1} - u_k) / dt`` to ``[x_{k+1}; u_{k+1}; r]``.
+
+    Parameters
+    ----------
+    system : StateSpace
+    u : array_like, shape (N + 1,)
+        Input samples.
+    dt : float
+
+    Returns
+    -------
+    ndarray, shape (N + 1, p)
+
+    Examples
+    --------
+    >>> integrator = StateSpace(np.zeros((1, 1)), np.ones((1, 1)), np.eye(1), np.zeros((1, 1)))
+    >>> first_order_hold_response(integrator, np.array([0.0, 1.0, 2.0]), 1.0)[:, 0].tolist()
+    [0.0, 0.5, 2.0]
+    """
+    u = np.asarray(u, dtype=float)
+    n = system.n_states
+    aug = np.zeros((n + 2, n + 2))
+    aug[:n, :n] = system.A
+    aug[:n, n] = system.B[:, 0]
+    aug[n, n + 1] = 1.0
+    E = linalg.expm(aug * dt)
+    Phi, G0, G1 = E[:n, :n], E[:n, n], E[:n, n + 1]
+    x = np.zeros((u.size, n))
+    for k in range(u.size - 1):
+        x[k + 1] = Phi @ x[k] + G0 * u[k] + G1 * (u[k + 1] - u[k]) / dt
+    return x @ system.C.T + np.outer(u, system.D[:, 0])
 
 
 class HeldInputStepper:

@@ -9,7 +9,9 @@ from __future__ import annotations
 
 import argparse
 import json
+import os
 import sys
+from pathlib import Path
 from collections.abc import Sequence
 from typing import Any, NoReturn
 
@@ -30,6 +32,7 @@ from gustfmu_physics.parameters import ModelOptions
 from gustfmu_physics.conventions import CONVENTIONS, get_convention
 
 from .configuration import apply_settings, parse_settings, parse_sweep
+from .fmu_run import FmuSimulationError
 
 __all__ = ["main"]
 
@@ -197,6 +200,131 @@ def _cmd_build_fmu(args: argparse.Namespace) -> int:
     return 0
 
 
+def _fmu_path(args: argparse.Namespace) -> Path:
+    """The FMU to use: --fmu, else $GUSTFMU_FMU, else the user cache; built if missing or stale."""
+    from .fmu_build import ensure_fmu
+
+    if args.fmu:
+        path = Path(args.fmu)
+    elif os.environ.get("GUSTFMU_FMU"):
+        path = Path(os.environ["GUSTFMU_FMU"])
+    else:
+        cache = Path(os.environ.get("XDG_CACHE_HOME") or Path.home() / ".cache")
+        path = cache / "gustfmu" / "GustSection.fmu"
+    return ensure_fmu(path)
+
+
+def _study(args: argparse.Namespace):
+    from .fmu_run import FmuSession
+    from .paper import fmu_outputs
+    from .study import GustStudy, StudyConfig
+
+    params, gust = apply_settings(parse_settings(args.set))
+    config = StudyConfig(params, gust, args.convention, args.response, not args.no_hinge_gust_moment, args.step)
+    session = FmuSession(_fmu_path(args), outputs=fmu_outputs)
+    return GustStudy(config, session), session
+
+
+def _peak_json(study, peak) -> dict[str, Any]:
+    """The keys ``mft`` and ``one-minus-cosine`` share: the FMU's peak and the configuration."""
+    e = peak.energy
+    return {
+        "response": study.config.response,
+        "peak": peak.value,
+        "tau_peak": peak.time,
+        "time_unit": study.config.convention.time_unit,
+        "energy": {"h": e["E_h"], "alpha": e["E_alpha"], "beta": e["E_beta"]},
+        "parameters": study.config.params.as_dict(),
+        "gust": study.config.gust.as_dict(),
+    }
+
+
+def _cmd_mft(args: argparse.Namespace) -> int:
+    if args.tau0 is not None and not (np.isfinite(args.tau0) and args.tau0 > 0):
+        raise UsageError(f"--tau0 {args.tau0!r} must be a finite number > 0")
+    study, session = _study(args)
+    try:
+        result = study.mft(args.tau0)
+    finally:
+        session.close()
+    d = result.design
+    out = {"convention": study.config.convention.name, "sigma_hy": d.sigma_hy, "K": d.K, "tau0": d.tau0, "R": d.R}
+    out.update(_peak_json(study, result.peak))
+    if args.json:
+        print(json.dumps(out))
+    else:
+        u = out["time_unit"]
+        print(f"matched filter theory ({out['convention']} convention), response {args.response}:")
+        print(f"  sigma_hy = {d.sigma_hy:.6g}, K = {d.K:.6g} (tau0 = {d.tau0:g} {u}, {d.energy_fraction:.4%} of the energy)")
+        print(f"  FMU peak {result.peak.value:.6g} at {result.peak.time:.6g} {u}; R = sigma_wg = {d.R:.6g}")
+        print("  strain energies at the peak [J/m]: " + ", ".join(f"{k} {v:.4g}" for k, v in out["energy"].items()))
+    return 0
+
+
+def _cmd_one_minus_cosine(args: argparse.Namespace) -> int:
+    plain = args.H is not None or args.peak_velocity is not None
+    if plain and (args.H is None or args.peak_velocity is None):
+        raise UsageError("--H and --peak-velocity go together (a plain 1-cos gust of that peak velocity and gradient distance)")
+    if args.n is not None and not (np.isfinite(args.n) and args.n > 0):
+        raise UsageError(f"--n {args.n!r} must be a finite number > 0")
+    study, session = _study(args)
+    try:
+        if plain:
+            result = study.plain_one_minus_cosine(args.peak_velocity, args.H)
+            out = {"convention": study.config.convention.name, "H": args.H, "peak_velocity": args.peak_velocity}
+        else:
+            R = study.matched_filter(args.tau0).R
+            result = study.one_minus_cosine(args.n, R * R) if args.n is not None else study.tune_n(R * R)
+            out = {"convention": study.config.convention.name, "n_tuned": result.n, "R": R}
+            out["x_prime_energy"] = study.pre_image_energy(result.n, result.amplitude)
+            out["peak_per_unit_x_prime"] = result.peak.value / np.sqrt(out["x_prime_energy"])
+    finally:
+        session.close()
+    out["n"] = result.n
+    out.update(_peak_json(study, result.peak))
+    if args.json:
+        print(json.dumps(out))
+    else:
+        what = "plain" if plain else ("tuned" if args.n is None else "given")
+        print(f"{what} one-minus-cosine gust ({out['convention']} convention), n = {result.n:.6g} chords, "
+              f"peak gust velocity {2 * result.amplitude:.6g} m/s:")
+        print(f"  FMU peak {args.response} {result.peak.value:.6g} at {result.peak.time:.6g} {out['time_unit']}")
+        if "x_prime_energy" in out:
+            print(f"  pre-image energy ||x'||^2 = {out['x_prime_energy']:.6g}; peak per unit ||x'|| = {out['peak_per_unit_x_prime']:.6g}")
+        print("  strain energies at the peak [J/m]: " + ", ".join(f"{k} {v:.4g}" for k, v in out["energy"].items()))
+    return 0
+
+
+def _cmd_simulate(args: argparse.Namespace) -> int:
+    from .fmu_run import FmuSession
+    from .gust_csv import read_gust_csv, write_response_csv
+
+    params, _ = apply_settings(parse_settings(args.set))
+    time, w = read_gust_csv(args.gust)
+    start = dict(params.as_dict())
+    start["hinge_gust_moment"] = not args.no_hinge_gust_moment
+    start["printed_gust_moment_sign"] = args.printed_gust_moment_sign
+    with FmuSession(_fmu_path(args), outputs=("h", "alpha", "beta")) as session:
+        result = session.simulate(w[:-1], np.diff(time), start)
+    path = write_response_csv(args.out, time, result.outputs)
+    print(f"wrote {path}: {time.size} rows, t = {time[0]:g} .. {time[-1]:g} s")
+    return 0
+
+
+def _cmd_paper(args: argparse.Namespace) -> int:
+    from .paper import conventions_from_option, run_paper
+
+    if args.jobs is not None and args.jobs < 1:
+        raise UsageError(f"--jobs {args.jobs!r} must be >= 1")
+    params, gust = apply_settings(parse_settings(args.set))
+    results = run_paper(args.out, conventions_from_option(args.convention), args.jobs, args.fmu, params, gust)
+    failed = [c for c in results["checks"] if not c["passed"]]
+    for c in failed:
+        print(f"gustfmu: self-check failed: {c['name']}: {c['detail']}", file=sys.stderr)
+    print(f"{len(results['checks']) - len(failed)} of {len(results['checks'])} self-checks passed; report: {Path(args.out) / 'report.md'}")
+    return 1 if failed else 0
+
+
 def _positive(text: str) -> float:
     value = float(text)
     if not (np.isfinite(value) and value > 0):
@@ -227,6 +355,42 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--points", type=int, default=600, help="number of frequencies (default %(default)s)")
     p.set_defaults(func=_cmd_frequency_response)
 
+    p = sub.add_parser("paper", help="the main job: the paper's results (Figs 3a-8), report.md, results.json")
+    p.add_argument("--out", default="paper-results", help="output folder (default %(default)s)")
+    p.add_argument("--convention", choices=("both", *CONVENTIONS), default="both", help="default: both")
+    p.add_argument("--jobs", type=int, default=None, help="worker processes (default: all cores)")
+    p.add_argument("--fmu", default=None, help="FMU to use (default OUT/GustSection.fmu, built if missing or stale)")
+    p.add_argument("--set", metavar="NAME=VALUE", action="append", default=[], help="override a parameter (repeatable)")
+    p.set_defaults(func=_cmd_paper)
+
+    for name, func, text in (
+        ("mft", _cmd_mft, "matched filter theory: worst-case gust and the FMU's response to it"),
+        ("one-minus-cosine", _cmd_one_minus_cosine, "tuned (or given) one-minus-cosine gust through the FMU"),
+    ):
+        p = sub.add_parser(name, help=text)
+        p.add_argument("--json", action="store_true", help="print one JSON object")
+        p.add_argument("--set", metavar="NAME=VALUE", action="append", default=[], help="override a parameter (repeatable)")
+        _add_convention(p)
+        p.add_argument("--response", choices=("h", "alpha", "beta"), default="h", help="response to maximise (default h)")
+        p.add_argument("--tau0", type=float, default=None, help="shift of eq (4) in working time (default: 80 tau under paper; 99.9%% of the energy under consistent)")
+        p.add_argument("--step", type=_positive, default=None, help="communication step in working time (default 0.025 tau / 2 ms)")
+        p.add_argument("--no-hinge-gust-moment", action="store_true", help="leave out M_beta^G (eq 34)")
+        p.add_argument("--fmu", default=None, help="FMU to use (default $GUSTFMU_FMU or ~/.cache/gustfmu/GustSection.fmu)")
+        p.set_defaults(func=func)
+        if name == "one-minus-cosine":
+            p.add_argument("--n", type=float, default=None, help="gradient distance in chords (default: tuned)")
+            p.add_argument("--H", type=_positive, default=None, help="plain gust: gradient distance [m] (with --peak-velocity)")
+            p.add_argument("--peak-velocity", type=float, default=None, help="plain gust: peak velocity [m/s]")
+
+    p = sub.add_parser("simulate", help="run a gust history (CSV: time, w_G) through the FMU")
+    p.add_argument("--gust", required=True, help="input CSV with columns time [s], w_G [m/s]")
+    p.add_argument("--out", required=True, help="output CSV: time, h, alpha, beta")
+    p.add_argument("--set", metavar="NAME=VALUE", action="append", default=[], help="override a parameter (repeatable)")
+    p.add_argument("--no-hinge-gust-moment", action="store_true", help="leave out M_beta^G (eq 34)")
+    p.add_argument("--printed-gust-moment-sign", action="store_true", help="eq (30) with its printed sign")
+    p.add_argument("--fmu", default=None, help="FMU to use (default $GUSTFMU_FMU or ~/.cache/gustfmu/GustSection.fmu)")
+    p.set_defaults(func=_cmd_simulate)
+
     p = sub.add_parser("build-fmu", help="build the GustSection FMU (same as python build_fmu.py)")
     p.add_argument("-o", "--out", default="dist/GustSection.fmu", help="output FMU (default %(default)s)")
     p.set_defaults(func=_cmd_build_fmu)
@@ -241,6 +405,12 @@ def main(argv: Sequence[str] | None = None) -> int:
     except (UsageError, ValueError) as exc:
         print(f"gustfmu: error: {exc}", file=sys.stderr)
         return 2
+    except FmuSimulationError as exc:
+        print(f"gustfmu: the FMU failed: {exc}", file=sys.stderr)
+        return 1
+    except KeyboardInterrupt:
+        print("gustfmu: interrupted", file=sys.stderr)
+        return 130
 
 
 if __name__ == "__main__":  # pragma: no cover

@@ -81,3 +81,75 @@ def plot_frequency_response(
     ax.legend()
     fig.tight_layout()
     return fig
+
+
+def plot_one_minus_cosine_profile(time: np.ndarray, gust: np.ndarray, n: float, unit: str) -> plt.Figure:
+    """Fig. 5: the tuned one-minus-cosine gust profile."""
+    fig, ax = plt.subplots(figsize=(6.4, 3.6))
+    ax.plot(time, gust)
+    ax.set_xlabel(f"time [{unit}]")
+    ax.set_ylabel("w_G [m/s]")
+    ax.set_title(f"One-minus-cosine gust, n = {n:.3f} chords (paper Fig. 5)")
+    ax.grid(True, alpha=0.3)
+    fig.tight_layout()
+    return fig
+
+
+def plot_gradient_sweep(n: np.ndarray, peaks: np.ndarray, tuned_n: float, tuned_peak: float, response: str) -> plt.Figure:
+    """Fig. 6: peak response to the equal-energy 1-cos gust against its gradient distance."""
+    fig, ax = plt.subplots(figsize=(6.4, 4.0))
+    ax.plot(n, peaks, "o-", ms=3)
+    ax.plot([tuned_n], [tuned_peak], "r*", ms=12, label=f"tuned n = {tuned_n:.3f}")
+    ax.set_xlabel("gust gradient distance n [chords]")
+    ax.set_ylabel(f"max |{response}|")
+    ax.set_title("One-minus-cosine response against gradient distance (paper Fig. 6)")
+    ax.grid(True, alpha=0.3)
+    ax.legend()
+    fig.tight_layout()
+    return fig
+
+
+def plot_gust_responses(
+    mft_time: np.ndarray,
+    x: np.ndarray,
+    w_g: np.ndarray,
+    mft_response: np.ndarray,
+    cos_time: np.ndarray,
+    cos_gust: np.ndarray,
+    cos_response: np.ndarray,
+    tau0: float,
+    unit: str,
+    response: str,
+) -> plt.Figure:
+    """Fig. 7: matched excitation, critical gust, 1-cos gust and the responses."""
+    fig, (ax_g, ax_r) = plt.subplots(2, 1, figsize=(6.4, 6.4), sharex=True)
+    ax_g.plot(mft_time, w_g, label="critical gust profile w_g [m/s]")
+    ax_g.plot(mft_time, x, label="matched excitation x")
+    ax_g.plot(cos_time + tau0 - cos_time[np.argmax(np.abs(cos_response))], cos_gust, label="tuned 1-cos gust [m/s] (shifted)")
+    ax_r.plot(mft_time, mft_response, label="MFT response")
+    ax_r.plot(cos_time + tau0 - cos_time[np.argmax(np.abs(cos_response))], cos_response, label="1-cos response (shifted)")
+    ax_r.axvline(tau0, color="gray", ls=":")
+    ax_r.set_xlabel(f"time [{unit}]")
+    ax_r.set_ylabel(response)
+    ax_g.set_title("Gust profiles and responses (paper Fig. 7)")
+    for ax in (ax_g, ax_r):
+        ax.grid(True, alpha=0.3)
+        ax.legend(fontsize=8)
+    fig.tight_layout()
+    return fig
+
+
+def plot_energies(omega_beta: np.ndarray, mft: dict[str, np.ndarray], cos: dict[str, np.ndarray]) -> plt.Figure:
+    """Fig. 8: strain energies at the time of maximum response against omega_beta."""
+    fig, ax = plt.subplots(figsize=(6.4, 4.4))
+    for (name, values), color in zip(mft.items(), ("C0", "C1", "C2")):
+        ax.plot(omega_beta, values, "o-", ms=3, color=color, label=f"MFT {name}")
+        ax.plot(omega_beta, cos[name], "s--", ms=3, color=color, label=f"1-cos {name}")
+    ax.set_yscale("log")
+    ax.set_xlabel("omega_beta [rad/s]")
+    ax.set_ylabel("energy at maximum response [J/m]")
+    ax.set_title("Energy of maximum response (paper Fig. 8)")
+    ax.grid(True, which="both", alpha=0.3)
+    ax.legend(fontsize=8, ncol=2)
+    fig.tight_layout()
+    return fig

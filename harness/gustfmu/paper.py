@@ -1,0 +1,396 @@
+"""The main job: the paper's results (Figs 3a-8), under both conventions, with self-checks.
+
+:func:`run_paper` builds the FMU if it is missing or stale, computes the flutter
+results (in-process physics, they do not depend on the gust conventions), and runs
+every gust response on the FMU in parallel worker processes (one FMU instance per
+worker; the parent process never loads the FMU). It writes PNG figures,
+``results.json`` and ``report.md`` to the output folder and returns the results with
+the self-checks, which the command line turns into its exit status.
+"""
+
+from __future__ import annotations
+
+import atexit
+import json
+import multiprocessing
+import os
+import sys
+import time
+from collections.abc import Callable
+from concurrent.futures import ProcessPoolExecutor, as_completed
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+from scipy import optimize
+
+from gustfmu_physics.conventions import CONVENTIONS, get_convention
+from gustfmu_physics.flutter import find_flutter, flutter_exact_theodorsen, flutter_sweep, modal_branches
+from gustfmu_physics.frequency import transfer_function
+from gustfmu_physics.parameters import GustParameters, ModelOptions, SectionParameters
+from gustfmu_physics.vonkarman import von_karman_psd
+
+from . import figures
+from .fmu_build import ensure_fmu
+from .fmu_run import FmuSession
+from .matched_filter import sigma_frequency, sigma_impulse
+from .study import GustStudy, StudyConfig
+
+__all__ = ["PUBLISHED", "SWEEP", "run_paper", "fmu_outputs"]
+
+#: The paper's published statements, by key.
+PUBLISHED: dict[str, Any] = {
+    "flutter_speed_2dof": 137.0,
+    "lowest_flutter_omega_beta": 20.0,
+    "flutter_free_above_omega_beta": 55.0,
+    "mft_peak": 0.0167,
+    "tau0": 80.0,
+    "n_tuned": 1.1,
+    "energy_ratio_h": 2.0,
+}
+
+#: The sweeps: omega_beta for Fig. 3a and for Fig. 8 (its flutter-free part), and the
+#: gradient distances of Fig. 6.
+SWEEP: dict[str, np.ndarray] = {
+    "flutter_omega_beta": np.arange(5.0, 121.0, 5.0),
+    "energy_omega_beta": np.arange(56.0, 121.0, 4.0),
+    "n": np.round(np.arange(0.1, 4.01, 0.1), 10),
+}
+
+#: The FMU outputs a study records.
+fmu_outputs = ("h", "alpha", "beta", "E_h", "E_alpha", "E_beta")
+
+_SESSION: FmuSession | None = None
+
+
+# ------------------------------------------------------------- worker processes
+def _init_worker(fmu: str) -> None:
+    global _SESSION
+    _SESSION = FmuSession(fmu, outputs=fmu_outputs)
+    atexit.register(_SESSION.close)
+
+
+def _study(convention: str, params: dict[str, float], gust: dict[str, float], response: str) -> GustStudy:
+    assert _SESSION is not None
+    config = StudyConfig(SectionParameters(**params), GustParameters(**gust), convention, response)
+    return GustStudy(config, _SESSION)
+
+
+def _energies(peak_energy: dict[str, float]) -> dict[str, float]:
+    return {"h": peak_energy["E_h"], "alpha": peak_energy["E_alpha"], "beta": peak_energy["E_beta"]}
+
+
+def _task_detail(convention: str, params: dict[str, float], gust: dict[str, float], response: str) -> dict[str, Any]:
+    """Everything at one omega_beta: MFT, the n sweep, the tuned gust, the fair comparison."""
+    study = _study(convention, params, gust, response)
+    mft = study.mft()
+    d = mft.design
+    sigmas = {"lyapunov": d.sigma_hy, "impulse": sigma_impulse(study.system), "frequency": sigma_frequency(study.system)}
+    energy = d.R**2
+    sweep = study.sweep_n(SWEEP["n"], energy)
+    peaks = np.array([r.peak.value for r in sweep])
+    i = int(np.argmax(peaks))
+    bracket = (float(SWEEP["n"][max(i - 1, 0)]), float(SWEEP["n"][min(i + 1, len(sweep) - 1)]))
+    tuned = study.tune_n(energy, bracket)
+    x_prime = study.pre_image_energy(tuned.n, tuned.amplitude)
+    out: dict[str, Any] = {
+        "mft": {
+            "sigma_hy": sigmas,
+            "K": d.K,
+            "tau0": d.tau0,
+            "energy_fraction": d.energy_fraction,
+            "peak": mft.peak.value,
+            "tau_peak": mft.peak.time,
+            "R": d.R,
+            "energy": _energies(mft.peak.energy),
+        },
+        "one_minus_cosine": {
+            "n_tuned": tuned.n,
+            "peak": tuned.peak.value,
+            "tau_peak": tuned.peak.time,
+            "peak_gust_velocity": 2 * tuned.amplitude,
+            "gust_energy": tuned.energy,
+            "energy": _energies(tuned.peak.energy),
+            "x_prime_energy": x_prime,
+            "peak_per_unit_x_prime": tuned.peak.value / np.sqrt(x_prime),
+            "n_sweep": {"n": SWEEP["n"].tolist(), "peak": peaks.tolist()},
+        },
+        "step": study.config.step,
+        "series": {
+            "mft_time": mft.time, "x": d.x, "w_g": d.w_g, "mft_response": mft.response,
+            "cos_time": tuned.time, "cos_gust": tuned.gust, "cos_response": tuned.response,
+        },
+    }
+    if not study.config.convention.reduced_time:
+        section_h = study.section.select(study.output)
+        out["mft"]["sigma_exact_spectrum"] = sigma_frequency(
+            section_h, lambda w: 2 * np.pi * von_karman_psd(w, study.config.gust, study.config.params.U)
+        )
+    return out
+
+
+def _task_energy(
+    convention: str, params: dict[str, float], gust: dict[str, float], response: str, omega_beta: float
+) -> dict[str, Any]:
+    """Fig. 8 at one omega_beta: energies at the maximum of the MFT and the tuned 1-cos responses."""
+    study = _study(convention, {**params, "omega_beta": omega_beta}, gust, response)
+    mft = study.mft()
+    tuned = study.tune_n(mft.design.R**2)
+    return {
+        "omega_beta": omega_beta,
+        "mft_peak": mft.peak.value,
+        "K": mft.design.K,
+        "tau_peak": mft.peak.time,
+        "tau0": mft.design.tau0,
+        "step": study.config.step,
+        "n_tuned": tuned.n,
+        "cos_peak": tuned.peak.value,
+        "mft_energy": _energies(mft.peak.energy),
+        "cos_energy": _energies(tuned.peak.energy),
+    }
+
+
+# --------------------------------------------------------------------- helpers
+def _flutter_results(params: SectionParameters) -> dict[str, Any]:
+    two = find_flutter(params, ModelOptions(dof=2))
+    exact = flutter_exact_theodorsen(params, ModelOptions(dof=2), two)
+    three = find_flutter(params)
+    values = SWEEP["flutter_omega_beta"]
+    sweep = flutter_sweep(params, "omega_beta", values)
+    speeds = [r.flutter_speed for r in sweep]
+
+    def excess(w: float) -> float:
+        r = find_flutter(params.replace(omega_beta=w))
+        return (r.flutter_speed if r.flutter_speed is not None else np.inf) - params.U
+
+    boundary = optimize.brentq(excess, 40.0, 120.0, xtol=1e-6)
+    lowest = float(values[int(np.nanargmin(np.array(speeds, dtype=float)))])
+    return {
+        "two_dof": {"flutter_speed": two.flutter_speed, "flutter_frequency": two.flutter_frequency},
+        "two_dof_exact_theodorsen": {"flutter_speed": exact.flutter_speed, "flutter_frequency": exact.flutter_frequency},
+        "three_dof": {"flutter_speed": three.flutter_speed, "flutter_frequency": three.flutter_frequency},
+        "sweep": {"omega_beta": values.tolist(), "flutter_speed": speeds},
+        "lowest_flutter_omega_beta": lowest,
+        "flutter_free_above_omega_beta": boundary,
+        "_objects": (values, sweep, two, three),
+    }
+
+
+def _checks(conventions: dict[str, Any]) -> list[dict[str, Any]]:
+    checks = []
+    for name, res in conventions.items():
+        m = res["mft"]
+        s = m["sigma_hy"]
+        spread = max(abs(s["impulse"] / s["lyapunov"] - 1), abs(s["frequency"] / s["lyapunov"] - 1))
+        checks.append({"name": f"{name}: sigma_hy three ways agree to 1e-6", "passed": bool(spread <= 1e-6), "detail": f"largest relative difference {spread:.2e}"})
+        for row in [{"omega_beta": "60 (detail)", "mft_peak": m["peak"], "K": m["K"], "tau_peak": m["tau_peak"], "tau0": m["tau0"], "step": res["step"]}] + res["omega_beta_sweep"]["rows"]:
+            err = abs(row["mft_peak"] / row["K"] - 1)
+            late = abs(row["tau_peak"] - row["tau0"])
+            checks.append({
+                "name": f"{name}, omega_beta = {row['omega_beta']}: FMU's MFT peak equals K at tau0",
+                "passed": bool(err <= 0.005 and late <= row["step"]),
+                "detail": f"peak/K - 1 = {err:.1e}, tau_peak - tau0 = {late:.2e}",
+            })
+        c = res["one_minus_cosine"]
+        checks.append({
+            "name": f"{name}: 1-cos peak per unit ||x'|| <= sigma_hy (eq 17)",
+            "passed": bool(c["peak_per_unit_x_prime"] <= s["lyapunov"]),
+            "detail": f"{c['peak_per_unit_x_prime']:.6g} <= {s['lyapunov']:.6g}",
+        })
+    return checks
+
+
+def _jsonable(obj: Any) -> Any:
+    if isinstance(obj, dict):
+        return {k: _jsonable(v) for k, v in obj.items() if not k.startswith("_") and k != "series"}
+    if isinstance(obj, (list, tuple)):
+        return [_jsonable(v) for v in obj]
+    if isinstance(obj, np.ndarray):
+        return obj.tolist()
+    if isinstance(obj, np.generic):
+        return obj.item()
+    return obj
+
+
+# ------------------------------------------------------------------ the job
+def run_paper(
+    out: str | Path = "paper-results",
+    conventions: tuple[str, ...] = ("consistent", "paper"),
+    jobs: int | None = None,
+    fmu: str | Path | None = None,
+    params: SectionParameters | None = None,
+    gust: GustParameters | None = None,
+    progress: Callable[[str], None] | None = None,
+) -> dict[str, Any]:
+    """Reproduce the paper's results; write figures, ``results.json`` and ``report.md``.
+
+    Parameters
+    ----------
+    out : path
+        Output folder (created).
+    conventions : tuple of str
+        Conventions to run (default both).
+    jobs : int, optional
+        Worker processes (default: all cores).
+    fmu : path, optional
+        The FMU (default ``out/GustSection.fmu``), built if missing or stale.
+    params, gust : optional
+        Section and gust parameters (default: the paper's).
+    progress : callable, optional
+        Receives one line per finished step (default: print to stderr).
+
+    Returns
+    -------
+    dict
+        What ``results.json`` holds; ``results["checks"]`` lists the self-checks.
+    """
+    started = time.perf_counter()
+    say = progress or (lambda line: print(line, file=sys.stderr, flush=True))
+    out = Path(out)
+    out.mkdir(parents=True, exist_ok=True)
+    params = SectionParameters() if params is None else params
+    gust = GustParameters() if gust is None else gust
+    for name in conventions:
+        get_convention(name)
+    jobs = jobs or os.cpu_count() or 1
+    fmu = ensure_fmu(out / "GustSection.fmu" if fmu is None else fmu)
+    say(f"FMU ready: {fmu}")
+
+    flutter = _flutter_results(params)
+    values, sweep, two, three = flutter["_objects"]
+    figures.save(figures.plot_flutter_sweep("omega_beta", values, sweep, two.flutter_speed), out / "fig3a_flutter_speed.png")
+    U = np.linspace(0.5, 1.25 * three.flutter_speed, 300)
+    figures.save(figures.plot_modal_branches(modal_branches(params, U), three), out / "fig3b_modes.png")
+    say(f"flutter: 2-DOF {two.flutter_speed:.2f} m/s, 3-DOF {three.flutter_speed:.2f} m/s at omega_beta = {params.omega_beta:g}")
+
+    omega = np.geomspace(1.0, 300.0, 1500)
+    for name in conventions:
+        c = get_convention(name)
+        H = transfer_function(1j * omega * params.b / params.U, params, c.model_options())
+        G = c.prefilter(gust, params).transfer(1j * omega * c.seconds_per_unit(params))[:, :1]
+        curves = {f"|G H_{n}|": (G * H)[:, j] for j, n in enumerate(("h", "alpha", "beta"))}
+        curves.update({f"|H_{n}|": H[:, j] for j, n in enumerate(("h", "alpha", "beta"))})
+        figures.save(figures.plot_frequency_response(omega, curves, params.omega_h, f"Frequency responses, {name} convention (paper Fig. 4)"), out / f"fig4_{name}.png")
+
+    stable = SWEEP["energy_omega_beta"][SWEEP["energy_omega_beta"] > flutter["flutter_free_above_omega_beta"]]
+    p_dict, g_dict = params.as_dict(), gust.as_dict()
+    tasks = [("detail", name, None) for name in conventions] + [("energy", name, float(w)) for name in conventions for w in stable]
+    results: dict[str, Any] = {name: {"omega_beta_sweep": {"rows": []}} for name in conventions}
+    context = multiprocessing.get_context("spawn")  # workers load the FMU themselves
+    with ProcessPoolExecutor(max_workers=jobs, mp_context=context, initializer=_init_worker, initargs=(str(fmu),)) as pool:
+        futures = {}
+        for kind, name, w in tasks:
+            if kind == "detail":
+                futures[pool.submit(_task_detail, name, p_dict, g_dict, "h")] = (kind, name, w)
+            else:
+                futures[pool.submit(_task_energy, name, p_dict, g_dict, "h", w)] = (kind, name, w)
+        for done, future in enumerate(as_completed(futures), start=1):
+            kind, name, w = futures[future]
+            value = future.result()
+            if kind == "detail":
+                results[name].update(value)
+                say(f"[{done}/{len(tasks)}] {name}: MFT peak {value['mft']['peak']:.6g} (K {value['mft']['K']:.6g}), tuned n {value['one_minus_cosine']['n_tuned']:.4f}")
+            else:
+                results[name]["omega_beta_sweep"]["rows"].append(value)
+                say(f"[{done}/{len(tasks)}] {name}, omega_beta = {w:g}: MFT E_h {value['mft_energy']['h']:.4g}, 1-cos E_h {value['cos_energy']['h']:.4g}")
+
+    for name in conventions:
+        res = results[name]
+        rows = sorted(res["omega_beta_sweep"]["rows"], key=lambda r: r["omega_beta"])
+        res["omega_beta_sweep"]["rows"] = rows
+        sweep_w = np.array([r["omega_beta"] for r in rows])
+        mft_e = {k: np.array([r["mft_energy"][k] for r in rows]) for k in ("h", "alpha", "beta")}
+        cos_e = {k: np.array([r["cos_energy"][k] for r in rows]) for k in ("h", "alpha", "beta")}
+        res["omega_beta_sweep"].update(
+            {"omega_beta": sweep_w, "mft_energy": mft_e, "cos_energy": cos_e, "n_tuned": [r["n_tuned"] for r in rows]}
+        )
+        res["energy_ratio_h"] = res["mft"]["energy"]["h"] / res["one_minus_cosine"]["energy"]["h"]
+        unit = get_convention(name).time_unit
+        s = res["series"]
+        c = res["one_minus_cosine"]
+        figures.save(figures.plot_one_minus_cosine_profile(s["cos_time"], s["cos_gust"], c["n_tuned"], unit), out / f"fig5_{name}.png")
+        figures.save(figures.plot_gradient_sweep(SWEEP["n"], np.array(c["n_sweep"]["peak"]), c["n_tuned"], c["peak"], "h"), out / f"fig6_{name}.png")
+        figures.save(figures.plot_gust_responses(s["mft_time"], s["x"], s["w_g"], s["mft_response"], s["cos_time"], s["cos_gust"], s["cos_response"], res["mft"]["tau0"], unit, "h [m]"), out / f"fig7_{name}.png")
+        figures.save(figures.plot_energies(sweep_w, mft_e, cos_e), out / f"fig8_{name}.png")
+
+    document = {
+        "parameters": params.as_dict(),
+        "gust": gust.as_dict(),
+        "flutter": flutter,
+        "conventions": results,
+        "published": PUBLISHED,
+        "checks": _checks(results),
+    }
+    document["elapsed_seconds"] = time.perf_counter() - started
+    clean = _jsonable(document)
+    (out / "results.json").write_text(json.dumps(clean, indent=1))
+    (out / "report.md").write_text(_report(clean))
+    say(f"wrote {out / 'report.md'}, {out / 'results.json'} and the figures in {document['elapsed_seconds']:.1f} s")
+    return clean
+
+
+def _fmt(value: Any, spec: str = ".4g") -> str:
+    return "-" if value is None else format(value, spec)
+
+
+def _report(doc: dict[str, Any]) -> str:
+    conv = doc["conventions"]
+    names = [n for n in ("paper", "consistent") if n in conv]
+    f = doc["flutter"]
+    pub = doc["published"]
+    lines = ["# The paper's results, reproduced by gustfmu", "",
+             "Every gust response below was computed by the GustSection FMU under fmpy. "
+             "`paper` reads eqs (30), (36), (37), (45) as printed (prefilter at s = b p / U, "
+             "energies over tau, printed gain and eq 30 sign); `consistent` uses physical time, "
+             "a unit-intensity prefilter and the consistent sign of eq (30).", "",
+             "## Published values beside both conventions", "",
+             "| quantity | published | " + " | ".join(names) + " |", "|---|---|" + "---|" * len(names)]
+
+    def row(label: str, published: str, values: list[str]) -> None:
+        lines.append(f"| {label} | {published} | " + " | ".join(values) + " |")
+
+    same = lambda v: [v] * len(names)  # noqa: E731 (flutter does not depend on the convention)
+    row("2-DOF flutter speed [m/s]", _fmt(pub["flutter_speed_2dof"]), same(f"{f['two_dof']['flutter_speed']:.2f} (exact C(k): {f['two_dof_exact_theodorsen']['flutter_speed']:.2f})"))
+    row("omega_beta of the lowest flutter speed [rad/s]", _fmt(pub["lowest_flutter_omega_beta"]), same(_fmt(f["lowest_flutter_omega_beta"])))
+    row("flutter-free at U = 28.6 m/s above omega_beta [rad/s]", _fmt(pub["flutter_free_above_omega_beta"]), same(f"{f['flutter_free_above_omega_beta']:.2f}"))
+    row("MFT peak = K at omega_beta = 60 [m]", _fmt(pub["mft_peak"]), [f"{conv[n]['mft']['peak']:.5g} (K {conv[n]['mft']['K']:.5g}, sigma_hy {conv[n]['mft']['sigma_hy']['lyapunov']:.5g})" for n in names])
+    row("shift tau0", _fmt(pub["tau0"]), [f"{conv[n]['mft']['tau0']:g} {'tau' if n == 'paper' else 's'}" for n in names])
+    row("tuned gradient distance n [chords]", _fmt(pub["n_tuned"]), [f"{conv[n]['one_minus_cosine']['n_tuned']:.4f}" for n in names])
+    row("MFT / 1-cos plunge energy at omega_beta = 60", "about 2", [f"{conv[n]['energy_ratio_h']:.3f}" for n in names])
+    for n in names:
+        e = conv[n]["omega_beta_sweep"]
+        if len(e["omega_beta"]):
+            lo, hi = e["omega_beta"][0], e["omega_beta"][-1]
+            mft_change = e["mft_energy"]["h"][0] / e["mft_energy"]["h"][-1] - 1
+            cos_change = e["cos_energy"]["h"][0] / e["cos_energy"]["h"][-1] - 1
+            conv[n]["_trend"] = f"MFT {mft_change:+.1%}, 1-cos {cos_change:+.1%} ({lo:g} vs {hi:g})"
+    row("plunge energy change from omega_beta = 120 down to the flutter boundary", "MFT falls; 1-cos almost constant", [conv[n].get("_trend", "-") for n in names])
+    lines += ["", "## A fair comparison (eq 17 bounds responses to unit-energy excitations x)", "",
+              "| | " + " | ".join(names) + " |", "|---|" + "---|" * len(names)]
+    for label, key in [("sigma_hy (the bound)", None), ("1-cos gust energy int w^2 (= R^2)", "gust_energy"),
+                       ("its pre-image energy ||x'||^2 = int (G^-1 w)^2", "x_prime_energy"),
+                       ("1-cos peak", "peak"), ("1-cos peak per unit ||x'||", "peak_per_unit_x_prime")]:
+        vals = [_fmt(conv[n]["mft"]["sigma_hy"]["lyapunov"] if key is None else conv[n]["one_minus_cosine"][key], ".5g") for n in names]
+        lines.append(f"| {label} | " + " | ".join(vals) + " |")
+    if "consistent" in conv:
+        m = conv["consistent"]["mft"]
+        lines += ["", f"Under `consistent`, sigma_hy = A-bar sigma_g = {m['sigma_hy']['lyapunov']:.6g} m with the rational "
+                  f"prefilter of eq (36); by quadrature against the exact spectrum of eq (35) it is "
+                  f"{m['sigma_exact_spectrum']:.6g} m ({m['sigma_exact_spectrum'] / m['sigma_hy']['lyapunov'] - 1:+.1%}): the fit "
+                  "falls off as omega^-2 where the spectrum falls as omega^-5/3, and has a third of it at the plunge frequency."]
+    lines += ["", "## Self-checks", ""]
+    for c in doc["checks"]:
+        lines.append(f"- [{'x' if c['passed'] else ' '}] {c['name']}: {c['detail']}")
+    lines += ["", f"Run time: {doc['elapsed_seconds']:.1f} s.", "",
+              "Figures: fig3a_flutter_speed.png, fig3b_modes.png, fig4_*.png (frequency responses), fig5_*.png "
+              "(1-cos profile), fig6_*.png (response against n), fig7_*.png (gusts and responses), fig8_*.png (energies).", ""]
+    return "\n".join(lines)
+
+
+def conventions_from_option(option: str) -> tuple[str, ...]:
+    """``"both"`` or one convention name -> the tuple to run."""
+    if option == "both":
+        return ("consistent", "paper")
+    if option not in CONVENTIONS:
+        raise ValueError(f"`convention` = {option!r} is not known: it must be both, {', '.join(CONVENTIONS)}")
+    return (option,)

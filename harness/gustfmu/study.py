@@ -1,0 +1,389 @@
+r"""Gust studies through the FMU: matched filter theory and the tuned one-minus-cosine gust.
+
+A :class:`GustStudy` fixes the section, the gust model, a convention and the response
+(``h``, ``alpha`` or ``beta``), and runs every gust response on the FMU under fmpy. The
+physics package designs the gusts (matched filter, prefilter inverse) and may bracket
+a search; the numbers reported are the FMU's.
+
+Working time and energies follow the convention (:mod:`gustfmu_physics.conventions`):
+a study's times, gust energies and shifts are in working time; the FMU runs in
+seconds, with communication step ``step * seconds_per_unit``.
+
+One-minus-cosine gust (eq 44) of gradient distance ``n`` chords (``H = 2 b n``):
+``w = A (1 - cos(2 pi tau / l))`` on ``[0, l]``, with ``l = 4 n`` in reduced time
+(``4 n b / U`` seconds). With ``A = R / sqrt(1.5 l)`` its energy is ``R^2`` (eq 47;
+for reduced time ``A = R / sqrt(6 n)``). It is handed to the FMU as exact step
+averages.
+
+Fair comparison (eq 17): the bound ``|y| <= sigma_hy`` holds for excitations ``x`` of
+unit energy. A 1-cos gust ``w`` is the prefilter's response to ``x' = G^-1 w`` (``G`` is
+minimum phase, so ``G^-1`` is stable), and ``peak / ||x'||`` can never exceed
+``sigma_hy``. :meth:`GustStudy.pre_image_energy` computes ``||x'||^2``: ``G^-1(s) =
+(s + q0 + r(s)) / k`` with ``r`` strictly proper, so ``x' = (w' + q0 w + r * w) / k``;
+the part during the gust is integrated on a fine grid, the decay after it exactly
+from the observability Gramian of ``r``.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field, replace
+from typing import Any
+
+import numpy as np
+from scipy import integrate, linalg, optimize
+
+from gustfmu_physics.conventions import CONSISTENT, Convention, get_convention
+from gustfmu_physics.lti import StateSpace, first_order_hold_response
+from gustfmu_physics.parameters import GustParameters, SectionParameters
+
+from .fmu_run import FmuSession
+from .matched_filter import MFT_DEFAULTS, MatchedFilter, default_shift, design_matched_filter
+
+__all__ = [
+    "RESPONSES",
+    "STEP_DEFAULTS",
+    "StudyConfig",
+    "Peak",
+    "MftResult",
+    "OneMinusCosineResult",
+    "GustStudy",
+    "one_minus_cosine_gust",
+]
+
+#: Responses and their output index.
+RESPONSES: dict[str, int] = {"h": 0, "alpha": 1, "beta": 2}
+#: Default communication step in working time: 0.025 tau (1 ms at the paper's b/U) for
+#: reduced time, 2 ms for physical time.
+STEP_DEFAULTS: dict[str, float] = {"tau": 0.025, "s": 2e-3}
+_ENERGIES = ("E_h", "E_alpha", "E_beta")
+
+
+@dataclass(frozen=True)
+class StudyConfig:
+    """What a study is about.
+
+    Parameters
+    ----------
+    params : SectionParameters
+    gust : GustParameters
+    convention : Convention or str
+        ``"consistent"`` (default) or ``"paper"``.
+    response : {"h", "alpha", "beta"}
+        The response to maximise (default ``"h"``, as in the paper).
+    hinge_gust_moment : bool
+        Include ``M_beta^G`` (eq 34).
+    step : float, optional
+        Communication step in working time (default :data:`STEP_DEFAULTS`).
+    """
+
+    params: SectionParameters = field(default_factory=SectionParameters)
+    gust: GustParameters = field(default_factory=GustParameters)
+    convention: Convention | str = CONSISTENT
+    response: str = "h"
+    hinge_gust_moment: bool = True
+    step: float | None = None
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "convention", get_convention(self.convention))
+        if self.response not in RESPONSES:
+            raise ValueError(f"`response` = {self.response!r} is not allowed: it must be one of {', '.join(RESPONSES)}")
+        step = STEP_DEFAULTS[self.convention.time_unit] if self.step is None else float(self.step)
+        if not (np.isfinite(step) and step > 0):
+            raise ValueError(f"`step` = {self.step!r} must be finite and > 0")
+        object.__setattr__(self, "step", step)
+
+    def start_values(self) -> dict[str, Any]:
+        """The FMU parameters of this configuration."""
+        values: dict[str, Any] = dict(self.params.as_dict())
+        values["hinge_gust_moment"] = self.hinge_gust_moment
+        values["printed_gust_moment_sign"] = self.convention.gust_moment_sign == "printed"
+        return values
+
+
+@dataclass(frozen=True)
+class Peak:
+    """Largest ``|y|`` of a response and the strain energies at that time.
+
+    ``value`` and ``time`` come from the parabola through the largest sample and its
+    neighbours; ``energy`` (J/m) is interpolated there the same way.
+    """
+
+    value: float
+    time: float
+    energy: dict[str, float]
+
+
+@dataclass(frozen=True)
+class MftResult:
+    """Matched filter theory run through the FMU.
+
+    Attributes
+    ----------
+    design : MatchedFilter
+        ``sigma_hy``, ``tau0``, ``K``, the matched excitation, the critical gust, ``R``.
+    time : ndarray
+        Working time of the FMU's communication points.
+    response : ndarray
+        The FMU's selected response.
+    outputs : dict of ndarray
+        All recorded FMU outputs.
+    peak : Peak
+    """
+
+    design: MatchedFilter
+    time: np.ndarray
+    response: np.ndarray
+    outputs: dict[str, np.ndarray]
+    peak: Peak
+
+
+@dataclass(frozen=True)
+class OneMinusCosineResult:
+    """A one-minus-cosine gust run through the FMU.
+
+    Attributes
+    ----------
+    n : float
+        Gradient distance in chords (``H = 2 b n``).
+    amplitude : float
+        ``A`` of ``A (1 - cos)``; the peak gust velocity is ``2 A`` [m/s].
+    energy : float
+        ``int w^2`` over working time.
+    time, gust, response : ndarray
+        Working time, the gust at those times, the FMU's selected response.
+    outputs : dict of ndarray
+    peak : Peak
+    """
+
+    n: float
+    amplitude: float
+    energy: float
+    time: np.ndarray
+    gust: np.ndarray
+    response: np.ndarray
+    outputs: dict[str, np.ndarray]
+    peak: Peak
+
+
+def one_minus_cosine_gust(t: np.ndarray, peak_velocity: float, H: float, U: float, t_start: float = 0.0) -> np.ndarray:
+    """The discrete gust of eq (44) in seconds: ``(w_hat / 2)(1 - cos(2 pi U (t - t0) / (2 H)))``.
+
+    Parameters
+    ----------
+    t : array_like
+        Times [s].
+    peak_velocity : float
+        ``w_hat`` [m/s].
+    H : float
+        Gust gradient distance [m] (the gust is ``2 H`` long).
+    U : float
+        Airspeed [m/s].
+    t_start : float
+        Time the gust starts [s].
+
+    Examples
+    --------
+    >>> one_minus_cosine_gust(np.array([0.0, 0.5, 1.0]), 10.0, 25.0, 50.0).round(12).tolist()
+    [0.0, 10.0, 0.0]
+    """
+    for name, value in (("peak_velocity", peak_velocity), ("H", H), ("U", U)):
+        if not np.isfinite(value) or (name != "peak_velocity" and value <= 0):
+            raise ValueError(f"`{name}` = {value!r} must be finite" + (" and > 0" if name != "peak_velocity" else ""))
+    phase = (np.asarray(t, dtype=float) - t_start) * U / (2.0 * H)
+    inside = (phase >= 0.0) & (phase <= 1.0)
+    return np.where(inside, 0.5 * peak_velocity * (1.0 - np.cos(2.0 * np.pi * phase)), 0.0)
+
+
+def _refined_peak(time: np.ndarray, y: np.ndarray, outputs: dict[str, np.ndarray]) -> Peak:
+    a = np.abs(y)
+    i = int(np.argmax(a))
+    if 0 < i < a.size - 1:
+        y0, y1, y2 = a[i - 1], a[i], a[i + 1]
+        denom = y0 - 2 * y1 + y2
+        s = 0.5 * (y0 - y2) / denom if denom != 0 else 0.0
+    else:
+        s = 0.0
+    step = time[1] - time[0]
+
+    def at(v: np.ndarray) -> float:
+        if s == 0.0:
+            return float(v[i])
+        v0, v1, v2 = v[i - 1], v[i], v[i + 1]
+        return float(v1 + 0.5 * s * (v2 - v0) + 0.5 * s * s * (v2 - 2 * v1 + v0))
+
+    return Peak(at(a), float(time[i] + s * step), {k: at(outputs[k]) for k in _ENERGIES if k in outputs})
+
+
+class GustStudy:
+    """Gust responses of one configuration, computed by the FMU.
+
+    Parameters
+    ----------
+    config : StudyConfig
+    session : FmuSession
+        An FMU session recording at least ``h, alpha, beta`` and ``E_h, E_alpha, E_beta``.
+
+    Examples
+    --------
+    Worst case and tuned 1-cos of the paper, under the ``paper`` convention::
+
+        with FmuSession(ensure_fmu(), outputs=ALL_OUTPUTS) as session:
+            study = GustStudy(StudyConfig(convention="paper"), session)
+            mft = study.mft()                   # mft.peak.value ~ 0.0167 m at tau0 = 80
+            tuned = study.tune_n(mft.design.R)  # tuned.n ~ 1.1
+    """
+
+    def __init__(self, config: StudyConfig, session: FmuSession) -> None:
+        self.config = config
+        self.session = session
+        c = config.convention
+        self.options = c.model_options(hinge_gust_moment=config.hinge_gust_moment)
+        self.section = c.section(config.params, self.options)
+        self.prefilter = c.prefilter(config.gust, config.params)
+        self.seconds_per_unit = c.seconds_per_unit(config.params)
+        self.output = RESPONSES[config.response]
+        self._system = self.section.series(self.prefilter).select(self.output)
+
+    # ------------------------------------------------------------------ helpers
+    @property
+    def system(self) -> StateSpace:
+        """``H_y = G H`` for the selected response, in working time."""
+        return self._system
+
+    def _slowest_period(self) -> float:
+        ev = self.section.eigenvalues
+        freq = ev.imag[ev.imag > 1e-9]
+        return float(2 * np.pi / np.min(freq))
+
+    def run_fmu(self, held: np.ndarray) -> tuple[np.ndarray, dict[str, np.ndarray]]:
+        """Run the FMU with ``held[k]`` over step ``k``; returns working time and outputs."""
+        result = self.session.simulate(held, self.config.step * self.seconds_per_unit, self.config.start_values())
+        return result.time / self.seconds_per_unit, result.outputs
+
+    # -------------------------------------------------------------------- MFT
+    def default_tau0(self) -> float:
+        """``tau0``: 80 under ``paper``; else the shortest whole-unit shift that keeps
+        ``MFT_DEFAULTS['energy_fraction']`` of ``sigma_hy^2`` in the truncated waveform."""
+        if self.config.convention.reduced_time:
+            return MFT_DEFAULTS["tau0_paper"]
+        return default_shift(self._system, MFT_DEFAULTS["energy_fraction"], step=1.0)
+
+    def matched_filter(self, tau0: float | None = None) -> MatchedFilter:
+        """The matched excitation and critical gust (in-process design, no FMU run)."""
+        tau0 = self.default_tau0() if tau0 is None else float(tau0)
+        step = self.config.step
+        n0 = int(round(tau0 / step))
+        duration = n0 * step + max(0.25 * tau0, 4 * self._slowest_period())
+        return design_matched_filter(self.section, self.prefilter, self.output, n0 * step, step, duration)
+
+    def mft(self, tau0: float | None = None) -> MftResult:
+        """Run the critical gust through the FMU (eqs 4, 12, 13, 43)."""
+        design = self.matched_filter(tau0)
+        time, outputs = self.run_fmu(design.w_g_held)
+        y = outputs[self.config.response]
+        return MftResult(design, time, y, outputs, _refined_peak(time, y, outputs))
+
+    # ------------------------------------------------------------- 1-cos gust
+    def gust_length(self, n: float) -> float:
+        """Length ``l = 4 n b / U`` of a 1-cos gust of ``n`` chords, in working time."""
+        p = self.config.params
+        return 4.0 * n * p.b / p.U / self.seconds_per_unit
+
+    def one_minus_cosine(self, n: float, energy: float, sign: float = 1.0) -> OneMinusCosineResult:
+        """The FMU's response to the 1-cos gust of ``n`` chords with ``int w^2 = energy``.
+
+        ``sign`` -1 gives the gust of opposite direction (upward).
+        """
+        if not (np.isfinite(n) and n > 0):
+            raise ValueError(f"`n` = {n!r} must be finite and > 0")
+        if not (np.isfinite(energy) and energy >= 0):
+            raise ValueError(f"`energy` = {energy!r} must be finite and >= 0")
+        length = self.gust_length(n)
+        A = np.copysign(np.sqrt(energy / (1.5 * length)), sign)
+        step = self.config.step
+        N = int(np.ceil((length + 4 * self._slowest_period()) / step))
+        t = np.arange(N + 1) * step
+        tc = np.clip(t, 0.0, length)
+        integral = A * (tc - length / (2 * np.pi) * np.sin(2 * np.pi * tc / length))  # int_0^t w
+        held = np.diff(integral) / step
+        time, outputs = self.run_fmu(held)
+        gust = A * (1 - np.cos(2 * np.pi * tc / length)) * (t <= length)
+        y = outputs[self.config.response]
+        return OneMinusCosineResult(float(n), float(A), float(energy), time, gust, y, outputs, _refined_peak(time, y, outputs))
+
+    def plain_one_minus_cosine(self, peak_velocity: float, H: float) -> OneMinusCosineResult:
+        """The FMU's response to the gust of eq (44) with peak ``peak_velocity`` [m/s] and
+        gradient distance ``H`` [m] (``n = H / (2 b)`` chords); see :func:`one_minus_cosine_gust`."""
+        if not (np.isfinite(peak_velocity) and np.isfinite(H) and H > 0):
+            raise ValueError(f"`peak_velocity` = {peak_velocity!r} must be finite and `H` = {H!r} finite and > 0")
+        n = H / (2.0 * self.config.params.b)
+        energy = (0.5 * peak_velocity) ** 2 * 1.5 * self.gust_length(n)
+        return self.one_minus_cosine(n, energy, sign=1.0 if peak_velocity >= 0 else -1.0)
+
+    def sweep_n(self, ns: np.ndarray, energy: float) -> list[OneMinusCosineResult]:
+        """:meth:`one_minus_cosine` for each gradient distance in ``ns`` (Fig. 6)."""
+        return [self.one_minus_cosine(float(n), energy) for n in np.asarray(ns)]
+
+    def bracket_n(self, energy: float, ns: np.ndarray | None = None) -> tuple[float, float]:
+        """A bracket of the tuned ``n`` from the in-process model (no FMU runs).
+
+        The 1-cos response is computed by the state space with a first-order hold on
+        a grid of ``n``; the bracket is the grid cell pair around the largest peak.
+        """
+        ns = np.arange(0.1, 5.01, 0.1) if ns is None else np.asarray(ns)
+        peaks = []
+        for n in ns:
+            length = self.gust_length(n)
+            step = self.config.step
+            t = np.arange(int(np.ceil((length + 4 * self._slowest_period()) / step)) + 1) * step
+            w = np.sqrt(energy / (1.5 * length)) * (1 - np.cos(2 * np.pi * np.clip(t, 0, length) / length))
+            peaks.append(np.max(np.abs(first_order_hold_response(self.section, w, step)[:, self.output])))
+        i = int(np.argmax(peaks))
+        return float(ns[max(i - 1, 0)]), float(ns[min(i + 1, ns.size - 1)])
+
+    def tune_n(self, energy: float, bracket: tuple[float, float] | None = None, xtol: float = 1e-4) -> OneMinusCosineResult:
+        """The gradient distance that maximises the FMU's peak response (bounded Brent)."""
+        lo, hi = self.bracket_n(energy) if bracket is None else bracket
+        res = optimize.minimize_scalar(
+            lambda n: -self.one_minus_cosine(n, energy).peak.value, bounds=(lo, hi), method="bounded",
+            options={"xatol": xtol},
+        )
+        return self.one_minus_cosine(float(res.x), energy)
+
+    # ------------------------------------------------------- fair comparison
+    def pre_image_energy(self, n: float, amplitude: float, fine: int = 4000) -> float:
+        """``||x'||^2 = int (G^-1 w)^2`` of the 1-cos gust ``amplitude (1 - cos)`` of ``n`` chords."""
+        G = self.prefilter
+        if G.D[0, 0] != 0.0 or (G.C @ G.B)[0, 0] == 0.0:
+            raise ValueError("the prefilter must have relative degree 1")
+        # invariant zeros: finite generalised eigenvalues of ([[A, B], [C, D]], diag(I, 0))
+        size = G.n_states
+        pencil = np.block([[G.A, G.B], [G.C, G.D]])
+        mass = np.zeros_like(pencil)
+        mass[:size, :size] = np.eye(size)
+        zeros = linalg.eigvals(pencil, mass)
+        z = np.real(zeros[np.isfinite(zeros)])  # the von Karman fit has real zeros and poles
+        p = np.real(G.eigenvalues)
+        k = (G.C @ G.B)[0, 0]  # lim s G(s)
+        # G^-1 = N / (k D), N = prod(s - p), D = prod(s - z): = (s + q0) / k + sum_i c_i / (s - z_i)
+        q1 = 1.0 / k
+        q0 = (np.sum(z) - np.sum(p)) / k
+        residues = np.array([np.prod(zi - p) / (k * np.prod([zi - zj for zj in z if zj != zi])) for zi in z])
+        r = StateSpace(np.diag(z), np.ones((z.size, 1)), residues[None, :], np.zeros((1, 1)))
+        length = self.gust_length(n)
+        t = np.linspace(0.0, length, fine + 1)
+        w0 = 2 * np.pi / length
+        w = amplitude * (1 - np.cos(w0 * t))
+        dw = amplitude * w0 * np.sin(w0 * t)
+        # r * w with the states, to continue exactly after the gust
+        aug = StateSpace(r.A, r.B, np.vstack([r.C, np.eye(r.n_states)]), np.vstack([r.D, np.zeros((r.n_states, 1))]))
+        out = first_order_hold_response(aug, w, t[1] - t[0])
+        x_prime = q1 * dw + q0 * w + out[:, 0]
+        during = integrate.simpson(x_prime**2, x=t)
+        Q = linalg.solve_continuous_lyapunov(r.A.T, -r.C.T @ r.C)
+        state = out[-1, 1:]
+        return float(during + state @ Q @ state)
+
+    def with_params(self, **changes: float) -> GustStudy:
+        """The same study with changed section parameters (same session)."""
+        return GustStudy(replace(self.config, params=self.config.params.replace(**changes)), self.session)

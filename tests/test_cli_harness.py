@@ -1,0 +1,142 @@
+"""The harness's command line: mft, one-minus-cosine, simulate, paper; and a plain install."""
+
+from __future__ import annotations
+
+import json
+import os
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from gustfmu.cli import main
+
+ROOT = Path(__file__).resolve().parents[1]
+
+
+def _json(capsys, argv):
+    assert main(argv) == 0
+    return json.loads(capsys.readouterr().out)
+
+
+def test_mft_json(capsys, built_fmu):
+    out = _json(capsys, ["mft", "--json", "--convention", "paper", "--fmu", str(built_fmu)])
+    assert {"convention", "sigma_hy", "K", "peak", "tau_peak", "R", "energy"} <= set(out)
+    assert set(out["energy"]) == {"h", "alpha", "beta"}
+    assert out["convention"] == "paper" and out["tau0"] == 80.0
+    assert out["peak"] == pytest.approx(out["K"], rel=0.005) and out["K"] == pytest.approx(0.016748, rel=1e-4)
+    out = _json(capsys, ["mft", "--json", "--response", "beta", "--tau0", "40", "--set", "omega_beta=90", "--fmu", str(built_fmu)])
+    assert out["convention"] == "consistent" and out["tau0"] == 40.0 and out["response"] == "beta"
+    assert out["parameters"]["omega_beta"] == 90.0
+
+
+def test_one_minus_cosine_json(capsys, built_fmu):
+    out = _json(capsys, ["one-minus-cosine", "--json", "--convention", "paper", "--fmu", str(built_fmu)])
+    assert {"convention", "n_tuned", "peak", "tau_peak", "R", "energy", "x_prime_energy"} <= set(out)
+    assert out["n_tuned"] == pytest.approx(1.082, abs=0.005)
+    assert out["peak_per_unit_x_prime"] <= 0.016890
+    out = _json(capsys, ["one-minus-cosine", "--json", "--H", "20", "--peak-velocity", "-5", "--fmu", str(built_fmu)])
+    assert out["H"] == 20.0 and out["peak"] > 0 and out["time_unit"] == "s"
+
+
+def test_simulate_round_trip(tmp_path, built_fmu, capsys):
+    t = np.arange(0, 501) * 2e-3
+    w = np.sin(30 * t)
+    src = tmp_path / "gust.csv"
+    src.write_text("time,w_G,comment\n" + "".join(f"{float(a)!r},{float(b)!r},x\n" for a, b in zip(t, w)))
+    out = tmp_path / "out" / "resp.csv"
+    assert main(["simulate", "--gust", str(src), "--out", str(out), "--set", "U=25", "--fmu", str(built_fmu)]) == 0
+    data = np.genfromtxt(out, delimiter=",", names=True)
+    assert data.dtype.names == ("time", "h", "alpha", "beta")
+    np.testing.assert_array_equal(data["time"], t)
+    from gustfmu_physics.lti import HeldInputStepper
+    from gustfmu_physics.model import build_model
+    from gustfmu_physics.parameters import SectionParameters
+
+    _, y = HeldInputStepper(build_model(SectionParameters(U=25.0))).simulate(w[:-1], 2e-3)
+    np.testing.assert_allclose(data["h"], y[:, 0], rtol=1e-10, atol=1e-10 * np.max(np.abs(y[:, 0])))
+
+
+@pytest.mark.parametrize(
+    "content, message",
+    [
+        ("t,w\n0,0\n1,1\n", "line 1: missing column(s) time, w_G; the header is t,w"),
+        ("time,w_G\n0,0\n0.1,1\n0.1,2\n", "line 4: time 0.1 does not increase (previous 0.1)"),
+        ("time,w_G\n0,0\n0.1,nan\n", "line 3: w_G = nan is not finite"),
+        ("time,w_G\n0,0\n0.1,fast\n", "line 3: w_G = 'fast' is not a number"),
+        ("time,w_G\n0,0\n", "at least two samples are needed, found 1"),
+        ("", "the file is empty"),
+    ],
+)
+def test_simulate_bad_files(tmp_path, capsys, built_fmu, content, message):
+    src = tmp_path / "gust.csv"
+    src.write_text(content)
+    out = tmp_path / "resp.csv"
+    assert main(["simulate", "--gust", str(src), "--out", str(out), "--fmu", str(built_fmu)]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and message in err and str(src) in err
+    assert not out.exists() and not list(tmp_path.glob(".resp.csv*"))
+
+
+@pytest.mark.parametrize(
+    "argv, message",
+    [
+        (["simulate", "--gust", "MISSING.csv", "--out", "o.csv"], "MISSING.csv: cannot read the gust file"),
+        (["mft", "--set", "speed=3"], "unknown parameter 'speed'; valid names: b, e, a, m"),
+        (["mft", "--set", "rho=0"], "`rho` = 0.0 is out of range: it must be > 0"),
+        (["mft", "--tau0", "-4"], "--tau0 -4.0 must be a finite number > 0"),
+        (["mft", "--response", "theta"], "argument --response: invalid choice: 'theta'"),
+        (["one-minus-cosine", "--H", "20"], "--H and --peak-velocity go together"),
+        (["paper", "--jobs", "0"], "--jobs 0 must be >= 1"),
+        (["mft", "--set", "U=40"], "flutter speed"),
+    ],
+)
+def test_bad_arguments(capsys, built_fmu, argv, message):
+    assert main([*argv, "--fmu", str(built_fmu)] if argv[0] != "simulate" or "--fmu" not in argv else argv) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and message in err, err
+
+
+def test_paper_job_writes_figures_report_and_json(tmp_path, built_fmu):
+    out = tmp_path / "paper"
+    proc = subprocess.run(
+        [sys.executable, "-m", "gustfmu.cli", "paper", "--out", str(out), "--jobs", "2", "--fmu", str(built_fmu)],
+        capture_output=True, text=True, timeout=900,
+    )
+    assert proc.returncode == 0, proc.stderr[-3000:]
+    assert "[36/36]" in proc.stderr  # progress on the terminal
+    results = json.loads((out / "results.json").read_text())
+    assert all(c["passed"] for c in results["checks"]) and len(results["checks"]) > 30
+    paper, consistent = results["conventions"]["paper"], results["conventions"]["consistent"]
+    assert paper["mft"]["peak"] == pytest.approx(0.0167, rel=0.01)
+    assert paper["one_minus_cosine"]["n_tuned"] == pytest.approx(1.1, rel=0.1)
+    assert 1.6 <= paper["energy_ratio_h"] <= 2.4
+    assert consistent["mft"]["sigma_exact_spectrum"] == pytest.approx(consistent["mft"]["sigma_hy"]["lyapunov"], rel=0.05)
+    assert results["flutter"]["two_dof"]["flutter_speed"] == pytest.approx(137.0, rel=0.01)
+    for name in ["fig3a_flutter_speed", "fig3b_modes"] + [f"fig{k}_{c}" for k in (4, 5, 6, 7, 8) for c in ("paper", "consistent")]:
+        assert (out / f"{name}.png").read_bytes()[:4] == b"\x89PNG", name
+    report = (out / "report.md").read_text()
+    assert "| tuned gradient distance n [chords] | 1.1 |" in report and "A fair comparison" in report
+
+
+def test_plain_install_builds_the_fmu_from_package_data(tmp_path):
+    """After a non-editable install, from another folder, the FMU's sources ship with the package."""
+    wheels = tmp_path / "wheels"
+    subprocess.run([sys.executable, "-m", "pip", "wheel", "--no-deps", "-q", "-w", str(wheels), str(ROOT)],
+                   check=True, capture_output=True, timeout=600)
+    site = tmp_path / "site"
+    wheel = next(wheels.glob("gustfmu-*.whl"))
+    subprocess.run([sys.executable, "-m", "pip", "install", "--no-deps", "-q", "--target", str(site), str(wheel)],
+                   check=True, capture_output=True, timeout=600)
+    work = tmp_path / "elsewhere"
+    work.mkdir()
+    env = dict(os.environ, PYTHONPATH=str(site), GUSTFMU_FMU=str(work / "cache" / "GustSection.fmu"))
+    code = "import gustfmu, sys; from gustfmu.cli import main; print(gustfmu.__file__); sys.exit(main(['mft', '--json', '--convention', 'paper']))"
+    proc = subprocess.run([sys.executable, "-c", code], cwd=work, env=env, capture_output=True, text=True, timeout=600)
+    assert proc.returncode == 0, proc.stderr[-3000:]
+    first, second = proc.stdout.splitlines()[:2]
+    assert first.startswith(str(site))  # the installed copy, not the source tree
+    assert json.loads(second)["K"] == pytest.approx(0.016748, rel=1e-4)
+    assert (work / "cache" / "GustSection.fmu").is_file()
