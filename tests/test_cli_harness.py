@@ -140,3 +140,30 @@ def test_plain_install_builds_the_fmu_from_package_data(tmp_path):
     assert first.startswith(str(site))  # the installed copy, not the source tree
     assert json.loads(second)["K"] == pytest.approx(0.016748, rel=1e-4)
     assert (work / "cache" / "GustSection.fmu").is_file()
+
+
+def _fake_convention(peak: float, K: float) -> dict:
+    sigma = {"lyapunov": 0.0169, "impulse": 0.0169, "frequency": 0.0169}
+    return {
+        "mft": {"sigma_hy": sigma, "K": K, "peak": peak, "tau_peak": 80.0, "tau0": 80.0},
+        "step": 0.025,
+        "omega_beta_sweep": {"rows": []},
+        "one_minus_cosine": {"peak_per_unit_x_prime": 0.012},
+    }
+
+
+def test_self_checks_fail_when_the_fmu_peak_is_not_K():
+    from gustfmu.paper import _checks
+
+    assert all(c["passed"] for c in _checks({"paper": _fake_convention(0.016747, 0.016748)}))
+    failed = [c for c in _checks({"paper": _fake_convention(0.0160, 0.016748)}) if not c["passed"]]
+    assert len(failed) == 1 and "MFT peak equals K" in failed[0]["name"]
+
+
+def test_paper_command_exits_1_on_a_failed_self_check(monkeypatch, capsys, tmp_path):
+    import gustfmu.paper
+
+    fake = {"checks": [{"name": "paper: FMU's MFT peak equals K at tau0", "passed": False, "detail": "peak/K - 1 = 4e-2"}]}
+    monkeypatch.setattr(gustfmu.paper, "run_paper", lambda *a, **k: fake)
+    assert main(["paper", "--out", str(tmp_path)]) == 1
+    assert "self-check failed: paper: FMU's MFT peak equals K at tau0: peak/K - 1 = 4e-2" in capsys.readouterr().err

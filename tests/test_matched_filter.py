@@ -101,3 +101,14 @@ def test_bad_shift_is_refused():
         design_matched_filter(section, prefilter, 0, 80.01, 0.025, 100.0)
     with pytest.raises(ValueError, match="`duration` = 50.0 must be >= `tau0` = 80.0"):
         design_matched_filter(section, prefilter, 0, 80.0, 0.025, 50.0)
+
+
+def test_exact_spectrum_differs_from_the_rational_fit_by_its_fitting_error():
+    """A-bar by quadrature against eq (35) instead of the rational prefilter (consistent)."""
+    from gustfmu_physics.vonkarman import von_karman_psd
+
+    params, gust = SectionParameters(), GustParameters()
+    section, _, system = _system(params, CONSISTENT)
+    fit = sigma_lyapunov(system)
+    exact = sigma_frequency(section.select(0), lambda w: 2 * np.pi * von_karman_psd(w, gust, params.U))
+    assert exact / fit - 1 == pytest.approx(0.0136, abs=0.002)  # measured +1.36 %

@@ -50,13 +50,14 @@ def plot_modal_branches(branches: ModalBranches, flutter: FlutterResult | None =
         ax_f.plot(branches.U, branches.frequency[:, j], ".", ms=2)
         ax_z.plot(branches.U, branches.damping_ratio[:, j], ".", ms=2)
     ax_z.axhline(0.0, color="k", lw=0.8)
+    ax_z.set_yscale("symlog", linthresh=1e-3)  # lightly damped modes cross zero near zero
     if flutter is not None and flutter.flutter_speed is not None:
         for ax in (ax_f, ax_z):
             ax.axvline(flutter.flutter_speed, color="r", ls="--", lw=0.8)
         ax_f.annotate(f"U_F = {flutter.flutter_speed:.2f} m/s", (flutter.flutter_speed, ax_f.get_ylim()[1]),
                       xytext=(4, -12), textcoords="offset points", color="r")
     ax_f.set_ylabel("frequency [rad/s]")
-    ax_z.set_ylabel("damping ratio [-]")
+    ax_z.set_ylabel("damping ratio [-] (linear below 1e-3)")
     ax_z.set_xlabel("airspeed U [m/s]")
     ax_f.set_title("Modes against airspeed (paper Fig. 3b)")
     for ax in (ax_f, ax_z):
