@@ -74,9 +74,12 @@ def ecos_binary(folder: Path) -> Path:
 
 
 def simulate_ecos_cli(
-    fmu: Path, w: np.ndarray, dt: float, work: Path, scale: float = 1e6
+    fmu: Path, w: np.ndarray, dt: float, work: Path, scale: float = 1e6, env: dict[str, str] | None = None
 ) -> tuple[np.ndarray, subprocess.CompletedProcess]:
-    """Outputs (N + 1, 3) from the ecos command line, and its completed process."""
+    """Outputs (N + 1, 3) from the ecos command line, and its completed process.
+
+    ``env`` defaults to :func:`ecos_environment` (what the pythonfmu FMU needs).
+    """
     work.mkdir(parents=True, exist_ok=True)
     ecos = ecos_binary(work / "bin")
     actions = []
@@ -101,7 +104,7 @@ def simulate_ecos_cli(
     shutil.copy2(fmu, local)
     cmd = [str(ecos), "simulate", "--path", str(local), "--stopTime", repr((len(w) + 0.5) * dt), "--stepSize", repr(dt),
            "--noParallel", "--scenarioConfig", "scenario.xml", "--csvConfig", "csv.xml"]
-    proc = subprocess.run(cmd, cwd=work, env=ecos_environment(), capture_output=True, text=True, timeout=600)
+    proc = subprocess.run(cmd, cwd=work, env=ecos_environment() if env is None else env, capture_output=True, text=True, timeout=600)
     if proc.returncode != 0:
         return np.empty((0, len(OUTPUTS))), proc
     raw = np.genfromtxt(work / f"{local.stem}.csv", delimiter=",", names=True, autostrip=True)

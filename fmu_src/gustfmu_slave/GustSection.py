@@ -42,43 +42,10 @@ from pythonfmu.default_experiment import DefaultExperiment
 from gustfmu_physics.flutter import FLUTTER_DEFAULTS, find_flutter, stability_margin
 from gustfmu_physics.lti import HeldInputStepper
 from gustfmu_physics.model import INPUT_INFO, OUTPUT_INFO, build_model
+from gustfmu_physics.fmi_metadata import OPTION_INFO, model_options, unit_definitions_element
 from gustfmu_physics.parameters import PARAMETER_INFO, PARAMETER_RANGES, ModelOptions, SectionParameters
 
-#: FMI units: name -> exponents of the SI base units (kg, m, s, rad).
-UNIT_DEFINITIONS: dict[str, dict[str, int]] = {
-    "1": {},
-    "m": {"m": 1},
-    "rad": {"rad": 1},
-    "m/s": {"m": 1, "s": -1},
-    "rad/s": {"rad": 1, "s": -1},
-    "kg": {"kg": 1},
-    "kg/m": {"kg": 1, "m": -1},
-    "kg.m": {"kg": 1, "m": 1},
-    "kg/m3": {"kg": 1, "m": -3},
-    "N/m": {"kg": 1, "s": -2},
-    "N.m/m": {"kg": 1, "m": 1, "s": -2},
-    "J/m": {"kg": 1, "m": 1, "s": -2},
-}
-
-#: The Boolean model options: FMI name -> (default, description).
-OPTION_INFO: dict[str, tuple[bool, str]] = {
-    "hinge_gust_moment": (True, "include the gust hinge moment M_beta^G of eq (34)"),
-    "printed_gust_moment_sign": (
-        False,
-        "eq (30) as printed, M_alpha^G = +(1/2 + e) b L^G (the paper's numbers need it); "
-        "false: -(1/2 + e) b L^G, consistent with eqs (19), (20), (29), (33), (34)",
-    ),
-}
-
 _DERIVED = ("I_alpha", "I_beta", "S_beta")
-
-
-def model_options(hinge_gust_moment: bool, printed_gust_moment_sign: bool) -> ModelOptions:
-    """The physics package's options from the FMU's Boolean parameters."""
-    return ModelOptions(
-        hinge_gust_moment=bool(hinge_gust_moment),
-        gust_moment_sign="printed" if printed_gust_moment_sign else "consistent",
-    )
 
 
 def add_model_description_details(root: Element, slave: GustSection) -> Element:
@@ -86,11 +53,7 @@ def add_model_description_details(root: Element, slave: GustSection) -> Element:
 
     Runs at build time (from ``to_xml``).
     """
-    units = Element("UnitDefinitions")
-    for name, exponents in UNIT_DEFINITIONS.items():
-        unit = SubElement(units, "Unit", {"name": name})
-        SubElement(unit, "BaseUnit", {k: str(v) for k, v in exponents.items()})
-    root.insert(list(root).index(root.find("CoSimulation")) + 1, units)
+    root.insert(list(root).index(root.find("CoSimulation")) + 1, unit_definitions_element())
 
     info = {**INPUT_INFO, **OUTPUT_INFO, **PARAMETER_INFO}
     for sv in root.find("ModelVariables"):

@@ -325,6 +325,19 @@ def _cmd_paper(args: argparse.Namespace) -> int:
     return 1 if failed else 0
 
 
+def _cmd_export_native(args: argparse.Namespace) -> int:
+    from .native_export import export_native
+
+    params, _ = apply_settings(parse_settings(args.set))
+    options = ModelOptions(
+        hinge_gust_moment=not args.no_hinge_gust_moment,
+        gust_moment_sign="printed" if args.printed_gust_moment_sign else "consistent",
+    )
+    path = export_native(params, options, args.out)
+    print(f"exported {path} ({path.stat().st_size / 1024:.0f} KiB): C sources and a linux64 binary, configuration frozen")
+    return 0
+
+
 def _positive(text: str) -> float:
     value = float(text)
     if not (np.isfinite(value) and value > 0):
@@ -359,7 +372,8 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--out", default="paper-results", help="output folder (default %(default)s)")
     p.add_argument("--convention", choices=("both", *CONVENTIONS), default="both", help="default: both")
     p.add_argument("--jobs", type=int, default=None, help="worker processes (default: all cores)")
-    p.add_argument("--fmu", default=None, help="FMU to use (default OUT/GustSection.fmu, built if missing or stale)")
+    p.add_argument("--fmu", default=None, help="FMU to use (default OUT/GustSection.fmu, built if missing or stale); "
+                   "'native': native FMUs exported per configuration into OUT/native/")
     p.add_argument("--set", metavar="NAME=VALUE", action="append", default=[], help="override a parameter (repeatable)")
     p.set_defaults(func=_cmd_paper)
 
@@ -390,6 +404,13 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--printed-gust-moment-sign", action="store_true", help="eq (30) with its printed sign")
     p.add_argument("--fmu", default=None, help="FMU to use (default $GUSTFMU_FMU or ~/.cache/gustfmu/GustSection.fmu)")
     p.set_defaults(func=_cmd_simulate)
+
+    p = sub.add_parser("export-native", help="export a native (C) FMU of one frozen configuration, no Python needed on the host")
+    p.add_argument("--set", metavar="NAME=VALUE", action="append", default=[], help="parameter to freeze in (repeatable)")
+    p.add_argument("--no-hinge-gust-moment", action="store_true", help="leave out M_beta^G (eq 34)")
+    p.add_argument("--printed-gust-moment-sign", action="store_true", help="eq (30) with its printed sign")
+    p.add_argument("-o", "--out", default="dist/GustSectionNative.fmu", help="output FMU (default %(default)s)")
+    p.set_defaults(func=_cmd_export_native)
 
     p = sub.add_parser("build-fmu", help="build the GustSection FMU (same as python build_fmu.py)")
     p.add_argument("-o", "--out", default="dist/GustSection.fmu", help="output FMU (default %(default)s)")

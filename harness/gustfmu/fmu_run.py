@@ -10,6 +10,7 @@ discarded a step) raises :class:`FmuSimulationError` with the FMU's messages.
 
 from __future__ import annotations
 
+import math
 import shutil
 import tempfile
 from ctypes import byref
@@ -127,8 +128,18 @@ class FmuSession:
         return self._fmu
 
     def _apply(self, start_values: dict[str, Any]) -> None:
+        """Set parameters; a parameter frozen into the FMU (a constant) must equal its value."""
         for name, value in start_values.items():
             var = self.variables.get(name)
+            if var is not None and var.variability == "constant":
+                frozen = (var.start == "true") if var.type == "Boolean" else float(var.start)
+                same = frozen == bool(value) if var.type == "Boolean" else math.isclose(frozen, float(value), rel_tol=1e-12)
+                if not same:
+                    raise ValueError(
+                        f"parameter {name!r} is frozen at {frozen!r} in {self.path.name} (requested {value!r}); "
+                        f"export a native FMU with --set {name}={value}"
+                    )
+                continue
             if var is None or var.causality != "parameter":
                 valid = [v.name for v in self.model_description.modelVariables if v.causality == "parameter"]
                 raise ValueError(f"unknown parameter {name!r}; valid names: {', '.join(valid)}")

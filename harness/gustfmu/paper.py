@@ -60,29 +60,36 @@ SWEEP: dict[str, np.ndarray] = {
 #: The FMU outputs a study records.
 fmu_outputs = ("h", "alpha", "beta", "E_h", "E_alpha", "E_beta")
 
-_SESSION: FmuSession | None = None
+#: A worker's FMU sessions, by FMU path (one FMU for the pythonfmu build; one per
+#: configuration for native exports, whose parameters are frozen).
+_SESSIONS: dict[str, FmuSession] = {}
 
 
 # ------------------------------------------------------------- worker processes
-def _init_worker(fmu: str) -> None:
-    global _SESSION
-    _SESSION = FmuSession(fmu, outputs=fmu_outputs)
-    atexit.register(_SESSION.close)
+def _close_sessions() -> None:
+    for session in _SESSIONS.values():
+        session.close()
+    _SESSIONS.clear()
 
 
-def _study(convention: str, params: dict[str, float], gust: dict[str, float], response: str) -> GustStudy:
-    assert _SESSION is not None
+def _init_worker() -> None:
+    atexit.register(_close_sessions)
+
+
+def _study(fmu: str, convention: str, params: dict[str, float], gust: dict[str, float], response: str) -> GustStudy:
+    if fmu not in _SESSIONS:
+        _SESSIONS[fmu] = FmuSession(fmu, outputs=fmu_outputs)
     config = StudyConfig(SectionParameters(**params), GustParameters(**gust), convention, response)
-    return GustStudy(config, _SESSION)
+    return GustStudy(config, _SESSIONS[fmu])
 
 
 def _energies(peak_energy: dict[str, float]) -> dict[str, float]:
     return {"h": peak_energy["E_h"], "alpha": peak_energy["E_alpha"], "beta": peak_energy["E_beta"]}
 
 
-def _task_detail(convention: str, params: dict[str, float], gust: dict[str, float], response: str) -> dict[str, Any]:
+def _task_detail(fmu: str, convention: str, params: dict[str, float], gust: dict[str, float], response: str) -> dict[str, Any]:
     """Everything at one omega_beta: MFT, the n sweep, the tuned gust, the fair comparison."""
-    study = _study(convention, params, gust, response)
+    study = _study(fmu, convention, params, gust, response)
     mft = study.mft()
     d = mft.design
     sigmas = {"lyapunov": d.sigma_hy, "impulse": sigma_impulse(study.system), "frequency": sigma_frequency(study.system)}
@@ -130,10 +137,11 @@ def _task_detail(convention: str, params: dict[str, float], gust: dict[str, floa
 
 
 def _task_energy(
-    convention: str, params: dict[str, float], gust: dict[str, float], response: str, omega_beta: float
+    fmu: str, convention: str, params: dict[str, float], gust: dict[str, float], response: str
 ) -> dict[str, Any]:
     """Fig. 8 at one omega_beta: energies at the maximum of the MFT and the tuned 1-cos responses."""
-    study = _study(convention, {**params, "omega_beta": omega_beta}, gust, response)
+    study = _study(fmu, convention, params, gust, response)
+    omega_beta = params["omega_beta"]
     mft = study.mft()
     tuned = study.tune_n(mft.design.R**2)
     return {
@@ -232,8 +240,9 @@ def run_paper(
         Conventions to run (default both).
     jobs : int, optional
         Worker processes (default: all cores).
-    fmu : path, optional
-        The FMU (default ``out/GustSection.fmu``), built if missing or stale.
+    fmu : path or "native", optional
+        The FMU (default ``out/GustSection.fmu``), built if missing or stale. ``"native"``:
+        native FMUs exported into ``out/native/``, one per configuration.
     params, gust : optional
         Section and gust parameters (default: the paper's).
     progress : callable, optional
@@ -253,8 +262,21 @@ def run_paper(
     for name in conventions:
         get_convention(name)
     jobs = jobs or os.cpu_count() or 1
-    fmu = ensure_fmu(out / "GustSection.fmu" if fmu is None else fmu)
-    say(f"FMU ready: {fmu}")
+    native = fmu == "native"
+    if native:
+        from .native_export import native_fmu_for
+
+        def fmu_for(convention: str, p: SectionParameters) -> str:
+            return str(native_fmu_for(p, get_convention(convention).model_options(), out / "native"))
+
+        say(f"native FMUs: one per configuration in {out / 'native'}")
+    else:
+        built = str(ensure_fmu(out / "GustSection.fmu" if fmu is None else fmu))
+
+        def fmu_for(convention: str, p: SectionParameters) -> str:
+            return built
+
+        say(f"FMU ready: {built}")
 
     flutter = _flutter_results(params)
     values, sweep, two, three = flutter["_objects"]
@@ -273,17 +295,16 @@ def run_paper(
         figures.save(figures.plot_frequency_response(omega, curves, params.omega_h, f"Frequency responses, {name} convention (paper Fig. 4)"), out / f"fig4_{name}.png")
 
     stable = SWEEP["energy_omega_beta"][SWEEP["energy_omega_beta"] > flutter["flutter_free_above_omega_beta"]]
-    p_dict, g_dict = params.as_dict(), gust.as_dict()
-    tasks = [("detail", name, None) for name in conventions] + [("energy", name, float(w)) for name in conventions for w in stable]
+    g_dict = gust.as_dict()
+    tasks = [("detail", name, params) for name in conventions]
+    tasks += [("energy", name, params.replace(omega_beta=float(w))) for name in conventions for w in stable]
     results: dict[str, Any] = {name: {"omega_beta_sweep": {"rows": []}} for name in conventions}
     context = multiprocessing.get_context("spawn")  # workers load the FMU themselves
-    with ProcessPoolExecutor(max_workers=jobs, mp_context=context, initializer=_init_worker, initargs=(str(fmu),)) as pool:
+    with ProcessPoolExecutor(max_workers=jobs, mp_context=context, initializer=_init_worker) as pool:
         futures = {}
-        for kind, name, w in tasks:
-            if kind == "detail":
-                futures[pool.submit(_task_detail, name, p_dict, g_dict, "h")] = (kind, name, w)
-            else:
-                futures[pool.submit(_task_energy, name, p_dict, g_dict, "h", w)] = (kind, name, w)
+        for kind, name, p in tasks:
+            task = _task_detail if kind == "detail" else _task_energy
+            futures[pool.submit(task, fmu_for(name, p), name, p.as_dict(), g_dict, "h")] = (kind, name, p.omega_beta)
         for done, future in enumerate(as_completed(futures), start=1):
             kind, name, w = futures[future]
             value = future.result()

@@ -1,0 +1,210 @@
+"""The native (C) FMU: export, equality with the pythonfmu FMU, state, faults, valgrind, a
+host without Python, and the main job on it."""
+
+from __future__ import annotations
+
+import subprocess
+import zipfile
+from pathlib import Path
+
+import numpy as np
+import pytest
+from fmpy import read_model_description
+from fmpy.validation import validate_fmu
+
+from conftest import ALL_OUTPUTS
+from gustfmu.fmu_run import FmuSession, FmuSimulationError
+from gustfmu.native_export import export_native
+from gustfmu_physics.parameters import ModelOptions, SectionParameters
+from second_hosts import OUTPUTS, simulate_ecos_cli
+
+DT = 1e-3
+SCRIPTS = Path(__file__).parent / "scripts"
+CONFIGS = {
+    "paper": (SectionParameters(), ModelOptions()),
+    "custom": (SectionParameters(U=20.0, omega_beta=80.0, m=50.0), ModelOptions(gust_moment_sign="printed", hinge_gust_moment=False)),
+}
+
+
+@pytest.fixture(scope="module")
+def cache(tmp_path_factory):
+    return tmp_path_factory.mktemp("native_cache")
+
+
+@pytest.fixture(scope="module")
+def native(cache, tmp_path_factory):
+    folder = tmp_path_factory.mktemp("native")
+    return {name: export_native(p, o, folder / f"{name}.fmu", cache) for name, (p, o) in CONFIGS.items()}
+
+
+def _start(params: SectionParameters, options: ModelOptions) -> dict:
+    values = dict(params.as_dict())
+    values["hinge_gust_moment"] = options.hinge_gust_moment
+    values["printed_gust_moment_sign"] = options.gust_moment_sign == "printed"
+    return values
+
+
+def _gusts(n: int) -> dict[str, np.ndarray]:
+    t = np.arange(n) * DT
+    phase = np.clip((t - 0.05) / 0.3, 0, 1)
+    return {"step": np.where(t >= 0.02, 1.0, 0.0), "one_minus_cosine": 1 - np.cos(2 * np.pi * phase),
+            "random": np.random.default_rng(5).normal(size=n)}
+
+
+def _rel(a, b) -> float:
+    return float(np.max(np.abs(a - b)) / np.max(np.abs(b)))
+
+
+def test_native_fmu_validates_and_states_its_frozen_configuration(native):
+    for name, path in native.items():
+        assert validate_fmu(str(path)) == []
+        md = read_model_description(str(path))
+        assert md.coSimulation.modelIdentifier == "GustSectionNative" and not md.coSimulation.needsExecutionTool
+        assert md.buildConfigurations[0].sourceFileSets[0].sourceFiles == ["held_input_lti.c"]
+        assert "FROZEN configuration" in md.description and f"U={CONFIGS[name][0].U:g}" in md.description
+        by_name = {v.name: v for v in md.modelVariables}
+        assert by_name["U"].variability == "constant" and float(by_name["U"].start) == CONFIGS[name][0].U
+        assert "FROZEN" in by_name["omega_beta"].description
+        with zipfile.ZipFile(path) as z:
+            names = set(z.namelist())
+            assert {"binaries/linux64/GustSectionNative.so", "sources/held_input_lti.c", "sources/fmi2Functions.h",
+                    "resources/lti_model.txt", "documentation/index.html"} <= names
+            assert "FROZEN configuration" in z.read("documentation/index.html").decode()
+
+
+def test_native_io_matches_the_pythonfmu_fmu(native, built_fmu):
+    a = {v.name: v for v in read_model_description(str(native["paper"])).modelVariables}
+    b = {v.name: v for v in read_model_description(str(built_fmu)).modelVariables}
+    for name in ("w_G",) + ALL_OUTPUTS:
+        assert (a[name].causality, a[name].unit, a[name].description) == (b[name].causality, b[name].unit, b[name].description)
+
+
+def test_binary_needs_only_libc_and_libm(native, tmp_path):
+    with zipfile.ZipFile(native["paper"]) as z:
+        z.extract("binaries/linux64/GustSectionNative.so", tmp_path)
+    dynamic = subprocess.run(["readelf", "-d", str(tmp_path / "binaries/linux64/GustSectionNative.so")],
+                             capture_output=True, text=True, check=True).stdout
+    needed = sorted(line.split("[")[1].rstrip("]") for line in dynamic.splitlines() if "(NEEDED)" in line)
+    assert needed == ["libc.so.6", "libm.so.6"]
+
+
+@pytest.mark.parametrize("config", list(CONFIGS))
+def test_native_equals_pythonfmu_under_fmpy(native, fmu_session, config):
+    params, options = CONFIGS[config]
+    with FmuSession(native[config], outputs=ALL_OUTPUTS) as session:
+        for kind, w in _gusts(2000).items():
+            a = session.simulate(w, DT, _start(params, options))
+            b = fmu_session.simulate(w, DT, _start(params, options))
+            for name in ALL_OUTPUTS:
+                assert _rel(a[name], b[name]) <= 1e-10, (kind, name)  # measured ~1e-11
+        steps = np.random.default_rng(8).uniform(0.2e-3, 3e-3, 400)
+        w = _gusts(400)["random"]
+        assert _rel(session.simulate(w, steps)["h"], fmu_session.simulate(w, steps, _start(params, options))["h"]) <= 1e-10
+
+
+def test_native_state_reset_and_instances(native):
+    w = _gusts(400)["random"]
+    with FmuSession(native["paper"], outputs=ALL_OUTPUTS) as s, FmuSession(native["paper"], outputs=ALL_OUTPUTS) as fresh:
+        reference = s.simulate(w, DT)
+        assert np.array_equal(s.simulate(w, DT)["h"], reference["h"])  # reset, then the same run
+        s.initialize()
+        for k in range(200):
+            s.step(k * DT, DT, w[k])
+        saved = s.fmu.getFMUstate()
+        blob = s.fmu.serializeFMUstate(saved)
+        rest = []
+        for k in range(200, 400):
+            s.step(k * DT, DT, w[k])
+            rest.append(s.outputs())
+        s.fmu.setFMUstate(saved)
+        again = []
+        for k in range(200, 400):
+            s.step(k * DT, DT, w[k])
+            again.append(s.outputs())
+        s.fmu.freeFMUstate(saved)
+        assert again == rest
+        fresh.initialize()
+        restored = fresh.fmu.deSerializeFMUstate(blob)
+        fresh.fmu.setFMUstate(restored)
+        fresh.fmu.freeFMUstate(restored)
+        other = []
+        for k in range(200, 400):
+            fresh.step(k * DT, DT, w[k])
+            other.append(fresh.outputs())
+        assert other == rest
+        assert np.array_equal(np.array([r[0] for r in rest]), reference["h"][201:])
+
+
+def test_native_faults(native):
+    with FmuSession(native["paper"]) as s:
+        s.initialize()
+        s.step(0.0, DT, 1.0)
+        before = s.outputs()
+        with pytest.raises(FmuSimulationError, match=r"w_G = nan at t = 0.001 s is not finite: step discarded, state kept"):
+            s.step(DT, DT, float("nan"))
+        assert s.outputs() == before
+        with pytest.raises(ValueError, match="parameter 'U' is frozen at 28.6 .* export a native FMU with --set U=30"):
+            s.simulate(np.zeros(2), DT, {"U": 30.0})
+        from fmpy.fmi1 import FMICallException
+
+        with pytest.raises(FMICallException):
+            s.fmu.setReal([s.variables["U"].valueReference], [30.0])
+        assert "parameters are frozen at export" in s.messages[-1].message
+
+
+def test_flutter_warning_is_baked_in(cache, tmp_path):
+    path = export_native(SectionParameters(U=40.0), ModelOptions(), tmp_path / "fast.fmu", cache)
+    with FmuSession(path) as s:
+        result = s.simulate(np.zeros(2), DT, {})
+    assert any(m.status == "warning" and "flutter speed 36.5886 m/s" in m.message for m in result.messages)
+
+
+def test_valgrind_native_host_has_no_errors_or_leaks(native, tmp_path):
+    unzipped = tmp_path / "fmu"
+    zipfile.ZipFile(native["paper"]).extractall(unzipped)
+    host = tmp_path / "native_host"
+    subprocess.run(["gcc", "-std=c99", "-O1", "-g", f"-I{unzipped / 'sources'}", str(SCRIPTS / "native_host.c"), "-o", str(host), "-ldl", "-lm"],
+                   check=True, capture_output=True)
+    proc = subprocess.run(["valgrind", "--leak-check=full", "--errors-for-leak-kinds=all", "--error-exitcode=99", str(host), str(unzipped)],
+                          capture_output=True, text=True, timeout=300)
+    assert proc.returncode == 0, proc.stderr[-3000:]
+    assert "ERROR SUMMARY: 0 errors" in proc.stderr and "All heap blocks were freed" in proc.stderr
+
+
+def test_ecos_runs_the_native_fmu_without_python(native, fmu_session, tmp_path):
+    """Drop-in: the native host ecos, in a clean environment without LD_PRELOAD or a venv."""
+    w = _gusts(1000)["random"]
+    clean = {"PATH": "/usr/bin:/bin", "HOME": str(tmp_path)}
+    out, proc = simulate_ecos_cli(native["paper"], w, DT, tmp_path / "ecos", env=clean)
+    assert proc.returncode == 0, proc.stderr[-2000:]
+    result = fmu_session.simulate(w, DT)
+    reference = np.column_stack([result[n] for n in OUTPUTS])
+    assert _rel(out, reference) <= 1e-8  # ecos writes 6 decimals; scaled by 1e6: measured ~5e-10
+
+
+def test_paper_job_on_the_native_fmu_gives_the_same_results(tmp_path, built_fmu):
+    from gustfmu.paper import run_paper
+
+    native_run = run_paper(tmp_path / "native", ("paper",), jobs=2, fmu="native", progress=lambda line: None)
+    python_run = run_paper(tmp_path / "python", ("paper",), jobs=2, fmu=built_fmu, progress=lambda line: None)
+    a, b = native_run["conventions"]["paper"], python_run["conventions"]["paper"]
+    assert all(c["passed"] for c in native_run["checks"])
+    for key in ("peak", "K", "R", "tau_peak"):
+        assert a["mft"][key] == pytest.approx(b["mft"][key], rel=1e-9)
+    for key in ("n_tuned", "peak", "x_prime_energy"):
+        assert a["one_minus_cosine"][key] == pytest.approx(b["one_minus_cosine"][key], rel=1e-6)
+    for x, y in zip(a["omega_beta_sweep"]["rows"], b["omega_beta_sweep"]["rows"]):
+        assert x["mft_energy"]["h"] == pytest.approx(y["mft_energy"]["h"], rel=1e-9)
+
+
+def test_export_native_command(tmp_path, capsys, monkeypatch, cache):
+    from gustfmu.cli import main
+
+    monkeypatch.setenv("XDG_CACHE_HOME", str(cache.parent / "xdg"))
+    out = tmp_path / "n.fmu"
+    assert main(["export-native", "--set", "U=22", "--printed-gust-moment-sign", "-o", str(out)]) == 0
+    assert "configuration frozen" in capsys.readouterr().out
+    by_name = {v.name: v for v in read_model_description(str(out)).modelVariables}
+    assert float(by_name["U"].start) == 22.0 and by_name["printed_gust_moment_sign"].start == "true"
+    assert main(["export-native", "--set", "U=-1", "-o", str(tmp_path / "bad.fmu")]) == 2
+    assert "`U` = -1.0 is out of range" in capsys.readouterr().err and not (tmp_path / "bad.fmu").exists()
