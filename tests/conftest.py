@@ -1,53 +1,21 @@
-"""Shared fixtures: the paper's parameters and seeded random valid parameter sets."""
+"""Shared fixtures: the paper's parameters and the FMU built once per session."""
 
 from __future__ import annotations
 
 from pathlib import Path
 
-import numpy as np
 import pytest
 
 from gustfmu_physics.parameters import SectionParameters
+from tests.helpers import ALL_OUTPUTS
 
 #: Scripts run as separate processes by the tests, not test modules.
 collect_ignore = ["scripts"]
 
 
-def random_section(rng: np.random.Generator) -> SectionParameters:
-    """A random, physically valid section (rejection-sampled for a positive definite mass matrix)."""
-    while True:
-        b = rng.uniform(0.3, 3.0)
-        m = rng.uniform(5.0, 120.0)
-        e = rng.uniform(-0.6, 0.5)
-        a = rng.uniform(max(e, -0.5) + 0.05, 0.95)
-        try:
-            return SectionParameters(
-                b=b,
-                e=e,
-                a=a,
-                m=m,
-                I_alpha=rng.uniform(0.15, 0.6) * m * b * b,
-                I_beta=rng.uniform(0.005, 0.03) * m * b * b,
-                S_alpha=rng.uniform(-0.1, 0.3) * m * b,
-                S_beta=rng.uniform(0.0, 0.08) * m * b,
-                omega_h=rng.uniform(5.0, 80.0),
-                omega_alpha=rng.uniform(20.0, 200.0),
-                omega_beta=rng.uniform(10.0, 200.0),
-                rho=rng.uniform(0.3, 1.3),
-                U=rng.uniform(5.0, 150.0),
-            )
-        except ValueError:
-            continue
-
-
 @pytest.fixture
 def paper_params() -> SectionParameters:
     return SectionParameters()
-
-
-def random_sections(count: int, seed: int) -> list[SectionParameters]:
-    rng = np.random.default_rng(seed)
-    return [random_section(rng) for _ in range(count)]
 
 
 @pytest.fixture(scope="session")
@@ -56,9 +24,6 @@ def built_fmu(tmp_path_factory) -> Path:
     from gustfmu.fmu_build import build_fmu
 
     return build_fmu(tmp_path_factory.mktemp("fmu") / "GustSection.fmu")
-
-
-ALL_OUTPUTS = ("h", "alpha", "beta", "lift", "M_alpha", "M_beta", "E_h", "E_alpha", "E_beta")
 
 
 @pytest.fixture(scope="session")

@@ -75,3 +75,15 @@ def test_console_script_runs_without_traceback():
     proc = subprocess.run([sys.executable, "-m", "gustfmu.cli", "flutter", "--set", "rho=-1"], capture_output=True, text=True)
     assert proc.returncode == 2
     assert proc.stderr.strip() == "gustfmu: error: `rho` = -1.0 is out of range: it must be > 0"
+
+
+def test_exact_theodorsen_where_two_modes_nearly_coincide(capsys):
+    """omega_beta = 20: flutter at 0.3 m/s, k ~ 120; the p-k method converges there."""
+    out = _json(capsys, ["flutter", "--json", "--set", "omega_beta=20"])
+    assert out["flutter_speed"] == pytest.approx(0.2974, abs=1e-3)
+    assert out["exact_theodorsen"]["flutter_speed"] == pytest.approx(0.3254, abs=1e-3)
+
+
+def test_sweeping_the_airspeed_is_refused(capsys):
+    assert main(["flutter", "--sweep", "U=10:30:10"]) == 2
+    assert "cannot sweep 'U': the flutter speed is searched over U" in capsys.readouterr().err

@@ -146,6 +146,7 @@ def _fake_convention(peak: float, K: float) -> dict:
     sigma = {"lyapunov": 0.0169, "impulse": 0.0169, "frequency": 0.0169}
     return {
         "mft": {"sigma_hy": sigma, "K": K, "peak": peak, "tau_peak": 80.0, "tau0": 80.0},
+        "omega_beta": 60.0,
         "step": 0.025,
         "omega_beta_sweep": {"rows": []},
         "one_minus_cosine": {"peak_per_unit_x_prime": 0.012},
@@ -167,3 +168,42 @@ def test_paper_command_exits_1_on_a_failed_self_check(monkeypatch, capsys, tmp_p
     monkeypatch.setattr(gustfmu.paper, "run_paper", lambda *a, **k: fake)
     assert main(["paper", "--out", str(tmp_path)]) == 1
     assert "self-check failed: paper: FMU's MFT peak equals K at tau0: peak/K - 1 = 4e-2" in capsys.readouterr().err
+
+
+def test_one_minus_cosine_keys_are_the_same_in_every_mode(capsys, built_fmu):
+    keys = {"convention", "n_tuned", "peak", "tau_peak", "R", "energy", "x_prime_energy"}
+    tuned = _json(capsys, ["one-minus-cosine", "--json", "--convention", "paper", "--fmu", str(built_fmu)])
+    given = _json(capsys, ["one-minus-cosine", "--json", "--convention", "paper", "--n", "2", "--fmu", str(built_fmu)])
+    plain = _json(capsys, ["one-minus-cosine", "--json", "--H", "20", "--peak-velocity", "3", "--fmu", str(built_fmu)])
+    assert set(tuned) == set(given) == set(plain) and keys <= set(tuned)
+    assert given["n_tuned"] is None and given["n"] == 2.0 and plain["n_tuned"] is None and plain["R"] is None
+    assert main(["one-minus-cosine", "--H", "20", "--peak-velocity", "3", "--n", "2", "--fmu", str(built_fmu)]) == 2
+    assert "--n does not go with --H" in capsys.readouterr().err
+
+
+@pytest.mark.parametrize("tau0, message", [("80.013", "is not a whole number of steps of 0.025 tau (e.g. 80.025)"),
+                                           ("0.001", "must be finite and at least one step (0.025 tau)")])
+def test_tau0_must_be_whole_steps(capsys, built_fmu, tau0, message):
+    assert main(["mft", "--convention", "paper", "--tau0", tau0, "--fmu", str(built_fmu)]) == 2
+    assert message in capsys.readouterr().err
+
+
+def test_flutter_free_boundary_for_other_airspeeds():
+    from gustfmu.paper import SWEEP, _flutter_free_above
+    from gustfmu_physics.flutter import flutter_sweep
+    from gustfmu_physics.parameters import SectionParameters
+
+    values = SWEEP["flutter_omega_beta"]
+    for U, expected in ((28.6, 55.01), (5.0, 37.43), (150.0, None)):
+        params = SectionParameters(U=U)
+        speeds = [r.flutter_speed for r in flutter_sweep(params, "omega_beta", values)]
+        boundary = _flutter_free_above(params, values, speeds)
+        if expected is None:
+            assert boundary is None  # even omega_beta = 120 flutters below 150 m/s
+        else:
+            assert boundary == pytest.approx(expected, abs=0.1)
+
+
+def test_paper_job_refuses_an_unstable_airspeed(capsys, tmp_path, built_fmu):
+    assert main(["paper", "--out", str(tmp_path), "--set", "U=40", "--fmu", str(built_fmu)]) == 2
+    assert "`U` = 40 m/s is at or above the flutter speed" in capsys.readouterr().err

@@ -83,3 +83,19 @@ def test_modal_branches_cross_zero_damping_at_flutter(paper_params):
     assert br.frequency.shape == (2, 3)
     j = np.argmin(np.abs(br.frequency[0] - r.flutter_frequency))
     assert br.damping_ratio[0, j] > 0 > br.damping_ratio[1, j]
+
+
+@pytest.mark.parametrize("omega_beta, jones, exact", [(60.0, 36.5886, 35.7602), (20.0, 0.29742, 0.32541), (110.0, 133.887, 132.554)])
+def test_exact_theodorsen_three_dof(paper_params, omega_beta, jones, exact):
+    p = paper_params.replace(omega_beta=omega_beta)
+    r = find_flutter(p)
+    e = flutter_exact_theodorsen(p, initial=r)
+    assert r.flutter_speed == pytest.approx(jones, rel=1e-4) and e.flutter_speed == pytest.approx(exact, rel=1e-4)
+    # at the exact flutter point the corrected Appendix matrix with C(k) is singular (eq 40)
+    from gustfmu_physics.frequency import appendix_matrix
+    from gustfmu_physics.theodorsen import theodorsen_function
+
+    k = e.flutter_frequency * p.b / e.flutter_speed
+    A = appendix_matrix(1j * k, p.replace(U=e.flutter_speed), theodorsen_function(k))[0]
+    s = np.linalg.svd(A, compute_uv=False)
+    assert s[-1] / s[0] < 1e-9

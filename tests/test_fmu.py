@@ -15,7 +15,7 @@ from fmpy import read_model_description
 from fmpy.validation import validate_fmu
 from scipy import signal
 
-from conftest import ALL_OUTPUTS, random_sections
+from tests.helpers import ALL_OUTPUTS, random_sections
 from gustfmu.fmu_build import build_fmu, built_digest, ensure_fmu, source_digest
 from gustfmu.fmu_run import FmuSession, FmuSimulationError, simulate_fmu_checked
 from gustfmu_physics.lti import HeldInputStepper, held_input_matrices
@@ -72,8 +72,9 @@ def test_model_description_has_units_limits_and_initial_unknowns(built_fmu):
             assert v.unit in units, v.name
     assert by_name["w_G"].causality == "input" and by_name["w_G"].unit == "m/s"
     assert [by_name[n].unit for n in ("h", "alpha", "beta")] == ["m", "rad", "rad"]
-    assert by_name["U"].unit == "m/s" and by_name["U"].start == "28.6" and by_name["U"].min == "0.0"
-    assert (by_name["a"].min, by_name["a"].max) == ("-1.0", "1.0")
+    # the physical ranges are open, FMI's min/max inclusive: the nearest doubles inside
+    assert by_name["U"].unit == "m/s" and by_name["U"].start == "28.6" and float(by_name["U"].min) == 5e-324
+    assert (float(by_name["a"].min), float(by_name["a"].max)) == (-1.0 + 2**-53, 1.0 - 2**-53)
     assert set(PARAMETER_INFO) | {"hinge_gust_moment", "printed_gust_moment_sign"} <= {
         v.name for v in md.modelVariables if v.causality == "parameter"
     }

@@ -16,7 +16,7 @@ import numpy as np
 import pytest
 
 from gustfmu.pythonfmu_patch import UNPATCHED_SHA256
-from second_hosts import OUTPUTS, simulate_ecos_cli, simulate_libcosim
+from tests.second_hosts import OUTPUTS, simulate_ecos_cli, simulate_libcosim
 
 SCRIPT = Path(__file__).parent / "scripts" / "plain_fmpy_user.py"
 SUPPRESSIONS = Path(__file__).parent / "scripts" / "valgrind-ld.so.supp"

@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 from scipy import integrate, signal
 
-from conftest import random_sections
+from tests.helpers import random_sections
 from gustfmu.matched_filter import (
     default_shift,
     design_matched_filter,

@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 
-from conftest import random_sections
+from tests.helpers import random_sections
 from gustfmu_physics.frequency import appendix_matrix, gust_load_vector, transfer_function
 from gustfmu_physics.model import build_model
 from gustfmu_physics.parameters import ModelOptions, SectionParameters
@@ -98,14 +98,25 @@ def test_hinge_gust_moment_hardly_matters_for_plunge(paper_params):
     assert change_beta > 5 * change_h  # it acts on the flap first
 
 
-def test_loads_output_satisfy_the_equations_of_motion(paper_params):
-    """The load outputs are F = M_s qddot + K_s q; at steady state (s -> 0) the gust lift
-    per w_G is the Kussner steady value 2 pi rho b U."""
+def test_gust_loads_of_a_clamped_section(paper_params):
+    """With the structure clamped (stiff, so q ~ 0) the load outputs at steady state are the
+    gust loads alone: L^G = 2 pi rho b U w_G (eq 29, Kussner's final value 1),
+    M_alpha^G = -(1/2 + e) b L^G (consistent eq 30) and M_beta^G = rho T12 b^2 U w_G (eq 34)."""
+    from gustfmu_physics.theodorsen import theodorsen_coefficients
+
+    p = paper_params.replace(omega_h=1e6, omega_alpha=1e6, omega_beta=1e6, e=0.2)
+    Y = build_model(p).transfer(np.array([1e-7]))[0]
+    assert np.max(np.abs(Y[:3])) < 1e-9
+    lift = 2 * np.pi * p.rho * p.b * p.U
+    T12 = theodorsen_coefficients(p.a, p.e).T12
+    np.testing.assert_allclose(Y[3:].real, [lift, -(0.5 + p.e) * p.b * lift, p.rho * T12 * p.b**2 * p.U], rtol=1e-5)
+    printed = build_model(p, ModelOptions(gust_moment_sign="printed")).transfer(np.array([1e-7]))[0]
+    assert printed[4].real == pytest.approx(+(0.5 + p.e) * p.b * lift, rel=1e-5)
+
+
+def test_model_sizes_and_names(paper_params):
     model = build_model(paper_params)
-    Y = model.transfer(np.array([1e-9]))[0]
     assert model.output_names == ("h", "alpha", "beta", "lift", "M_alpha", "M_beta")
-    K = np.diag(paper_params.structural_stiffness_matrix())
-    np.testing.assert_allclose(Y[3:], K * Y[:3], rtol=1e-6)
     assert model.n_states == 12
     assert build_model(paper_params, ModelOptions(dof=2)).n_states == 8
     assert build_model(paper_params, ModelOptions(hinge_gust_moment=False)).n_states == 10

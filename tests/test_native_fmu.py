@@ -12,11 +12,12 @@ import pytest
 from fmpy import read_model_description
 from fmpy.validation import validate_fmu
 
-from conftest import ALL_OUTPUTS
+from tests.helpers import ALL_OUTPUTS
 from gustfmu.fmu_run import FmuSession, FmuSimulationError
 from gustfmu.native_export import export_native
+from gustfmu_physics.fmi_metadata import fmu_start_values
 from gustfmu_physics.parameters import ModelOptions, SectionParameters
-from second_hosts import OUTPUTS, simulate_ecos_cli
+from tests.second_hosts import OUTPUTS, simulate_ecos_cli
 
 DT = 1e-3
 SCRIPTS = Path(__file__).parent / "scripts"
@@ -35,13 +36,6 @@ def cache(tmp_path_factory):
 def native(cache, tmp_path_factory):
     folder = tmp_path_factory.mktemp("native")
     return {name: export_native(p, o, folder / f"{name}.fmu", cache) for name, (p, o) in CONFIGS.items()}
-
-
-def _start(params: SectionParameters, options: ModelOptions) -> dict:
-    values = dict(params.as_dict())
-    values["hinge_gust_moment"] = options.hinge_gust_moment
-    values["printed_gust_moment_sign"] = options.gust_moment_sign == "printed"
-    return values
 
 
 def _gusts(n: int) -> dict[str, np.ndarray]:
@@ -93,13 +87,13 @@ def test_native_equals_pythonfmu_under_fmpy(native, fmu_session, config):
     params, options = CONFIGS[config]
     with FmuSession(native[config], outputs=ALL_OUTPUTS) as session:
         for kind, w in _gusts(2000).items():
-            a = session.simulate(w, DT, _start(params, options))
-            b = fmu_session.simulate(w, DT, _start(params, options))
+            a = session.simulate(w, DT, fmu_start_values(params, options))
+            b = fmu_session.simulate(w, DT, fmu_start_values(params, options))
             for name in ALL_OUTPUTS:
                 assert _rel(a[name], b[name]) <= 1e-10, (kind, name)  # measured ~1e-11
         steps = np.random.default_rng(8).uniform(0.2e-3, 3e-3, 400)
         w = _gusts(400)["random"]
-        assert _rel(session.simulate(w, steps)["h"], fmu_session.simulate(w, steps, _start(params, options))["h"]) <= 1e-10
+        assert _rel(session.simulate(w, steps)["h"], fmu_session.simulate(w, steps, fmu_start_values(params, options))["h"]) <= 1e-10
 
 
 def test_native_state_reset_and_instances(native):

@@ -81,6 +81,11 @@ def test_one_minus_cosine_has_the_requested_energy(paper_study):
     assert integrate.trapezoid(r.gust**2, x=r.time) == pytest.approx(4.0, rel=1e-4)
     assert r.amplitude == pytest.approx(np.sqrt(4.0 / (6 * 1.3)))  # eq (47)
     assert r.time[np.argmax(r.gust)] == pytest.approx(2 * 1.3, abs=0.03)  # peak at half length 4n/2
+    # what the FMU receives: the average of eq (44) over each step
+    shape = lambda t: r.amplitude * (1 - np.cos(np.pi * t / (2 * 1.3))) if t <= 4 * 1.3 else 0.0  # noqa: E731
+    for k in (0, 37, 104, 207, 208, 400):
+        average = integrate.quad(shape, r.time[k], r.time[k + 1], points=[4 * 1.3])[0] / (r.time[k + 1] - r.time[k])
+        assert r.held[k] == pytest.approx(average, rel=1e-9, abs=1e-12)
 
 
 def test_tuned_n_maximises_the_fmu_response(paper_study, paper_mft, paper_tuned):
@@ -134,19 +139,25 @@ def test_one_minus_cosine_per_unit_pre_image_never_exceeds_sigma(which, paper_st
         assert r.peak.value / np.sqrt(study.pre_image_energy(n, r.amplitude)) <= sigma
 
 
-@pytest.mark.parametrize("seed", range(6))
-def test_random_unit_energy_excitations_never_exceed_sigma(paper_study, paper_mft, seed):
-    """Eq (17): no excitation of unit energy drives the FMU past sigma_hy."""
+@pytest.mark.parametrize("which", ["paper", "consistent"])
+@pytest.mark.parametrize("seed", range(3))
+def test_unit_energy_excitations_near_the_matched_one_stay_below_sigma(which, seed, paper_study, consistent_study):
+    """Eq (17) where it bites: excitations of unit energy close to the matched one drive the
+    FMU close to sigma_hy, never past it."""
+    study = paper_study if which == "paper" else consistent_study
+    design = study.matched_filter()
+    step = study.config.step
     rng = np.random.default_rng(seed)
-    step = paper_study.config.step
-    n = int(rng.integers(400, 4000))
-    x = np.convolve(rng.normal(size=n), np.ones(int(rng.integers(1, 80))), mode="same")
+    n0 = int(round(design.tau0 / step))
+    noise = np.zeros_like(design.x)
+    noise[: n0 + 1] = np.convolve(rng.normal(size=n0 + 1), np.ones(40) / 40, mode="same")
+    noise /= np.sqrt(integrate.trapezoid(noise**2, dx=step))
+    x = design.x + 0.3 * noise
     x /= np.sqrt(integrate.trapezoid(x**2, dx=step))
-    x = np.concatenate([x, np.zeros(2000)])
-    w = first_order_hold_response(paper_study.prefilter, x, step)[:, 0]
-    held = 0.5 * (w[1:] + w[:-1])
-    _, outputs = paper_study.run_fmu(held)
-    assert np.max(np.abs(outputs["h"])) <= paper_mft.design.sigma_hy
+    w = first_order_hold_response(study.prefilter, x, step)[:, 0]
+    _, outputs = study.run_fmu(0.5 * (w[1:] + w[:-1]))
+    peak = np.max(np.abs(outputs["h"]))
+    assert 0.8 * design.sigma_hy < peak <= design.sigma_hy
 
 
 # ------------------------------------------------ the paper's claims (paper)

@@ -7,9 +7,10 @@ n = 1.1, ...) reproduce only under one reading of three equations:
   ``s = b p / U``, with ``p`` the Laplace variable of ``tau = U t / b``. Since ``p`` is
   dimensionless and ``s`` must be the Laplace variable of physical time,
   ``s = U p / b`` is the consistent substitution; the printed one is off by the
-  factor ``(U/b)^2`` = 626 at U = 28.6 m/s. Physically it turns the von Karman gust
-  with scale ``L`` = 762 m into one with the scale ``L (b/U)^2`` = 1.2 m: a gust
-  spectrum whose corner frequency lies near the plunge mode instead of far below it.
+  factor ``(U/b)^2`` = 626 at U = 28.6 m/s. Physically it gives the prefilter the
+  time constants (the spectral shape) of a von Karman gust of scale
+  ``L (b/U)^2`` = 1.2 m instead of 762 m, while its gain keeps L = 762 m: a spectrum
+  whose corner frequency lies near the plunge mode instead of far below it.
 * energies and standard deviations integrated over ``tau`` (eq 45), not over ``t``;
   with the printed gain of eq (36), ``sigma_g sqrt(L/(pi U))``, left as it is.
 * eq (30) with its printed sign (see :mod:`gustfmu_physics.model`).

@@ -6,9 +6,10 @@ the flutter speed is the lowest airspeed at which an eigenvalue crosses into the
 right half-plane. :func:`find_flutter` brackets the first crossing on a grid and
 refines it with Brent's method on the largest real part of the eigenvalues.
 
-:func:`flutter_exact_theodorsen` solves ``det A(i k) = 0`` with Theodorsen's exact
-``C(k)`` instead (the k-method at zero artificial damping), which shows how far the
-approximation moves the flutter point.
+:func:`flutter_exact_theodorsen` uses Theodorsen's exact ``C(k)`` instead (the p-k
+method: each mode's eigenvalue with ``C`` at its own reduced frequency); at its
+flutter point ``det A(i k) = 0``. It shows how far the approximation moves the
+flutter point.
 """
 
 from __future__ import annotations
@@ -17,7 +18,7 @@ from dataclasses import dataclass
 from typing import Literal
 
 import numpy as np
-from scipy import optimize
+from scipy import linalg, optimize
 
 from .frequency import appendix_matrix
 from .model import build_model
@@ -32,6 +33,7 @@ __all__ = [
     "flutter_sweep",
     "ModalBranches",
     "modal_branches",
+    "pk_eigenvalue",
     "flutter_exact_theodorsen",
 ]
 
@@ -231,16 +233,50 @@ def modal_branches(
     return ModalBranches(U, freq, zeta)
 
 
+def _quadratic_matrices(params: SectionParameters, C: complex, n: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """``A(p; C) = A2 p^2 + A1 p + A0`` for a fixed value ``C`` of Theodorsen's function."""
+    A = appendix_matrix(np.array([0.0, 1.0, -1.0]), params, np.full(3, C))[:, :n, :n]
+    A0 = A[0]
+    return 0.5 * (A[1] + A[2]) - A0, 0.5 * (A[1] - A[2]), A0
+
+
+def pk_eigenvalue(params: SectionParameters, p0: complex, n: int, iterations: int = 100) -> complex:
+    """One mode of the p-k method: ``det A(p; C(Im p)) = 0`` by fixed-point iteration on ``k``.
+
+    ``p`` is the reduced Laplace variable (``s b / U``); ``p0`` is the starting value
+    (from the Jones model). At a flutter point ``p = i k`` solves eq (40) with the
+    exact ``C(k)``.
+    """
+    p = complex(p0)
+    for _ in range(iterations):
+        k = max(abs(p.imag), 1e-9)
+        A2, A1, A0 = _quadratic_matrices(params, complex(theodorsen_function(k)), n)
+        # companion linearisation of the quadratic eigenproblem
+        eye, zero = np.eye(n), np.zeros((n, n))
+        left = np.block([[zero, eye], [-A0, -A1]])
+        right = np.block([[eye, zero], [zero, A2]])
+        candidates = linalg.eigvals(left, right)
+        candidates = candidates[np.isfinite(candidates) & (candidates.imag > 0)]
+        new = complex(candidates[np.argmin(np.abs(candidates - p))])
+        if abs(new - p) <= 1e-13 * max(abs(new), 1.0):
+            return new
+        p = new
+    return p
+
+
 def flutter_exact_theodorsen(
     params: SectionParameters | None = None,
     options: ModelOptions | None = None,
     initial: FlutterResult | None = None,
 ) -> FlutterResult:
-    """Flutter point with Theodorsen's exact ``C(k)``: ``det A(i k) = 0`` (k-method, g = 0).
+    """Flutter point with Theodorsen's exact ``C(k)`` (p-k method), eq (40).
 
-    Solves for the airspeed ``U`` and reduced frequency ``k`` at which the corrected
-    Appendix matrix of eq (39), with ``p phi_bar`` replaced by ``C(k)`` at ``p = i k``,
-    is singular. The starting point is the flutter point with Jones' approximation.
+    For each airspeed the structural modes' eigenvalues are found with ``C`` evaluated
+    at their own reduced frequency (:func:`pk_eigenvalue`, started from the Jones
+    model's eigenvalues); the flutter speed is where the largest real part crosses
+    zero, bracketed around the Jones flutter speed and refined with Brent's method.
+    There ``p = i k`` and the corrected Appendix matrix is singular: eq (40) with the
+    exact ``C(k)``, which shows how far R.T. Jones' approximation moves the flutter point.
 
     Parameters
     ----------
@@ -248,17 +284,13 @@ def flutter_exact_theodorsen(
     options : ModelOptions, optional
         Only ``dof`` matters.
     initial : FlutterResult, optional
-        Starting point (default: :func:`find_flutter` of the same configuration).
+        The Jones-model flutter point (default: :func:`find_flutter`).
 
     Returns
     -------
     FlutterResult
-        With ``mode`` the null vector of ``A(i k)``.
-
-    Raises
-    ------
-    RuntimeError
-        If the iteration does not converge.
+        With ``mode`` the null vector of ``A(i k)``; status "none" if no crossing is
+        found within a factor 2 of the Jones flutter speed.
     """
     params = SectionParameters() if params is None else params
     options = ModelOptions() if options is None else options
@@ -266,25 +298,30 @@ def flutter_exact_theodorsen(
     if initial.status != "flutter" or not initial.flutter_frequency:
         return initial
     n = options.dof
-    scale = np.sqrt(np.diag(params.structural_stiffness_matrix())[:n])
-    scale = np.outer(scale, scale)
 
-    def matrix(U: float, k: float) -> np.ndarray:
-        pk = params.replace(U=U)
-        return appendix_matrix(1j * k, pk, theodorsen_function(k))[0, :n, :n] / scale
+    def modes(U: float) -> np.ndarray:
+        pu = params.replace(U=U)
+        ev = build_model(pu, options).eigenvalues
+        ev = ev[ev.imag > 0]
+        starts = ev[np.argsort(ev.imag)][-n:] * pu.b / U  # the structural modes, reduced
+        return np.array([pk_eigenvalue(pu, p0, n) for p0 in starts])
 
-    def residual(x: np.ndarray) -> list[float]:
-        d = np.linalg.det(matrix(x[0], x[1]))
-        return [d.real, d.imag]
+    def margin(U: float) -> float:
+        return float(np.max(modes(U).real))
 
-    U0 = initial.flutter_speed
-    x0 = np.array([U0, initial.flutter_frequency * params.b / U0])
-    sol = optimize.root(residual, x0, method="hybr", options={"xtol": 1e-12})
-    if not sol.success:
-        raise RuntimeError(f"exact-C(k) flutter iteration did not converge: {sol.message}")
-    U_f, k_f = float(sol.x[0]), float(sol.x[1])
-    _, _, vh = np.linalg.svd(matrix(U_f, k_f))
-    mode = vh[-1].conj()
-    mode[0] /= params.b
-    mode /= mode[np.argmax(np.abs(mode))]
-    return FlutterResult("flutter", U_f, k_f * U_f / params.b, mode, initial.U_start, initial.U_stop)
+    U_J = initial.flutter_speed
+    grid = U_J * np.concatenate([np.geomspace(0.5, 1.0, 8), np.geomspace(1.0, 2.0, 8)[1:]])
+    values = [margin(U) for U in grid]
+    for (U_lo, g_lo), (U_hi, g_hi) in zip(zip(grid, values), zip(grid[1:], values[1:])):
+        if g_lo < 0.0 <= g_hi:
+            U_f = optimize.brentq(margin, U_lo, U_hi, xtol=1e-12, rtol=1e-10)
+            pu = params.replace(U=U_f)
+            p = modes(U_f)
+            j = int(np.argmax(p.real))
+            k_f = float(p[j].imag)
+            _, _, vh = np.linalg.svd(appendix_matrix(1j * k_f, pu, theodorsen_function(k_f))[0, :n, :n])
+            mode = vh[-1].conj()
+            mode[0] /= params.b
+            mode /= mode[np.argmax(np.abs(mode))]
+            return FlutterResult("flutter", float(U_f), k_f * U_f / params.b, mode, grid[0], grid[-1])
+    return FlutterResult("none", None, None, None, float(grid[0]), float(grid[-1]))

@@ -10,9 +10,9 @@ from __future__ import annotations
 
 from xml.etree.ElementTree import Element, SubElement
 
-from .parameters import ModelOptions
+from .parameters import ModelOptions, SectionParameters
 
-__all__ = ["UNIT_DEFINITIONS", "OPTION_INFO", "model_options", "unit_definitions_element"]
+__all__ = ["UNIT_DEFINITIONS", "OPTION_INFO", "model_options", "fmu_start_values", "unit_definitions_element"]
 
 #: FMI units: name -> exponents of the SI base units (kg, m, s, rad).
 UNIT_DEFINITIONS: dict[str, dict[str, int]] = {
@@ -48,6 +48,14 @@ def model_options(hinge_gust_moment: bool, printed_gust_moment_sign: bool) -> Mo
         hinge_gust_moment=bool(hinge_gust_moment),
         gust_moment_sign="printed" if printed_gust_moment_sign else "consistent",
     )
+
+
+def fmu_start_values(params: SectionParameters, options: ModelOptions) -> dict[str, float | bool]:
+    """The FMUs' parameter values (and Boolean options) of a configuration, by FMI name."""
+    values: dict[str, float | bool] = dict(params.as_dict())
+    values["hinge_gust_moment"] = options.hinge_gust_moment
+    values["printed_gust_moment_sign"] = options.gust_moment_sign == "printed"
+    return values
 
 
 def unit_definitions_element() -> Element:

@@ -33,6 +33,7 @@ __all__ = [
     "PARAMETER_INFO",
     "GUST_PARAMETER_INFO",
     "PARAMETER_RANGES",
+    "DERIVED_DEFAULTS",
 ]
 
 #: Unit and description of every section/flow parameter, in the dataclass's order.
@@ -78,7 +79,8 @@ PARAMETER_RANGES: dict[str, tuple[float, float]] = {
     "sigma_g": _POSITIVE,
 }
 
-_DERIVED = ("I_alpha", "I_beta", "S_beta")
+#: The parameters whose defaults follow ``b`` and ``m`` unless they are given: the rule.
+DERIVED_DEFAULTS: dict[str, str] = {"I_alpha": "b^2 m / 3", "I_beta": "b^2 m / 48", "S_beta": "b m / 16"}
 
 
 def _check_range(name: str, value: Any) -> float:
@@ -165,7 +167,7 @@ class SectionParameters:
             "S_beta": self.b * self.m / 16.0,
         }
         derived = set()
-        for name in _DERIVED:
+        for name in DERIVED_DEFAULTS:
             if getattr(self, name) is None:
                 set_(self, name, derived_values[name])
                 derived.add(name)
@@ -182,6 +184,11 @@ class SectionParameters:
             )
 
     # ------------------------------------------------------------------ helpers
+    @classmethod
+    def from_values(cls, values: dict[str, float], explicit: set[str] | frozenset[str]) -> SectionParameters:
+        """Build from a full set of values, deriving the :data:`DERIVED_DEFAULTS` not in ``explicit``."""
+        return cls(**{n: v for n, v in values.items() if n not in DERIVED_DEFAULTS or n in explicit})
+
     def replace(self, **changes: float) -> SectionParameters:
         """Return a copy with ``changes`` applied.
 

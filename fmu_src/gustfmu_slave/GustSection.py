@@ -43,12 +43,11 @@ from gustfmu_physics.flutter import FLUTTER_DEFAULTS, find_flutter, stability_ma
 from gustfmu_physics.lti import HeldInputStepper
 from gustfmu_physics.model import INPUT_INFO, OUTPUT_INFO, build_model
 from gustfmu_physics.fmi_metadata import OPTION_INFO, model_options, unit_definitions_element
-from gustfmu_physics.parameters import PARAMETER_INFO, PARAMETER_RANGES, ModelOptions, SectionParameters
-
-_DERIVED = ("I_alpha", "I_beta", "S_beta")
+from gustfmu_physics.parameters import DERIVED_DEFAULTS, PARAMETER_INFO, PARAMETER_RANGES, ModelOptions, SectionParameters
 
 
-def add_model_description_details(root: Element, slave: GustSection) -> Element:
+
+def add_model_description_details(root: Element) -> Element:
     """Add what pythonfmu 0.7.0 leaves out: units, min/max, ``InitialUnknowns``.
 
     Runs at build time (from ``to_xml``).
@@ -63,12 +62,13 @@ def add_model_description_details(root: Element, slave: GustSection) -> Element:
             continue
         real.set("unit", info[name][0])
         low, high = PARAMETER_RANGES[name] if name in PARAMETER_INFO else (-math.inf, math.inf)
+        # FMI's min/max are inclusive, the physical ranges open: the nearest doubles inside
         if math.isfinite(low):
-            real.set("min", repr(low))
+            real.set("min", repr(math.nextafter(low, math.inf)))
         if math.isfinite(high):
-            real.set("max", repr(high))
-        if name in PARAMETER_INFO and name in _DERIVED:
-            sv.set("description", sv.get("description") + f" (default follows b and m: {slave.derived_rule[name]})")
+            real.set("max", repr(math.nextafter(high, -math.inf)))
+        if name in DERIVED_DEFAULTS:
+            sv.set("description", sv.get("description") + f" (default follows b and m: {DERIVED_DEFAULTS[name]})")
 
     structure = root.find("ModelStructure")
     initial = SubElement(structure, "InitialUnknowns")
@@ -121,7 +121,6 @@ class GustSection(Fmi2Slave):
     )
     version = "0.1.0"
     default_experiment = DefaultExperiment(start_time=0.0, stop_time=10.0, step_size=1e-3)
-    derived_rule = {"I_alpha": "b^2 m / 3", "I_beta": "b^2 m / 48", "S_beta": "b m / 16"}
 
     def __init__(self, **kwargs: Any) -> None:
         super().__init__(**kwargs)
@@ -163,14 +162,13 @@ class GustSection(Fmi2Slave):
         return setter
 
     def to_xml(self, model_options: dict[str, str] = dict()) -> Element:  # noqa: B006 (pythonfmu's signature)
-        return add_model_description_details(super().to_xml(model_options), self)
+        return add_model_description_details(super().to_xml(model_options))
 
     # ----------------------------------------------------------------- the model
     def _build(self) -> None:
         """Build the model from the current parameter values (raises ValueError)."""
-        values = {n: getattr(self, n) for n in PARAMETER_INFO if n not in _DERIVED or n in self._explicit}
-        params = SectionParameters(**values)
-        for name in _DERIVED:
+        params = SectionParameters.from_values({n: getattr(self, n) for n in PARAMETER_INFO}, self._explicit)
+        for name in DERIVED_DEFAULTS:
             setattr(self, name, getattr(params, name))
         model = build_model(params, model_options(self.hinge_gust_moment, self.printed_gust_moment_sign))
         self._params = params

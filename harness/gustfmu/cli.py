@@ -28,8 +28,10 @@ from gustfmu_physics.flutter import (
     modal_branches,
 )
 from gustfmu_physics.frequency import transfer_function
+from gustfmu_physics.parameters import PARAMETER_INFO as SECTION_NAMES
 from gustfmu_physics.parameters import ModelOptions
 from gustfmu_physics.conventions import CONVENTIONS, get_convention
+from gustfmu_physics.fmi_metadata import fmu_start_values
 
 from .configuration import apply_settings, parse_settings, parse_sweep
 from .fmu_run import FmuSimulationError
@@ -46,15 +48,22 @@ class _Parser(argparse.ArgumentParser):
         raise UsageError(message)
 
 
+def _add_set(p: argparse.ArgumentParser, text: str = "override a parameter (repeatable), e.g. --set omega_beta=50") -> None:
+    p.add_argument("--set", metavar="NAME=VALUE", action="append", default=[], help=text)
+
+
+_FMU_HELP = "FMU to use (default $GUSTFMU_FMU or ~/.cache/gustfmu/GustSection.fmu; built if missing or stale)"
+
+
+def _add_options(p: argparse.ArgumentParser, sign: bool = True) -> None:
+    p.add_argument("--no-hinge-gust-moment", action="store_true", help="leave out M_beta^G (eq 34)")
+    if sign:
+        p.add_argument("--printed-gust-moment-sign", action="store_true", help="eq (30) with its printed sign")
+
+
 def _add_common(p: argparse.ArgumentParser, json_help: str = "print one JSON object") -> None:
     p.add_argument("--json", action="store_true", help=json_help)
-    p.add_argument(
-        "--set",
-        metavar="NAME=VALUE",
-        action="append",
-        default=[],
-        help="override a parameter (repeatable), e.g. --set omega_beta=50 --set U=20",
-    )
+    _add_set(p)
     p.add_argument("--dof", type=int, choices=(2, 3), default=3, help="3 (default) or 2: the omega_beta -> infinity limit")
 
 
@@ -90,6 +99,11 @@ def _cmd_flutter(args: argparse.Namespace) -> int:
     search = {"U_start": args.U_start, "U_stop": args.U_stop, "U_step": args.U_step}
     if args.sweep:
         name, values = parse_sweep(args.sweep)
+        if name not in SECTION_NAMES or name == "U":
+            raise UsageError(
+                f"cannot sweep {name!r}: the flutter speed is searched over U, and the gust parameters do not "
+                f"change it; sweep one of {', '.join(n for n in SECTION_NAMES if n != 'U')}"
+            )
         results = flutter_sweep(params, name, values, options, **search)
         out = {
             name: values.tolist(),
@@ -200,6 +214,14 @@ def _cmd_build_fmu(args: argparse.Namespace) -> int:
     return 0
 
 
+def _options(args: argparse.Namespace) -> ModelOptions:
+    """The model options of --no-hinge-gust-moment and --printed-gust-moment-sign."""
+    return ModelOptions(
+        hinge_gust_moment=not args.no_hinge_gust_moment,
+        gust_moment_sign="printed" if args.printed_gust_moment_sign else "consistent",
+    )
+
+
 def _fmu_path(args: argparse.Namespace) -> Path:
     """The FMU to use: --fmu, else $GUSTFMU_FMU, else the user cache; built if missing or stale."""
     from .fmu_build import ensure_fmu
@@ -227,13 +249,14 @@ def _study(args: argparse.Namespace):
 
 def _peak_json(study, peak) -> dict[str, Any]:
     """The keys ``mft`` and ``one-minus-cosine`` share: the FMU's peak and the configuration."""
-    e = peak.energy
+    from .study import dof_energies
+
     return {
         "response": study.config.response,
         "peak": peak.value,
         "tau_peak": peak.time,
         "time_unit": study.config.convention.time_unit,
-        "energy": {"h": e["E_h"], "alpha": e["E_alpha"], "beta": e["E_beta"]},
+        "energy": dof_energies(peak),
         "parameters": study.config.params.as_dict(),
         "gust": study.config.gust.as_dict(),
     }
@@ -265,19 +288,24 @@ def _cmd_one_minus_cosine(args: argparse.Namespace) -> int:
     plain = args.H is not None or args.peak_velocity is not None
     if plain and (args.H is None or args.peak_velocity is None):
         raise UsageError("--H and --peak-velocity go together (a plain 1-cos gust of that peak velocity and gradient distance)")
+    if plain and args.n is not None:
+        raise UsageError("--n does not go with --H (the gradient distance of the plain gust is H = 2 b n)")
     if args.n is not None and not (np.isfinite(args.n) and args.n > 0):
         raise UsageError(f"--n {args.n!r} must be a finite number > 0")
     study, session = _study(args)
     try:
+        # the keys are the same in every mode; null where one does not apply
+        out = {"convention": study.config.convention.name, "n_tuned": None, "R": None, "H": args.H,
+               "peak_velocity": args.peak_velocity}
         if plain:
             result = study.plain_one_minus_cosine(args.peak_velocity, args.H)
-            out = {"convention": study.config.convention.name, "H": args.H, "peak_velocity": args.peak_velocity}
         else:
             R = study.matched_filter(args.tau0).R
             result = study.one_minus_cosine(args.n, R * R) if args.n is not None else study.tune_n(R * R)
-            out = {"convention": study.config.convention.name, "n_tuned": result.n, "R": R}
-            out["x_prime_energy"] = study.pre_image_energy(result.n, result.amplitude)
-            out["peak_per_unit_x_prime"] = result.peak.value / np.sqrt(out["x_prime_energy"])
+            out.update({"n_tuned": result.n if args.n is None else None, "R": R})
+        out["x_prime_energy"] = study.pre_image_energy(result.n, result.amplitude)
+        out["peak_per_unit_x_prime"] = result.peak.value / np.sqrt(out["x_prime_energy"])
+        out["peak_gust_velocity"] = 2 * result.amplitude
     finally:
         session.close()
     out["n"] = result.n
@@ -301,9 +329,7 @@ def _cmd_simulate(args: argparse.Namespace) -> int:
 
     params, _ = apply_settings(parse_settings(args.set))
     time, w = read_gust_csv(args.gust)
-    start = dict(params.as_dict())
-    start["hinge_gust_moment"] = not args.no_hinge_gust_moment
-    start["printed_gust_moment_sign"] = args.printed_gust_moment_sign
+    start = fmu_start_values(params, _options(args))
     with FmuSession(_fmu_path(args), outputs=("h", "alpha", "beta")) as session:
         result = session.simulate(w[:-1], np.diff(time), start)
     path = write_response_csv(args.out, time, result.outputs)
@@ -329,11 +355,7 @@ def _cmd_export_native(args: argparse.Namespace) -> int:
     from .native_export import export_native
 
     params, _ = apply_settings(parse_settings(args.set))
-    options = ModelOptions(
-        hinge_gust_moment=not args.no_hinge_gust_moment,
-        gust_moment_sign="printed" if args.printed_gust_moment_sign else "consistent",
-    )
-    path = export_native(params, options, args.out)
+    path = export_native(params, _options(args), args.out)
     print(f"exported {path} ({path.stat().st_size / 1024:.0f} KiB): C sources and a linux64 binary, configuration frozen")
     return 0
 
@@ -374,7 +396,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--jobs", type=int, default=None, help="worker processes (default: all cores)")
     p.add_argument("--fmu", default=None, help="FMU to use (default OUT/GustSection.fmu, built if missing or stale); "
                    "'native': native FMUs exported per configuration into OUT/native/")
-    p.add_argument("--set", metavar="NAME=VALUE", action="append", default=[], help="override a parameter (repeatable)")
+    _add_set(p)
     p.set_defaults(func=_cmd_paper)
 
     for name, func, text in (
@@ -383,13 +405,13 @@ def build_parser() -> argparse.ArgumentParser:
     ):
         p = sub.add_parser(name, help=text)
         p.add_argument("--json", action="store_true", help="print one JSON object")
-        p.add_argument("--set", metavar="NAME=VALUE", action="append", default=[], help="override a parameter (repeatable)")
+        _add_set(p)
         _add_convention(p)
         p.add_argument("--response", choices=("h", "alpha", "beta"), default="h", help="response to maximise (default h)")
         p.add_argument("--tau0", type=float, default=None, help="shift of eq (4) in working time (default: 80 tau under paper; 99.9%% of the energy under consistent)")
         p.add_argument("--step", type=_positive, default=None, help="communication step in working time (default 0.025 tau / 2 ms)")
-        p.add_argument("--no-hinge-gust-moment", action="store_true", help="leave out M_beta^G (eq 34)")
-        p.add_argument("--fmu", default=None, help="FMU to use (default $GUSTFMU_FMU or ~/.cache/gustfmu/GustSection.fmu)")
+        _add_options(p, sign=False)  # the convention sets eq (30)'s sign
+        p.add_argument("--fmu", default=None, help=_FMU_HELP)
         p.set_defaults(func=func)
         if name == "one-minus-cosine":
             p.add_argument("--n", type=float, default=None, help="gradient distance in chords (default: tuned)")
@@ -399,16 +421,14 @@ def build_parser() -> argparse.ArgumentParser:
     p = sub.add_parser("simulate", help="run a gust history (CSV: time, w_G) through the FMU")
     p.add_argument("--gust", required=True, help="input CSV with columns time [s], w_G [m/s]")
     p.add_argument("--out", required=True, help="output CSV: time, h, alpha, beta")
-    p.add_argument("--set", metavar="NAME=VALUE", action="append", default=[], help="override a parameter (repeatable)")
-    p.add_argument("--no-hinge-gust-moment", action="store_true", help="leave out M_beta^G (eq 34)")
-    p.add_argument("--printed-gust-moment-sign", action="store_true", help="eq (30) with its printed sign")
-    p.add_argument("--fmu", default=None, help="FMU to use (default $GUSTFMU_FMU or ~/.cache/gustfmu/GustSection.fmu)")
+    _add_set(p)
+    _add_options(p)
+    p.add_argument("--fmu", default=None, help=_FMU_HELP)
     p.set_defaults(func=_cmd_simulate)
 
     p = sub.add_parser("export-native", help="export a native (C) FMU of one frozen configuration, no Python needed on the host")
-    p.add_argument("--set", metavar="NAME=VALUE", action="append", default=[], help="parameter to freeze in (repeatable)")
-    p.add_argument("--no-hinge-gust-moment", action="store_true", help="leave out M_beta^G (eq 34)")
-    p.add_argument("--printed-gust-moment-sign", action="store_true", help="eq (30) with its printed sign")
+    _add_set(p, "parameter to freeze in (repeatable)")
+    _add_options(p)
     p.add_argument("-o", "--out", default="dist/GustSectionNative.fmu", help="output FMU (default %(default)s)")
     p.set_defaults(func=_cmd_export_native)
 

@@ -13,7 +13,16 @@ import numpy as np  # noqa: E402
 
 from gustfmu_physics.flutter import FlutterResult, ModalBranches  # noqa: E402
 
-__all__ = ["plot_flutter_sweep", "plot_modal_branches", "plot_frequency_response", "save"]
+__all__ = [
+    "save",
+    "plot_flutter_sweep",
+    "plot_modal_branches",
+    "plot_frequency_response",
+    "plot_one_minus_cosine_profile",
+    "plot_gradient_sweep",
+    "plot_gust_responses",
+    "plot_energies",
+]
 
 
 def save(fig: plt.Figure, path: str | Path) -> Path:

@@ -29,6 +29,7 @@ import numpy as np
 
 import gustfmu_physics
 import gustfmu_slave
+from gustfmu_physics.discrete_gust import one_minus_cosine
 from gustfmu_physics.lti import HeldInputStepper
 from gustfmu_physics.model import INPUT_INFO, OUTPUT_INFO, build_model
 from gustfmu_physics.parameters import PARAMETER_INFO, SectionParameters
@@ -50,6 +51,7 @@ def _source_files() -> list[tuple[str, Path]]:
     files = [(f"gustfmu_physics/{p.name}", p) for p in sorted(physics.glob("*.py"))]
     files.append((f"{MODEL_IDENTIFIER}.py", gustfmu_slave.SLAVE_SCRIPT))
     files.append(("build/fmu_build.py", Path(__file__)))
+    files.append(("build/fmu_documentation.html", Path(__file__).with_name("fmu_documentation.html")))
     files.append(("build/pythonfmu_patch.py", Path(pythonfmu_patch.__file__)))
     return files
 
@@ -72,8 +74,7 @@ def reference_result() -> tuple[np.ndarray, np.ndarray, dict[str, np.ndarray]]:
     r = REFERENCE
     n = int(round(r["stop_time"] / r["step_size"]))
     t = np.arange(n + 1) * r["step_size"]
-    phase = np.clip((t - r["gust_start"]) / r["gust_length"], 0.0, 1.0)
-    w = 0.5 * r["gust_peak"] * (1.0 - np.cos(2.0 * np.pi * phase))
+    w = one_minus_cosine(t - r["gust_start"], r["gust_length"], 0.5 * r["gust_peak"]).value
     model = build_model(SectionParameters())
     _, y = HeldInputStepper(model).simulate(w[:-1], r["step_size"])
     return t, w, dict(zip(model.output_names, y.T))

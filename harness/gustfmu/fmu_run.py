@@ -13,7 +13,6 @@ from __future__ import annotations
 import math
 import shutil
 import tempfile
-from ctypes import byref
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any

@@ -34,7 +34,16 @@ from scipy import integrate, linalg
 
 from gustfmu_physics.lti import StateSpace
 
-__all__ = ["MFT_DEFAULTS", "sigma_lyapunov", "sigma_impulse", "sigma_frequency", "truncated_energy", "MatchedFilter", "design_matched_filter"]
+__all__ = [
+    "MFT_DEFAULTS",
+    "sigma_lyapunov",
+    "sigma_impulse",
+    "sigma_frequency",
+    "truncated_energy",
+    "default_shift",
+    "MatchedFilter",
+    "design_matched_filter",
+]
 
 #: ``tau0`` of the ``paper`` convention (reduced time), and the energy fraction that
 #: sets the default shift under ``consistent`` (where the impulse response decays on

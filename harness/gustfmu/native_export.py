@@ -17,7 +17,6 @@ from __future__ import annotations
 
 import hashlib
 import html
-import math
 import os
 import shutil
 import tempfile
@@ -31,7 +30,7 @@ import numpy as np
 
 import fmpy
 import gustfmu_native
-from gustfmu_physics.fmi_metadata import OPTION_INFO, model_options, unit_definitions_element
+from gustfmu_physics.fmi_metadata import OPTION_INFO, unit_definitions_element
 from gustfmu_physics.flutter import find_flutter
 from gustfmu_physics.model import INPUT_INFO, OUTPUT_INFO, build_model
 from gustfmu_physics.parameters import PARAMETER_INFO, ModelOptions, SectionParameters
@@ -288,8 +287,3 @@ def native_fmu_for(params: SectionParameters, options: ModelOptions, folder: Pat
     key = hashlib.sha256((_source_digest() + _summary(params, options)).encode()).hexdigest()[:16]
     path = Path(folder) / f"{MODEL_IDENTIFIER}-{key}.fmu"
     return path if path.is_file() else export_native(params, options, path)
-
-
-def frozen_value_matches(requested: float, frozen: float) -> bool:
-    """Whether a requested parameter equals the frozen one (to 1e-12 relative)."""
-    return math.isclose(float(requested), float(frozen), rel_tol=1e-12, abs_tol=0.0)

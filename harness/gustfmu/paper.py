@@ -34,7 +34,7 @@ from . import figures
 from .fmu_build import ensure_fmu
 from .fmu_run import FmuSession
 from .matched_filter import sigma_frequency, sigma_impulse
-from .study import GustStudy, StudyConfig
+from .study import N_GRID, GustStudy, StudyConfig, bracket_around_peak, dof_energies
 
 __all__ = ["PUBLISHED", "SWEEP", "run_paper", "fmu_outputs"]
 
@@ -54,7 +54,7 @@ PUBLISHED: dict[str, Any] = {
 SWEEP: dict[str, np.ndarray] = {
     "flutter_omega_beta": np.arange(5.0, 121.0, 5.0),
     "energy_omega_beta": np.arange(56.0, 121.0, 4.0),
-    "n": np.round(np.arange(0.1, 4.01, 0.1), 10),
+    "n": N_GRID,
 }
 
 #: The FMU outputs a study records.
@@ -83,10 +83,6 @@ def _study(fmu: str, convention: str, params: dict[str, float], gust: dict[str, 
     return GustStudy(config, _SESSIONS[fmu])
 
 
-def _energies(peak_energy: dict[str, float]) -> dict[str, float]:
-    return {"h": peak_energy["E_h"], "alpha": peak_energy["E_alpha"], "beta": peak_energy["E_beta"]}
-
-
 def _task_detail(fmu: str, convention: str, params: dict[str, float], gust: dict[str, float], response: str) -> dict[str, Any]:
     """Everything at one omega_beta: MFT, the n sweep, the tuned gust, the fair comparison."""
     study = _study(fmu, convention, params, gust, response)
@@ -96,9 +92,7 @@ def _task_detail(fmu: str, convention: str, params: dict[str, float], gust: dict
     energy = d.R**2
     sweep = study.sweep_n(SWEEP["n"], energy)
     peaks = np.array([r.peak.value for r in sweep])
-    i = int(np.argmax(peaks))
-    bracket = (float(SWEEP["n"][max(i - 1, 0)]), float(SWEEP["n"][min(i + 1, len(sweep) - 1)]))
-    tuned = study.tune_n(energy, bracket)
+    tuned = study.tune_n(energy, bracket_around_peak(SWEEP["n"], peaks))
     x_prime = study.pre_image_energy(tuned.n, tuned.amplitude)
     out: dict[str, Any] = {
         "mft": {
@@ -109,7 +103,7 @@ def _task_detail(fmu: str, convention: str, params: dict[str, float], gust: dict
             "peak": mft.peak.value,
             "tau_peak": mft.peak.time,
             "R": d.R,
-            "energy": _energies(mft.peak.energy),
+            "energy": dof_energies(mft.peak),
         },
         "one_minus_cosine": {
             "n_tuned": tuned.n,
@@ -117,7 +111,7 @@ def _task_detail(fmu: str, convention: str, params: dict[str, float], gust: dict
             "tau_peak": tuned.peak.time,
             "peak_gust_velocity": 2 * tuned.amplitude,
             "gust_energy": tuned.energy,
-            "energy": _energies(tuned.peak.energy),
+            "energy": dof_energies(tuned.peak),
             "x_prime_energy": x_prime,
             "peak_per_unit_x_prime": tuned.peak.value / np.sqrt(x_prime),
             "n_sweep": {"n": SWEEP["n"].tolist(), "peak": peaks.tolist()},
@@ -153,35 +147,50 @@ def _task_energy(
         "step": study.config.step,
         "n_tuned": tuned.n,
         "cos_peak": tuned.peak.value,
-        "mft_energy": _energies(mft.peak.energy),
-        "cos_energy": _energies(tuned.peak.energy),
+        "mft_energy": dof_energies(mft.peak),
+        "cos_energy": dof_energies(tuned.peak),
     }
 
 
 # --------------------------------------------------------------------- helpers
-def _flutter_results(params: SectionParameters) -> dict[str, Any]:
+def _flutter_free_above(params: SectionParameters, values: np.ndarray, speeds: list[float | None]) -> float | None:
+    """The omega_beta above which the section is flutter-free at ``params.U``.
+
+    From the sweep: the last grid point where flutter occurs at or below U, refined
+    with Brent's method against the next one. None when the top of the sweep flutters
+    at U; the lowest swept value when no point does.
+    """
+    def excess(w: float) -> float:
+        r = find_flutter(params.replace(omega_beta=w))
+        return (r.flutter_speed if r.flutter_speed is not None else np.inf) - params.U
+
+    unstable = [i for i, v in enumerate(speeds) if v is not None and v <= params.U]
+    if not unstable:
+        return float(values[0])
+    i = unstable[-1]
+    if i == len(values) - 1:
+        return None
+    return float(optimize.brentq(excess, values[i], values[i + 1], xtol=1e-6))
+
+
+def _flutter_results(params: SectionParameters) -> tuple[dict[str, Any], tuple[Any, ...]]:
+    """Flutter (convention independent): the results for JSON, and the objects for the figures."""
     two = find_flutter(params, ModelOptions(dof=2))
     exact = flutter_exact_theodorsen(params, ModelOptions(dof=2), two)
     three = find_flutter(params)
     values = SWEEP["flutter_omega_beta"]
     sweep = flutter_sweep(params, "omega_beta", values)
     speeds = [r.flutter_speed for r in sweep]
-
-    def excess(w: float) -> float:
-        r = find_flutter(params.replace(omega_beta=w))
-        return (r.flutter_speed if r.flutter_speed is not None else np.inf) - params.U
-
-    boundary = optimize.brentq(excess, 40.0, 120.0, xtol=1e-6)
-    lowest = float(values[int(np.nanargmin(np.array(speeds, dtype=float)))])
-    return {
+    finite = [(v, w) for v, w in zip(speeds, values) if v is not None]
+    results = {
         "two_dof": {"flutter_speed": two.flutter_speed, "flutter_frequency": two.flutter_frequency},
         "two_dof_exact_theodorsen": {"flutter_speed": exact.flutter_speed, "flutter_frequency": exact.flutter_frequency},
         "three_dof": {"flutter_speed": three.flutter_speed, "flutter_frequency": three.flutter_frequency},
         "sweep": {"omega_beta": values.tolist(), "flutter_speed": speeds},
-        "lowest_flutter_omega_beta": lowest,
-        "flutter_free_above_omega_beta": boundary,
-        "_objects": (values, sweep, two, three),
+        "lowest_flutter_omega_beta": float(min(finite)[1]) if finite else None,
+        "flutter_free_above_omega_beta": _flutter_free_above(params, values, speeds),
     }
+    return results, (values, sweep, two, three)
 
 
 def _checks(conventions: dict[str, Any]) -> list[dict[str, Any]]:
@@ -191,7 +200,7 @@ def _checks(conventions: dict[str, Any]) -> list[dict[str, Any]]:
         s = m["sigma_hy"]
         spread = max(abs(s["impulse"] / s["lyapunov"] - 1), abs(s["frequency"] / s["lyapunov"] - 1))
         checks.append({"name": f"{name}: sigma_hy three ways agree to 1e-6", "passed": bool(spread <= 1e-6), "detail": f"largest relative difference {spread:.2e}"})
-        for row in [{"omega_beta": "60 (detail)", "mft_peak": m["peak"], "K": m["K"], "tau_peak": m["tau_peak"], "tau0": m["tau0"], "step": res["step"]}] + res["omega_beta_sweep"]["rows"]:
+        for row in [{"omega_beta": f"{res['omega_beta']:g} (detail)", "mft_peak": m["peak"], "K": m["K"], "tau_peak": m["tau_peak"], "tau0": m["tau0"], "step": res["step"]}] + res["omega_beta_sweep"]["rows"]:
             err = abs(row["mft_peak"] / row["K"] - 1)
             late = abs(row["tau_peak"] - row["tau0"])
             checks.append({
@@ -210,7 +219,7 @@ def _checks(conventions: dict[str, Any]) -> list[dict[str, Any]]:
 
 def _jsonable(obj: Any) -> Any:
     if isinstance(obj, dict):
-        return {k: _jsonable(v) for k, v in obj.items() if not k.startswith("_") and k != "series"}
+        return {k: _jsonable(v) for k, v in obj.items()}
     if isinstance(obj, (list, tuple)):
         return [_jsonable(v) for v in obj]
     if isinstance(obj, np.ndarray):
@@ -278,12 +287,11 @@ def run_paper(
 
         say(f"FMU ready: {built}")
 
-    flutter = _flutter_results(params)
-    values, sweep, two, three = flutter["_objects"]
+    flutter, (values, sweep, two, three) = _flutter_results(params)
     figures.save(figures.plot_flutter_sweep("omega_beta", values, sweep, two.flutter_speed), out / "fig3a_flutter_speed.png")
-    U = np.linspace(0.5, 1.25 * three.flutter_speed, 300)
+    U = np.linspace(0.5, 1.25 * three.flutter_speed if three.flutter_speed else 400.0, 300)
     figures.save(figures.plot_modal_branches(modal_branches(params, U), three), out / "fig3b_modes.png")
-    say(f"flutter: 2-DOF {two.flutter_speed:.2f} m/s, 3-DOF {three.flutter_speed:.2f} m/s at omega_beta = {params.omega_beta:g}")
+    say(f"flutter: 2-DOF {two.describe()}; 3-DOF at omega_beta = {params.omega_beta:g}: {three.describe()}")
 
     omega = np.geomspace(1.0, 300.0, 1500)
     for name in conventions:
@@ -294,7 +302,14 @@ def run_paper(
         curves.update({f"|H_{n}|": H[:, j] for j, n in enumerate(("h", "alpha", "beta"))})
         figures.save(figures.plot_frequency_response(omega, curves, params.omega_h, f"Frequency responses, {name} convention (paper Fig. 4)"), out / f"fig4_{name}.png")
 
-    stable = SWEEP["energy_omega_beta"][SWEEP["energy_omega_beta"] > flutter["flutter_free_above_omega_beta"]]
+    boundary = flutter["flutter_free_above_omega_beta"]
+    grid = SWEEP["energy_omega_beta"]
+    stable = grid[grid > boundary] if boundary is not None else grid[:0]
+    if find_flutter(params, U_stop=params.U).status != "none":
+        raise ValueError(
+            f"`U` = {params.U:g} m/s is at or above the flutter speed of the section at omega_beta = "
+            f"{params.omega_beta:g}: matched filter theory needs a stable section"
+        )
     g_dict = gust.as_dict()
     tasks = [("detail", name, params) for name in conventions]
     tasks += [("energy", name, params.replace(omega_beta=float(w))) for name in conventions for w in stable]
@@ -317,6 +332,7 @@ def run_paper(
 
     for name in conventions:
         res = results[name]
+        res["omega_beta"] = params.omega_beta
         rows = sorted(res["omega_beta_sweep"]["rows"], key=lambda r: r["omega_beta"])
         res["omega_beta_sweep"]["rows"] = rows
         sweep_w = np.array([r["omega_beta"] for r in rows])
@@ -327,7 +343,7 @@ def run_paper(
         )
         res["energy_ratio_h"] = res["mft"]["energy"]["h"] / res["one_minus_cosine"]["energy"]["h"]
         unit = get_convention(name).time_unit
-        s = res["series"]
+        s = res.pop("series")  # time series for the figures, not for results.json
         c = res["one_minus_cosine"]
         figures.save(figures.plot_one_minus_cosine_profile(s["cos_time"], s["cos_gust"], c["n_tuned"], unit), out / f"fig5_{name}.png")
         figures.save(figures.plot_gradient_sweep(SWEEP["n"], np.array(c["n_sweep"]["peak"]), c["n_tuned"], c["peak"], "h"), out / f"fig6_{name}.png")
@@ -373,19 +389,24 @@ def _report(doc: dict[str, Any]) -> str:
     same = lambda v: [v] * len(names)  # noqa: E731 (flutter does not depend on the convention)
     row("2-DOF flutter speed [m/s]", _fmt(pub["flutter_speed_2dof"]), same(f"{f['two_dof']['flutter_speed']:.2f} (exact C(k): {f['two_dof_exact_theodorsen']['flutter_speed']:.2f})"))
     row("omega_beta of the lowest flutter speed [rad/s]", _fmt(pub["lowest_flutter_omega_beta"]), same(_fmt(f["lowest_flutter_omega_beta"])))
-    row("flutter-free at U = 28.6 m/s above omega_beta [rad/s]", _fmt(pub["flutter_free_above_omega_beta"]), same(f"{f['flutter_free_above_omega_beta']:.2f}"))
-    row("MFT peak = K at omega_beta = 60 [m]", _fmt(pub["mft_peak"]), [f"{conv[n]['mft']['peak']:.5g} (K {conv[n]['mft']['K']:.5g}, sigma_hy {conv[n]['mft']['sigma_hy']['lyapunov']:.5g})" for n in names])
+    U, wb = doc["parameters"]["U"], doc["parameters"]["omega_beta"]
+    row(f"flutter-free at U = {U:g} m/s above omega_beta [rad/s]", _fmt(pub["flutter_free_above_omega_beta"]), same(_fmt(f["flutter_free_above_omega_beta"], ".2f")))
+    row(f"MFT peak = K at omega_beta = {wb:g} [m]", _fmt(pub["mft_peak"]), [f"{conv[n]['mft']['peak']:.5g} (K {conv[n]['mft']['K']:.5g}, sigma_hy {conv[n]['mft']['sigma_hy']['lyapunov']:.5g})" for n in names])
     row("shift tau0", _fmt(pub["tau0"]), [f"{conv[n]['mft']['tau0']:g} {'tau' if n == 'paper' else 's'}" for n in names])
     row("tuned gradient distance n [chords]", _fmt(pub["n_tuned"]), [f"{conv[n]['one_minus_cosine']['n_tuned']:.4f}" for n in names])
-    row("MFT / 1-cos plunge energy at omega_beta = 60", "about 2", [f"{conv[n]['energy_ratio_h']:.3f}" for n in names])
+    row(f"MFT / 1-cos plunge energy at omega_beta = {wb:g}", "about 2", [f"{conv[n]['energy_ratio_h']:.3f}" for n in names])
+    trends = []
     for n in names:
         e = conv[n]["omega_beta_sweep"]
-        if len(e["omega_beta"]):
+        if len(e["omega_beta"]) > 1:
             lo, hi = e["omega_beta"][0], e["omega_beta"][-1]
             mft_change = e["mft_energy"]["h"][0] / e["mft_energy"]["h"][-1] - 1
             cos_change = e["cos_energy"]["h"][0] / e["cos_energy"]["h"][-1] - 1
-            conv[n]["_trend"] = f"MFT {mft_change:+.1%}, 1-cos {cos_change:+.1%} ({lo:g} vs {hi:g})"
-    row("plunge energy change from omega_beta = 120 down to the flutter boundary", "MFT falls; 1-cos almost constant", [conv[n].get("_trend", "-") for n in names])
+            trends.append(f"MFT {mft_change:+.1%}, 1-cos {cos_change:+.1%} (omega_beta {lo:g} against {hi:g})")
+        else:
+            trends.append("-")
+    row("plunge energy change from the top of the omega_beta sweep down to the flutter boundary",
+        "MFT falls; 1-cos almost constant", trends)
     lines += ["", "## A fair comparison (eq 17 bounds responses to unit-energy excitations x)", "",
               "| | " + " | ".join(names) + " |", "|---|" + "---|" * len(names)]
     for label, key in [("sigma_hy (the bound)", None), ("1-cos gust energy int w^2 (= R^2)", "gust_energy"),

@@ -26,13 +26,15 @@ from the observability Gramian of ``r``.
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field, replace
+from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
 from scipy import integrate, linalg, optimize
 
 from gustfmu_physics.conventions import CONSISTENT, Convention, get_convention
+from gustfmu_physics.discrete_gust import one_minus_cosine
+from gustfmu_physics.fmi_metadata import fmu_start_values
 from gustfmu_physics.lti import StateSpace, first_order_hold_response
 from gustfmu_physics.parameters import GustParameters, SectionParameters
 
@@ -47,11 +49,16 @@ __all__ = [
     "MftResult",
     "OneMinusCosineResult",
     "GustStudy",
+    "N_GRID",
+    "bracket_around_peak",
+    "dof_energies",
     "one_minus_cosine_gust",
 ]
 
 #: Responses and their output index.
 RESPONSES: dict[str, int] = {"h": 0, "alpha": 1, "beta": 2}
+#: Gradient distances [chords] of Fig. 6 and of the in-process bracket of the tuned n.
+N_GRID = np.round(np.arange(0.1, 4.01, 0.1), 10)
 #: Default communication step in working time: 0.025 tau (1 ms at the paper's b/U) for
 #: reduced time, 2 ms for physical time.
 STEP_DEFAULTS: dict[str, float] = {"tau": 0.025, "s": 2e-3}
@@ -94,10 +101,7 @@ class StudyConfig:
 
     def start_values(self) -> dict[str, Any]:
         """The FMU parameters of this configuration."""
-        values: dict[str, Any] = dict(self.params.as_dict())
-        values["hinge_gust_moment"] = self.hinge_gust_moment
-        values["printed_gust_moment_sign"] = self.convention.gust_moment_sign == "printed"
-        return values
+        return fmu_start_values(self.params, self.convention.model_options(hinge_gust_moment=self.hinge_gust_moment))
 
 
 @dataclass(frozen=True)
@@ -151,6 +155,8 @@ class OneMinusCosineResult:
         ``int w^2`` over working time.
     time, gust, response : ndarray
         Working time, the gust at those times, the FMU's selected response.
+    held : ndarray
+        The FMU's input: the exact average of the gust over each step.
     outputs : dict of ndarray
     peak : Peak
     """
@@ -160,6 +166,7 @@ class OneMinusCosineResult:
     energy: float
     time: np.ndarray
     gust: np.ndarray
+    held: np.ndarray
     response: np.ndarray
     outputs: dict[str, np.ndarray]
     peak: Peak
@@ -189,9 +196,18 @@ def one_minus_cosine_gust(t: np.ndarray, peak_velocity: float, H: float, U: floa
     for name, value in (("peak_velocity", peak_velocity), ("H", H), ("U", U)):
         if not np.isfinite(value) or (name != "peak_velocity" and value <= 0):
             raise ValueError(f"`{name}` = {value!r} must be finite" + (" and > 0" if name != "peak_velocity" else ""))
-    phase = (np.asarray(t, dtype=float) - t_start) * U / (2.0 * H)
-    inside = (phase >= 0.0) & (phase <= 1.0)
-    return np.where(inside, 0.5 * peak_velocity * (1.0 - np.cos(2.0 * np.pi * phase)), 0.0)
+    return one_minus_cosine(np.asarray(t, dtype=float) - t_start, 2.0 * H / U, 0.5 * peak_velocity).value
+
+
+def bracket_around_peak(ns: np.ndarray, peaks: np.ndarray) -> tuple[float, float]:
+    """The grid neighbours of the largest peak: a bracket for the tuned ``n``."""
+    i = int(np.argmax(peaks))
+    return float(ns[max(i - 1, 0)]), float(ns[min(i + 1, len(ns) - 1)])
+
+
+def dof_energies(peak: Peak) -> dict[str, float]:
+    """The strain energies of a peak by degree of freedom: ``{"h", "alpha", "beta"}`` [J/m]."""
+    return {"h": peak.energy["E_h"], "alpha": peak.energy["E_alpha"], "beta": peak.energy["E_beta"]}
 
 
 def _refined_peak(time: np.ndarray, y: np.ndarray, outputs: dict[str, np.ndarray]) -> Peak:
@@ -227,10 +243,10 @@ class GustStudy:
     --------
     Worst case and tuned 1-cos of the paper, under the ``paper`` convention::
 
-        with FmuSession(ensure_fmu(), outputs=ALL_OUTPUTS) as session:
+        with FmuSession(ensure_fmu(), outputs=("h", "alpha", "beta", "E_h", "E_alpha", "E_beta")) as session:
             study = GustStudy(StudyConfig(convention="paper"), session)
-            mft = study.mft()                   # mft.peak.value ~ 0.0167 m at tau0 = 80
-            tuned = study.tune_n(mft.design.R)  # tuned.n ~ 1.1
+            mft = study.mft()                       # mft.peak.value ~ 0.0167 m at tau0 = 80
+            tuned = study.tune_n(mft.design.R**2)   # tuned.n ~ 1.1
     """
 
     def __init__(self, config: StudyConfig, session: FmuSession) -> None:
@@ -272,7 +288,12 @@ class GustStudy:
         """The matched excitation and critical gust (in-process design, no FMU run)."""
         tau0 = self.default_tau0() if tau0 is None else float(tau0)
         step = self.config.step
+        unit = self.config.convention.time_unit
+        if not (np.isfinite(tau0) and tau0 >= step):
+            raise ValueError(f"`tau0` = {tau0!r} {unit} must be finite and at least one step ({step:g} {unit})")
         n0 = int(round(tau0 / step))
+        if abs(n0 * step - tau0) > 1e-9 * tau0:
+            raise ValueError(f"`tau0` = {tau0!r} {unit} is not a whole number of steps of {step:g} {unit} (e.g. {n0 * step:g})")
         duration = n0 * step + max(0.25 * tau0, 4 * self._slowest_period())
         return design_matched_filter(self.section, self.prefilter, self.output, n0 * step, step, duration)
 
@@ -300,16 +321,19 @@ class GustStudy:
             raise ValueError(f"`energy` = {energy!r} must be finite and >= 0")
         length = self.gust_length(n)
         A = np.copysign(np.sqrt(energy / (1.5 * length)), sign)
-        step = self.config.step
-        N = int(np.ceil((length + 4 * self._slowest_period()) / step))
-        t = np.arange(N + 1) * step
-        tc = np.clip(t, 0.0, length)
-        integral = A * (tc - length / (2 * np.pi) * np.sin(2 * np.pi * tc / length))  # int_0^t w
-        held = np.diff(integral) / step
+        t = self._gust_grid(length)
+        gust = one_minus_cosine(t, length, A)
+        held = np.diff(gust.integral) / self.config.step  # exact step averages
         time, outputs = self.run_fmu(held)
-        gust = A * (1 - np.cos(2 * np.pi * tc / length)) * (t <= length)
         y = outputs[self.config.response]
-        return OneMinusCosineResult(float(n), float(A), float(energy), time, gust, y, outputs, _refined_peak(time, y, outputs))
+        return OneMinusCosineResult(
+            float(n), float(A), float(energy), time, gust.value, held, y, outputs, _refined_peak(time, y, outputs)
+        )
+
+    def _gust_grid(self, length: float) -> np.ndarray:
+        """Working-time grid over a gust of ``length`` and four periods of the slowest mode."""
+        step = self.config.step
+        return np.arange(int(np.ceil((length + 4 * self._slowest_period()) / step)) + 1) * step
 
     def plain_one_minus_cosine(self, peak_velocity: float, H: float) -> OneMinusCosineResult:
         """The FMU's response to the gust of eq (44) with peak ``peak_velocity`` [m/s] and
@@ -330,16 +354,13 @@ class GustStudy:
         The 1-cos response is computed by the state space with a first-order hold on
         a grid of ``n``; the bracket is the grid cell pair around the largest peak.
         """
-        ns = np.arange(0.1, 5.01, 0.1) if ns is None else np.asarray(ns)
+        ns = N_GRID if ns is None else np.asarray(ns)
         peaks = []
         for n in ns:
             length = self.gust_length(n)
-            step = self.config.step
-            t = np.arange(int(np.ceil((length + 4 * self._slowest_period()) / step)) + 1) * step
-            w = np.sqrt(energy / (1.5 * length)) * (1 - np.cos(2 * np.pi * np.clip(t, 0, length) / length))
-            peaks.append(np.max(np.abs(first_order_hold_response(self.section, w, step)[:, self.output])))
-        i = int(np.argmax(peaks))
-        return float(ns[max(i - 1, 0)]), float(ns[min(i + 1, ns.size - 1)])
+            w = one_minus_cosine(self._gust_grid(length), length, np.sqrt(energy / (1.5 * length))).value
+            peaks.append(np.max(np.abs(first_order_hold_response(self.section, w, self.config.step)[:, self.output])))
+        return bracket_around_peak(ns, np.array(peaks))
 
     def tune_n(self, energy: float, bracket: tuple[float, float] | None = None, xtol: float = 1e-4) -> OneMinusCosineResult:
         """The gradient distance that maximises the FMU's peak response (bounded Brent)."""
@@ -372,18 +393,12 @@ class GustStudy:
         r = StateSpace(np.diag(z), np.ones((z.size, 1)), residues[None, :], np.zeros((1, 1)))
         length = self.gust_length(n)
         t = np.linspace(0.0, length, fine + 1)
-        w0 = 2 * np.pi / length
-        w = amplitude * (1 - np.cos(w0 * t))
-        dw = amplitude * w0 * np.sin(w0 * t)
+        gust = one_minus_cosine(t, length, amplitude)
         # r * w with the states, to continue exactly after the gust
         aug = StateSpace(r.A, r.B, np.vstack([r.C, np.eye(r.n_states)]), np.vstack([r.D, np.zeros((r.n_states, 1))]))
-        out = first_order_hold_response(aug, w, t[1] - t[0])
-        x_prime = q1 * dw + q0 * w + out[:, 0]
+        out = first_order_hold_response(aug, gust.value, t[1] - t[0])
+        x_prime = q1 * gust.slope + q0 * gust.value + out[:, 0]
         during = integrate.simpson(x_prime**2, x=t)
         Q = linalg.solve_continuous_lyapunov(r.A.T, -r.C.T @ r.C)
         state = out[-1, 1:]
         return float(during + state @ Q @ state)
-
-    def with_params(self, **changes: float) -> GustStudy:
-        """The same study with changed section parameters (same session)."""
-        return GustStudy(replace(self.config, params=self.config.params.replace(**changes)), self.session)
