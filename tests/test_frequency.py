@@ -5,15 +5,13 @@ import pytest
 from scipy.signal import argrelmax
 
 from gustfmu_physics.conventions import CONSISTENT, PAPER, get_convention
-from gustfmu_physics.frequency import transfer_function
 from gustfmu_physics.parameters import GustParameters
 
 
 def _responses(params, convention):
     omega = np.geomspace(1.0, 300.0, 6000)
-    H = transfer_function(1j * omega * params.b / params.U, params, convention.model_options())
-    G = convention.prefilter(GustParameters(), params).transfer(1j * omega * convention.seconds_per_unit(params))[:, 0]
-    return omega, H, G[:, None] * H
+    H, GH = convention.frequency_responses(params, GustParameters(), omega, convention.model_options())
+    return omega, H, GH
 
 
 def test_plunge_response_peaks_near_omega_h_under_paper(paper_params):

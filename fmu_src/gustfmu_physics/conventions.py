@@ -32,6 +32,9 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import Literal
 
+import numpy as np
+
+from .frequency import transfer_function
 from .lti import StateSpace
 from .model import SectionModel, build_model
 from .parameters import GustMomentSign, GustParameters, ModelOptions, SectionParameters
@@ -90,6 +93,18 @@ class Convention:
             T = gust.L / U * params.b / U
             return von_karman_prefilter(gust, U, gain=self.prefilter_gain, time_constant=T)
         return von_karman_prefilter(gust, U, gain=self.prefilter_gain)
+
+    def frequency_responses(
+        self, params: SectionParameters, gust: GustParameters, omega: np.ndarray, options: ModelOptions
+    ) -> tuple[np.ndarray, np.ndarray]:
+        """``H`` (eq 41) and ``H_y = G H`` (eq 42) at the circular frequencies ``omega`` [rad/s].
+
+        Returns two arrays of shape ``(len(omega), dof)``; ``G`` is this convention's prefilter.
+        """
+        omega = np.asarray(omega, dtype=float)
+        H = transfer_function(1j * omega * params.b / params.U, params, options)
+        G = self.prefilter(gust, params).transfer(1j * omega * self.seconds_per_unit(params))
+        return H, G[:, :1] * H
 
 
 #: The reading under which the paper's published numbers reproduce.

@@ -27,7 +27,6 @@ from gustfmu_physics.flutter import (
     flutter_sweep,
     modal_branches,
 )
-from gustfmu_physics.frequency import transfer_function
 from gustfmu_physics.parameters import PARAMETER_INFO as SECTION_NAMES
 from gustfmu_physics.parameters import ModelOptions
 from gustfmu_physics.conventions import CONVENTIONS, get_convention
@@ -158,12 +157,8 @@ def _cmd_frequency_response(args: argparse.Namespace) -> int:
         raise UsageError(f"--omega-max {args.omega_max!r} must be > --omega-min {args.omega_min!r}")
     if args.points < 2:
         raise UsageError(f"--points {args.points!r} must be >= 2")
-    prefilter = convention.prefilter(gust, params)
-    to_work = convention.seconds_per_unit(params)
-
     def responses(omega: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        H = transfer_function(1j * omega * params.b / params.U, params, options)
-        return H, H * prefilter.transfer(1j * omega * to_work)[:, :1]
+        return convention.frequency_responses(params, gust, omega, options)
 
     omega = np.geomspace(args.omega_min, args.omega_max, args.points)
     H, Hy = responses(omega)
@@ -192,10 +187,8 @@ def _cmd_frequency_response(args: argparse.Namespace) -> int:
     if args.plot:
         from .figures import plot_frequency_response, save
 
-        curves = {f"|G H_{n}|": Hy[:, j] for j, n in enumerate(names)}
-        curves.update({f"|H_{n}|": H[:, j] for j, n in enumerate(names)})
         title = f"Frequency responses, {convention.name} convention (paper Fig. 4)"
-        save(plot_frequency_response(omega, curves, params.omega_h, title), args.plot)
+        save(plot_frequency_response(omega, H, Hy, params.omega_h, title), args.plot)
     if args.json:
         print(json.dumps(out))
     else:

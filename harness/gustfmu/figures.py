@@ -76,9 +76,12 @@ def plot_modal_branches(branches: ModalBranches, flutter: FlutterResult | None =
 
 
 def plot_frequency_response(
-    omega: np.ndarray, curves: dict[str, np.ndarray], omega_h: float | None = None, title: str = ""
+    omega: np.ndarray, H: np.ndarray, GH: np.ndarray, omega_h: float | None = None, title: str = ""
 ) -> plt.Figure:
-    """Fig. 4: magnitudes of frequency responses against circular frequency (log-log)."""
+    """Fig. 4: ``|G H|`` (eq 42) and ``|H|`` (eq 41) of each degree of freedom, log-log."""
+    names = ("h", "alpha", "beta")[: H.shape[1]]
+    curves = {f"|G H_{n}|": GH[:, j] for j, n in enumerate(names)}
+    curves.update({f"|H_{n}|": H[:, j] for j, n in enumerate(names)})
     fig, ax = plt.subplots(figsize=(6.4, 4.2))
     for label, values in curves.items():
         ax.loglog(omega, np.abs(values), label=label)

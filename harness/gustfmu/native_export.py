@@ -30,7 +30,7 @@ import numpy as np
 
 import fmpy
 import gustfmu_native
-from gustfmu_physics.fmi_metadata import OPTION_INFO, unit_definitions_element
+from gustfmu_physics.fmi_metadata import OPTION_INFO, fmu_start_values, unit_definitions_element
 from gustfmu_physics.flutter import find_flutter
 from gustfmu_physics.model import INPUT_INFO, OUTPUT_INFO, build_model
 from gustfmu_physics.parameters import PARAMETER_INFO, ModelOptions, SectionParameters
@@ -39,7 +39,14 @@ __all__ = ["MODEL_IDENTIFIER", "DEFAULT_NATIVE_FMU", "native_binary", "export_na
 
 MODEL_IDENTIFIER = "GustSectionNative"
 DEFAULT_NATIVE_FMU = Path("dist") / f"{MODEL_IDENTIFIER}.fmu"
+#: fmpy's CMake project for source FMUs, with the FMI 2.0 headers the sources need.
+_FMI_C_CODE = Path(fmpy.__file__).parent / "c-code"
 _FMI_HEADERS = ("fmi2Functions.h", "fmi2FunctionTypes.h", "fmi2TypesPlatform.h")
+
+
+def _source_files() -> list[tuple[str, Path]]:
+    """The FMU's ``sources/``: the C stepper and the FMI headers, as (name, path)."""
+    return [(gustfmu_native.C_SOURCE.name, gustfmu_native.C_SOURCE)] + [(n, _FMI_C_CODE / n) for n in _FMI_HEADERS]
 
 
 def _cache_dir() -> Path:
@@ -48,9 +55,9 @@ def _cache_dir() -> Path:
 
 
 def _source_digest() -> str:
-    h = hashlib.sha256(gustfmu_native.C_SOURCE.read_bytes())
-    for name in _FMI_HEADERS:
-        h.update((Path(fmpy.__file__).parent / "c-code" / name).read_bytes())
+    h = hashlib.sha256()
+    for _, path in _source_files():
+        h.update(path.read_bytes())
     return h.hexdigest()[:16]
 
 
@@ -72,14 +79,16 @@ def native_binary(cache: Path | None = None) -> Path:
     cache.mkdir(parents=True, exist_ok=True)
     with tempfile.TemporaryDirectory(prefix="gustfmu_native_") as tmp:
         unzipdir = Path(tmp) / "fmu"
-        _write_sources(unzipdir / "sources")
+        sources = unzipdir / "sources"
+        sources.mkdir(parents=True)
+        for name, path in _source_files():
+            shutil.copy2(path, sources / name)
         (unzipdir / "modelDescription.xml").write_bytes(_model_description(_dummy_layout(), "{00000000-0000-0000-0000-000000000000}"))
         build = Path(tmp) / "build"
         build.mkdir()
         create_cmake_settings(unzipdir, build, all_warnings=True,
                               cmake_options={"CMAKE_C_STANDARD_LIBRARIES:STRING": "-lm"})
-        source = Path(fmpy.__file__).parent / "c-code"
-        for command in (["cmake", "-S", str(source), "-B", str(build)],
+        for command in (["cmake", "-S", str(_FMI_C_CODE), "-B", str(build)],
                         ["cmake", "--build", str(build), "--target", "install", "--config", "Release"]):
             proc = subprocess.run(command, capture_output=True, text=True)
             if proc.returncode != 0:
@@ -91,17 +100,11 @@ def native_binary(cache: Path | None = None) -> Path:
     return target
 
 
-def _write_sources(folder: Path) -> None:
-    folder.mkdir(parents=True, exist_ok=True)
-    shutil.copy2(gustfmu_native.C_SOURCE, folder / gustfmu_native.C_SOURCE.name)
-    for name in _FMI_HEADERS:
-        shutil.copy2(Path(fmpy.__file__).parent / "c-code" / name, folder / name)
-
-
 def _frozen(params: SectionParameters, options: ModelOptions) -> tuple[dict[str, float], dict[str, bool]]:
-    reals = params.as_dict()
-    booleans = {"hinge_gust_moment": options.hinge_gust_moment, "printed_gust_moment_sign": options.gust_moment_sign == "printed"}
-    return reals, booleans
+    """The frozen values (those the pythonfmu FMU takes as parameters), split by type."""
+    values = fmu_start_values(params, options)
+    return ({k: v for k, v in values.items() if k not in OPTION_INFO},
+            {k: bool(v) for k, v in values.items() if k in OPTION_INFO})
 
 
 def _dummy_layout() -> tuple[dict[str, float], dict[str, bool], str]:
@@ -273,9 +276,8 @@ def export_native(
     with zipfile.ZipFile(staged, "w", zipfile.ZIP_DEFLATED) as z:
         z.writestr("modelDescription.xml", _model_description((reals, booleans, summary), guid))
         z.write(binary, f"binaries/linux64/{MODEL_IDENTIFIER}.so")
-        z.write(gustfmu_native.C_SOURCE, f"sources/{gustfmu_native.C_SOURCE.name}")
-        for name in _FMI_HEADERS:
-            z.write(Path(fmpy.__file__).parent / "c-code" / name, f"sources/{name}")
+        for name, path in _source_files():
+            z.write(path, f"sources/{name}")
         z.writestr("resources/lti_model.txt", _model_file(params, options, guid, warning))
         z.writestr("documentation/index.html", _documentation(reals, booleans, summary))
     os.replace(staged, out)

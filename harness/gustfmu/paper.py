@@ -26,7 +26,6 @@ from scipy import optimize
 
 from gustfmu_physics.conventions import CONVENTIONS, get_convention
 from gustfmu_physics.flutter import find_flutter, flutter_exact_theodorsen, flutter_sweep, modal_branches
-from gustfmu_physics.frequency import transfer_function
 from gustfmu_physics.parameters import GustParameters, ModelOptions, SectionParameters
 from gustfmu_physics.vonkarman import von_karman_psd
 
@@ -296,11 +295,9 @@ def run_paper(
     omega = np.geomspace(1.0, 300.0, 1500)
     for name in conventions:
         c = get_convention(name)
-        H = transfer_function(1j * omega * params.b / params.U, params, c.model_options())
-        G = c.prefilter(gust, params).transfer(1j * omega * c.seconds_per_unit(params))[:, :1]
-        curves = {f"|G H_{n}|": (G * H)[:, j] for j, n in enumerate(("h", "alpha", "beta"))}
-        curves.update({f"|H_{n}|": H[:, j] for j, n in enumerate(("h", "alpha", "beta"))})
-        figures.save(figures.plot_frequency_response(omega, curves, params.omega_h, f"Frequency responses, {name} convention (paper Fig. 4)"), out / f"fig4_{name}.png")
+        H, GH = c.frequency_responses(params, gust, omega, c.model_options())
+        title = f"Frequency responses, {name} convention (paper Fig. 4)"
+        figures.save(figures.plot_frequency_response(omega, H, GH, params.omega_h, title), out / f"fig4_{name}.png")
 
     boundary = flutter["flutter_free_above_omega_beta"]
     grid = SWEEP["energy_omega_beta"]
