@@ -22,9 +22,8 @@ import numpy as np
 from fmpy import extract, read_model_description, simulate_fmu
 from fmpy.fmi2 import FMU2Slave
 
-import gustfmu_physics
 import gustfmu_slave
-from gustfmu.fmu_build import build_fmu
+from gustfmu.fmu_build import BUNDLED_PACKAGES, build_fmu
 
 FLOOR_SLAVE = '''"""Do-nothing slave with GustSection's variables: pythonfmu's floor."""
 from pythonfmu import Fmi2Slave
@@ -39,7 +38,8 @@ def _zero():
 class GustSectionFloor(Fmi2Slave):
     def __init__(self, **kwargs):
         super().__init__(**kwargs)
-        register_variables(self, lambda i: _zero, lambda name: lambda value: setattr(self, name, value))
+        register_variables(self, lambda v: _zero if v.causality == "output" else None,
+                           lambda v: lambda value, name=v.name: setattr(self, name, value))
 
     def do_step(self, current_time, step_size):
         return True
@@ -56,13 +56,14 @@ def build_floor(folder: Path) -> Path:
     # next to the floor's script, so that pythonfmu's builder imports it from there
     shutil.copy2(gustfmu_slave.SLAVE_SCRIPT, folder / "GustSection.py")
     return FmuBuilder.build_FMU(
-        script, dest=folder, project_files=[folder / "GustSection.py", Path(gustfmu_physics.__file__).parent]
+        script, dest=folder,
+        project_files=[folder / "GustSection.py", *(Path(package.__file__).parent for package in BUNDLED_PACKAGES)]
     )
 
 
 def time_simulate_fmu(fmu: Path, steps: int, dt: float) -> float:
     t = np.arange(steps + 1) * dt
-    table = np.array(list(zip(t, np.sin(20 * t))), dtype=[("time", float), ("w_G", float)])
+    table = np.array(list(zip(t, np.sin(20 * t), np.zeros_like(t))), dtype=[("time", float), ("w_G", float), ("beta_c", float)])
     start = time.perf_counter()
     simulate_fmu(str(fmu), stop_time=steps * dt, output_interval=dt, input=table, output=["h", "alpha", "beta"])
     return (time.perf_counter() - start) / steps

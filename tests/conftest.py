@@ -1,4 +1,6 @@
-"""Shared fixtures: the paper's parameters and the FMU built once per session."""
+"""Shared fixtures: the paper's parameters, and the FMUs built once per session: the pythonfmu
+FMU and the native FMU of the paper's configuration, also as one fixture parametrised over
+the back-ends (the contract suite)."""
 
 from __future__ import annotations
 
@@ -32,4 +34,37 @@ def fmu_session(built_fmu):
     from gustfmu.fmu_run import FmuSession
 
     with FmuSession(built_fmu, outputs=ALL_OUTPUTS) as session:
+        yield session
+
+
+@pytest.fixture(scope="session")
+def native_cache(tmp_path_factory) -> Path:
+    """Where the native binary is compiled once per test session."""
+    return tmp_path_factory.mktemp("native_cache")
+
+
+@pytest.fixture(scope="session")
+def native_fmu(tmp_path_factory, native_cache) -> Path:
+    """The native FMU of the paper's configuration."""
+    from gustfmu.native_export import export_native
+
+    return export_native(out=tmp_path_factory.mktemp("native") / "GustSectionNative.fmu", cache=native_cache)
+
+
+#: The FMU back-ends of the contract suite.
+BACKENDS = ("pythonfmu", "native")
+
+
+@pytest.fixture(scope="session", params=BACKENDS)
+def backend(request, built_fmu, native_fmu) -> tuple[str, Path]:
+    """``(name, FMU path)`` of each back-end."""
+    return request.param, {"pythonfmu": built_fmu, "native": native_fmu}[request.param]
+
+
+@pytest.fixture(scope="session")
+def backend_session(backend):
+    """One instance of each back-end's FMU under fmpy, recording every output."""
+    from gustfmu.fmu_run import FmuSession
+
+    with FmuSession(backend[1], outputs=ALL_OUTPUTS) as session:
         yield session

@@ -1,13 +1,20 @@
-"""Helpers the tests share: random valid parameter sets and the FMU's output names."""
+"""Helpers the tests share: random valid parameter sets, the FMUs' output names, comparisons."""
 
 from __future__ import annotations
 
 import numpy as np
 
+from gustfmu_contract.section import section_interface
+from gustfmu_physics.model import build_model
 from gustfmu_physics.parameters import SectionParameters
 
-#: Every output of the FMUs, in order.
-ALL_OUTPUTS = ("h", "alpha", "beta", "lift", "M_alpha", "M_beta", "E_h", "E_alpha", "E_beta")
+#: Every output of the FMUs, in order (the contract's).
+ALL_OUTPUTS = tuple(v.name for v in section_interface(build_model()).outputs)
+
+
+def rel(a: np.ndarray, b: np.ndarray) -> float:
+    """Largest deviation of ``a`` from ``b`` relative to the largest ``|b|``."""
+    return float(np.max(np.abs(np.asarray(a) - b)) / np.max(np.abs(b)))
 
 
 def random_section(rng: np.random.Generator) -> SectionParameters:

@@ -4,6 +4,7 @@ import json
 import subprocess
 import sys
 
+import numpy as np
 import pytest
 
 from gustfmu.cli import main
@@ -87,3 +88,31 @@ def test_exact_theodorsen_where_two_modes_nearly_coincide(capsys):
 def test_sweeping_the_airspeed_is_refused(capsys):
     assert main(["flutter", "--sweep", "U=10:30:10"]) == 2
     assert "cannot sweep 'U': the flutter speed is searched over U" in capsys.readouterr().err
+
+
+def test_frequency_response_to_the_control_surface_command(capsys, tmp_path):
+    """Every output's response to beta_c: at low frequency the static deflection of the state space,
+    and the same numbers as the Python API."""
+    from gustfmu_physics.frequency import frequency_response
+    from gustfmu_physics.model import build_model
+    from gustfmu_physics.parameters import SectionParameters
+
+    png = tmp_path / "beta_c.png"
+    out = _json(capsys, ["frequency-response", "--json", "--input", "beta_c", "--omega-min", "1e-4",
+                         "--plot", str(png)])
+    assert out["input"] == "beta_c" and out["GH"] is None and out["GH_peaks"] is None
+    model = build_model(SectionParameters())
+    assert set(out["H"]) == set(model.output_names)
+    static = dict(zip(model.output_names, np.abs(model.transfer(np.array([1e-4j]), "beta_c")[0])))
+    for name in model.output_names:
+        assert out["H"][name][0] == pytest.approx(static[name], rel=1e-9), name
+    assert out["H"]["beta"][0] == pytest.approx(0.9569, abs=1e-4)  # the aerodynamic hinge moment takes 4.3 %
+    peak = max(out["H_peaks"]["beta"], key=lambda p: p[1])
+    assert peak[0] == pytest.approx(129.93, abs=0.01)  # the lightly damped flap-pitch mode
+    api = frequency_response(np.array([peak[0]]), SectionParameters(), "beta_c")
+    assert abs(api["beta"][0]) == pytest.approx(peak[1], rel=1e-9)
+    assert png.read_bytes()[:4] == b"\x89PNG"
+    gust = _json(capsys, ["frequency-response", "--json"])
+    assert gust["input"] == "w_G" and gust["GH_peaks"]["h"][0][0] == pytest.approx(27.2, abs=0.5)
+    assert main(["frequency-response", "--input", "beta_c", "--dof", "2"]) == 2
+    assert "--input beta_c needs the control surface" in capsys.readouterr().err

@@ -41,11 +41,15 @@ def test_one_minus_cosine_json(capsys, built_fmu):
     assert out["H"] == 20.0 and out["peak"] > 0 and out["time_unit"] == "s"
 
 
-def test_simulate_round_trip(tmp_path, built_fmu, capsys):
+@pytest.mark.parametrize("with_command", [False, True], ids=["w_G", "w_G+beta_c"])
+def test_simulate_round_trip(tmp_path, built_fmu, capsys, with_command):
     t = np.arange(0, 501) * 2e-3
     w = np.sin(30 * t)
+    b = 0.02 * np.cos(17 * t) if with_command else np.zeros_like(t)
     src = tmp_path / "gust.csv"
-    src.write_text("time,w_G,comment\n" + "".join(f"{float(a)!r},{float(b)!r},x\n" for a, b in zip(t, w)))
+    header = "\ufefftime,w_G,comment" + (",beta_c" if with_command else "")  # a byte-order mark is accepted
+    rows = [f"{float(a)!r},{float(c)!r},x" + (f",{float(d)!r}" if with_command else "") for a, c, d in zip(t, w, b)]
+    src.write_text(header + "\n" + "\n".join(rows) + "\n", encoding="utf-8")
     out = tmp_path / "out" / "resp.csv"
     assert main(["simulate", "--gust", str(src), "--out", str(out), "--set", "U=25", "--fmu", str(built_fmu)]) == 0
     data = np.genfromtxt(out, delimiter=",", names=True)
@@ -55,8 +59,9 @@ def test_simulate_round_trip(tmp_path, built_fmu, capsys):
     from gustfmu_physics.model import build_model
     from gustfmu_physics.parameters import SectionParameters
 
-    _, y = HeldInputStepper(build_model(SectionParameters(U=25.0))).simulate(w[:-1], 2e-3)
-    np.testing.assert_allclose(data["h"], y[:, 0], rtol=1e-10, atol=1e-10 * np.max(np.abs(y[:, 0])))
+    _, y = HeldInputStepper(build_model(SectionParameters(U=25.0))).simulate(np.column_stack([w, b])[:-1], 2e-3)
+    for j, name in enumerate(("h", "alpha", "beta")):
+        np.testing.assert_allclose(data[name], y[:, j], rtol=1e-10, atol=1e-10 * np.max(np.abs(y[:, j])))
 
 
 @pytest.mark.parametrize(

@@ -30,7 +30,7 @@ def _gust(n: int) -> np.ndarray:
 
 
 def _fmpy_outputs(fmu_session, w, start_values):
-    result = fmu_session.simulate(w, DT, start_values)
+    result = fmu_session.simulate({"w_G": w}, DT, start_values)
     return np.column_stack([result[name] for name in OUTPUTS])
 
 

@@ -1,5 +1,6 @@
-"""The native (C) FMU: export, equality with the pythonfmu FMU, state, faults, valgrind, a
-host without Python, and the main job on it."""
+"""The native (C) FMU's own behaviour: the frozen configuration, equality with the pythonfmu
+FMU in other configurations, frozen parameters refused, valgrind, a host without Python, and
+the main job on it. What every back-end shares is in the contract suite (test_fmu_contract.py)."""
 
 from __future__ import annotations
 
@@ -12,10 +13,10 @@ import pytest
 from fmpy import read_model_description
 from fmpy.validation import validate_fmu
 
-from tests.helpers import ALL_OUTPUTS
-from gustfmu.fmu_run import FmuSession, FmuSimulationError
+from tests.helpers import ALL_OUTPUTS, rel
+from gustfmu.fmu_run import FmuSession
 from gustfmu.native_export import export_native
-from gustfmu_physics.fmi_metadata import fmu_start_values
+from gustfmu_contract.section import fmu_start_values
 from gustfmu_physics.parameters import ModelOptions, SectionParameters
 from tests.second_hosts import OUTPUTS, simulate_ecos_cli
 
@@ -28,8 +29,8 @@ CONFIGS = {
 
 
 @pytest.fixture(scope="module")
-def cache(tmp_path_factory):
-    return tmp_path_factory.mktemp("native_cache")
+def cache(native_cache):
+    return native_cache
 
 
 @pytest.fixture(scope="module")
@@ -45,32 +46,22 @@ def _gusts(n: int) -> dict[str, np.ndarray]:
             "random": np.random.default_rng(5).normal(size=n)}
 
 
-def _rel(a, b) -> float:
-    return float(np.max(np.abs(a - b)) / np.max(np.abs(b)))
-
-
 def test_native_fmu_validates_and_states_its_frozen_configuration(native):
     for name, path in native.items():
         assert validate_fmu(str(path)) == []
         md = read_model_description(str(path))
         assert md.coSimulation.modelIdentifier == "GustSectionNative" and not md.coSimulation.needsExecutionTool
-        assert md.buildConfigurations[0].sourceFileSets[0].sourceFiles == ["held_input_lti.c"]
+        assert md.buildConfigurations[0].sourceFileSets[0].sourceFiles == ["lti_core.c", "fmi2_glue.c"]
         assert "FROZEN configuration" in md.description and f"U={CONFIGS[name][0].U:g}" in md.description
         by_name = {v.name: v for v in md.modelVariables}
         assert by_name["U"].variability == "constant" and float(by_name["U"].start) == CONFIGS[name][0].U
         assert "FROZEN" in by_name["omega_beta"].description
         with zipfile.ZipFile(path) as z:
             names = set(z.namelist())
-            assert {"binaries/linux64/GustSectionNative.so", "sources/held_input_lti.c", "sources/fmi2Functions.h",
-                    "resources/lti_model.txt", "documentation/index.html"} <= names
+            assert {"binaries/linux64/GustSectionNative.so", "sources/lti_core.c", "sources/lti_core.h",
+                    "sources/fmi2_glue.c", "sources/fmi2Functions.h", "resources/lti_model.txt",
+                    "documentation/index.html", "documentation/GustSectionNative_ref.csv"} <= names
             assert "FROZEN configuration" in z.read("documentation/index.html").decode()
-
-
-def test_native_io_matches_the_pythonfmu_fmu(native, built_fmu):
-    a = {v.name: v for v in read_model_description(str(native["paper"])).modelVariables}
-    b = {v.name: v for v in read_model_description(str(built_fmu)).modelVariables}
-    for name in ("w_G",) + ALL_OUTPUTS:
-        assert (a[name].causality, a[name].unit, a[name].description) == (b[name].causality, b[name].unit, b[name].description)
 
 
 def test_binary_needs_only_libc_and_libm(native, tmp_path):
@@ -87,58 +78,20 @@ def test_native_equals_pythonfmu_under_fmpy(native, fmu_session, config):
     params, options = CONFIGS[config]
     with FmuSession(native[config], outputs=ALL_OUTPUTS) as session:
         for kind, w in _gusts(2000).items():
-            a = session.simulate(w, DT, fmu_start_values(params, options))
-            b = fmu_session.simulate(w, DT, fmu_start_values(params, options))
+            inputs = {"w_G": w, "beta_c": 0.01 * w[::-1]}
+            a = session.simulate(inputs, DT, fmu_start_values(params, options))
+            b = fmu_session.simulate(inputs, DT, fmu_start_values(params, options))
             for name in ALL_OUTPUTS:
-                assert _rel(a[name], b[name]) <= 1e-10, (kind, name)  # measured ~1e-11
+                assert rel(a[name], b[name]) <= 1e-10, (kind, name)  # measured ~1e-11
         steps = np.random.default_rng(8).uniform(0.2e-3, 3e-3, 400)
-        w = _gusts(400)["random"]
-        assert _rel(session.simulate(w, steps)["h"], fmu_session.simulate(w, steps, fmu_start_values(params, options))["h"]) <= 1e-10
+        w = {"w_G": _gusts(400)["random"]}
+        assert rel(session.simulate(w, steps)["h"], fmu_session.simulate(w, steps, fmu_start_values(params, options))["h"]) <= 1e-10
 
 
-def test_native_state_reset_and_instances(native):
-    w = _gusts(400)["random"]
-    with FmuSession(native["paper"], outputs=ALL_OUTPUTS) as s, FmuSession(native["paper"], outputs=ALL_OUTPUTS) as fresh:
-        reference = s.simulate(w, DT)
-        assert np.array_equal(s.simulate(w, DT)["h"], reference["h"])  # reset, then the same run
-        s.initialize()
-        for k in range(200):
-            s.step(k * DT, DT, w[k])
-        saved = s.fmu.getFMUstate()
-        blob = s.fmu.serializeFMUstate(saved)
-        rest = []
-        for k in range(200, 400):
-            s.step(k * DT, DT, w[k])
-            rest.append(s.outputs())
-        s.fmu.setFMUstate(saved)
-        again = []
-        for k in range(200, 400):
-            s.step(k * DT, DT, w[k])
-            again.append(s.outputs())
-        s.fmu.freeFMUstate(saved)
-        assert again == rest
-        fresh.initialize()
-        restored = fresh.fmu.deSerializeFMUstate(blob)
-        fresh.fmu.setFMUstate(restored)
-        fresh.fmu.freeFMUstate(restored)
-        other = []
-        for k in range(200, 400):
-            fresh.step(k * DT, DT, w[k])
-            other.append(fresh.outputs())
-        assert other == rest
-        assert np.array_equal(np.array([r[0] for r in rest]), reference["h"][201:])
-
-
-def test_native_faults(native):
+def test_frozen_parameters_are_refused(native):
     with FmuSession(native["paper"]) as s:
-        s.initialize()
-        s.step(0.0, DT, 1.0)
-        before = s.outputs()
-        with pytest.raises(FmuSimulationError, match=r"w_G = nan at t = 0.001 s is not finite: step discarded, state kept"):
-            s.step(DT, DT, float("nan"))
-        assert s.outputs() == before
         with pytest.raises(ValueError, match="parameter 'U' is frozen at 28.6 .* export a native FMU with --set U=30"):
-            s.simulate(np.zeros(2), DT, {"U": 30.0})
+            s.simulate({"w_G": np.zeros(2)}, DT, {"U": 30.0})
         from fmpy.fmi1 import FMICallException
 
         with pytest.raises(FMICallException):
@@ -149,7 +102,7 @@ def test_native_faults(native):
 def test_flutter_warning_is_baked_in(cache, tmp_path):
     path = export_native(SectionParameters(U=40.0), ModelOptions(), tmp_path / "fast.fmu", cache)
     with FmuSession(path) as s:
-        result = s.simulate(np.zeros(2), DT, {})
+        result = s.simulate({"w_G": np.zeros(2)}, DT, {})
     assert any(m.status == "warning" and "flutter speed 36.5886 m/s" in m.message for m in result.messages)
 
 
@@ -171,9 +124,9 @@ def test_ecos_runs_the_native_fmu_without_python(native, fmu_session, tmp_path):
     clean = {"PATH": "/usr/bin:/bin", "HOME": str(tmp_path)}
     out, proc = simulate_ecos_cli(native["paper"], w, DT, tmp_path / "ecos", env=clean)
     assert proc.returncode == 0, proc.stderr[-2000:]
-    result = fmu_session.simulate(w, DT)
+    result = fmu_session.simulate({"w_G": w}, DT)
     reference = np.column_stack([result[n] for n in OUTPUTS])
-    assert _rel(out, reference) <= 1e-8  # ecos writes 6 decimals; scaled by 1e6: measured ~5e-10
+    assert rel(out, reference) <= 1e-8  # ecos writes 6 decimals; scaled by 1e6: measured ~5e-10
 
 
 def test_paper_job_on_the_native_fmu_gives_the_same_results(tmp_path, built_fmu):

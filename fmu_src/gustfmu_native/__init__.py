@@ -1,10 +1,19 @@
-"""The native FMU's C source, shipped as package data (``gustfmu export-native`` compiles it).
+"""The native FMUs' C sources, shipped as package data (``gustfmu export-native`` compiles them).
 
-The C code is a generic exact stepper of a linear system with a held input; the
-physics is computed at export by :mod:`gustfmu_physics` (see ``gustfmu.native_export``).
+As in the Reference FMUs, the model's mathematics is apart from the FMI plumbing:
+
+* ``lti_core.h`` / ``lti_core.c``: a generic linear system with held inputs, advanced
+  exactly (linear algebra, the matrix exponential, the model file). No physics, no FMI.
+* ``fmi2_glue.c``: the FMI 2.0 co-simulation functions over that core.
+
+The physics is computed at export by :mod:`gustfmu_physics` (see ``gustfmu.native_export``).
 """
 
 from pathlib import Path
 
-#: The C source of the native FMU.
-C_SOURCE = Path(__file__).with_name("held_input_lti.c")
+_HERE = Path(__file__).parent
+
+#: The generic core: header and source.
+CORE_SOURCES = (_HERE / "lti_core.h", _HERE / "lti_core.c")
+#: The FMI glue of each FMI version, by version.
+GLUE_SOURCES = {2: _HERE / "fmi2_glue.c"}

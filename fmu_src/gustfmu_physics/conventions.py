@@ -36,7 +36,7 @@ import numpy as np
 
 from .frequency import transfer_function
 from .lti import StateSpace
-from .model import SectionModel, build_model
+from .model import build_model
 from .parameters import GustMomentSign, GustParameters, ModelOptions, SectionParameters
 from .vonkarman import PrefilterGain, von_karman_prefilter
 
@@ -77,9 +77,12 @@ class Convention:
         """:class:`ModelOptions` with this convention's sign of eq (30)."""
         return ModelOptions(dof=dof, hinge_gust_moment=hinge_gust_moment, gust_moment_sign=self.gust_moment_sign)
 
-    def section(self, params: SectionParameters, options: ModelOptions) -> SectionModel | StateSpace:
-        """The section's state space in working time (``options``' eq 30 sign is kept)."""
-        model = build_model(params, options)
+    def section(self, params: SectionParameters, options: ModelOptions) -> StateSpace:
+        """The section's response to the gust ``w_G`` in working time (``options``' eq 30 sign is kept).
+
+        The control input ``beta_c`` is held at zero: the gust analyses are of the open section.
+        """
+        model = build_model(params, options).select(inputs="w_G")
         return model.scaled_time(params.U / params.b) if self.reduced_time else model
 
     def prefilter(self, gust: GustParameters, params: SectionParameters) -> StateSpace:

@@ -10,6 +10,12 @@ refines it with Brent's method on the largest real part of the eigenvalues.
 method: each mode's eigenvalue with ``C`` at its own reduced frequency); at its
 flutter point ``det A(i k) = 0``. It shows how far the approximation moves the
 flutter point.
+
+``scipy.optimize`` is imported where it is used, not at module level: it loads scipy's
+``_uarray`` extension, whose teardown frees a type that is still referenced when a host
+that embeds Python finalises it (a scipy bug; the pythonfmu FMU in the ``ecos`` host
+crashed at exit in 6 of 10 runs). The FMU needs only :func:`stability_warning`, which
+imports it only for a section that is unstable.
 """
 
 from __future__ import annotations
@@ -18,7 +24,7 @@ from dataclasses import dataclass
 from typing import Literal
 
 import numpy as np
-from scipy import linalg, optimize
+from scipy import linalg
 
 from .frequency import appendix_matrix
 from .model import build_model
@@ -29,6 +35,7 @@ __all__ = [
     "FLUTTER_DEFAULTS",
     "FlutterResult",
     "stability_margin",
+    "stability_warning",
     "find_flutter",
     "flutter_sweep",
     "ModalBranches",
@@ -91,6 +98,33 @@ def stability_margin(params: SectionParameters, options: ModelOptions | None = N
     return float(np.max(build_model(params, options).eigenvalues.real))
 
 
+def stability_warning(params: SectionParameters, options: ModelOptions | None = None) -> str | None:
+    """The one stability rule: a warning when the section is unstable at its airspeed.
+
+    Returns None when every eigenvalue of the state matrix at ``params.U`` has a
+    negative real part (:func:`stability_margin`); otherwise one line naming the
+    airspeed and the flutter speed, the lowest crossing below it (:func:`find_flutter`).
+
+    Examples
+    --------
+    >>> stability_warning(SectionParameters()) is None
+    True
+    >>> stability_warning(SectionParameters(U=40.0))[:60]
+    'airspeed U = 40 m/s is at or above the flutter speed 36.5886'
+    """
+    if stability_margin(params, options) < 0.0:
+        return None
+    if params.U > FLUTTER_DEFAULTS["U_start"]:
+        flutter = find_flutter(params, options, U_stop=params.U)
+        speed = f"{flutter.flutter_speed:.6g} m/s" if flutter.flutter_speed is not None else "below 0.1 m/s"
+    else:
+        speed = f"below {params.U:g} m/s"
+    return (
+        f"airspeed U = {params.U:g} m/s is at or above the flutter speed {speed} of these parameters: "
+        "the response will grow"
+    )
+
+
 def _search_grid(U_start: float, U_stop: float, U_step: float) -> np.ndarray:
     low = np.geomspace(U_start, min(U_step, U_stop), 12) if U_start < U_step else np.array([U_start])
     high = np.arange(low[-1], U_stop, U_step)
@@ -141,6 +175,8 @@ def find_flutter(
     >>> round(r.flutter_speed, 1)
     136.6
     """
+    from scipy import optimize  # module notes
+
     params = SectionParameters() if params is None else params
     _validate_range(U_start, U_stop, U_step)
 
@@ -292,6 +328,8 @@ def flutter_exact_theodorsen(
         With ``mode`` the null vector of ``A(i k)``; status "none" if no crossing is
         found within a factor 2 of the Jones flutter speed.
     """
+    from scipy import optimize  # module notes
+
     params = SectionParameters() if params is None else params
     options = ModelOptions() if options is None else options
     initial = find_flutter(params, options) if initial is None else initial

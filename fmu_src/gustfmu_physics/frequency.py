@@ -31,10 +31,11 @@ from __future__ import annotations
 import numpy as np
 
 from .indicial import KUSSNER_JONES, WAGNER_JONES
+from .model import build_model
 from .parameters import ModelOptions, SectionParameters
 from .theodorsen import theodorsen_coefficients
 
-__all__ = ["appendix_matrix", "gust_load_vector", "transfer_function"]
+__all__ = ["appendix_matrix", "gust_load_vector", "transfer_function", "frequency_response"]
 
 
 def appendix_matrix(
@@ -163,3 +164,37 @@ def transfer_function(
     A = appendix_matrix(p, params)[..., :n, :n]
     rhs = gust_load_vector(p, params, options)[..., :n]
     return np.linalg.solve(A, rhs[..., None])[..., 0]
+
+
+def frequency_response(
+    omega: np.ndarray | float, params: SectionParameters, input: str = "w_G", options: ModelOptions | None = None
+) -> dict[str, np.ndarray]:
+    """The response of every output to one input at the circular frequencies ``omega``.
+
+    ``C (i omega I - A)^-1 b + d`` of the state space of :func:`~gustfmu_physics.model.build_model`
+    (for ``w_G`` its ``h, alpha, beta`` are eq (41)'s ``H``, which the tests check
+    against :func:`transfer_function`).
+
+    Parameters
+    ----------
+    omega : array_like of float, shape (k,)
+        [rad/s].
+    params : SectionParameters
+    input : {"w_G", "beta_c"}
+        The gust velocity [m/s] or the commanded control-surface angle [rad].
+    options : ModelOptions, optional
+
+    Returns
+    -------
+    dict of str to ndarray of complex, shape (k,)
+        By output name, per unit of the input.
+
+    Examples
+    --------
+    >>> H = frequency_response(np.array([1e-6]), SectionParameters(rho=1e-12), "beta_c")
+    >>> round(float(abs(H["beta"][0])), 9)   # in near vacuum the flap follows a slow command
+    1.0
+    """
+    model = build_model(params, options)
+    values = model.transfer(1j * np.atleast_1d(np.asarray(omega, dtype=float)), input)
+    return dict(zip(model.output_names, values.T))

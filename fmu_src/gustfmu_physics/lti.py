@@ -1,7 +1,9 @@
-r"""Continuous linear time-invariant systems and their exact stepping with a held input.
+r"""Continuous linear time-invariant systems with named signals, and their exact stepping.
 
-``dx/dt = A x + B u``, ``y = C x + D u`` with a single input. Over a step of length
-``dt`` with ``u`` held constant the exact solution is
+``dx/dt = A x + B u``, ``y = C x + D u`` with ``m`` named inputs and ``p`` named
+outputs (python-control's named I/O systems are the model: signals are picked and
+connected by name, not by index). Over a step of length ``dt`` with ``u`` held
+constant the exact solution is
 
 .. math::
 
@@ -16,6 +18,7 @@ matched within a relative tolerance, so a constant step costs one exponential.
 from __future__ import annotations
 
 from collections import OrderedDict
+from collections.abc import Sequence
 from dataclasses import dataclass
 from functools import cached_property
 
@@ -24,86 +27,184 @@ from scipy import linalg
 
 __all__ = ["StateSpace", "HeldInputStepper", "held_input_matrices", "first_order_hold_response"]
 
+Signals = int | str | Sequence[int | str] | None
+
+
+def _names(given: Sequence[str] | None, count: int, prefix: str, what: str) -> tuple[str, ...]:
+    if given is None:
+        return tuple(f"{prefix}{i}" for i in range(count))
+    names = tuple(given)
+    if len(names) != count or len(set(names)) != count:
+        raise ValueError(f"`{what}` = {names!r} must hold {count} distinct names")
+    return names
+
+
+def _indices(selection: Signals, names: tuple[str, ...], what: str) -> list[int]:
+    """Indices of ``selection`` (a name, an index, or a sequence of them; None: all)."""
+    if selection is None:
+        return list(range(len(names)))
+    items = [selection] if isinstance(selection, (int, str, np.integer)) else list(selection)
+    out = []
+    for item in items:
+        if isinstance(item, str):
+            if item not in names:
+                raise ValueError(f"unknown {what} {item!r}; the system has {', '.join(names)}")
+            out.append(names.index(item))
+        elif 0 <= int(item) < len(names):
+            out.append(int(item))
+        else:
+            raise ValueError(f"{what} index {item!r} is out of range 0..{len(names) - 1}")
+    return out
+
 
 @dataclass(frozen=True)
 class StateSpace:
-    """A single-input continuous LTI system.
+    """A continuous LTI system with named inputs and outputs.
 
     Parameters
     ----------
     A : ndarray, shape (n, n)
-    B : ndarray, shape (n, 1)
+    B : ndarray, shape (n, m)
     C : ndarray, shape (p, n)
-    D : ndarray, shape (p, 1)
+    D : ndarray, shape (p, m)
+    input_names : sequence of str, optional
+        Default ``u0, u1, ...``.
+    output_names : sequence of str, optional
+        Default ``y0, y1, ...``.
 
     Examples
     --------
     >>> first_order = StateSpace(np.array([[-2.0]]), np.array([[2.0]]), np.eye(1), np.zeros((1, 1)))
     >>> complex(first_order.transfer(0.0)[0, 0])
     (1+0j)
+    >>> first_order.input_names, first_order.output_names
+    (('u0',), ('y0',))
     """
 
     A: np.ndarray
     B: np.ndarray
     C: np.ndarray
     D: np.ndarray
+    input_names: tuple[str, ...] | None = None
+    output_names: tuple[str, ...] | None = None
+
+    def __post_init__(self) -> None:
+        n, m, p = self.A.shape[0], self.B.shape[1], self.C.shape[0]
+        if self.A.shape != (n, n) or self.B.shape != (n, m) or self.C.shape != (p, n) or self.D.shape != (p, m):
+            raise ValueError(
+                f"inconsistent shapes: A {self.A.shape}, B {self.B.shape}, C {self.C.shape}, D {self.D.shape}"
+            )
+        object.__setattr__(self, "input_names", _names(self.input_names, m, "u", "input_names"))
+        object.__setattr__(self, "output_names", _names(self.output_names, p, "y", "output_names"))
 
     @property
     def n_states(self) -> int:
         """Number of states."""
         return self.A.shape[0]
 
+    @property
+    def n_inputs(self) -> int:
+        """Number of inputs."""
+        return self.B.shape[1]
+
+    @property
+    def n_outputs(self) -> int:
+        """Number of outputs."""
+        return self.C.shape[0]
+
     @cached_property
     def eigenvalues(self) -> np.ndarray:
         """Eigenvalues of ``A``."""
         return np.linalg.eigvals(self.A)
 
-    def transfer(self, s: np.ndarray | complex) -> np.ndarray:
-        """Frequency response ``C (sI - A)^-1 B + D``.
+    def feedthrough(self) -> dict[str, tuple[str, ...]]:
+        """The inputs each output depends on at once: those whose entry of ``D`` is non-zero.
+
+        Examples
+        --------
+        >>> s = StateSpace(np.zeros((1, 1)), np.ones((1, 2)), np.ones((2, 1)), np.array([[0.0, 3.0], [0.0, 0.0]]),
+        ...                ("a", "b"), ("y", "z"))
+        >>> s.feedthrough()
+        {'y': ('b',), 'z': ()}
+        """
+        return {
+            out: tuple(inp for j, inp in enumerate(self.input_names) if self.D[i, j] != 0.0)
+            for i, out in enumerate(self.output_names)
+        }
+
+    def transfer(self, s: np.ndarray | complex, input: int | str = 0) -> np.ndarray:
+        """Frequency response ``C (sI - A)^-1 B + D`` of every output to one input.
 
         Parameters
         ----------
-        s : array_like of complex, shape (m,)
+        s : array_like of complex, shape (k,)
+        input : int or str
+            The input, by index or name (default the first).
 
         Returns
         -------
-        ndarray of complex, shape (m, p)
+        ndarray of complex, shape (k, p)
         """
+        (j,) = _indices(input, self.input_names, "input")
         s = np.atleast_1d(np.asarray(s, dtype=complex))
         eye = np.eye(self.n_states)
-        rhs = self.B[:, 0].astype(complex)
-        out = np.empty((s.size, self.C.shape[0]), dtype=complex)
+        rhs = self.B[:, j].astype(complex)
+        out = np.empty((s.size, self.n_outputs), dtype=complex)
         for i, si in enumerate(s):
-            out[i] = self.C @ np.linalg.solve(si * eye - self.A, rhs) + self.D[:, 0]
+            out[i] = self.C @ np.linalg.solve(si * eye - self.A, rhs) + self.D[:, j]
         return out
 
-    def select(self, output: int) -> StateSpace:
-        """The system with only output number ``output``."""
-        return StateSpace(self.A, self.B, self.C[output : output + 1], self.D[output : output + 1])
+    def select(self, outputs: Signals = None, inputs: Signals = None) -> StateSpace:
+        """The subsystem from ``inputs`` to ``outputs`` (names or indices; None: all).
+
+        Examples
+        --------
+        >>> s = StateSpace(np.zeros((1, 1)), np.ones((1, 2)), np.ones((2, 1)), np.zeros((2, 2)), ("a", "b"), ("y", "z"))
+        >>> sub = s.select("z", inputs=["b"])
+        >>> sub.input_names, sub.output_names, sub.D.shape
+        (('b',), ('z',), (1, 1))
+        """
+        rows = _indices(outputs, self.output_names, "output")
+        cols = _indices(inputs, self.input_names, "input")
+        return StateSpace(
+            self.A, self.B[:, cols], self.C[rows], self.D[np.ix_(rows, cols)],
+            tuple(self.input_names[j] for j in cols), tuple(self.output_names[i] for i in rows),
+        )
 
     def series(self, first: StateSpace) -> StateSpace:
-        """The cascade ``self(first(u))``: ``first``'s single output drives ``self``."""
-        if first.C.shape[0] != 1:
-            raise ValueError("`first` must have a single output to drive a single-input system")
+        """The cascade ``self(first(u))``: ``first``'s outputs drive ``self``'s inputs, in order.
+
+        The result has ``first``'s inputs and ``self``'s outputs.
+        """
+        if first.n_outputs != self.n_inputs:
+            raise ValueError(
+                f"`first` has {first.n_outputs} output(s); this system needs {self.n_inputs} input(s) "
+                f"({', '.join(self.input_names)}): select them first"
+            )
         n1, n2 = first.n_states, self.n_states
         A = np.block([[first.A, np.zeros((n1, n2))], [self.B @ first.C, self.A]])
         B = np.vstack([first.B, self.B @ first.D])
         C = np.hstack([self.D @ first.C, self.C])
         D = self.D @ first.D
-        return StateSpace(A, B, C, D)
+        return StateSpace(A, B, C, D, first.input_names, self.output_names)
 
     def scaled_time(self, factor: float) -> StateSpace:
         """The same system in a time variable ``t' = t * factor`` (``d/dt' = d/dt / factor``)."""
-        return StateSpace(self.A / factor, self.B / factor, self.C, self.D)
+        return StateSpace(self.A / factor, self.B / factor, self.C, self.D, self.input_names, self.output_names)
 
 
 def held_input_matrices(A: np.ndarray, B: np.ndarray, dt: float) -> tuple[np.ndarray, np.ndarray]:
-    """``(Phi, Gamma)`` of an exact step of length ``dt`` with the input held (Van Loan).
+    """``(Phi, Gamma)`` of an exact step of length ``dt`` with the inputs held (Van Loan).
+
+    Each column of ``Gamma`` is read off its own exponential ``expm([[A, b_j], [0, 0]] dt)``
+    (``Phi`` off the first one), not off one exponential of ``[[A, B], [0, 0]] dt``: the
+    scaling and squaring of each then depends on its own input's column only, so an
+    input that is held at zero changes nothing in the others' results, to the last bit.
 
     Parameters
     ----------
     A : ndarray, shape (n, n)
-    B : ndarray, shape (n, 1)
+    B : ndarray, shape (n, m)
     dt : float
         Step length, > 0.
 
@@ -115,25 +216,41 @@ def held_input_matrices(A: np.ndarray, B: np.ndarray, dt: float) -> tuple[np.nda
     """
     if not (np.isfinite(dt) and dt > 0.0):
         raise ValueError(f"`dt` = {dt!r} must be finite and > 0")
-    n = A.shape[0]
+    n, m = B.shape
     aug = np.zeros((n + 1, n + 1))
     aug[:n, :n] = A
-    aug[:n, n:] = B
-    E = linalg.expm(aug * dt)
-    return E[:n, :n].copy(), E[:n, n:].copy()
+    Gamma = np.empty((n, m))
+    Phi = None
+    for j in range(m):
+        aug[:n, n] = B[:, j]
+        E = linalg.expm(aug * dt)
+        Gamma[:, j] = E[:n, n]
+        if Phi is None:
+            Phi = E[:n, :n].copy()
+    return (linalg.expm(A * dt) if Phi is None else Phi), Gamma
+
+
+def _input_array(u: np.ndarray, m: int) -> np.ndarray:
+    """Input samples as shape (N, m); a 1-D array is one input's history."""
+    u = np.asarray(u, dtype=float)
+    if u.ndim == 1 and m == 1:
+        u = u[:, None]
+    if u.ndim != 2 or u.shape[1] != m:
+        raise ValueError(f"`u` has shape {u.shape}; the system has {m} input(s): shape (N, {m}) is needed")
+    return u
 
 
 def first_order_hold_response(system: StateSpace, u: np.ndarray, dt: float) -> np.ndarray:
-    """Outputs at ``t_k = k dt`` for an input interpolated linearly between its samples.
+    """Outputs at ``t_k = k dt`` for inputs interpolated linearly between their samples.
 
-    Exact for a piecewise-linear input (a first-order hold), from rest. Each step uses
-    ``expm([[A, B, 0], [0, 0, 1], [0, 0, 0]] dt)``, which maps ``[x; u_k; r]`` with the
-    slope ``r = (u_{k+1} - u_k) / dt`` to ``[x_{k+1}; u_{k+1}; r]``.
+    Exact for piecewise-linear inputs (a first-order hold), from rest. Each step uses
+    ``expm([[A, B, 0], [0, 0, I], [0, 0, 0]] dt)``, which maps ``[x; u_k; r]`` with the
+    slopes ``r = (u_{k+1} - u_k) / dt`` to ``[x_{k+1}; u_{k+1}; r]``.
 
     Parameters
     ----------
     system : StateSpace
-    u : array_like, shape (N + 1,)
+    u : array_like, shape (N + 1,) for one input or (N + 1, m)
         Input samples.
     dt : float
 
@@ -147,34 +264,35 @@ def first_order_hold_response(system: StateSpace, u: np.ndarray, dt: float) -> n
     >>> first_order_hold_response(integrator, np.array([0.0, 1.0, 2.0]), 1.0)[:, 0].tolist()
     [0.0, 0.5, 2.0]
     """
-    u = np.asarray(u, dtype=float)
-    n = system.n_states
-    aug = np.zeros((n + 2, n + 2))
+    n, m = system.n_states, system.n_inputs
+    u = _input_array(u, m)
+    aug = np.zeros((n + 2 * m, n + 2 * m))
     aug[:n, :n] = system.A
-    aug[:n, n] = system.B[:, 0]
-    aug[n, n + 1] = 1.0
+    aug[:n, n : n + m] = system.B
+    aug[n : n + m, n + m :] = np.eye(m)
     E = linalg.expm(aug * dt)
-    Phi, G0, G1 = E[:n, :n], E[:n, n], E[:n, n + 1]
-    x = np.zeros((u.size, n))
-    for k in range(u.size - 1):
-        x[k + 1] = Phi @ x[k] + G0 * u[k] + G1 * (u[k + 1] - u[k]) / dt
-    return x @ system.C.T + np.outer(u, system.D[:, 0])
+    Phi, G0, G1 = E[:n, :n], E[:n, n : n + m], E[:n, n + m :]
+    x = np.zeros((u.shape[0], n))
+    for k in range(u.shape[0] - 1):
+        x[k + 1] = Phi @ x[k] + G0 @ u[k] + G1 @ (u[k + 1] - u[k]) / dt
+    return x @ system.C.T + u @ system.D.T
 
 
 class HeldInputStepper:
-    r"""Exact stepping of a :class:`StateSpace` with its input held over each step.
+    r"""Exact stepping of a :class:`StateSpace` with its inputs held over each step.
 
     One step is one product with the cached matrix
 
     .. math::
 
         \begin{bmatrix} x_{k+1} \\ u_k \\ y_{k+1} \end{bmatrix} =
-        \begin{bmatrix} \Phi & \Gamma \\ 0 & 1 \\ C\Phi & C\Gamma + D \end{bmatrix}
+        \begin{bmatrix} \Phi & \Gamma \\ 0 & I \\ C\Phi & C\Gamma + D \end{bmatrix}
         \begin{bmatrix} x_k \\ u_k \end{bmatrix},
 
-    so the outputs at the end of a step see the input held over it, and the result
+    so the outputs at the end of a step see the inputs held over it, and the result
     has the layout ``[x; u; y]`` whose head is the next product's operand (an FMU can
-    step between two such buffers without copying).
+    step between two such buffers without copying). An input set after the step
+    changes ``y`` by ``D (u_new - u_k)`` at once (FMI's live direct feedthrough).
 
     Parameters
     ----------
@@ -201,16 +319,15 @@ class HeldInputStepper:
         self._cache: OrderedDict[float, np.ndarray] = OrderedDict()
 
     def step_matrix(self, dt: float) -> np.ndarray:
-        """The ``(n + 1 + p) x (n + 1)`` step matrix for step ``dt`` (cached, matched within ``rtol``)."""
+        """The ``(n + m + p) x (n + m)`` step matrix for step ``dt`` (cached, matched within ``rtol``)."""
         for key in self._cache:
             if abs(key - dt) <= self.rtol * max(abs(key), abs(dt)):
                 self._cache.move_to_end(key)
                 return self._cache[key]
         Phi, Gamma = held_input_matrices(self.system.A, self.system.B, dt)
         C, D = self.system.C, self.system.D
-        n = self.system.n_states
-        hold = np.zeros((1, n + 1))
-        hold[0, n] = 1.0
+        n, m = self.system.n_states, self.system.n_inputs
+        hold = np.hstack([np.zeros((m, n)), np.eye(m)])
         matrix = np.block([[Phi, Gamma], [hold], [C @ Phi, C @ Gamma + D]])
         self._cache[dt] = matrix
         while len(self._cache) > self.cache_size:
@@ -218,38 +335,37 @@ class HeldInputStepper:
         return matrix
 
     def simulate(
-        self, u: np.ndarray, dt: float, x0: np.ndarray | None = None, u_initial: float = 0.0
+        self, u: np.ndarray, dt: float, x0: np.ndarray | None = None, u_initial: np.ndarray | float | None = None
     ) -> tuple[np.ndarray, np.ndarray]:
         """States and outputs for held inputs ``u_0 .. u_{N-1}`` at a constant step ``dt``.
 
         Parameters
         ----------
-        u : array_like, shape (N,)
+        u : array_like, shape (N,) for one input or (N, m)
         dt : float
         x0 : array_like, shape (n,), optional
             Initial state (default zero).
-        u_initial : float
-            The input before the first step, seen by ``y[0]`` through ``D`` (an FMU's
-            input start value; default 0).
+        u_initial : array_like, shape (m,), optional
+            The inputs before the first step, seen by ``y[0]`` through ``D`` (an FMU's
+            input start values; default 0).
 
         Returns
         -------
         x : ndarray, shape (N + 1, n)
             ``x[k]`` at ``t = k dt``.
         y : ndarray, shape (N + 1, p)
-            ``y[k]`` at ``t = k dt``: ``y[0] = C x0 + D u_initial``, then the output
-            at the end of each step with the input held over it.
+            ``y[k]`` at ``t = k dt``: ``y[0] = C x0 + D u_initial``, then the outputs
+            at the end of each step with the inputs held over it.
         """
-        n = self.system.n_states
-        u = np.asarray(u, dtype=float)
+        sys_ = self.system
+        n, m = sys_.n_states, sys_.n_inputs
+        u = _input_array(u, m)
         M = self.step_matrix(dt)
-        x = np.empty((u.size + 1, n))
-        y = np.empty((u.size + 1, self.system.C.shape[0]))
+        x = np.empty((u.shape[0] + 1, n))
         x[0] = np.zeros(n) if x0 is None else x0
-        y[0] = self.system.C @ x[0] + self.system.D[:, 0] * u_initial
-        Mx, Mu = M[:, :n], M[:, n]
-        for k, uk in enumerate(u):
-            xuy = Mx @ x[k] + Mu * uk
-            x[k + 1] = xuy[:n]
-            y[k + 1] = xuy[n + 1 :]
-        return x, y
+        u0 = np.zeros(m) if u_initial is None else np.broadcast_to(np.asarray(u_initial, dtype=float), (m,))
+        Mx, Mu = M[:n, :n], M[:n, n:]
+        for k in range(u.shape[0]):
+            x[k + 1] = Mx @ x[k] + Mu @ u[k]
+        held = np.vstack([u0, u])  # the input in force at each point
+        return x, x @ sys_.C.T + held @ sys_.D.T

@@ -11,6 +11,8 @@ Sign conventions (used everywhere in the project)
   ``M_beta`` trailing edge down about the hinge.
 * ``w_0.75c``: the downwash at the three-quarter chord that the motion requires
   (eq 22); it is positive when the section moves down or pitches nose up.
+* ``beta_c``: commanded control-surface angle [rad], positive TRAILING EDGE DOWN (the
+  actuator's input; see "The control input" below).
 * ``w_G``: gust velocity, positive DOWN. Eqs (29), (33) and (34) make a positive
   ``w_G`` act like a negative ``w_0.75c`` (``w_G = -w_0.75c``, eq 33): it pushes the
   section in +h. The Nomenclature calls ``w_G`` an "upwash", which contradicts those
@@ -32,6 +34,26 @@ approximation, eq (25), through two lag states; the gust loads, eqs (29), (30), 
 with the Kussner approximation of eq (28) (two lag states for ``L^G`` and
 ``M_alpha^G``) and with Wagner's function (two lag states for ``M_beta^G``, eq 34).
 
+The control input
+-----------------
+The paper's hinge spring ``K_beta = I_beta omega_beta^2`` becomes the stiffness of the
+actuator and hinge in series: it acts on ``beta - beta_c``, so the hinge moment of the
+spring is ``-I_beta omega_beta^2 (beta - beta_c)`` and eq (18c) gains the generalised
+force ``K_beta beta_c``. As ``beta`` is measured relative to the chord, the spring's
+potential energy ``K_beta (beta - beta_c)^2 / 2`` depends on ``beta`` alone and the
+actuator exerts no generalised force on ``h`` or ``alpha`` (its reaction on the section
+is in the inertia coupling of eq 18). ``beta_c = 0`` is the paper's section.
+
+Outputs
+-------
+``h, alpha, beta``; the rates ``h_dot, alpha_dot, beta_dot``; ``h_ddot``, the plunge
+acceleration of the elastic axis, positive down (an accelerometer there); and the
+aerodynamic generalised forces ``lift, M_alpha, M_beta`` (motion plus gust):
+``F_aero = M_s q_ddot + K_s q - F_act`` with ``F_act = (0, 0, K_beta beta_c)``, since
+the actuator's torque is not aerodynamic. The strain energies
+``K_i d_i^2 / 2`` of the springs, with the deflections ``d = (h, alpha, beta - beta_c)``,
+are quadratic outputs (:meth:`SectionModel.strain_energies`).
+
 Eq (30) as printed, ``M_alpha^G = +(1/2 + e) b L^G``, contradicts eqs (19), (20),
 (29), (33) and (34): with ``w_G = -w_0.75c`` the circulatory part of eq (20) gives
 ``M_alpha^G = -(1/2 + e) b L^G`` (the lift acts at the quarter chord, ``(1/2 + e) b``
@@ -51,26 +73,36 @@ from .lti import StateSpace
 from .parameters import ModelOptions, SectionParameters
 from .theodorsen import theodorsen_coefficients
 
-__all__ = ["INPUT_INFO", "OUTPUT_INFO", "AerodynamicOperators", "aerodynamic_operators", "SectionModel", "build_model"]
+__all__ = ["INPUT_INFO", "OUTPUT_INFO", "ENERGY_NAMES", "AerodynamicOperators", "aerodynamic_operators", "SectionModel", "build_model"]
 
-#: Unit and description of the input.
+#: Unit and description of every input, in the order of :class:`SectionModel`'s inputs.
 INPUT_INFO: dict[str, tuple[str, str]] = {
     "w_G": ("m/s", "vertical gust velocity, positive down (eqs 29, 33)"),
+    "beta_c": ("rad", "commanded control-surface angle, positive trailing edge down: the hinge spring "
+                      "I_beta omega_beta^2 acts on beta - beta_c"),
 }
 
 #: Unit and description of every output, in the order of :class:`SectionModel`'s outputs,
-#: then the strain energies (Fig. 8).
+#: then the strain energies (quadratic outputs, Fig. 8).
 OUTPUT_INFO: dict[str, tuple[str, str]] = {
     "h": ("m", "plunge of the elastic axis, positive down"),
     "alpha": ("rad", "pitch about the elastic axis, positive nose up"),
     "beta": ("rad", "control-surface deflection about the hinge, positive trailing edge down"),
+    "h_dot": ("m/s", "plunge rate of the elastic axis, positive down"),
+    "alpha_dot": ("rad/s", "pitch rate, positive nose up"),
+    "beta_dot": ("rad/s", "control-surface rate, positive trailing edge down"),
+    "h_ddot": ("m/s2", "plunge acceleration of the elastic axis, positive down (an accelerometer there)"),
     "lift": ("N/m", "aerodynamic force L^M + L^G of eq (18a) (motion plus gust), positive down"),
-    "M_alpha": ("N.m/m", "aerodynamic moment about the elastic axis, positive nose up"),
-    "M_beta": ("N.m/m", "aerodynamic hinge moment, positive trailing edge down"),
+    "M_alpha": ("N.m/m", "aerodynamic moment about the elastic axis (motion plus gust), positive nose up"),
+    "M_beta": ("N.m/m", "aerodynamic hinge moment (motion plus gust; not the actuator's torque), "
+                        "positive trailing edge down"),
     "E_h": ("J/m", "plunge strain energy m omega_h^2 h^2 / 2"),
     "E_alpha": ("J/m", "pitch strain energy I_alpha omega_alpha^2 alpha^2 / 2"),
-    "E_beta": ("J/m", "control-surface strain energy I_beta omega_beta^2 beta^2 / 2"),
+    "E_beta": ("J/m", "strain energy of the hinge spring I_beta omega_beta^2 (beta - beta_c)^2 / 2"),
 }
+
+#: The outputs that are quadratic in the state (:meth:`SectionModel.strain_energies`).
+ENERGY_NAMES: tuple[str, ...] = ("E_h", "E_alpha", "E_beta")
 
 
 @dataclass(frozen=True)
@@ -163,14 +195,16 @@ def aerodynamic_operators(params: SectionParameters, options: ModelOptions) -> A
     return AerodynamicOperators(M_a, D_a, K_a, s_C, c_q, c_qdot, g_K, g_W)
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, kw_only=True)
 class SectionModel(StateSpace):
-    r"""Linear state space ``dx/dt = A x + B w_G``, ``y = C x + D w_G`` in seconds.
+    r"""Linear state space ``dx/dt = A x + B u``, ``y = C x + D u`` in seconds.
+
+    Inputs ``u = (w_G, beta_c)`` [m/s, rad] (3-DOF; the 2-DOF limit has ``w_G`` only).
 
     States, in order (3-DOF; the 2-DOF limit drops those of beta, and
     ``hinge_gust_moment=False`` drops the last two):
 
-    ``h, alpha, beta``, ``hdot, alphadot, betadot``,
+    ``h, alpha, beta``, ``h_dot, alpha_dot, beta_dot``,
     ``wagner_1, wagner_2`` (lags of ``w_0.75c``, eq 25; in m/s),
     ``kussner_1, kussner_2`` (lags of ``w_G``, eq 28; in m/s),
     ``hinge_gust_1, hinge_gust_2`` (Wagner lags of ``w_G`` for ``M_beta^G``, eq 34; in m/s).
@@ -178,17 +212,18 @@ class SectionModel(StateSpace):
     Each lag state obeys ``dz_i/dt = (U/b) beta_i (f - z_i)`` (see
     :mod:`gustfmu_physics.indicial`).
 
-    Outputs, in order: ``h, alpha, beta`` [m, rad, rad], then the aerodynamic loads
-    ``lift`` (eq 18a's ``L``, positive down) [N/m], ``M_alpha`` [N m/m], ``M_beta``
-    [N m/m] (motion plus gust). In the
-    2-DOF limit beta and ``M_beta`` are absent. The strain energies are quadratic:
-    :meth:`strain_energies`.
+    Outputs, in order: ``h, alpha, beta`` [m, rad, rad], ``h_dot, alpha_dot, beta_dot``,
+    ``h_ddot`` [m/s^2], then the aerodynamic loads ``lift`` (eq 18a's ``L``, positive
+    down) [N/m], ``M_alpha`` [N m/m], ``M_beta`` [N m/m] (motion plus gust; module
+    notes). In the 2-DOF limit those of beta are absent. The strain energies are
+    quadratic: :meth:`strain_energies`.
 
     Attributes
     ----------
     A, B, C, D : ndarray
+    input_names, output_names : tuple of str
     params, options : the configuration
-    state_names, output_names : tuple of str
+    state_names : tuple of str
     M : ndarray
         Total (structural plus apparent) mass matrix of the degrees of freedom.
     """
@@ -196,7 +231,6 @@ class SectionModel(StateSpace):
     params: SectionParameters
     options: ModelOptions
     state_names: tuple[str, ...]
-    output_names: tuple[str, ...]
     M: np.ndarray
 
     @property
@@ -204,17 +238,41 @@ class SectionModel(StateSpace):
         """Number of structural degrees of freedom (2 or 3)."""
         return self.options.dof
 
-    def strain_energies(self, y: np.ndarray) -> np.ndarray:
-        """Strain energies ``m w_h^2 h^2/2, I_a w_a^2 alpha^2/2, I_b w_b^2 beta^2/2`` [J/m].
+    @property
+    def energy_names(self) -> tuple[str, ...]:
+        """Names of the strain energies, one per degree of freedom."""
+        return ENERGY_NAMES[: self.n_dof]
+
+    def spring_deflections(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """``(k, C_d, D_d)``: the springs' stiffnesses and deflections ``d = C_d x + D_d u``.
+
+        ``k = (m omega_h^2, I_alpha omega_alpha^2, I_beta omega_beta^2)`` (eq 18) and
+        ``d = (h, alpha, beta - beta_c)``: the hinge spring acts on ``beta - beta_c``.
+        """
+        n = self.n_dof
+        k = np.diag(self.params.structural_stiffness_matrix())[:n].copy()
+        C_d = np.eye(n, self.n_states)
+        D_d = np.zeros((n, self.n_inputs))
+        if "beta_c" in self.input_names:
+            D_d[2, self.input_names.index("beta_c")] = -1.0
+        return k, C_d, D_d
+
+    def strain_energies(self, x: np.ndarray, u: np.ndarray) -> np.ndarray:
+        """Strain energies ``k_i d_i^2 / 2`` of the springs [J/m] (:meth:`spring_deflections`).
 
         Parameters
         ----------
-        y : ndarray, shape (..., n_outputs) or (..., n_dof)
-            Outputs (their first ``n_dof`` columns are the displacements).
+        x : ndarray, shape (..., n_states)
+        u : ndarray, shape (..., n_inputs)
+            The inputs in force (``beta_c`` moves the hinge spring's rest angle).
+
+        Returns
+        -------
+        ndarray, shape (..., n_dof)
         """
-        k = np.diag(self.params.structural_stiffness_matrix())[: self.n_dof]
-        q = np.asarray(y)[..., : self.n_dof]
-        return 0.5 * k * q * q
+        k, C_d, D_d = self.spring_deflections()
+        d = np.asarray(x) @ C_d.T + np.asarray(u) @ D_d.T
+        return 0.5 * k * d * d
 
 
 def _lag_block(fn: IndicialFunction, rate: float) -> tuple[np.ndarray, np.ndarray]:
@@ -242,8 +300,8 @@ def build_model(
     Examples
     --------
     >>> model = build_model()
-    >>> model.n_states, model.output_names[:3]
-    (12, ('h', 'alpha', 'beta'))
+    >>> model.n_states, model.input_names, model.output_names[:4]
+    (12, ('w_G', 'beta_c'), ('h', 'alpha', 'beta', 'h_dot'))
     >>> bool(np.all(model.eigenvalues.real < 0))
     True
     """
@@ -283,39 +341,49 @@ def build_model(
         Fx[:, ig] = rbu * np.outer(g_W, wagner.b)
         Fu += rbu * wagner.initial_value * g_W
 
+    inputs = ("w_G", "beta_c")[: n - 1]  # the 2-DOF limit has no control surface to command
+    iu_w = 0
     A = np.zeros((ns, ns))
-    B = np.zeros((ns, 1))
+    B = np.zeros((ns, len(inputs)))
+    # Actuator and hinge spring on beta - beta_c: the generalised force K_beta beta_c (module notes).
+    F_act = np.zeros((n, len(inputs)))
+    if n == 3:
+        F_act[2, inputs.index("beta_c")] = params.structural_stiffness_matrix()[2, 2]
     A[iq, iv] = np.eye(n)
     M_inv = np.linalg.inv(M)
     A[iv, :] = M_inv @ Fx
-    B[iv, 0] = M_inv @ Fu
+    B[iv, iu_w] = M_inv @ Fu
+    B[iv, :] += M_inv @ F_act
     lag_A, lag_B = _lag_block(wagner, rate)
     A[iw, iw] = lag_A
     A[iw, iq] = np.outer(lag_B, c_q)
     A[iw, iv] = np.outer(lag_B, c_qdot)
     lag_A, lag_B = _lag_block(kussner, rate)
     A[ik, ik] = lag_A
-    B[ik, 0] = lag_B
+    B[ik, iu_w] = lag_B
     if use_hinge_gust:
         lag_A, lag_B = _lag_block(wagner, rate)
         A[ig, ig] = lag_A
-        B[ig, 0] = lag_B
+        B[ig, iu_w] = lag_B
 
-    # Outputs: displacements, and the aerodynamic loads F_aero = M_s qddot + K_s q (eq 18).
+    # Outputs: displacements, rates, the plunge acceleration, and the aerodynamic loads
+    # F_aero = M_s qddot + K_s q - F_act (eq 18; the actuator's torque is not aerodynamic).
     M_s = params.structural_mass_matrix()[dof, dof]
     K_s = params.structural_stiffness_matrix()[dof, dof]
     C_loads = M_s @ A[iv, :]
     C_loads[:, iq] += K_s
-    C = np.vstack([np.eye(n, ns), C_loads])
-    D = np.concatenate([np.zeros(n), M_s @ B[iv, 0]])[:, None]
+    D_loads = M_s @ B[iv, :] - F_act
+    C = np.vstack([np.eye(2 * n, ns), A[n : n + 1, :], C_loads])
+    D = np.vstack([np.zeros((2 * n, len(inputs))), B[n : n + 1, :], D_loads])
 
     q_names = ("h", "alpha", "beta")[:n]
+    rate_names = tuple(f"{name}_dot" for name in q_names)
     state_names = (
         q_names
-        + tuple(f"{name}dot" for name in q_names)
+        + rate_names
         + tuple(f"wagner_{i + 1}" for i in range(n_w))
         + tuple(f"kussner_{i + 1}" for i in range(n_k))
         + tuple(f"hinge_gust_{i + 1}" for i in range(n_g))
     )
-    output_names = q_names + ("lift", "M_alpha", "M_beta")[:n]
-    return SectionModel(A, B, C, D, params, options, state_names, output_names, M)
+    output_names = q_names + rate_names + ("h_ddot",) + ("lift", "M_alpha", "M_beta")[:n]
+    return SectionModel(A, B, C, D, inputs, output_names, params=params, options=options, state_names=state_names, M=M)

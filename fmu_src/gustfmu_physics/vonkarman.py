@@ -87,7 +87,7 @@ def von_karman_prefilter(
     Returns
     -------
     StateSpace
-        Three states, input white noise, output the gust velocity [m/s]; ``D = 0``.
+        Three states, input ``x`` (white noise), output ``w_G`` (the gust velocity [m/s]); ``D = 0``.
     """
     if not (np.isfinite(U) and U > 0):
         raise ValueError(f"`U` = {U!r} must be finite and > 0")
@@ -100,4 +100,5 @@ def von_karman_prefilter(
     poles = np.array([-1.0 / (c * T) for c in den])
     k = K * np.prod(num) / np.prod(den) / T
     A, B, C, D = signal.zpk2ss(zeros, poles, k)
-    return StateSpace(np.asarray(A, float), np.asarray(B, float), np.asarray(C, float), np.asarray(D, float))
+    return StateSpace(np.asarray(A, float), np.asarray(B, float), np.asarray(C, float), np.asarray(D, float),
+                      input_names=("x",), output_names=("w_G",))

@@ -1,15 +1,18 @@
-"""FMI 2.0 co-simulation slave ``GustSection``: the typical section in a gust.
+"""FMI 2.0 co-simulation slave ``GustSection``: the typical section in a gust, with a flap command.
 
-This module only maps FMI variables to :mod:`gustfmu_physics`, which the FMU bundles
-in its resources. It is built into ``dist/GustSection.fmu`` by ``build_fmu.py``.
+This module only maps FMI variables to :mod:`gustfmu_physics`; its variables and its
+model description come from the contract :mod:`gustfmu_contract` (both packages are
+bundled in the FMU's resources). It is built into ``dist/GustSection.fmu`` by
+``build_fmu.py``.
 
 Semantics
 ---------
-* Input ``w_G`` is held over each communication step (sample and hold); the state
-  is advanced exactly for that held input, ``x+ = Phi x + Gamma w_G``
+* Inputs ``w_G`` and ``beta_c`` are held over each communication step (sample and
+  hold); the state is advanced exactly for them, ``x+ = Phi x + Gamma u``
   (:class:`gustfmu_physics.lti.HeldInputStepper`).
-* Outputs at a communication point are those of the state there with the input of
-  the step that ended there.
+* Outputs are ``y = C x + D u`` of the state at the communication point and the inputs
+  in force: an output with direct feedthrough shows a newly set input at once, with no
+  step in between (FMI's live feedthrough).
 * Parameters are ``fixed``: set them before ``fmi2ExitInitializationMode``, where the
   model is built and checked. ``I_alpha``, ``I_beta`` and ``S_beta`` follow ``b`` and
   ``m`` (``b^2 m/3``, ``b^2 m/48``, ``b m/16``) unless the host sets them.
@@ -21,8 +24,8 @@ is a use-after-free; so no exception leaves this module's callbacks):
 * parameters out of range at initialisation: an error is logged naming the parameter,
   its value and the allowed range, and every ``fmi2DoStep`` returns fmi2Discard with
   that message;
-* a non-finite ``w_G``: the step returns fmi2Discard, logs the value and time, and
-  keeps the state, so a later step with a valid input continues from it;
+* a non-finite input: the step returns fmi2Discard, logs the input, its value and the
+  time, and keeps the state, so a later step with valid inputs continues from it;
 * an airspeed at or above the flutter speed: a warning at initialisation.
 """
 
@@ -31,96 +34,61 @@ from __future__ import annotations
 import json
 import math
 import traceback
+from collections.abc import Callable
 from typing import Any
-from xml.etree.ElementTree import Element, SubElement
+from xml.etree.ElementTree import Element
 
 import numpy as np
 from pythonfmu import Boolean, Fmi2Causality, Fmi2Initial, Fmi2Slave, Fmi2Variability, Real
 from pythonfmu.enums import Fmi2Status
-from pythonfmu.default_experiment import DefaultExperiment
 
-from gustfmu_physics.flutter import FLUTTER_DEFAULTS, find_flutter, stability_margin
+from gustfmu_contract import fmi2
+from gustfmu_contract.interface import Variable
+from gustfmu_contract.section import OPTION_INFO, model_options, section_interface
+from gustfmu_physics.flutter import stability_warning
 from gustfmu_physics.lti import HeldInputStepper
-from gustfmu_physics.model import INPUT_INFO, OUTPUT_INFO, build_model
-from gustfmu_physics.fmi_metadata import OPTION_INFO, model_options, unit_definitions_element
-from gustfmu_physics.parameters import DERIVED_DEFAULTS, PARAMETER_INFO, PARAMETER_RANGES, ModelOptions, SectionParameters
+from gustfmu_physics.model import ENERGY_NAMES, build_model
+from gustfmu_physics.parameters import DERIVED_DEFAULTS, PARAMETER_INFO, SectionParameters
+
+#: The FMU's interface: the contract at the default configuration.
+CONTRACT = section_interface(build_model())
+INPUTS = tuple(v.name for v in CONTRACT.inputs)
 
 
+def register_variables(
+    slave: Fmi2Slave,
+    getter: Callable[[Variable], Callable[[], Any] | None],
+    setter: Callable[[Variable], Callable[[Any], None] | None],
+) -> None:
+    """Register the contract's variables on ``slave``, in value-reference order.
 
-def add_model_description_details(root: Element) -> Element:
-    """Add what pythonfmu 0.7.0 leaves out: units, min/max, ``InitialUnknowns``.
-
-    Runs at build time (from ``to_xml``).
+    ``getter(variable)`` and ``setter(variable)`` return the callbacks of a variable
+    (None: pythonfmu's default, the attribute of the same name, which is set to the
+    start value). The benchmark's do-nothing slave registers the same variables
+    through this function.
     """
-    root.insert(list(root).index(root.find("CoSimulation")) + 1, unit_definitions_element())
-
-    info = {**INPUT_INFO, **OUTPUT_INFO, **PARAMETER_INFO}
-    for sv in root.find("ModelVariables"):
-        name = sv.get("name")
-        real = sv.find("Real")
-        if real is None:
-            continue
-        real.set("unit", info[name][0])
-        low, high = PARAMETER_RANGES[name] if name in PARAMETER_INFO else (-math.inf, math.inf)
-        # FMI's min/max are inclusive, the physical ranges open: the nearest doubles inside
-        if math.isfinite(low):
-            real.set("min", repr(math.nextafter(low, math.inf)))
-        if math.isfinite(high):
-            real.set("max", repr(math.nextafter(high, -math.inf)))
-        if name in DERIVED_DEFAULTS:
-            sv.set("description", sv.get("description") + f" (default follows b and m: {DERIVED_DEFAULTS[name]})")
-
-    structure = root.find("ModelStructure")
-    initial = SubElement(structure, "InitialUnknowns")
-    for node in structure.find("Outputs"):
-        SubElement(initial, "Unknown", {"index": node.get("index")})
-    return root
-
-
-def register_variables(slave: Fmi2Slave, output_getter, parameter_setter) -> None:
-    """Register the FMU's variables on ``slave``, with their defaults as attributes.
-
-    ``output_getter(i)`` returns the getter of output number ``i`` (in the order of
-    ``OUTPUT_INFO``); ``parameter_setter(name)`` the setter of a parameter. The
-    benchmark's do-nothing slave registers the same variables through this function.
-    """
-    defaults = SectionParameters()
-    name, (_, text) = next(iter(INPUT_INFO.items()))
-    slave.w_G = 0.0
-    slave.register_variable(
-        Real(name, causality=Fmi2Causality.input, variability=Fmi2Variability.continuous, description=text, start=0.0)
-    )
-    for i, (name, (_, text)) in enumerate(OUTPUT_INFO.items()):
-        slave.register_variable(
-            Real(name, causality=Fmi2Causality.output, variability=Fmi2Variability.continuous,
-                 initial=Fmi2Initial.calculated, description=text, getter=output_getter(i))
-        )
-    for name, (_, text) in PARAMETER_INFO.items():
-        setattr(slave, name, getattr(defaults, name))
-        slave.register_variable(
-            Real(name, causality=Fmi2Causality.parameter, variability=Fmi2Variability.fixed,
-                 initial=Fmi2Initial.exact, description=text, start=getattr(defaults, name),
-                 setter=parameter_setter(name))
-        )
-    for name, (value, text) in OPTION_INFO.items():
-        setattr(slave, name, value)
-        slave.register_variable(
-            Boolean(name, causality=Fmi2Causality.parameter, variability=Fmi2Variability.fixed,
-                    initial=Fmi2Initial.exact, description=text, start=value, setter=parameter_setter(name))
-        )
+    for v in CONTRACT.variables:
+        if v.causality != "output":
+            setattr(slave, v.name, v.start)
+        kind = Real if v.type == "Real" else Boolean
+        slave.register_variable(kind(
+            v.name,
+            causality=Fmi2Causality[v.causality],
+            variability=Fmi2Variability[v.variability],
+            initial=None if v.causality == "input" else Fmi2Initial[v.initial],
+            description=v.description,
+            start=v.start,
+            getter=getter(v),
+            setter=setter(v),
+        ))
 
 
 class GustSection(Fmi2Slave):
     """The typical section with control surface (paper Fig. 2) as an FMI 2.0 slave."""
 
     author = "gustfmu"
-    description = (
-        "3-DOF typical section (plunge h, pitch alpha, control surface beta) in a vertical gust w_G; "
-        "Theodorsen aerodynamics with R.T. Jones' Wagner and the Kussner lags; exact stepping for an "
-        "input held over each communication step"
-    )
-    version = "0.1.0"
-    default_experiment = DefaultExperiment(start_time=0.0, stop_time=10.0, step_size=1e-3)
+    description = CONTRACT.description
+    version = "0.2.0"
 
     def __init__(self, **kwargs: Any) -> None:
         super().__init__(**kwargs)
@@ -131,38 +99,100 @@ class GustSection(Fmi2Slave):
         self._params: SectionParameters | None = None
         self._ready = False  # built, no fault, parameters unchanged: do_step's fast path
         self._n = 0
+        self._m = len(INPUTS)
         self._dt = math.nan
-        self._M = np.zeros((0, 0))
+        self._M = np.zeros((0, 0))  # the step matrix's columns of x and of the first input (the gust)
+        self._M_inputs: list[np.ndarray] = []  # its column of each further input (the flap command)
+        self._u = [float(v.start) for v in CONTRACT.inputs]  # the inputs in force
+        self._inputs_finite = True
         # Two buffers [x; u; y] that the step matrix maps into each other; _cur is the
-        # one holding the current communication point.
-        self._bufs = (np.zeros(len(OUTPUT_INFO) - 2), np.zeros(len(OUTPUT_INFO) - 2))
-        self._heads = (self._bufs[0][:1], self._bufs[1][:1])
-        self._tails = (self._bufs[0][1:], self._bufs[1][1:])
+        # one holding the current communication point, whose y saw the inputs _held.
+        self._bufs = (np.zeros(self._m), np.zeros(self._m))
         self._cur = 0
-        self._values = [0.0] * (len(OUTPUT_INFO) - 3)  # linear outputs at the current point, as floats
-        self._k = np.zeros(3)  # stiffnesses of the strain energies
-
-        register_variables(self, self._output_getter, self._parameter_setter)
+        self._held = list(self._u)
+        self._feed: list[tuple[int, list[int], list[float]]] = []  # (input, output rows, their entries of D)
+        self._springs: list[tuple[int, float, list[tuple[int, float]]]] = []  # (output, k, [(input, D_d)])
+        self._values: list[float] = [0.0] * (len(CONTRACT.outputs) - len(ENERGY_NAMES))  # linear outputs
+        self._stale = False  # the outputs need recomputing (a step, or an input set)
+        register_variables(self, self._getter, self._setter)
 
     # ------------------------------------------------------------ variable plumbing
-    def _output_getter(self, i: int):
-        n_linear = len(self._values)
-        if i < n_linear:
-            return lambda: self._values[i]
-        j = i - n_linear  # strain energy of degree of freedom j
-        return lambda: 0.5 * self._k[j] * self._values[j] ** 2
+    def _getter(self, v: Variable) -> Callable[[], Any] | None:
+        if v.causality == "input":
+            j = INPUTS.index(v.name)
+            return lambda: self._u[j]
+        if v.causality == "output":
+            i = [o.name for o in CONTRACT.outputs].index(v.name)
+            p = len(CONTRACT.outputs) - len(ENERGY_NAMES)
+            return (lambda: self._output(i)) if i < p else (lambda: self._energy(i - p))
+        return None
 
-    def _parameter_setter(self, name: str):
-        def setter(value: Any) -> None:
-            setattr(self, name, value)
-            self._explicit.add(name)
+    def _setter(self, v: Variable) -> Callable[[Any], None]:
+        if v.causality == "input":
+            j = INPUTS.index(v.name)
+
+            def set_input(value: Any) -> None:
+                self._u[j] = float(value)
+                self._inputs_finite = all(map(math.isfinite, self._u))
+                self._stale = True
+
+            return set_input
+
+        def set_parameter(value: Any) -> None:
+            setattr(self, v.name, value)
+            self._explicit.add(v.name)
             self._parameters_changed = True
             self._ready = False
 
-        return setter
+        return set_parameter
+
+    def _output(self, i: int) -> float:
+        if self._stale:
+            self._refresh()
+        return self._values[i]
+
+    def _energy(self, i: int) -> float:
+        """Strain energy of spring ``i``: ``k d^2 / 2`` of its deflection (output plus its inputs' terms)."""
+        if self._stale:
+            self._refresh()
+        if not self._springs:
+            return 0.0
+        output, k, terms = self._springs[i]
+        u = self._u
+        deflection = self._values[output] + sum(d * u[j] for j, d in terms)
+        return 0.5 * k * deflection**2
+
+    def _refresh(self) -> None:
+        """Linear outputs of the current point with the inputs in force.
+
+        ``y`` of the step saw the inputs held over it; an input set since then adds
+        ``D (u - u_held)`` to the outputs that depend on it, and to no other (an output
+        that does not depend on an input stays finite when that input is NaN).
+        """
+        n, m = self._n, self._m
+        if not n:
+            self._stale = False
+            return
+        values = self._bufs[self._cur][n + m :].tolist()
+        u, held = self._u, self._held
+        if u != held:
+            for j, rows, column in self._feed:
+                if u[j] != held[j]:
+                    change = u[j] - held[j]
+                    for r, d in zip(rows, column):
+                        values[r] += d * change
+        self._values = values
+        self._stale = False
 
     def to_xml(self, model_options: dict[str, str] = dict()) -> Element:  # noqa: B006 (pythonfmu's signature)
-        return add_model_description_details(super().to_xml(model_options))
+        """The model description from the contract; pythonfmu's own gives the header only (build time)."""
+        own = super().to_xml(model_options)
+        registered = [var.name for var in self.vars.values()]
+        if registered != [v.name for v in CONTRACT.variables]:
+            raise RuntimeError("the registered variables are not the contract's, in its order")
+        header = {k: own.get(k) for k in ("guid", "generationTool", "generationDateAndTime", "author", "version")
+                  if own.get(k) is not None}
+        return fmi2.model_description(CONTRACT, header, dict(own.find("CoSimulation").attrib))
 
     # ----------------------------------------------------------------- the model
     def _build(self) -> None:
@@ -174,27 +204,23 @@ class GustSection(Fmi2Slave):
         self._params = params
         self._stepper = HeldInputStepper(model)
         n = self._n = model.n_states
-        size = n + 1 + model.C.shape[0]
+        size = n + self._m + model.n_outputs
         self._bufs = (np.zeros(size), np.zeros(size))  # at rest: x = 0, u = 0, y = 0
-        self._heads = (self._bufs[0][: n + 1], self._bufs[1][: n + 1])
-        self._tails = (self._bufs[0][n + 1 :], self._bufs[1][n + 1 :])
         self._cur = 0
-        self._values = self._tails[0].tolist()
+        self._held = [0.0] * self._m
+        self._feed = [(j, rows.tolist(), model.D[rows, j].tolist())
+                      for j in range(self._m) if (rows := np.flatnonzero(model.D[:, j])).size]
+        k, C_d, D_d = model.spring_deflections()
+        # each spring's deflection: one displacement output plus its inputs' terms
+        outputs = list(model.output_names)
+        self._springs = [(outputs.index(model.state_names[int(np.flatnonzero(C_d[i])[0])]), float(k[i]),
+                          [(int(j), float(D_d[i, j])) for j in np.flatnonzero(D_d[i])]) for i in range(k.size)]
+        self._stale = True
         self._dt = math.nan
-        self._k = np.diag(params.structural_stiffness_matrix()).copy()
         self._parameters_changed = False
-        if params.U > FLUTTER_DEFAULTS["U_start"]:
-            flutter = find_flutter(params, ModelOptions(dof=3), U_stop=params.U)
-            unstable = flutter.status != "none"
-            speed = "below 0.1 m/s" if flutter.flutter_speed is None else f"{flutter.flutter_speed:.6g} m/s"
-        else:
-            unstable, speed = stability_margin(params) >= 0.0, f"below {params.U:g} m/s"
-        if unstable:
-            self.log(
-                f"airspeed U = {params.U:g} m/s is at or above the flutter speed {speed} of these parameters: "
-                "the response will grow",
-                Fmi2Status.warning,
-            )
+        warning = stability_warning(params)
+        if warning:
+            self.log(warning, Fmi2Status.warning)
 
     def exit_initialization_mode(self) -> None:
         try:
@@ -210,21 +236,28 @@ class GustSection(Fmi2Slave):
 
     def do_step(self, current_time: float, step_size: float) -> bool:
         try:
-            u = self.w_G
-            if not (self._ready and math.isfinite(u) and step_size == self._dt):
-                if not self._check_step(current_time, step_size, u):
+            if not (self._ready and self._inputs_finite and step_size == self._dt):
+                if not self._check_step(current_time, step_size):
                     return False
             c = self._cur
-            self._bufs[c][self._n] = u
+            n = self._n
+            self._bufs[c][n : n + self._m] = self._u
+            self._held = self._u.copy()
             c = self._cur = 1 - c
-            np.dot(self._M, self._heads[1 - c], out=self._bufs[c])
-            self._values = self._tails[c].tolist()
+            # the product with [x; w_G], then each further input's column where it is not zero:
+            # with beta_c = 0 the arithmetic is the gust-only FMU's, to the last bit
+            out = self._bufs[c]
+            np.dot(self._M, self._bufs[1 - c][: n + 1], out=out)
+            for column, value in zip(self._M_inputs, self._u[1:]):
+                if value != 0.0:
+                    out += column * value
+            self._stale = True
             return True
         except Exception:  # never let an exception reach the binary
             self.log("internal error in do_step: " + traceback.format_exc(limit=3), Fmi2Status.error)
             return False
 
-    def _check_step(self, current_time: float, step_size: float, u: float) -> bool:
+    def _check_step(self, current_time: float, step_size: float) -> bool:
         """do_step's slow path: refuse a step with a message, or fetch a new step matrix."""
         if self._fault is not None:
             self.log(f"t = {current_time:g} s: step refused: {self._fault}", Fmi2Status.error)
@@ -239,27 +272,31 @@ class GustSection(Fmi2Slave):
         if self._stepper is None:
             self.log(f"t = {current_time:g} s: step before initialisation", Fmi2Status.error)
             return False
-        if not math.isfinite(u):
-            self.log(
-                f"input w_G = {u!r} at t = {current_time:.17g} s is not finite: step discarded, state kept",
-                Fmi2Status.error,
-            )
+        if not self._inputs_finite:
+            bad = next(f"{name} = {float(u):g}" for name, u in zip(INPUTS, self._u) if not math.isfinite(u))
+            self.log(f"input {bad} at t = {current_time:.17g} s is not finite: step discarded, state kept",
+                     Fmi2Status.discard)
             return False
         if not (step_size > 0.0 and math.isfinite(step_size)):
-            self.log(f"communication step size {step_size!r} at t = {current_time:g} s must be > 0", Fmi2Status.error)
+            self.log(f"communication step size {step_size:g} at t = {current_time:g} s must be > 0", Fmi2Status.discard)
             return False
-        self._M = self._stepper.step_matrix(step_size)
+        M = self._stepper.step_matrix(step_size)
+        n = self._n
+        self._M = np.ascontiguousarray(M[:, : n + 1])
+        self._M_inputs = [M[:, j].copy() for j in range(n + 1, n + self._m)]
         self._dt = step_size
         self._ready = True
         return True
 
     # --------------------------------------------------------------------- state
+    _SAVED = (*PARAMETER_INFO, *OPTION_INFO)
+
     def _get_fmu_state(self) -> dict[str, Any]:
         try:
-            state = {n: getattr(self, n) for n in (*INPUT_INFO, *PARAMETER_INFO, *OPTION_INFO)}
+            state = {n: getattr(self, n) for n in self._SAVED}
             state.update(
-                _point=self._bufs[self._cur].tolist(), _explicit=sorted(self._explicit),
-                _fault=self._fault, _changed=self._parameters_changed,
+                _inputs=list(self._u), _held=list(self._held), _point=self._bufs[self._cur].tolist(),
+                _explicit=sorted(self._explicit), _fault=self._fault, _changed=self._parameters_changed,
             )
             return state
         except Exception:
@@ -268,7 +305,7 @@ class GustSection(Fmi2Slave):
 
     def _set_fmu_state(self, state: dict[str, Any]) -> None:
         try:
-            for name in (*INPUT_INFO, *PARAMETER_INFO, *OPTION_INFO):
+            for name in self._SAVED:
                 setattr(self, name, state[name])
             self._explicit = set(state["_explicit"])
             if state["_fault"] is None and (self._stepper is None or self._rebuild_needed()):
@@ -279,7 +316,10 @@ class GustSection(Fmi2Slave):
             if point.size != self._bufs[0].size:
                 raise ValueError(f"the saved state has {point.size} values; this instance needs {self._bufs[0].size}")
             self._bufs[self._cur][:] = point
-            self._values = self._tails[self._cur].tolist()
+            self._u = [float(v) for v in state["_inputs"]]
+            self._held = [float(v) for v in state["_held"]]
+            self._inputs_finite = all(map(math.isfinite, self._u))
+            self._stale = True
             self._ready = self._stepper is not None and self._fault is None and not self._parameters_changed
             self._dt = math.nan
         except Exception:

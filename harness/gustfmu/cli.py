@@ -30,7 +30,7 @@ from gustfmu_physics.flutter import (
 from gustfmu_physics.parameters import PARAMETER_INFO as SECTION_NAMES
 from gustfmu_physics.parameters import ModelOptions
 from gustfmu_physics.conventions import CONVENTIONS, get_convention
-from gustfmu_physics.fmi_metadata import fmu_start_values
+from gustfmu_contract.section import fmu_start_values, model_options
 
 from .configuration import apply_settings, parse_settings, parse_sweep
 from .fmu_run import FmuSimulationError
@@ -149,7 +149,19 @@ def _cmd_flutter(args: argparse.Namespace) -> int:
     return 0
 
 
+def _local_peaks(magnitude, omega: np.ndarray, values: np.ndarray) -> list[list[float]]:
+    """``[omega, value]`` of each local maximum of ``values``, refined by bounded Brent on ``magnitude(w)``."""
+    peaks = []
+    for i in argrelmax(values)[0]:
+        res = optimize.minimize_scalar(lambda w: -magnitude(w), bounds=(omega[i - 1], omega[i + 1]), method="bounded",
+                                       options={"xatol": 1e-9 * omega[i]})
+        peaks.append([float(res.x), float(-res.fun)])
+    return peaks
+
+
 def _cmd_frequency_response(args: argparse.Namespace) -> int:
+    from gustfmu_physics.frequency import frequency_response
+
     params, gust = apply_settings(parse_settings(args.set))
     convention = get_convention(args.convention)
     options = convention.model_options(dof=args.dof)
@@ -157,42 +169,46 @@ def _cmd_frequency_response(args: argparse.Namespace) -> int:
         raise UsageError(f"--omega-max {args.omega_max!r} must be > --omega-min {args.omega_min!r}")
     if args.points < 2:
         raise UsageError(f"--points {args.points!r} must be >= 2")
-    def responses(omega: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        return convention.frequency_responses(params, gust, omega, options)
-
+    if args.input == "beta_c" and args.dof == 2:
+        raise UsageError("--input beta_c needs the control surface: it does not go with --dof 2")
     omega = np.geomspace(args.omega_min, args.omega_max, args.points)
-    H, Hy = responses(omega)
+    H = frequency_response(omega, params, args.input, options)
     names = ("h", "alpha", "beta")[: args.dof]
-    peaks = {}
-    for j, name in enumerate(names):
-        peaks[name] = []
-        for i in argrelmax(np.abs(Hy[:, j]))[0]:
-            res = optimize.minimize_scalar(
-                lambda w: -abs(responses(np.array([w]))[1][0, j]),
-                bounds=(omega[i - 1], omega[i + 1]),
-                method="bounded",
-                options={"xatol": 1e-9 * omega[i]},
-            )
-            peaks[name].append([float(res.x), float(-res.fun)])
-    out = {
+    out: dict[str, Any] = {
         "omega": omega.tolist(),
-        "H": {name: np.abs(H[:, j]).tolist() for j, name in enumerate(names)},
-        "GH": {name: np.abs(Hy[:, j]).tolist() for j, name in enumerate(names)},
-        "GH_peaks": peaks,
+        "input": args.input,
+        "H": {name: np.abs(v).tolist() for name, v in H.items()},
+        "phase_deg": {name: np.degrees(np.angle(v)).tolist() for name, v in H.items()},
+        "H_peaks": {name: _local_peaks(lambda w, n=name: abs(frequency_response(w, params, args.input, options)[n][0]),
+                                       omega, np.abs(H[name])) for name in names},
+        "GH": None,
+        "GH_peaks": None,
         "convention": convention.name,
         "dof": args.dof,
         "parameters": params.as_dict(),
         "gust": gust.as_dict(),
     }
+    if args.input == "w_G":  # the von Karman-filtered gust response of eq (42)
+        H_q, GH = convention.frequency_responses(params, gust, omega, options)
+        out["GH"] = {name: np.abs(GH[:, j]).tolist() for j, name in enumerate(names)}
+        out["GH_peaks"] = {name: _local_peaks(
+            lambda w, j=j: abs(convention.frequency_responses(params, gust, np.array([w]), options)[1][0, j]),
+            omega, np.abs(GH[:, j])) for j, name in enumerate(names)}
     if args.plot:
-        from .figures import plot_frequency_response, save
+        from .figures import gust_response_curves, plot_frequency_response, save
 
-        title = f"Frequency responses, {convention.name} convention (paper Fig. 4)"
-        save(plot_frequency_response(omega, H, Hy, params.omega_h, title), args.plot)
+        if args.input == "w_G":
+            title = f"Frequency responses, {convention.name} convention (paper Fig. 4)"
+            save(plot_frequency_response(omega, gust_response_curves(H_q, GH), params.omega_h, title), args.plot)
+        else:
+            curves = {f"|{n} / beta_c|": H[n] for n in names}
+            save(plot_frequency_response(omega, curves, params.omega_h, "Response to the control-surface command beta_c",
+                                         "magnitude [m/rad, rad/rad]"), args.plot)
     if args.json:
         print(json.dumps(out))
     else:
-        print(f"local peaks of |G H| ({convention.name} convention), omega [rad/s]: magnitude")
+        peaks, what = (out["GH_peaks"], "|G H|") if args.input == "w_G" else (out["H_peaks"], "|H|")
+        print(f"local peaks of {what} for input {args.input} ({convention.name} convention), omega [rad/s]: magnitude")
         for name in names:
             listed = ", ".join(f"{w:.4g}: {v:.4g}" for w, v in peaks[name]) or "none"
             print(f"  {name}: {listed}")
@@ -208,11 +224,8 @@ def _cmd_build_fmu(args: argparse.Namespace) -> int:
 
 
 def _options(args: argparse.Namespace) -> ModelOptions:
-    """The model options of --no-hinge-gust-moment and --printed-gust-moment-sign."""
-    return ModelOptions(
-        hinge_gust_moment=not args.no_hinge_gust_moment,
-        gust_moment_sign="printed" if args.printed_gust_moment_sign else "consistent",
-    )
+    """The model options of --no-hinge-gust-moment and --printed-gust-moment-sign (the FMUs' Booleans)."""
+    return model_options(not args.no_hinge_gust_moment, args.printed_gust_moment_sign)
 
 
 def _fmu_path(args: argparse.Namespace) -> Path:
@@ -321,10 +334,10 @@ def _cmd_simulate(args: argparse.Namespace) -> int:
     from .gust_csv import read_gust_csv, write_response_csv
 
     params, _ = apply_settings(parse_settings(args.set))
-    time, w = read_gust_csv(args.gust)
+    time, inputs = read_gust_csv(args.gust)
     start = fmu_start_values(params, _options(args))
     with FmuSession(_fmu_path(args), outputs=("h", "alpha", "beta")) as session:
-        result = session.simulate(w[:-1], np.diff(time), start)
+        result = session.simulate({name: u[:-1] for name, u in inputs.items()}, np.diff(time), start)
     path = write_response_csv(args.out, time, result.outputs)
     print(f"wrote {path}: {time.size} rows, t = {time[0]:g} .. {time[-1]:g} s")
     return 0
@@ -374,8 +387,10 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--U-step", type=_positive, default=FLUTTER_DEFAULTS["U_step"], help="bracketing step [m/s] (default %(default)s)")
     p.set_defaults(func=_cmd_flutter)
 
-    p = sub.add_parser("frequency-response", help="|H| of eq (41) and |G H| of eq (42) (Fig 4)")
+    p = sub.add_parser("frequency-response", help="|H| of eq (41) and |G H| of eq (42) (Fig 4), or the response to beta_c")
     _add_common(p)
+    p.add_argument("--input", choices=("w_G", "beta_c"), default="w_G",
+                   help="the input: the gust w_G (default) or the control-surface command beta_c")
     p.add_argument("--plot", metavar="FILE.png", help="draw Fig 4")
     _add_convention(p)
     p.add_argument("--omega-min", type=_positive, default=1.0, help="[rad/s] (default %(default)s)")
@@ -411,8 +426,8 @@ def build_parser() -> argparse.ArgumentParser:
             p.add_argument("--H", type=_positive, default=None, help="plain gust: gradient distance [m] (with --peak-velocity)")
             p.add_argument("--peak-velocity", type=float, default=None, help="plain gust: peak velocity [m/s]")
 
-    p = sub.add_parser("simulate", help="run a gust history (CSV: time, w_G) through the FMU")
-    p.add_argument("--gust", required=True, help="input CSV with columns time [s], w_G [m/s]")
+    p = sub.add_parser("simulate", help="run a gust history (CSV: time, w_G[, beta_c]) through the FMU")
+    p.add_argument("--gust", required=True, help="input CSV with columns time [s], w_G [m/s], optionally beta_c [rad]")
     p.add_argument("--out", required=True, help="output CSV: time, h, alpha, beta")
     _add_set(p)
     _add_options(p)

@@ -75,20 +75,24 @@ def plot_modal_branches(branches: ModalBranches, flutter: FlutterResult | None =
     return fig
 
 
-def plot_frequency_response(
-    omega: np.ndarray, H: np.ndarray, GH: np.ndarray, omega_h: float | None = None, title: str = ""
-) -> plt.Figure:
-    """Fig. 4: ``|G H|`` (eq 42) and ``|H|`` (eq 41) of each degree of freedom, log-log."""
+def gust_response_curves(H: np.ndarray, GH: np.ndarray) -> dict[str, np.ndarray]:
+    """Fig. 4's curves by label: ``|G H|`` (eq 42) and ``|H|`` (eq 41) of each degree of freedom."""
     names = ("h", "alpha", "beta")[: H.shape[1]]
-    curves = {f"|G H_{n}|": GH[:, j] for j, n in enumerate(names)}
-    curves.update({f"|H_{n}|": H[:, j] for j, n in enumerate(names)})
+    return {f"|G H_{n}|": GH[:, j] for j, n in enumerate(names)} | {f"|H_{n}|": H[:, j] for j, n in enumerate(names)}
+
+
+def plot_frequency_response(
+    omega: np.ndarray, curves: dict[str, np.ndarray], omega_h: float | None = None, title: str = "",
+    ylabel: str = "magnitude",
+) -> plt.Figure:
+    """Magnitudes of frequency responses against ``omega``, log-log (Fig. 4: :func:`gust_response_curves`)."""
     fig, ax = plt.subplots(figsize=(6.4, 4.2))
     for label, values in curves.items():
         ax.loglog(omega, np.abs(values), label=label)
     if omega_h is not None:
         ax.axvline(omega_h, color="gray", ls=":", label="omega_h")
     ax.set_xlabel("omega [rad/s]")
-    ax.set_ylabel("magnitude")
+    ax.set_ylabel(ylabel)
     ax.set_title(title or "Frequency responses (paper Fig. 4)")
     ax.grid(True, which="both", alpha=0.3)
     ax.legend()

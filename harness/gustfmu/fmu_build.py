@@ -1,11 +1,12 @@
 """Build ``dist/GustSection.fmu`` with pythonfmu from ``fmu_src/``.
 
-The FMU bundles the physics package :mod:`gustfmu_physics` as it is (no second copy of
-the physics) and the slave script of :mod:`gustfmu_slave`. The build
+The FMU bundles the physics package :mod:`gustfmu_physics` and the contract
+:mod:`gustfmu_contract` as they are (no second copy of either) and the slave script of
+:mod:`gustfmu_slave`, whose model description the contract writes. The build
 
-* adds a documentation page and a reference result in the FMI cross-check layout
-  (``GustSection_in.csv``, ``GustSection_ref.csv``, ``GustSection_ref.opt``, computed by
-  the physics package's own exact stepping), also written next to the FMU;
+* adds the contract's documentation page and reference result in the FMI cross-check
+  layout (``GustSection_in.csv``, ``GustSection_ref.csv``, ``GustSection_ref.opt``,
+  computed by the physics package's own exact stepping), also written next to the FMU;
 * replaces pythonfmu 0.7.0's linux64 binary by a patched copy that does not corrupt the
   heap at process exit (:mod:`gustfmu.pythonfmu_patch`);
 * stamps the FMU with a hash of everything it is built from, so :func:`ensure_fmu`
@@ -17,7 +18,6 @@ Same sources give the same ``modelDescription.xml`` apart from the GUID and the 
 from __future__ import annotations
 
 import hashlib
-import html
 import json
 import os
 import tempfile
@@ -25,33 +25,33 @@ import zipfile
 from importlib import metadata
 from pathlib import Path
 
-import numpy as np
-
+import gustfmu_contract
 import gustfmu_physics
 import gustfmu_slave
-from gustfmu_physics.discrete_gust import one_minus_cosine
-from gustfmu_physics.lti import HeldInputStepper
-from gustfmu_physics.model import INPUT_INFO, OUTPUT_INFO, build_model
-from gustfmu_physics.parameters import PARAMETER_INFO, SectionParameters
+from gustfmu_contract.crosscheck import write_reference_files
+from gustfmu_contract.documentation import documentation_page
+from gustfmu_contract.section import section_interface
+from gustfmu_physics.model import build_model
 
 from . import pythonfmu_patch
 
-__all__ = ["MODEL_IDENTIFIER", "DEFAULT_FMU", "source_digest", "build_fmu", "ensure_fmu", "reference_result"]
+__all__ = ["MODEL_IDENTIFIER", "DEFAULT_FMU", "BUNDLED_PACKAGES", "source_digest", "build_fmu", "ensure_fmu"]
 
 MODEL_IDENTIFIER = "GustSection"
 DEFAULT_FMU = Path("dist") / f"{MODEL_IDENTIFIER}.fmu"
 STAMP = "resources/gustfmu_build.json"
 
-#: The reference experiment: a 1-cos gust of 1 m/s over 0.5 s, then free response.
-REFERENCE = {"stop_time": 2.0, "step_size": 1e-3, "gust_start": 0.1, "gust_length": 0.5, "gust_peak": 1.0}
+#: The packages the FMU bundles in its resources.
+BUNDLED_PACKAGES = (gustfmu_physics, gustfmu_contract)
 
 
 def _source_files() -> list[tuple[str, Path]]:
-    physics = Path(gustfmu_physics.__file__).parent
-    files = [(f"gustfmu_physics/{p.name}", p) for p in sorted(physics.glob("*.py"))]
+    files = []
+    for package in BUNDLED_PACKAGES:
+        folder = Path(package.__file__).parent
+        files += [(f"{folder.name}/{p.name}", p) for p in sorted(folder.iterdir()) if p.suffix in (".py", ".html")]
     files.append((f"{MODEL_IDENTIFIER}.py", gustfmu_slave.SLAVE_SCRIPT))
     files.append(("build/fmu_build.py", Path(__file__)))
-    files.append(("build/fmu_documentation.html", Path(__file__).with_name("fmu_documentation.html")))
     files.append(("build/pythonfmu_patch.py", Path(pythonfmu_patch.__file__)))
     return files
 
@@ -64,53 +64,40 @@ def source_digest() -> str:
     return h.hexdigest()
 
 
-def reference_result() -> tuple[np.ndarray, np.ndarray, dict[str, np.ndarray]]:
-    """The reference experiment computed by the physics package's exact stepping.
+_SUMMARY = ("The pythonfmu build: the model runs in Python (numpy, scipy) inside the host's process, with "
+            "every parameter tunable before initialisation.")
 
-    Returns ``(time, w_G, outputs)``: the input held from each time to the next, and the
-    outputs (``h, alpha, beta, L, M_alpha, M_beta``) at each time, for the paper's
-    parameters and the FMU's default options.
-    """
-    r = REFERENCE
-    n = int(round(r["stop_time"] / r["step_size"]))
-    t = np.arange(n + 1) * r["step_size"]
-    w = one_minus_cosine(t - r["gust_start"], r["gust_length"], 0.5 * r["gust_peak"]).value
-    model = build_model(SectionParameters())
-    _, y = HeldInputStepper(model).simulate(w[:-1], r["step_size"])
-    return t, w, dict(zip(model.output_names, y.T))
+_SECTIONS = {
+    "Options and parameters": """<p>All parameters are <code>fixed</code>: set them before
+<code>fmi2ExitInitializationMode</code>, where the model is built and checked. Values outside the physical
+range (non-finite, <code>b, m, I, rho, U, omega &lt;= 0</code>, <code>|a|, |e| &gt;= 1</code>, a mass matrix
+that is not positive definite) are reported in an error message that names the parameter, its value and
+the allowed range; every following <code>fmi2DoStep</code> returns <code>fmi2Discard</code>. (pythonfmu 0.7.0
+cannot return <code>fmi2Error</code> from Python code.) An airspeed at or above the flutter speed gives a
+warning at initialisation.</p>""",
+    "Loading from a host without Python": """<p>The binary is pythonfmu's: it runs the model in an embedded
+Python interpreter and does not link libpython. A native (C/C++) host on Linux needs a Python 3.11 with
+numpy and scipy, and must be started with</p>
+<pre>LD_PRELOAD=/path/to/libpython3.11.so.1.0 PATH=/path/to/venv/bin:$PATH host ...</pre>
+<p>(the embedded interpreter finds its home through <code>python3</code> on <code>PATH</code>;
+<code>PYTHONHOME</code>/<code>PYTHONPATH</code> work too). Without it: <code>undefined symbol:
+_Py_NoneStruct</code> or a silent crash. The FMU's linux64 binary is pythonfmu 0.7.0's with a
+one-instruction patch that stops a heap corruption at process exit. For hosts without Python, use the
+native FMU (<code>gustfmu export-native</code>).</p>""",
+}
 
-
-def _write_reference(folder: Path) -> list[Path]:
-    t, w, outputs = reference_result()
-    names = list(outputs)
-    folder.mkdir(parents=True, exist_ok=True)
-    paths = [folder / f"{MODEL_IDENTIFIER}_{s}" for s in ("in.csv", "ref.csv", "ref.opt")]
-    np.savetxt(paths[0], np.column_stack([t, w]), delimiter=",", header="time,w_G", comments="", fmt="%.17g")
-    np.savetxt(paths[1], np.column_stack([t] + [outputs[k] for k in names]), delimiter=",",
-               header=",".join(["time"] + names), comments="", fmt="%.17g")
-    paths[2].write_text(
-        f"StartTime, 0.0\nStopTime, {REFERENCE['stop_time']}\nStepSize, {REFERENCE['step_size']}\nRelTol, 1e-10\n"
-    )
-    return paths
-
-
-def _variable_rows() -> str:
-    defaults = SectionParameters()
-    rows = []
-    for kind, info in (("input", INPUT_INFO), ("output", OUTPUT_INFO), ("parameter", PARAMETER_INFO)):
-        for name, (unit, text) in info.items():
-            start = f"{getattr(defaults, name):.6g}" if kind == "parameter" else ("0" if kind == "input" else "")
-            rows.append(f"<tr><td><code>{name}</code></td><td>{kind}</td><td>{html.escape(unit)}</td>"
-                        f"<td>{start}</td><td>{html.escape(text)}</td></tr>")
-    return "\n".join(rows)
+_PLATFORMS = ("linux64 (tested): Python 3.11 with numpy and scipy in the host's process (see above). win64: "
+              "pythonfmu's stock binary, which needs a Python 3.11 with numpy and scipy installed on the Windows "
+              "host and found on its PATH; it is not tested here (nothing here runs it), and the exit-time patch "
+              "is for linux64 only. Prefer the native FMU on hosts without Python.")
 
 
 def _write_documentation(folder: Path) -> None:
-    template = (Path(__file__).with_name("fmu_documentation.html")).read_text()
-    page = template.replace("{{VARIABLES}}", _variable_rows())
+    model = build_model()
+    page = documentation_page(section_interface(model), _SUMMARY, _SECTIONS, _PLATFORMS, MODEL_IDENTIFIER)
     folder.mkdir(parents=True, exist_ok=True)
     (folder / "index.html").write_text(page)
-    _write_reference(folder)
+    write_reference_files(model, MODEL_IDENTIFIER, folder)
 
 
 def build_fmu(out: str | Path = DEFAULT_FMU) -> Path:
@@ -132,7 +119,7 @@ def build_fmu(out: str | Path = DEFAULT_FMU) -> Path:
         built = FmuBuilder.build_FMU(
             gustfmu_slave.SLAVE_SCRIPT,
             dest=tmp / "fmu",
-            project_files=[Path(gustfmu_physics.__file__).parent],
+            project_files=[Path(package.__file__).parent for package in BUNDLED_PACKAGES],
             documentation_folder=docs,
             canGetAndSetFMUstate=True,
             canSerializeFMUstate=True,
@@ -147,7 +134,7 @@ def build_fmu(out: str | Path = DEFAULT_FMU) -> Path:
                 zout.writestr(item.filename, data)
             zout.writestr(STAMP, json.dumps(stamp, indent=1))
         os.replace(staged, out)
-    _write_reference(out.parent)
+    write_reference_files(build_model(), MODEL_IDENTIFIER, out.parent)
     return out
 
 

@@ -1,9 +1,9 @@
-"""Drive the GustSection FMU with fmpy.
+"""Drive an FMU with named inputs and outputs (the GustSection FMUs) with fmpy.
 
 :class:`FmuSession` holds one FMU instance (fmpy's ``FMU2Slave``) and runs any number
 of simulations on it, resetting it between runs: parameters are set before
-initialisation, the gust input is held over each communication step, every status
-and log message is checked. :func:`simulate_fmu_checked` is fmpy's ``simulate_fmu``
+initialisation, the inputs (by name; those left out stay at their start values) are
+held over each communication step, every status and log message is checked. :func:`simulate_fmu_checked` is fmpy's ``simulate_fmu``
 with the checks a plain call lacks: a result that ends before its stop time (the FMU
 discarded a step) raises :class:`FmuSimulationError` with the FMU's messages.
 """
@@ -13,8 +13,10 @@ from __future__ import annotations
 import math
 import shutil
 import tempfile
+from collections.abc import Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
+from collections.abc import Iterable
 from typing import Any
 
 import numpy as np
@@ -75,7 +77,7 @@ def _make_logger(sink: list[LogMessage]):
 
 
 class FmuSession:
-    """One instance of an FMU with a ``w_G`` input, driven step by step.
+    """One instance of an FMU with named Real inputs, driven step by step.
 
     Parameters
     ----------
@@ -84,12 +86,19 @@ class FmuSession:
     outputs : sequence of str
         Outputs to record (default ``h, alpha, beta``).
 
+    Attributes
+    ----------
+    input_names : tuple of str
+        The FMU's Real inputs, in the model description's order.
+    input_starts : dict
+        Their start values.
+
     Examples
     --------
-    A step gust of 1 m/s for one second at 20 m/s::
+    A step gust of 1 m/s for one second at 20 m/s, the control surface held::
 
         with FmuSession(ensure_fmu()) as fmu:
-            result = fmu.simulate(np.ones(1000), 1e-3, {"U": 20.0})
+            result = fmu.simulate({"w_G": np.ones(1000)}, 1e-3, {"U": 20.0})
         result["h"][-1]
     """
 
@@ -101,6 +110,9 @@ class FmuSession:
         if unknown:
             raise ValueError(f"unknown output(s) {unknown}; the FMU has {list(self.variables)}")
         self.output_names = tuple(outputs)
+        inputs = [v for v in self.model_description.modelVariables if v.causality == "input" and v.type == "Real"]
+        self.input_names = tuple(v.name for v in inputs)
+        self.input_starts = {v.name: float(v.start or 0.0) for v in inputs}
         self._tmp = tempfile.mkdtemp(prefix="gustfmu_")  # plain ASCII path (non-ASCII crashes instantiate)
         self._unzipdir = extract(str(self.path), unzipdir=self._tmp)
         self.messages: list[LogMessage] = []
@@ -117,7 +129,6 @@ class FmuSession:
         )
         self._fmu.instantiate(callbacks=self._callbacks, loggingOn=True)
         self._fresh = True
-        self._vr_input = self.variables["w_G"].valueReference
         self._vr_outputs = [self.variables[n].valueReference for n in self.output_names]
 
     # ----------------------------------------------------------------- plumbing
@@ -165,23 +176,34 @@ class FmuSession:
         """Current values of the recorded outputs."""
         return self._fmu.getReal(self._vr_outputs)
 
-    def step(self, time: float, dt: float, w_G: float) -> None:
-        """One communication step from ``time`` with ``w_G`` held; raises FmuSimulationError."""
-        self._fmu.setReal([self._vr_input], [float(w_G)])
+    def _input_references(self, names: Iterable[str]) -> list[int]:
+        unknown = [n for n in names if n not in self.input_names]
+        if unknown:
+            raise ValueError(f"unknown input(s) {unknown}; the FMU's inputs are {', '.join(self.input_names)}")
+        return [self.variables[n].valueReference for n in names]
+
+    def set_inputs(self, values: Mapping[str, float]) -> None:
+        """Set inputs by name (outputs with direct feedthrough show them at once)."""
+        self._fmu.setReal(self._input_references(values), [float(v) for v in values.values()])
+
+    def step(self, time: float, dt: float, inputs: Mapping[str, float] | None = None) -> None:
+        """One communication step from ``time`` with ``inputs`` set first and held; raises FmuSimulationError."""
+        if inputs:
+            self.set_inputs(inputs)
         try:
             self._fmu.doStep(time, dt)
         except FMICallException as exc:
             raise FmuSimulationError(f"step at t = {time:.9g} s refused ({exc})", list(self.messages)) from None
 
     def simulate(
-        self, w_G: np.ndarray, dt: float | np.ndarray, start_values: dict[str, Any] | None = None
+        self, inputs: Mapping[str, np.ndarray], dt: float | np.ndarray, start_values: dict[str, Any] | None = None
     ) -> FmuResult:
-        """Run from rest with ``w_G[k]`` held over step ``k``.
+        """Run from rest with ``inputs[name][k]`` held over step ``k``.
 
         Parameters
         ----------
-        w_G : array_like, shape (N,)
-            Held input of each step [m/s].
+        inputs : mapping of str to array_like, each of shape (N,)
+            Held history of each input named; an input left out stays at its start value.
         dt : float or array_like of shape (N,)
             Communication step(s) [s].
         start_values : dict, optional
@@ -192,24 +214,37 @@ class FmuSession:
         FmuResult
             N + 1 communication points from t = 0.
         """
-        w = np.asarray(w_G, dtype=float)
+        if not inputs:
+            raise ValueError(f"`inputs` is empty: give the history of at least one of {', '.join(self.input_names)}")
+        refs = self._input_references(inputs)
+        histories = {name: np.asarray(v, dtype=float) for name, v in inputs.items()}
+        shapes = {name: h.shape for name, h in histories.items()}
+        if any(len(shape) != 1 for shape in shapes.values()) or len(set(shapes.values())) != 1:
+            raise ValueError(f"every input history must be 1-D and of the same length; got shapes {shapes}")
+        u = np.column_stack(list(histories.values()))
+        count = u.shape[0]
         if np.ndim(dt) == 0:
-            steps = np.full(w.shape, float(dt))
-            time = np.arange(w.size + 1) * float(dt)
+            steps = np.full(count, float(dt))
+            time = np.arange(count + 1) * float(dt)
         else:
             steps = np.asarray(dt, dtype=float)
-            if steps.shape != w.shape:
-                raise ValueError(f"`dt` has shape {steps.shape}; it must be a number or have the shape of `w_G`, {w.shape}")
+            if steps.shape != (count,):
+                raise ValueError(f"`dt` has shape {steps.shape}; it must be a number or have the inputs' shape, ({count},)")
             time = np.concatenate([[0.0], np.cumsum(steps)])
         if not np.all(np.isfinite(steps) & (steps > 0)):
             raise ValueError("every communication step `dt` must be finite and > 0")
         self.initialize(start_values)
-        out = np.empty((w.size + 1, len(self._vr_outputs)))
+        out = np.empty((count + 1, len(self._vr_outputs)))
         out[0] = self.outputs()
-        for k in range(w.size):
-            self.step(time[k], steps[k], w[k])
-            out[k + 1] = self.outputs()
-        self._fmu.terminate()
+        fmu = self._fmu
+        for k in range(count):
+            fmu.setReal(refs, u[k].tolist())
+            try:
+                fmu.doStep(time[k], steps[k])
+            except FMICallException as exc:
+                raise FmuSimulationError(f"step at t = {time[k]:.9g} s refused ({exc})", list(self.messages)) from None
+            out[k + 1] = fmu.getReal(self._vr_outputs)
+        fmu.terminate()
         return FmuResult(time, dict(zip(self.output_names, out.T)), list(self.messages))
 
     def close(self) -> None:
@@ -229,14 +264,14 @@ class FmuSession:
 def simulate_fmu_checked(
     fmu: str | Path,
     time: np.ndarray,
-    w_G: np.ndarray,
+    inputs: Mapping[str, np.ndarray],
     start_values: dict[str, Any] | None = None,
     outputs: tuple[str, ...] = ("h", "alpha", "beta"),
 ) -> FmuResult:
-    """fmpy's ``simulate_fmu`` over the grid ``time`` with the input table ``(time, w_G)``.
+    """fmpy's ``simulate_fmu`` over the grid ``time`` with the input table ``(time, inputs...)``.
 
-    fmpy holds, over each step, the input interpolated at the step's left end, so
-    ``w_G[k]`` is held from ``time[k]`` to ``time[k + 1]``. ``time`` must be uniform.
+    fmpy holds, over each step, the inputs interpolated at the step's left end, so
+    ``inputs[name][k]`` is held from ``time[k]`` to ``time[k + 1]``. ``time`` must be uniform.
 
     Raises
     ------
@@ -247,7 +282,10 @@ def simulate_fmu_checked(
     steps = np.diff(time)
     if time.size < 2 or not np.allclose(steps, steps[0], rtol=1e-9, atol=0):
         raise ValueError("`time` must hold at least two uniformly spaced points")
-    table = np.array(list(zip(time, np.asarray(w_G, dtype=float))), dtype=[("time", float), ("w_G", float)])
+    table = np.zeros(time.size, dtype=[("time", float)] + [(name, float) for name in inputs])
+    table["time"] = time
+    for name, values in inputs.items():
+        table[name] = values
     messages: list[LogMessage] = []
     result = simulate_fmu(
         str(fmu),

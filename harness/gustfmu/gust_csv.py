@@ -1,9 +1,10 @@
 """Gust histories in and responses out, as CSV files (``gustfmu simulate``).
 
-Input: a header line with at least the columns ``time`` [s] and ``w_G`` [m/s], then
-one row per sample. Times must increase strictly; every value must be a finite
-number. ``w_G[k]`` is held from ``time[k]`` to ``time[k + 1]`` (the FMU's input hold),
-so the last sample's ``w_G`` is not used.
+Input: a header line with at least the columns ``time`` [s] and ``w_G`` [m/s], and
+optionally ``beta_c`` [rad] (the commanded control-surface angle), then one row per
+sample. Times must increase strictly; every value must be a finite number. Each input
+sample ``[k]`` is held from ``time[k]`` to ``time[k + 1]`` (the FMU's input hold), so
+the last sample's inputs are not used. A UTF-8 byte-order mark is accepted.
 
 Output: ``time, h, alpha, beta`` at every input time, written to a temporary file
 beside the target and renamed into place, so that nothing is written half.
@@ -22,14 +23,15 @@ import numpy as np
 __all__ = ["GustFileError", "read_gust_csv", "write_response_csv"]
 
 REQUIRED = ("time", "w_G")
+OPTIONAL = ("beta_c",)
 
 
 class GustFileError(ValueError):
     """A malformed gust file; the message names the file and, where it applies, the line."""
 
 
-def read_gust_csv(path: str | Path) -> tuple[np.ndarray, np.ndarray]:
-    """Read ``(time, w_G)`` from a CSV file.
+def read_gust_csv(path: str | Path) -> tuple[np.ndarray, dict[str, np.ndarray]]:
+    """Read ``(time, {input: samples})`` from a CSV file: ``w_G``, and ``beta_c`` if it has that column.
 
     Raises
     ------
@@ -41,13 +43,14 @@ def read_gust_csv(path: str | Path) -> tuple[np.ndarray, np.ndarray]:
     --------
     >>> import io, tempfile, pathlib
     >>> f = pathlib.Path(tempfile.mkdtemp()) / "g.csv"
-    >>> _ = f.write_text("time,w_G\\n0,0\\n0.001,1.5\\n")
-    >>> [a.tolist() for a in read_gust_csv(f)]
-    [[0.0, 0.001], [0.0, 1.5]]
+    >>> _ = f.write_text("time,w_G,beta_c\\n0,0,0.01\\n0.001,1.5,0\\n")
+    >>> time, inputs = read_gust_csv(f)
+    >>> time.tolist(), {k: v.tolist() for k, v in inputs.items()}
+    ([0.0, 0.001], {'w_G': [0.0, 1.5], 'beta_c': [0.01, 0.0]})
     """
     path = Path(path)
     try:
-        handle = path.open(newline="")
+        handle = path.open(newline="", encoding="utf-8-sig")
     except OSError as exc:
         raise GustFileError(f"{path}: cannot read the gust file ({exc.strerror})") from None
     with handle:
@@ -59,14 +62,14 @@ def read_gust_csv(path: str | Path) -> tuple[np.ndarray, np.ndarray]:
         missing = [c for c in REQUIRED if c not in header]
         if missing:
             raise GustFileError(f"{path}, line 1: missing column(s) {', '.join(missing)}; the header is {','.join(header)}")
-        cols = [header.index(c) for c in REQUIRED]
-        times: list[float] = []
-        gusts: list[float] = []
+        names = REQUIRED + tuple(c for c in OPTIONAL if c in header)
+        cols = [header.index(c) for c in names]
+        rows: list[list[float]] = []
         for line, row in enumerate(reader, start=2):
             if not row or all(not cell.strip() for cell in row):
                 continue
             values = []
-            for name, col in zip(REQUIRED, cols):
+            for name, col in zip(names, cols):
                 text = row[col].strip() if col < len(row) else ""
                 try:
                     value = float(text)
@@ -75,15 +78,15 @@ def read_gust_csv(path: str | Path) -> tuple[np.ndarray, np.ndarray]:
                 if not math.isfinite(value):
                     raise GustFileError(f"{path}, line {line}: {name} = {text} is not finite")
                 values.append(value)
-            if times and values[0] <= times[-1]:
+            if rows and values[0] <= rows[-1][0]:
                 raise GustFileError(
-                    f"{path}, line {line}: time {values[0]!r} does not increase (previous {times[-1]!r})"
+                    f"{path}, line {line}: time {values[0]!r} does not increase (previous {rows[-1][0]!r})"
                 )
-            times.append(values[0])
-            gusts.append(values[1])
-    if len(times) < 2:
-        raise GustFileError(f"{path}: at least two samples are needed, found {len(times)}")
-    return np.array(times), np.array(gusts)
+            rows.append(values)
+    if len(rows) < 2:
+        raise GustFileError(f"{path}: at least two samples are needed, found {len(rows)}")
+    table = np.array(rows)
+    return table[:, 0], {name: table[:, j] for j, name in enumerate(names[1:], start=1)}
 
 
 def write_response_csv(path: str | Path, time: np.ndarray, outputs: dict[str, np.ndarray]) -> Path:

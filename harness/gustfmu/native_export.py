@@ -1,52 +1,61 @@
 """Export the section as a native FMU: C sources and a linux64 binary, no Python on the host.
 
-The C code (``fmu_src/gustfmu_native/held_input_lti.c``) is a generic exact stepper
-for a linear system with a held input; it holds no physics. At export time the
-physics package computes the state space of the chosen configuration, and this
-module writes it into the FMU as ``resources/lti_model.txt`` with the configuration's
-parameters as constants. The binary, compiled with fmpy's CMake project (cmake and
-gcc), depends only on the C source, so it is compiled once per source version and
-cached; exporting another configuration only writes a new model file.
-
-The native FMU has the same input and outputs (names, units, descriptions) as the
-pythonfmu FMU. Its parameters are frozen: they are ``constant`` variables, stated in
-the model description and the documentation page, and ``fmi2SetReal`` refuses them.
+The C code (``fmu_src/gustfmu_native``) is a generic linear-system core with held
+inputs (``lti_core.c``) and the FMI 2.0 glue beside it (``fmi2_glue.c``); it holds no
+physics. At export time the physics package computes the state space of the chosen
+configuration, and this module writes it into the FMU as ``resources/lti_model.txt``.
+The model description, the documentation page and the reference files come from the
+contract (:mod:`gustfmu_contract`), frozen at the configuration's values: the native
+FMU lists the pythonfmu FMU's variables with their names, units, causalities and
+descriptions, except that its parameters are ``constant`` (a back-end fact, stated
+in the model description and the documentation page; ``fmi2SetReal`` refuses them).
+The binary depends only on the C sources, so it is compiled once per source version
+and cached; exporting another configuration only writes a new model file.
 """
 
 from __future__ import annotations
 
+import dataclasses
 import hashlib
 import html
 import os
 import shutil
+import subprocess
 import tempfile
 import uuid
 import zipfile
 from pathlib import Path
-from xml.dom import minidom
-from xml.etree.ElementTree import Element, SubElement, tostring
 
 import numpy as np
 
 import fmpy
 import gustfmu_native
-from gustfmu_physics.fmi_metadata import OPTION_INFO, fmu_start_values, unit_definitions_element
-from gustfmu_physics.flutter import find_flutter
-from gustfmu_physics.model import INPUT_INFO, OUTPUT_INFO, build_model
-from gustfmu_physics.parameters import PARAMETER_INFO, ModelOptions, SectionParameters
+from gustfmu_contract import fmi2
+from gustfmu_contract.crosscheck import reference_files
+from gustfmu_contract.documentation import documentation_page
+from gustfmu_contract.interface import FmuInterface
+from gustfmu_contract.section import fmu_start_values, section_interface
+from gustfmu_physics.flutter import stability_warning
+from gustfmu_physics.model import SectionModel, build_model
+from gustfmu_physics.parameters import ModelOptions, SectionParameters
 
-__all__ = ["MODEL_IDENTIFIER", "DEFAULT_NATIVE_FMU", "native_binary", "export_native", "native_fmu_for"]
+__all__ = ["MODEL_IDENTIFIER", "DEFAULT_NATIVE_FMU", "native_binary", "native_model_file", "export_native", "native_fmu_for"]
 
 MODEL_IDENTIFIER = "GustSectionNative"
 DEFAULT_NATIVE_FMU = Path("dist") / f"{MODEL_IDENTIFIER}.fmu"
-#: fmpy's CMake project for source FMUs, with the FMI 2.0 headers the sources need.
+#: The FMI 2.0 headers the sources need, shipped inside the fmpy package.
 _FMI_C_CODE = Path(fmpy.__file__).parent / "c-code"
-_FMI_HEADERS = ("fmi2Functions.h", "fmi2FunctionTypes.h", "fmi2TypesPlatform.h")
+_FMI2_HEADERS = ("fmi2Functions.h", "fmi2FunctionTypes.h", "fmi2TypesPlatform.h")
+_FROZEN = "FROZEN at export: export again to change it"
 
 
-def _source_files() -> list[tuple[str, Path]]:
-    """The FMU's ``sources/``: the C stepper and the FMI headers, as (name, path)."""
-    return [(gustfmu_native.C_SOURCE.name, gustfmu_native.C_SOURCE)] + [(n, _FMI_C_CODE / n) for n in _FMI_HEADERS]
+def _source_files() -> list[Path]:
+    """The FMU's ``sources/``: the core, the FMI 2.0 glue and the FMI 2.0 headers."""
+    return [*gustfmu_native.CORE_SOURCES, gustfmu_native.GLUE_SOURCES[2]] + [_FMI_C_CODE / n for n in _FMI2_HEADERS]
+
+
+def _c_files() -> list[str]:
+    return [p.name for p in _source_files() if p.suffix == ".c"]
 
 
 def _cache_dir() -> Path:
@@ -56,182 +65,92 @@ def _cache_dir() -> Path:
 
 def _source_digest() -> str:
     h = hashlib.sha256()
-    for _, path in _source_files():
-        h.update(path.read_bytes())
+    for path in _source_files():
+        h.update(path.name.encode() + b"\0" + path.read_bytes() + b"\0")
     return h.hexdigest()[:16]
 
 
 def native_binary(cache: Path | None = None) -> Path:
-    """The compiled linux64 library of the generic stepper (built once per source version).
+    """The compiled linux64 library of the core and the FMI 2.0 glue (built once per source version).
 
-    Uses fmpy's CMake project for source FMUs (its settings, its CMakeLists.txt), with
-    all warnings on; libm is linked explicitly (fmpy's CMake file does not). cmake's
-    output is shown only when the build fails.
+    ``cc -shared -fPIC -O2`` with all warnings as errors; it needs only libc and libm.
+    The compiler's output is shown only when the build fails.
     """
-    import subprocess
-
-    from fmpy.build import create_cmake_settings
-
     cache = _cache_dir() if cache is None else Path(cache)
     target = cache / f"{MODEL_IDENTIFIER}-{_source_digest()}.so"
     if target.is_file():
         return target
     cache.mkdir(parents=True, exist_ok=True)
-    with tempfile.TemporaryDirectory(prefix="gustfmu_native_") as tmp:
-        unzipdir = Path(tmp) / "fmu"
-        sources = unzipdir / "sources"
-        sources.mkdir(parents=True)
-        for name, path in _source_files():
-            shutil.copy2(path, sources / name)
-        (unzipdir / "modelDescription.xml").write_bytes(_model_description(_dummy_layout(), "{00000000-0000-0000-0000-000000000000}"))
-        build = Path(tmp) / "build"
-        build.mkdir()
-        create_cmake_settings(unzipdir, build, all_warnings=True,
-                              cmake_options={"CMAKE_C_STANDARD_LIBRARIES:STRING": "-lm"})
-        for command in (["cmake", "-S", str(_FMI_C_CODE), "-B", str(build)],
-                        ["cmake", "--build", str(build), "--target", "install", "--config", "Release"]):
-            proc = subprocess.run(command, capture_output=True, text=True)
-            if proc.returncode != 0:
-                raise RuntimeError(f"building the native FMU failed ({' '.join(command)}):\n{proc.stdout}{proc.stderr}")
-        fd, staged = tempfile.mkstemp(prefix=f".{target.name}.", dir=cache)
-        os.close(fd)
-        shutil.copy2(unzipdir / "binaries" / "linux64" / f"{MODEL_IDENTIFIER}.so", staged)
-        os.replace(staged, target)  # atomic: concurrent exports agree on the result
+    with tempfile.TemporaryDirectory(prefix="gustfmu_native_", dir=cache) as tmp:
+        sources = Path(tmp)
+        for path in _source_files():
+            shutil.copy2(path, sources / path.name)
+        built = sources / f"{MODEL_IDENTIFIER}.so"
+        command = ["cc", "-std=c99", "-shared", "-fPIC", "-O2", "-Wall", "-Wextra", "-Werror", "-pedantic",
+                   f"-I{sources}", *[str(sources / name) for name in _c_files()], "-o", str(built), "-lm"]
+        proc = subprocess.run(command, capture_output=True, text=True)
+        if proc.returncode != 0:
+            raise RuntimeError(f"building the native FMU failed ({' '.join(command)}):\n{proc.stdout}{proc.stderr}")
+        os.replace(built, target)  # atomic: concurrent exports agree on the result
     return target
 
 
-def _frozen(params: SectionParameters, options: ModelOptions) -> tuple[dict[str, float], dict[str, bool]]:
-    """The frozen values (those the pythonfmu FMU takes as parameters), split by type."""
-    values = fmu_start_values(params, options)
-    return ({k: v for k, v in values.items() if k not in OPTION_INFO},
-            {k: bool(v) for k, v in values.items() if k in OPTION_INFO})
+def _numbers(values: np.ndarray) -> str:
+    return " ".join(repr(float(v)) for v in np.ravel(values))
 
 
-def _dummy_layout() -> tuple[dict[str, float], dict[str, bool], str]:
-    reals, booleans = _frozen(SectionParameters(), ModelOptions())
-    return reals, booleans, ""
+def native_model_file(model: SectionModel, interface: FmuInterface, token: str, warning: str | None) -> str:
+    """The core's model file (format in ``lti_core.c``) for ``model`` with ``interface``'s layout.
 
-
-def _model_description(layout: tuple[dict[str, float], dict[str, bool], str], guid: str) -> bytes:
-    reals, booleans, summary = layout
-    root = Element("fmiModelDescription", {
-        "fmiVersion": "2.0",
-        "modelName": MODEL_IDENTIFIER,
-        "guid": guid,
-        "description": "3-DOF typical section in a gust, native (C) export: a linear system with the input held over "
-                       "each communication step, advanced exactly. FROZEN configuration: " + (summary or "-"),
-        "generationTool": "gustfmu export-native",
-        "variableNamingConvention": "structured",
-        "numberOfEventIndicators": "0",
-    })
-    cs = SubElement(root, "CoSimulation", {
-        "modelIdentifier": MODEL_IDENTIFIER,
-        "needsExecutionTool": "false",
-        "canHandleVariableCommunicationStepSize": "true",
-        "canInterpolateInputs": "false",
-        "canBeInstantiatedOnlyOncePerProcess": "false",
-        "canNotUseMemoryManagementFunctions": "false",
-        "canGetAndSetFMUstate": "true",
-        "canSerializeFMUstate": "true",
-    })
-    files = SubElement(cs, "SourceFiles")
-    SubElement(files, "File", {"name": gustfmu_native.C_SOURCE.name})
-    root.append(unit_definitions_element())
-    categories = SubElement(root, "LogCategories")
-    for name, text in (("logStatusWarning", "warnings"), ("logStatusDiscard", "discarded steps"),
-                       ("logStatusError", "errors"), ("logAll", "everything")):
-        SubElement(categories, "Category", {"name": name, "description": text})
-    SubElement(root, "DefaultExperiment", {"startTime": "0.0", "stopTime": "10.0", "stepSize": "0.001"})
-    variables = SubElement(root, "ModelVariables")
-
-    def real(name: str, vr: int, attrs: dict[str, str], unit: str, text: str, start: float | None = None) -> None:
-        sv = SubElement(variables, "ScalarVariable", {"name": name, "valueReference": str(vr), "description": text, **attrs})
-        r = {"unit": unit}
-        if start is not None:
-            r["start"] = repr(float(start))
-        SubElement(sv, "Real", r)
-
-    (name, (unit, text)), = INPUT_INFO.items()
-    real(name, 0, {"causality": "input", "variability": "continuous"}, unit, text, 0.0)
-    for vr, (name, (unit, text)) in enumerate(OUTPUT_INFO.items(), start=1):
-        real(name, vr, {"causality": "output", "variability": "continuous", "initial": "calculated"}, unit, text)
-    base = 1 + len(OUTPUT_INFO)
-    frozen = {"causality": "local", "variability": "constant", "initial": "exact"}
-    for k, (name, value) in enumerate(reals.items()):
-        unit, text = PARAMETER_INFO[name]
-        real(name, base + k, frozen, unit, f"{text} (FROZEN at export: export again to change it)", value)
-    for k, (name, value) in enumerate(booleans.items()):
-        sv = SubElement(variables, "ScalarVariable", {
-            "name": name, "valueReference": str(k), "description": f"{OPTION_INFO[name][1]} (FROZEN at export)", **frozen})
-        SubElement(sv, "Boolean", {"start": "true" if value else "false"})
-    structure = SubElement(root, "ModelStructure")
-    outputs = SubElement(structure, "Outputs")
-    initial = SubElement(structure, "InitialUnknowns")
-    for index in range(2, 2 + len(OUTPUT_INFO)):  # 1-based indices of the outputs in ModelVariables
-        SubElement(outputs, "Unknown", {"index": str(index)})
-        SubElement(initial, "Unknown", {"index": str(index)})
-    return minidom.parseString(tostring(root, "UTF-8")).toprettyxml(indent="  ", encoding="UTF-8")
-
-
-def _model_file(params: SectionParameters, options: ModelOptions, guid: str, warning: str) -> str:
-    model = build_model(params, options)
-    reals, booleans = _frozen(params, options)
-    n, p = model.n_states, model.C.shape[0]
-    energy_gain = np.diag(params.structural_stiffness_matrix())
-
-    def numbers(values: np.ndarray) -> str:
-        return " ".join(repr(float(v)) for v in np.ravel(values))
-
+    Raises
+    ------
+    ValueError
+        If the interface's variables are not in the core's value-reference layout
+        (inputs, linear outputs, quadratic outputs, Real constants, Boolean constants).
+    """
+    k, C_d, D_d = model.spring_deflections()
+    layout = [*model.input_names, *model.output_names, *model.energy_names]
+    reals = [v for v in interface.variables if v.causality not in ("input", "output") and v.type == "Real"]
+    booleans = [v for v in interface.variables if v.type == "Boolean"]
+    if [v.name for v in interface.variables] != layout + [v.name for v in reals + booleans]:
+        raise ValueError("the interface's variables are not in the native core's value-reference layout")
+    u_start = [float(interface[name].start) for name in model.input_names]
     lines = [
-        "gustfmu-lti 1", f"guid {guid}", f"states {n}", f"outputs {p}", "quadratic 3",
-        f"real_constants {len(reals)}", f"boolean_constants {len(booleans)}",
-        "A", numbers(model.A), "B", numbers(model.B[:, 0]), "C", numbers(model.C), "D", numbers(model.D[:, 0]),
-        "q", " ".join(f"{j} {repr(float(energy_gain[j]))}" for j in range(3)),
-        "r", numbers(np.array(list(reals.values()))),
-        "b", " ".join("1" if v else "0" for v in booleans.values()),
+        "gustfmu-lti 2", f"token {token}",
+        f"states {model.n_states}", f"inputs {model.n_inputs}", f"outputs {model.n_outputs}",
+        f"quadratic {k.size}", f"real_constants {len(reals)}", f"boolean_constants {len(booleans)}",
+        "input_names " + " ".join(model.input_names),
+        "A", _numbers(model.A), "B", _numbers(model.B), "C", _numbers(model.C), "D", _numbers(model.D),
+        "Cq", _numbers(C_d), "Dq", _numbers(D_d), "kq", _numbers(k),
+        "u_start", _numbers(np.array(u_start)),
+        "r", _numbers(np.array([float(v.start) for v in reals])),
+        "b", " ".join("1" if v.start else "0" for v in booleans),
         f"warning {warning or '-'}",
     ]
     return "\n".join(lines) + "\n"
 
 
-def _documentation(reals: dict[str, float], booleans: dict[str, bool], summary: str) -> str:
-    rows = "\n".join(
-        f"<tr><td><code>{name}</code></td><td>{html.escape(PARAMETER_INFO[name][0])}</td><td>{value:.10g}</td>"
-        f"<td>{html.escape(PARAMETER_INFO[name][1])}</td></tr>" for name, value in reals.items()
-    )
-    rows += "\n" + "\n".join(f"<tr><td><code>{n}</code></td><td>Boolean</td><td>{str(v).lower()}</td><td>{html.escape(OPTION_INFO[n][1])}</td></tr>" for n, v in booleans.items())
-    outputs = "\n".join(f"<tr><td><code>{n}</code></td><td>{html.escape(u)}</td><td>{html.escape(t)}</td></tr>" for n, (u, t) in {**INPUT_INFO, **OUTPUT_INFO}.items())
-    return f"""<!DOCTYPE html>
-<html lang="en"><head><meta charset="utf-8"><title>{MODEL_IDENTIFIER}</title></head><body>
-<h1>{MODEL_IDENTIFIER}</h1>
-<p>The typical section with control surface in a vertical gust, exported by <code>gustfmu export-native</code>
-as a native FMU: C sources and a linux64 binary that need only libc and libm, no Python on the host.
-Input and outputs are those of the pythonfmu FMU <code>GustSection</code> (same names, units, descriptions,
-sign conventions: h, w_G and lift positive down, alpha nose up, beta trailing edge down).</p>
-<p>The C code is a generic stepper of a linear system with the input held over each communication step,
-advanced exactly; the state space of the configuration below was computed by the gustfmu physics package
-at export and is stored in <code>resources/lti_model.txt</code>. Variable communication steps, FMU state
-get/set/serialise and reset work; a non-finite input makes the step return fmi2Discard and keeps the state.</p>
-<h2>FROZEN configuration</h2>
-<p>These are constants, not tunable parameters: to change one, export again
-(<code>gustfmu export-native --set NAME=VALUE</code>). {html.escape(summary)}</p>
-<table border="1"><tr><th>name</th><th>unit</th><th>value</th><th>description</th></tr>
-{rows}
-</table>
-<h2>Input and outputs</h2>
-<table border="1"><tr><th>name</th><th>unit</th><th>description</th></tr>
-{outputs}
-</table>
-<h2>Building on another platform</h2>
-<p><code>cc -shared -fPIC -O2 -Isources sources/{gustfmu_native.C_SOURCE.name} -o {MODEL_IDENTIFIER}.so -lm</code>
-(the FMI 2.0 headers are in <code>sources/</code>).</p>
-</body></html>
-"""
-
-
 def _summary(params: SectionParameters, options: ModelOptions) -> str:
     values = ", ".join(f"{k}={v:.6g}" for k, v in params.as_dict().items())
     return f"{values}; hinge_gust_moment={options.hinge_gust_moment}; gust_moment_sign={options.gust_moment_sign}"
+
+
+def _documentation(interface: FmuInterface, summary: str) -> str:
+    c_files = " ".join(f"sources/{name}" for name in _c_files())
+    sections = {
+        "FROZEN configuration": f"""<p>The parameters are constants, not tunable parameters: to change one,
+export again (<code>gustfmu export-native --set NAME=VALUE</code>). {html.escape(summary)}</p>""",
+        "The C code": """<p>A generic core, <code>lti_core.c</code> (a linear system with held inputs, advanced
+exactly with a [6/6] Pade matrix exponential; no physics), and the FMI 2.0 glue <code>fmi2_glue.c</code>
+beside it. The state space of the configuration above was computed by the gustfmu physics package at
+export and is stored in <code>resources/lti_model.txt</code>.</p>""",
+        "Building on another platform": f"""<p><code>cc -std=c99 -shared -fPIC -O2 -Isources {c_files}
+-o {MODEL_IDENTIFIER}.so -lm</code> (the FMI 2.0 headers are in <code>sources/</code>).</p>""",
+    }
+    text = ("The native (C) export of <code>gustfmu export-native</code>: C sources and a binary that need only "
+            "libc and libm, no Python on the host. Its variables are those of the pythonfmu FMU "
+            "<code>GustSection</code> (names, units, descriptions, sign conventions), with the parameters frozen.")
+    return documentation_page(interface, text, sections, "linux64 (libc and libm only)", MODEL_IDENTIFIER)
 
 
 def export_native(
@@ -260,27 +179,47 @@ def export_native(
     options = ModelOptions() if options is None else options
     if options.dof != 3:
         raise ValueError("`dof` = 2 is not exported: the FMU's outputs include beta and M_beta")
+    model = build_model(params, options)
     summary = _summary(params, options)
     guid = "{" + str(uuid.uuid5(uuid.NAMESPACE_URL, "gustfmu-native:" + _source_digest() + ":" + summary)) + "}"
-    flutter = find_flutter(params, U_stop=params.U) if params.U > 0.1 else None
-    warning = ""
-    if flutter is not None and flutter.status != "none":
-        speed = "below 0.1 m/s" if flutter.flutter_speed is None else f"{flutter.flutter_speed:.6g} m/s"
-        warning = f"airspeed U = {params.U:g} m/s is at or above the flutter speed {speed} of these parameters: the response will grow"
+    interface = section_interface(model)
+    frozen = interface.frozen(fmu_start_values(params, options), _FROZEN)
+    frozen = dataclasses.replace(frozen, model_name=MODEL_IDENTIFIER, description=(
+        f"{interface.description}. Native (C) export, FROZEN configuration: {summary}"))
     binary = native_binary(cache)
-    reals, booleans = _frozen(params, options)
+    description = fmi2.model_description(
+        frozen,
+        header={"guid": guid, "generationTool": "gustfmu export-native"},
+        cosimulation={
+            "modelIdentifier": MODEL_IDENTIFIER,
+            "needsExecutionTool": "false",
+            "canHandleVariableCommunicationStepSize": "true",
+            "canInterpolateInputs": "false",
+            "canBeInstantiatedOnlyOncePerProcess": "false",
+            "canNotUseMemoryManagementFunctions": "false",
+            "canGetAndSetFMUstate": "true",
+            "canSerializeFMUstate": "true",
+        },
+        source_files=_c_files(),
+    )
     out = Path(out)
     out.parent.mkdir(parents=True, exist_ok=True)
     fd, staged = tempfile.mkstemp(prefix=f".{out.name}.", dir=out.parent)
     os.close(fd)
-    with zipfile.ZipFile(staged, "w", zipfile.ZIP_DEFLATED) as z:
-        z.writestr("modelDescription.xml", _model_description((reals, booleans, summary), guid))
-        z.write(binary, f"binaries/linux64/{MODEL_IDENTIFIER}.so")
-        for name, path in _source_files():
-            z.write(path, f"sources/{name}")
-        z.writestr("resources/lti_model.txt", _model_file(params, options, guid, warning))
-        z.writestr("documentation/index.html", _documentation(reals, booleans, summary))
-    os.replace(staged, out)
+    try:
+        with zipfile.ZipFile(staged, "w", zipfile.ZIP_DEFLATED) as z:
+            z.writestr("modelDescription.xml", fmi2.to_bytes(description))
+            z.write(binary, f"binaries/linux64/{MODEL_IDENTIFIER}.so")
+            for path in _source_files():
+                z.write(path, f"sources/{path.name}")
+            z.writestr("resources/lti_model.txt", native_model_file(model, frozen, guid, stability_warning(params)))
+            z.writestr("documentation/index.html", _documentation(frozen, summary))
+            for name, text in reference_files(model, MODEL_IDENTIFIER).items():
+                z.writestr(f"documentation/{name}", text)
+        os.replace(staged, out)
+    except BaseException:
+        Path(staged).unlink(missing_ok=True)
+        raise
     return out
 
 

@@ -297,7 +297,8 @@ def run_paper(
         c = get_convention(name)
         H, GH = c.frequency_responses(params, gust, omega, c.model_options())
         title = f"Frequency responses, {name} convention (paper Fig. 4)"
-        figures.save(figures.plot_frequency_response(omega, H, GH, params.omega_h, title), out / f"fig4_{name}.png")
+        figures.save(figures.plot_frequency_response(omega, figures.gust_response_curves(H, GH), params.omega_h, title),
+                     out / f"fig4_{name}.png")
 
     boundary = flutter["flutter_free_above_omega_beta"]
     grid = SWEEP["energy_omega_beta"]

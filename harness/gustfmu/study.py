@@ -34,7 +34,7 @@ from scipy import integrate, linalg, optimize
 
 from gustfmu_physics.conventions import CONSISTENT, Convention, get_convention
 from gustfmu_physics.discrete_gust import one_minus_cosine
-from gustfmu_physics.fmi_metadata import fmu_start_values
+from gustfmu_contract.section import fmu_start_values
 from gustfmu_physics.lti import StateSpace, first_order_hold_response
 from gustfmu_physics.parameters import GustParameters, SectionParameters
 
@@ -273,7 +273,7 @@ class GustStudy:
 
     def run_fmu(self, held: np.ndarray) -> tuple[np.ndarray, dict[str, np.ndarray]]:
         """Run the FMU with ``held[k]`` over step ``k``; returns working time and outputs."""
-        result = self.session.simulate(held, self.config.step * self.seconds_per_unit, self.config.start_values())
+        result = self.session.simulate({"w_G": held}, self.config.step * self.seconds_per_unit, self.config.start_values())
         return result.time / self.seconds_per_unit, result.outputs
 
     # -------------------------------------------------------------------- MFT

@@ -50,7 +50,7 @@ int main(int argc, char **argv)
     void *lib;
     fmi2CallbackFunctions cb = {logger, calloc, free, NULL, NULL};
     fmi2Component c;
-    fmi2ValueReference vr_w = 0, vr_h = 1, vr_bad = 123456;
+    fmi2ValueReference vr_w = 0, vr_h = 2, vr_bad = 123456; /* inputs w_G, beta_c; then h */
     fmi2Real w, h = 0.0, h_first = 0.0, h_again = 0.0;
     fmi2FMUstate state = NULL, restored = NULL;
     size_t size = 0;

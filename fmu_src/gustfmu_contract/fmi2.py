@@ -1,0 +1,113 @@
+"""The FMI 2.0 model description of an :class:`~gustfmu_contract.interface.FmuInterface`.
+
+:func:`model_description` writes the whole ``fmiModelDescription`` element: the header
+and ``CoSimulation`` attributes are the back-end's (its GUID, generation tool,
+capabilities, source files); everything else comes from the interface: units, log
+categories, the default experiment, the variables, and ``ModelStructure`` with exact
+output dependencies and complete ``InitialUnknowns``.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from xml.dom import minidom
+from xml.etree.ElementTree import Element, SubElement, tostring
+
+from .interface import UNIT_DEFINITIONS, FmuInterface, Variable
+
+__all__ = ["LOG_CATEGORIES", "model_description", "to_bytes"]
+
+#: The log categories every back-end uses.
+LOG_CATEGORIES: dict[str, str] = {
+    "logStatusWarning": "warnings",
+    "logStatusDiscard": "discarded steps",
+    "logStatusError": "errors",
+    "logStatusFatal": "fatal errors",
+    "logAll": "everything",
+}
+
+
+def _number(value: float) -> str:
+    return repr(float(value))
+
+
+def _scalar_variable(parent: Element, vr: int, v: Variable) -> None:
+    attrs = {"name": v.name, "valueReference": str(vr), "description": v.description,
+             "causality": v.causality, "variability": v.variability}
+    if v.initial is not None:
+        attrs["initial"] = v.initial
+    sv = SubElement(parent, "ScalarVariable", attrs)
+    typed: dict[str, str] = {}
+    if v.type == "Real":
+        typed["unit"] = v.unit or "1"
+        if v.min is not None:
+            typed["min"] = _number(v.min)
+        if v.max is not None:
+            typed["max"] = _number(v.max)
+        if v.start is not None:
+            typed["start"] = _number(v.start)
+    elif v.start is not None:
+        typed["start"] = "true" if v.start else "false"
+    SubElement(sv, v.type, typed)
+
+
+def model_description(
+    interface: FmuInterface,
+    header: dict[str, str],
+    cosimulation: dict[str, str],
+    source_files: Sequence[str] = (),
+) -> Element:
+    """The ``fmiModelDescription`` element (FMI 2.0, co-simulation).
+
+    Parameters
+    ----------
+    interface : FmuInterface
+    header : dict
+        Attributes of the root the back-end owns: ``guid``, ``generationTool``, and
+        optionally ``generationDateAndTime``, ``author``, ``version``.
+    cosimulation : dict
+        Attributes of ``CoSimulation``: ``modelIdentifier`` and the capability flags.
+    source_files : sequence of str
+        The C files of a source FMU (``CoSimulation/SourceFiles``).
+    """
+    root = Element("fmiModelDescription", {
+        "fmiVersion": "2.0",
+        "modelName": interface.model_name,
+        "description": interface.description,
+        **header,
+        "variableNamingConvention": "structured",
+        "numberOfEventIndicators": "0",
+    })
+    cs = SubElement(root, "CoSimulation", cosimulation)
+    if source_files:
+        files = SubElement(cs, "SourceFiles")
+        for name in source_files:
+            SubElement(files, "File", {"name": name})
+    units = SubElement(root, "UnitDefinitions")
+    used = {v.unit for v in interface.variables if v.type == "Real"}
+    for name, exponents in UNIT_DEFINITIONS.items():
+        if name in used:
+            SubElement(SubElement(units, "Unit", {"name": name}), "BaseUnit", {k: str(e) for k, e in exponents.items()})
+    categories = SubElement(root, "LogCategories")
+    for name, text in LOG_CATEGORIES.items():
+        SubElement(categories, "Category", {"name": name, "description": text})
+    ex = interface.default_experiment
+    SubElement(root, "DefaultExperiment", {"startTime": _number(ex.start_time), "stopTime": _number(ex.stop_time),
+                                           "stepSize": _number(ex.step_size)})
+    variables = SubElement(root, "ModelVariables")
+    for vr, v in enumerate(interface.variables):
+        _scalar_variable(variables, vr, v)
+    # ModelStructure: indices are 1-based positions in ModelVariables
+    index = {v.name: str(i + 1) for i, v in enumerate(interface.variables)}
+    structure = SubElement(root, "ModelStructure")
+    outputs = SubElement(structure, "Outputs")
+    initial = SubElement(structure, "InitialUnknowns")
+    for v in interface.outputs:
+        SubElement(outputs, "Unknown", {"index": index[v.name], "dependencies": " ".join(index[u] for u in v.depends_on)})
+        SubElement(initial, "Unknown", {"index": index[v.name]})
+    return root
+
+
+def to_bytes(root: Element) -> bytes:
+    """The element as an indented UTF-8 document."""
+    return minidom.parseString(tostring(root, "UTF-8")).toprettyxml(indent="  ", encoding="UTF-8")

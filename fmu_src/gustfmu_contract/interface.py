@@ -1,0 +1,159 @@
+"""The generic description of an FMU's interface: variables, units, dependencies, experiment.
+
+An :class:`FmuInterface` lists its variables in value-reference order: the value
+reference of a variable is its position in :attr:`FmuInterface.variables` (one
+counter for all types, as pythonfmu numbers them; FMI 2.0 needs only uniqueness
+within a type). Output dependencies name inputs; a back-end writes them as indices.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+from dataclasses import dataclass
+from typing import Literal
+
+__all__ = ["UNIT_DEFINITIONS", "Variable", "DefaultExperiment", "FmuInterface"]
+
+#: FMI units: name -> exponents of the SI base units (kg, m, s, rad).
+UNIT_DEFINITIONS: dict[str, dict[str, int]] = {
+    "1": {},
+    "m": {"m": 1},
+    "rad": {"rad": 1},
+    "m/s": {"m": 1, "s": -1},
+    "m/s2": {"m": 1, "s": -2},
+    "rad/s": {"rad": 1, "s": -1},
+    "kg": {"kg": 1},
+    "kg/m": {"kg": 1, "m": -1},
+    "kg.m": {"kg": 1, "m": 1},
+    "kg/m3": {"kg": 1, "m": -3},
+    "N/m": {"kg": 1, "s": -2},
+    "N.m/m": {"kg": 1, "m": 1, "s": -2},
+    "J/m": {"kg": 1, "m": 1, "s": -2},
+}
+
+Causality = Literal["input", "output", "parameter", "local"]
+Variability = Literal["continuous", "fixed", "tunable", "constant"]
+
+
+@dataclass(frozen=True)
+class Variable:
+    """One variable of an FMU.
+
+    Attributes
+    ----------
+    name : str
+    causality : {"input", "output", "parameter", "local"}
+    variability : {"continuous", "fixed", "tunable", "constant"}
+    type : {"Real", "Boolean"}
+    description : str
+    unit : str or None
+        A key of :data:`UNIT_DEFINITIONS` (Real only).
+    start : float or bool or None
+    min, max : float or None
+        Inclusive bounds (Real only).
+    initial : {"exact", "calculated"} or None
+    depends_on : tuple of str or None
+        Outputs only: the inputs the output depends on at once (its direct
+        feedthrough); ``()`` for none.
+    """
+
+    name: str
+    causality: Causality
+    variability: Variability
+    type: Literal["Real", "Boolean"]
+    description: str
+    unit: str | None = None
+    start: float | bool | None = None
+    min: float | None = None
+    max: float | None = None
+    initial: Literal["exact", "calculated"] | None = None
+    depends_on: tuple[str, ...] | None = None
+
+    def __post_init__(self) -> None:
+        if self.type == "Real" and self.unit not in UNIT_DEFINITIONS:
+            raise ValueError(f"variable {self.name!r}: unit {self.unit!r} is not in UNIT_DEFINITIONS")
+        if (self.causality == "output") != (self.depends_on is not None):
+            raise ValueError(f"variable {self.name!r}: `depends_on` is for outputs, and every output needs it")
+
+
+@dataclass(frozen=True)
+class DefaultExperiment:
+    """The default experiment [s]."""
+
+    start_time: float
+    stop_time: float
+    step_size: float
+
+
+@dataclass(frozen=True)
+class FmuInterface:
+    """What an FMU presents to its host.
+
+    Attributes
+    ----------
+    model_name : str
+    description : str
+    variables : tuple of Variable
+        In value-reference order.
+    default_experiment : DefaultExperiment
+    """
+
+    model_name: str
+    description: str
+    variables: tuple[Variable, ...]
+    default_experiment: DefaultExperiment
+
+    def __post_init__(self) -> None:
+        names = [v.name for v in self.variables]
+        if len(set(names)) != len(names):
+            raise ValueError(f"duplicate variable names in {names}")
+        inputs = {v.name for v in self.inputs}
+        for v in self.outputs:
+            unknown = set(v.depends_on or ()) - inputs
+            if unknown:
+                raise ValueError(f"output {v.name!r} depends on {sorted(unknown)}, which are not inputs")
+
+    def _with(self, causality: str) -> tuple[Variable, ...]:
+        return tuple(v for v in self.variables if v.causality == causality)
+
+    @property
+    def inputs(self) -> tuple[Variable, ...]:
+        """The inputs, in order."""
+        return self._with("input")
+
+    @property
+    def outputs(self) -> tuple[Variable, ...]:
+        """The outputs, in order."""
+        return self._with("output")
+
+    @property
+    def parameters(self) -> tuple[Variable, ...]:
+        """The parameters, in order."""
+        return self._with("parameter")
+
+    def value_reference(self, name: str) -> int:
+        """The value reference of ``name``: its position in :attr:`variables`."""
+        for vr, v in enumerate(self.variables):
+            if v.name == name:
+                return vr
+        raise KeyError(f"no variable {name!r}; the FMU has {', '.join(v.name for v in self.variables)}")
+
+    def __getitem__(self, name: str) -> Variable:
+        return self.variables[self.value_reference(name)]
+
+    def frozen(self, values: dict[str, float | bool], note: str) -> FmuInterface:
+        """The same interface with every parameter frozen: a ``local`` ``constant`` at ``values[name]``.
+
+        A back-end fact of exports whose configuration is compiled in (the native FMU);
+        ``note`` is appended to each frozen variable's description.
+        """
+        missing = [v.name for v in self.parameters if v.name not in values]
+        if missing:
+            raise ValueError(f"no frozen value for parameter(s) {missing}")
+        variables = tuple(
+            dataclasses.replace(v, causality="local", variability="constant", initial="exact",
+                                start=values[v.name], description=f"{v.description} ({note})")
+            if v.causality == "parameter" else v
+            for v in self.variables
+        )
+        return dataclasses.replace(self, variables=variables)

@@ -1,0 +1,162 @@
+"""The section's FMU interface, built from the physics package's tables and its model.
+
+:func:`section_interface` is the contract every back-end of the typical section
+follows: inputs ``w_G`` and ``beta_c``; the model's outputs and the strain energies,
+with dependencies read off the feedthrough matrix; every section/flow parameter and
+the Boolean model options. :func:`reference_result` is the reference experiment of the
+cross-check files, computed by the physics package's exact stepping.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from gustfmu_physics.discrete_gust import one_minus_cosine
+from gustfmu_physics.lti import HeldInputStepper
+from gustfmu_physics.model import INPUT_INFO, OUTPUT_INFO, SectionModel
+from gustfmu_physics.parameters import (
+    DERIVED_DEFAULTS,
+    PARAMETER_INFO,
+    PARAMETER_RANGES,
+    ModelOptions,
+    SectionParameters,
+)
+
+from .interface import DefaultExperiment, FmuInterface, Variable
+
+__all__ = [
+    "OPTION_INFO",
+    "SECTION_DESCRIPTION",
+    "DEFAULT_EXPERIMENT",
+    "REFERENCE",
+    "model_options",
+    "fmu_start_values",
+    "section_interface",
+    "reference_inputs",
+    "reference_result",
+]
+
+#: The Boolean model options, FMU parameters: FMI name -> (default, description).
+OPTION_INFO: dict[str, tuple[bool, str]] = {
+    "hinge_gust_moment": (True, "include the gust hinge moment M_beta^G of eq (34)"),
+    "printed_gust_moment_sign": (
+        False,
+        "eq (30) as printed, M_alpha^G = +(1/2 + e) b L^G (the paper's numbers need it); "
+        "false: -(1/2 + e) b L^G, consistent with eqs (19), (20), (29), (33), (34)",
+    ),
+}
+
+SECTION_DESCRIPTION = (
+    "3-DOF typical section (plunge h, pitch alpha, control surface beta) in a vertical gust w_G, with a "
+    "commanded control-surface angle beta_c; Theodorsen aerodynamics with R.T. Jones' Wagner and the Kussner "
+    "lags; exact stepping for inputs held over each communication step"
+)
+
+DEFAULT_EXPERIMENT = DefaultExperiment(start_time=0.0, stop_time=10.0, step_size=1e-3)
+
+#: The reference experiment: a 1-cos gust of 1 m/s peak over 0.5 s, then a 1-cos
+#: command of the control surface of 0.02 rad peak over 0.3 s, then free response.
+REFERENCE: dict[str, float] = {
+    "stop_time": 2.0, "step_size": 1e-3,
+    "gust_start": 0.1, "gust_length": 0.5, "gust_peak": 1.0,
+    "command_start": 1.0, "command_length": 0.3, "command_peak": 0.02,
+    "rel_tol": 1e-10,
+}
+
+
+def model_options(hinge_gust_moment: bool, printed_gust_moment_sign: bool) -> ModelOptions:
+    """The physics package's options from the FMUs' Boolean parameters."""
+    return ModelOptions(
+        hinge_gust_moment=bool(hinge_gust_moment),
+        gust_moment_sign="printed" if printed_gust_moment_sign else "consistent",
+    )
+
+
+def fmu_start_values(params: SectionParameters, options: ModelOptions) -> dict[str, float | bool]:
+    """The FMUs' parameter values (and Boolean options) of a configuration, by FMI name."""
+    values: dict[str, float | bool] = dict(params.as_dict())
+    values["hinge_gust_moment"] = options.hinge_gust_moment
+    values["printed_gust_moment_sign"] = options.gust_moment_sign == "printed"
+    return values
+
+
+def _inclusive(name: str) -> tuple[float | None, float | None]:
+    """FMI's min/max are inclusive, the physical ranges open: the nearest doubles inside."""
+    low, high = PARAMETER_RANGES[name]
+    return (math.nextafter(low, math.inf) if math.isfinite(low) else None,
+            math.nextafter(high, -math.inf) if math.isfinite(high) else None)
+
+
+def section_interface(model: SectionModel) -> FmuInterface:
+    """The FMU interface of the section whose state space is ``model`` (3-DOF).
+
+    Outputs depend on an input exactly where the model's direct feedthrough is
+    non-zero (``D`` for the linear outputs; for a strain energy, the input in its
+    spring's deflection, :meth:`SectionModel.spring_deflections`). Parameters start
+    at ``model.params``' values.
+
+    Examples
+    --------
+    >>> from gustfmu_physics.model import build_model
+    >>> contract = section_interface(build_model())
+    >>> [v.name for v in contract.inputs]
+    ['w_G', 'beta_c']
+    >>> contract["h"].depends_on, contract["h_ddot"].depends_on, contract["E_beta"].depends_on
+    ((), ('w_G', 'beta_c'), ('beta_c',))
+    """
+    if model.n_dof != 3:
+        raise ValueError("`model` must be 3-DOF: the FMU's outputs include beta and M_beta")
+    variables: list[Variable] = []
+    for name in model.input_names:
+        unit, text = INPUT_INFO[name]
+        variables.append(Variable(name, "input", "continuous", "Real", text, unit, start=0.0))
+    for name, inputs in model.feedthrough().items():
+        unit, text = OUTPUT_INFO[name]
+        variables.append(Variable(name, "output", "continuous", "Real", text, unit, initial="calculated",
+                                  depends_on=inputs))
+    _, _, D_d = model.spring_deflections()
+    for name, row in zip(model.energy_names, D_d):
+        unit, text = OUTPUT_INFO[name]
+        inputs = tuple(u for u, d in zip(model.input_names, row) if d != 0.0)
+        variables.append(Variable(name, "output", "continuous", "Real", text, unit, initial="calculated",
+                                  depends_on=inputs))
+    for name, (unit, text) in PARAMETER_INFO.items():
+        if name in DERIVED_DEFAULTS:
+            text += f" (default follows b and m: {DERIVED_DEFAULTS[name]})"
+        low, high = _inclusive(name)
+        variables.append(Variable(name, "parameter", "fixed", "Real", text, unit, start=getattr(model.params, name),
+                                  min=low, max=high, initial="exact"))
+    flags = fmu_start_values(model.params, model.options)
+    for name, (_, text) in OPTION_INFO.items():
+        variables.append(Variable(name, "parameter", "fixed", "Boolean", text, start=bool(flags[name]), initial="exact"))
+    return FmuInterface("GustSection", SECTION_DESCRIPTION, tuple(variables), DEFAULT_EXPERIMENT)
+
+
+def reference_inputs() -> tuple[np.ndarray, dict[str, np.ndarray]]:
+    """``(time, {input: samples})`` of the reference experiment (:data:`REFERENCE`).
+
+    ``samples[k]`` is held from ``time[k]`` to ``time[k + 1]``.
+    """
+    r = REFERENCE
+    t = np.arange(int(round(r["stop_time"] / r["step_size"])) + 1) * r["step_size"]
+    return t, {
+        "w_G": one_minus_cosine(t - r["gust_start"], r["gust_length"], 0.5 * r["gust_peak"]).value,
+        "beta_c": one_minus_cosine(t - r["command_start"], r["command_length"], 0.5 * r["command_peak"]).value,
+    }
+
+
+def reference_result(model: SectionModel) -> tuple[np.ndarray, dict[str, np.ndarray], dict[str, np.ndarray]]:
+    """The reference experiment through ``model``'s exact stepping.
+
+    Returns ``(time, inputs, outputs)``: every output of the FMU (the strain energies
+    included) at each time, with the inputs held from each time to the next.
+    """
+    t, inputs = reference_inputs()
+    u = np.column_stack([inputs[name] for name in model.input_names])
+    x, y = HeldInputStepper(model).simulate(u[:-1], REFERENCE["step_size"])
+    held = np.vstack([np.zeros(model.n_inputs), u[:-1]])
+    energies = model.strain_energies(x, held)
+    outputs = dict(zip(model.output_names, y.T)) | dict(zip(model.energy_names, energies.T))
+    return t, inputs, outputs

@@ -1,0 +1,73 @@
+/*
+ * A generic linear time-invariant system with held inputs, advanced exactly:
+ *
+ *     dx/dt = A x + B u,   y = C x + D u,   q_i = k_i (Cq_i x + Dq_i u)^2 / 2
+ *
+ * with m inputs held constant over each step: x+ = Phi x + Gamma u, Phi = expm(A h),
+ * Gamma = int_0^h expm(A s) ds B. The outputs y (linear) and q (quadratic) are those
+ * of the current state and the inputs in force, so an output with direct feedthrough
+ * follows a new input at once. There is no physics and no FMI here: the matrices come
+ * from a model file (format in lti_core.c) and the FMI glue (fmi2_glue.c) maps value
+ * references onto this core.
+ */
+#ifndef LTI_CORE_H
+#define LTI_CORE_H
+
+#include <stddef.h>
+
+#define LTI_CACHE_SIZE 4
+#define LTI_NAME_SIZE 64
+
+typedef void *(*lti_allocate)(size_t count, size_t size);
+typedef void (*lti_release)(void *memory);
+
+typedef struct {
+    int n;              /* states */
+    int m;              /* inputs */
+    int p;              /* linear outputs */
+    int nq;             /* quadratic outputs */
+    int nr;             /* real constants */
+    int nb;             /* boolean constants */
+    double *A, *B, *C, *D;      /* row major: n x n, n x m, p x n, p x m */
+    double *Cq, *Dq, *kq;       /* nq x n, nq x m, nq */
+    double *u_start;            /* m */
+    double *real_constants;     /* nr */
+    int *bool_constants;        /* nb */
+    char (*input_names)[LTI_NAME_SIZE];
+    char token[128];            /* the GUID or instantiation token the model file belongs to */
+    char warning[1024];         /* to log at initialisation when not empty */
+} LtiModel;
+
+typedef struct {
+    double h;           /* step size; 0: unused */
+    double *M;          /* n x (n + m): [Phi, Gamma] */
+} LtiStepMatrix;
+
+typedef struct {
+    lti_allocate allocate;
+    lti_release release;
+    LtiModel model;
+    double *x;          /* n: the state at the current point */
+    double *u;          /* m: the inputs in force */
+    double *operand;    /* n + m: [x; u] of a step */
+    double *work;       /* scratch for expm */
+    LtiStepMatrix cache[LTI_CACHE_SIZE];
+    int cache_next;
+} LtiSystem;
+
+/* Read the model file at path into sys (allocates); NULL on success, else what went wrong. */
+const char *lti_load(LtiSystem *sys, const char *path, lti_allocate allocate, lti_release release);
+void lti_free(LtiSystem *sys);
+/* Back to rest: x = 0, u = the inputs' start values. */
+void lti_reset(LtiSystem *sys);
+/* Advance the state over a step h with the inputs held; 0 on success, -1 if the exponential failed. */
+int lti_step(LtiSystem *sys, double h);
+/* Linear output i and quadratic output i of the current state and inputs. */
+double lti_output(const LtiSystem *sys, int i);
+double lti_quadratic(const LtiSystem *sys, int i);
+/* The first input that is not finite, or -1. */
+int lti_bad_input(const LtiSystem *sys);
+/* The size of the state a snapshot holds (x then u), in doubles. */
+int lti_state_size(const LtiSystem *sys);
+
+#endif

@@ -1,0 +1,235 @@
+"""The FMU contract suite: every back-end (pythonfmu, native) against the one contract.
+
+Each test runs on both FMUs of the paper's configuration and expects the same outcome:
+their variables, units and dependencies, exact stepping of both inputs, live direct
+feedthrough, state handling, and the answer to a non-finite input or a bad step size.
+"""
+
+from __future__ import annotations
+
+import subprocess
+import sys
+import zipfile
+from pathlib import Path
+
+import numpy as np
+import pytest
+from fmpy import read_model_description
+from fmpy.validation import validate_fmu
+
+from gustfmu.fmu_run import FmuSession, FmuSimulationError, simulate_fmu_checked
+from gustfmu_contract.section import section_interface
+from gustfmu_physics.lti import HeldInputStepper, held_input_matrices
+from gustfmu_physics.model import build_model
+from tests.helpers import ALL_OUTPUTS, rel
+
+DT = 1e-3
+MODEL = build_model()
+CONTRACT = section_interface(MODEL)
+
+
+def _inputs(n: int, seed: int) -> dict[str, np.ndarray]:
+    rng = np.random.default_rng(seed)
+    return {"w_G": rng.normal(scale=1.5, size=n), "beta_c": rng.normal(scale=0.02, size=n)}
+
+
+def _exact(inputs: dict[str, np.ndarray], dt: float | np.ndarray = DT) -> dict[str, np.ndarray]:
+    """Every output of the physics package's exact held-input stepping, energies included."""
+    u = np.column_stack([inputs.get(name, np.zeros(len(next(iter(inputs.values()))))) for name in MODEL.input_names])
+    if np.ndim(dt) == 0:
+        x, y = HeldInputStepper(MODEL).simulate(u, dt)
+    else:  # variable steps, one exponential each
+        x = np.zeros((u.shape[0] + 1, MODEL.n_states))
+        for k, h in enumerate(dt):
+            Phi, Gamma = held_input_matrices(MODEL.A, MODEL.B, h)
+            x[k + 1] = Phi @ x[k] + Gamma @ u[k]
+        y = x @ MODEL.C.T + np.vstack([np.zeros(2), u]) @ MODEL.D.T
+    held = np.vstack([np.zeros(MODEL.n_inputs), u])
+    return dict(zip(MODEL.output_names, y.T)) | dict(zip(MODEL.energy_names, MODEL.strain_energies(x, held).T))
+
+
+def _run(session: FmuSession, inputs: dict[str, np.ndarray], start: int = 0) -> list[list[float]]:
+    out = []
+    for k in range(len(next(iter(inputs.values())))):
+        session.step((start + k) * DT, DT, {name: float(v[k]) for name, v in inputs.items()})
+        out.append(session.outputs())
+    return out
+
+
+# --------------------------------------------------------- model description
+def test_fmu_validates(backend):
+    _, fmu = backend
+    assert validate_fmu(str(fmu)) == []
+    fmutool = Path(sys.executable).with_name("fmutool")
+    proc = subprocess.run([str(fmutool), "-input", str(fmu), "-check"], capture_output=True, text=True, timeout=120)
+    log = proc.stdout + proc.stderr
+    assert proc.returncode == 0 and "seems to be compliant with FMI-2.0" in log and "No semantic error" in log, log
+
+
+def test_variables_are_the_contracts(backend):
+    name, fmu = backend
+    md = read_model_description(str(fmu))
+    assert [v.name for v in md.modelVariables] == [v.name for v in CONTRACT.variables]
+    units = {u.name for u in md.unitDefinitions}
+    for vr, (got, want) in enumerate(zip(md.modelVariables, CONTRACT.variables)):
+        assert got.valueReference == vr and got.type == want.type, want.name
+        if want.type == "Real":
+            assert got.unit == want.unit and got.unit in units, want.name
+        frozen = name == "native" and want.causality == "parameter"  # a back-end fact
+        assert got.causality == ("local" if frozen else want.causality), want.name
+        assert got.description.startswith(want.description) and (("FROZEN" in got.description) == frozen), want.name
+    by_name = {v.name: v for v in md.modelVariables}
+    assert (by_name["w_G"].unit, by_name["beta_c"].unit, by_name["h_ddot"].unit) == ("m/s", "rad", "m/s2")
+    assert [by_name[n].causality for n in ("w_G", "beta_c")] == ["input", "input"]
+    # the physical ranges are open, FMI's min/max inclusive: the nearest doubles inside
+    assert (float(by_name["a"].min), float(by_name["a"].max)) == (-1.0 + 2**-53, 1.0 - 2**-53)
+    assert float(by_name["U"].start) == 28.6 and md.defaultExperiment.stepSize == "0.001"
+    assert md.coSimulation.canHandleVariableCommunicationStepSize and not md.coSimulation.canInterpolateInputs
+    assert md.coSimulation.canGetAndSetFMUstate and md.coSimulation.canSerializeFMUstate
+
+
+def test_both_model_descriptions_agree_variable_by_variable(built_fmu, native_fmu):
+    python = read_model_description(str(built_fmu)).modelVariables
+    native = read_model_description(str(native_fmu)).modelVariables
+    assert len(python) == len(native)
+    for a, b in zip(python, native):
+        assert (a.name, a.valueReference, a.type, a.unit) == (b.name, b.valueReference, b.type, b.unit), a.name
+        if a.causality == "parameter":  # frozen in the native FMU: a local constant at the same value
+            assert (b.causality, b.variability, b.start, b.min, b.max) == ("local", "constant", a.start, a.min, a.max)
+            assert b.description == a.description + " (FROZEN at export: export again to change it)"
+        else:
+            assert (a.causality, a.description, a.start) == (b.causality, b.description, b.start), a.name
+
+
+def test_dependencies_are_the_direct_feedthrough(backend):
+    md = read_model_description(str(backend[1]))
+    got = {u.variable.name: {d.name for d in u.dependencies} for u in md.outputs}
+    # from the matrices directly: D for the linear outputs, the spring deflections for the energies
+    _, _, D_d = MODEL.spring_deflections()
+    rows = dict(zip(MODEL.output_names, MODEL.D)) | dict(zip(MODEL.energy_names, D_d))
+    want = {name: {u for u, d in zip(MODEL.input_names, row) if d != 0.0} for name, row in rows.items()}
+    assert got == want
+    assert got["h"] == set() and got["E_h"] == set()
+    assert got["h_ddot"] == {"w_G", "beta_c"} and got["E_beta"] == {"beta_c"}
+    assert {u.variable.name for u in md.initialUnknowns} == set(ALL_OUTPUTS)
+
+
+# ------------------------------------------------------------------ stepping
+def test_both_inputs_are_stepped_exactly(backend_session):
+    inputs = _inputs(1500, seed=1)
+    result = backend_session.simulate(inputs, DT)
+    exact = _exact(inputs)
+    for name in ALL_OUTPUTS:
+        assert rel(result[name], exact[name]) <= 1e-10, name  # measured: 1e-16 (pythonfmu), 3e-12 (native)
+    only_command = {"beta_c": inputs["beta_c"]}  # w_G left out: held at its start value
+    result = backend_session.simulate(only_command, DT)
+    for name in ("h", "beta", "h_ddot", "M_beta", "E_beta"):
+        assert rel(result[name], _exact(only_command)[name]) <= 1e-10, name
+
+
+def test_variable_communication_steps_are_exact(backend_session):
+    rng = np.random.default_rng(11)
+    steps = rng.uniform(0.2e-3, 3e-3, size=400)
+    inputs = _inputs(400, seed=12)
+    result = backend_session.simulate(inputs, steps)
+    exact = _exact(inputs, steps)
+    for name in ("h", "alpha", "beta", "lift", "M_beta"):
+        assert rel(result[name], exact[name]) <= 1e-10, name
+
+
+def test_direct_feedthrough_is_live(backend_session):
+    """After fmi2SetReal of an input, an output that depends on it shows it at once; the others do not move."""
+    session = backend_session
+    session.initialize()
+    vr = {n: session.variables[n].valueReference for n in ALL_OUTPUTS}
+    D = dict(zip(MODEL.output_names, MODEL.D))
+    at_rest = dict(zip(ALL_OUTPUTS, session.fmu.getReal(list(vr.values()))))
+    assert all(v == 0.0 for v in at_rest.values())
+    session.set_inputs({"w_G": 1.0})
+    now = dict(zip(ALL_OUTPUTS, session.fmu.getReal(list(vr.values()))))
+    assert now["lift"] == pytest.approx(D["lift"][0], rel=1e-12) and now["lift"] != 0.0
+    assert now["h_ddot"] == pytest.approx(D["h_ddot"][0], rel=1e-12)
+    assert now["h"] == now["beta"] == now["E_beta"] == 0.0
+    session.set_inputs({"beta_c": 0.01})
+    now = dict(zip(ALL_OUTPUTS, session.fmu.getReal(list(vr.values()))))
+    assert now["h_ddot"] == pytest.approx(D["h_ddot"][0] + 0.01 * D["h_ddot"][1], rel=1e-12)
+    assert now["M_beta"] == pytest.approx(D["M_beta"][0] + 0.01 * D["M_beta"][1], rel=1e-12)
+    k_beta = MODEL.params.structural_stiffness_matrix()[2, 2]
+    assert now["E_beta"] == pytest.approx(0.5 * k_beta * 0.01**2, rel=1e-12)  # the spring acts on beta - beta_c
+    assert now["beta"] == 0.0 and now["h"] == 0.0
+
+
+def test_reference_files_replay_through_fmpy(backend):
+    """The FMU's own cross-check files (documentation/) through fmpy's simulate_fmu, within RelTol."""
+    _, fmu = backend
+    stem = read_model_description(str(fmu)).coSimulation.modelIdentifier
+    with zipfile.ZipFile(fmu) as z:
+        inputs = np.genfromtxt(z.open(f"documentation/{stem}_in.csv"), delimiter=",", names=True)
+        ref = np.genfromtxt(z.open(f"documentation/{stem}_ref.csv"), delimiter=",", names=True)
+        opt = dict(line.split(", ") for line in z.read(f"documentation/{stem}_ref.opt").decode().splitlines())
+    assert inputs.dtype.names == ("time", "w_G", "beta_c") and ref.dtype.names == ("time", *ALL_OUTPUTS)
+    assert np.max(np.abs(inputs["beta_c"])) > 0.0 and np.max(np.abs(inputs["w_G"])) > 0.0
+    result = simulate_fmu_checked(fmu, inputs["time"], {"w_G": inputs["w_G"], "beta_c": inputs["beta_c"]},
+                                  outputs=ALL_OUTPUTS)
+    np.testing.assert_allclose(result.time, ref["time"], rtol=0, atol=1e-12)
+    for name in ALL_OUTPUTS:
+        assert rel(result[name], ref[name]) <= float(opt["RelTol"]), name
+
+
+# --------------------------------------------------------------------- state
+def test_rollback_serialisation_and_reset(backend_session, backend):
+    inputs = _inputs(400, seed=9)
+    first_half = {n: v[:200] for n, v in inputs.items()}
+    second_half = {n: v[200:] for n, v in inputs.items()}
+    reference = backend_session.simulate(inputs, DT)
+    again = backend_session.simulate(inputs, DT)  # initialize() resets the instance
+    assert all(np.array_equal(reference[n], again[n]) for n in ALL_OUTPUTS)
+    backend_session.initialize()
+    _run(backend_session, first_half)
+    state = backend_session.fmu.getFMUstate()
+    blob = backend_session.fmu.serializeFMUstate(state)
+    rest = _run(backend_session, second_half, start=200)
+    backend_session.fmu.setFMUstate(state)
+    backend_session.fmu.freeFMUstate(state)
+    assert _run(backend_session, second_half, start=200) == rest
+    assert np.array_equal(np.array([r[0] for r in rest]), reference["h"][201:])
+    with FmuSession(backend[1], outputs=ALL_OUTPUTS) as fresh:
+        fresh.initialize()
+        restored = fresh.fmu.deSerializeFMUstate(blob)
+        fresh.fmu.setFMUstate(restored)
+        fresh.fmu.freeFMUstate(restored)
+        # the restored instance holds the inputs in force too: live outputs before any set
+        assert fresh.outputs() == [reference[n][200] for n in ALL_OUTPUTS]
+        assert _run(fresh, second_half, start=200) == rest
+
+
+# -------------------------------------------------------------------- faults
+@pytest.mark.parametrize("name", ["w_G", "beta_c"])
+@pytest.mark.parametrize("bad", [np.nan, np.inf, -np.inf], ids=["nan", "inf", "-inf"])
+def test_non_finite_input_is_discarded_and_state_kept(backend_session, name, bad):
+    inputs = _inputs(300, seed=13)
+    reference = backend_session.simulate(inputs, DT)
+    backend_session.initialize()
+    before = _run(backend_session, {n: v[:100] for n, v in inputs.items()})
+    good = dict(zip(ALL_OUTPUTS, backend_session.outputs()))
+    backend_session.set_inputs({name: bad})
+    live = dict(zip(ALL_OUTPUTS, backend_session.outputs()))
+    depends = {v.name: name in v.depends_on for v in CONTRACT.outputs}
+    assert all(np.isnan(live[n]) or np.isinf(live[n]) if depends[n] else live[n] == good[n] for n in ALL_OUTPUTS)
+    with pytest.raises(FmuSimulationError) as info:
+        backend_session.step(100 * DT, DT, {name: bad})
+    assert f"input {name} = {bad:g} at t = 0.1" in str(info.value) and "step discarded, state kept" in str(info.value)
+    after = _run(backend_session, {n: v[100:] for n, v in inputs.items()}, start=100)  # from the last good state
+    assert np.array_equal(np.array([row[0] for row in before + after]), reference["h"][1:])
+
+
+@pytest.mark.parametrize("step", [0.0, -1e-3, np.nan, np.inf])
+def test_bad_step_size_is_refused_and_state_kept(backend_session, step):
+    inputs = _inputs(200, seed=14)
+    reference = backend_session.simulate(inputs, DT)
+    backend_session.initialize()
+    before = _run(backend_session, {n: v[:50] for n, v in inputs.items()})
+    with pytest.raises(FmuSimulationError, match=f"communication step size {step:g} at t = 0.05 s must be > 0"):
+        backend_session.step(50 * DT, step, {n: float(v[50]) for n, v in inputs.items()})
+    after = _run(backend_session, {n: v[50:] for n, v in inputs.items()}, start=50)
+    assert np.array_equal(np.array([row[0] for row in before + after]), reference["h"][1:])
