@@ -45,20 +45,29 @@ def native_cache(tmp_path_factory) -> Path:
 
 @pytest.fixture(scope="session")
 def native_fmu(tmp_path_factory, native_cache) -> Path:
-    """The native FMU of the paper's configuration."""
+    """The native FMI 2.0 FMU of the paper's configuration."""
     from gustfmu.native_export import export_native
 
     return export_native(out=tmp_path_factory.mktemp("native") / "GustSectionNative.fmu", cache=native_cache)
 
 
+@pytest.fixture(scope="session")
+def native_fmi3_fmu(tmp_path_factory, native_cache) -> Path:
+    """The native FMI 3.0 FMU of the paper's configuration."""
+    from gustfmu.native_export import export_native
+
+    return export_native(out=tmp_path_factory.mktemp("native3") / "GustSectionNative.fmu", cache=native_cache,
+                         fmi_version=3)
+
+
 #: The FMU back-ends of the contract suite.
-BACKENDS = ("pythonfmu", "native")
+BACKENDS = ("pythonfmu", "native", "native-fmi3")
 
 
 @pytest.fixture(scope="session", params=BACKENDS)
-def backend(request, built_fmu, native_fmu) -> tuple[str, Path]:
+def backend(request, built_fmu, native_fmu, native_fmi3_fmu) -> tuple[str, Path]:
     """``(name, FMU path)`` of each back-end."""
-    return request.param, {"pythonfmu": built_fmu, "native": native_fmu}[request.param]
+    return request.param, {"pythonfmu": built_fmu, "native": native_fmu, "native-fmi3": native_fmi3_fmu}[request.param]
 
 
 @pytest.fixture(scope="session")

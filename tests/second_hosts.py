@@ -25,14 +25,16 @@ import numpy as np
 OUTPUTS = ("h", "alpha", "beta")
 
 
-def simulate_libcosim(fmu: Path, w: np.ndarray, dt_ns: int, start_values: dict[str, float]) -> np.ndarray:
-    """Outputs (N + 1, 3) for ``w[k]`` held over step ``k`` of ``dt_ns`` nanoseconds."""
+def simulate_libcosim(fmu: Path, inputs: dict[str, np.ndarray] | np.ndarray, dt_ns: int, start_values: dict[str, float],
+                      outputs: tuple[str, ...] = OUTPUTS) -> np.ndarray:
+    """Outputs (N + 1, len(outputs)) for ``inputs[name][k]`` (or a ``w_G`` array) held over step ``k`` of ``dt_ns`` ns."""
     from libcosimpy.CosimExecution import CosimExecution
     from libcosimpy.CosimLogging import CosimLogLevel, log_output_level
     from libcosimpy.CosimManipulator import CosimManipulator
     from libcosimpy.CosimObserver import CosimObserver
     from libcosimpy.CosimSlave import CosimLocalSlave
 
+    inputs = inputs if isinstance(inputs, dict) else {"w_G": np.asarray(inputs)}
     log_output_level(CosimLogLevel.WARNING)
     ex = CosimExecution.from_step_size(step_size=dt_ns)
     idx = ex.add_local_slave(CosimLocalSlave(fmu_path=str(fmu), instance_name="gust"))
@@ -43,10 +45,11 @@ def simulate_libcosim(fmu: Path, w: np.ndarray, dt_ns: int, start_values: dict[s
     ex.add_manipulator(manipulator=manipulator)
     observer = CosimObserver.create_last_value()
     ex.add_observer(observer=observer)
-    refs = [vr[k] for k in OUTPUTS]
+    refs = [vr[k] for k in outputs]
+    in_refs = [vr[k] for k in inputs]
     rows = []
-    for k, value in enumerate(w):
-        assert manipulator.slave_real_values(idx, [vr["w_G"]], [float(value)])
+    for k in range(len(next(iter(inputs.values())))):
+        assert manipulator.slave_real_values(idx, in_refs, [float(v[k]) for v in inputs.values()])
         assert ex.step()
         if k == 0:
             rows.append([0.0] * len(refs))  # at rest before the first step

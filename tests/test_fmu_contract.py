@@ -1,4 +1,4 @@
-"""The FMU contract suite: every back-end (pythonfmu, native) against the one contract.
+"""The FMU contract suite: every back-end (pythonfmu, native FMI 2.0, native FMI 3.0) against the one contract.
 
 Each test runs on both FMUs of the paper's configuration and expects the same outcome:
 their variables, units and dependencies, exact stepping of both inputs, live direct
@@ -63,37 +63,48 @@ def test_fmu_validates(backend):
     fmutool = Path(sys.executable).with_name("fmutool")
     proc = subprocess.run([str(fmutool), "-input", str(fmu), "-check"], capture_output=True, text=True, timeout=120)
     log = proc.stdout + proc.stderr
-    assert proc.returncode == 0 and "seems to be compliant with FMI-2.0" in log and "No semantic error" in log, log
+    version = read_model_description(str(fmu)).fmiVersion[0]
+    assert proc.returncode == 0 and f"seems to be compliant with FMI-{version}.0" in log, log
+    assert f"No semantic error against the FMI-{version} standard" in log or "No semantic error" in log, log
 
 
 def test_variables_are_the_contracts(backend):
     name, fmu = backend
     md = read_model_description(str(fmu))
-    assert [v.name for v in md.modelVariables] == [v.name for v in CONTRACT.variables]
+    variables = [v for v in md.modelVariables if v.causality != "independent"]  # FMI 3.0's time
+    assert [v.name for v in variables] == [v.name for v in CONTRACT.variables]
     units = {u.name for u in md.unitDefinitions}
-    for vr, (got, want) in enumerate(zip(md.modelVariables, CONTRACT.variables)):
-        assert got.valueReference == vr and got.type == want.type, want.name
+    real = "Float64" if md.fmiVersion == "3.0" else "Real"
+    for vr, (got, want) in enumerate(zip(variables, CONTRACT.variables)):
+        assert got.valueReference == vr and got.type == (real if want.type == "Real" else want.type), want.name
         if want.type == "Real":
             assert got.unit == want.unit and got.unit in units, want.name
-        frozen = name == "native" and want.causality == "parameter"  # a back-end fact
+        frozen = name.startswith("native") and want.causality == "parameter"  # a back-end fact
         assert got.causality == ("local" if frozen else want.causality), want.name
         assert got.description.startswith(want.description) and (("FROZEN" in got.description) == frozen), want.name
     by_name = {v.name: v for v in md.modelVariables}
+    if md.fmiVersion == "3.0":  # one independent time variable, past the contract's value references
+        assert [(v.name, v.valueReference, v.unit) for v in md.modelVariables if v.causality == "independent"] == \
+            [("time", len(CONTRACT.variables), "s")]
+        assert md.instantiationToken
+    assert md.coSimulation.canGetAndSetFMUstate and md.coSimulation.canSerializeFMUstate  # fmpy's names, both versions
     assert (by_name["w_G"].unit, by_name["beta_c"].unit, by_name["h_ddot"].unit) == ("m/s", "rad", "m/s2")
     assert [by_name[n].causality for n in ("w_G", "beta_c")] == ["input", "input"]
     # the physical ranges are open, FMI's min/max inclusive: the nearest doubles inside
     assert (float(by_name["a"].min), float(by_name["a"].max)) == (-1.0 + 2**-53, 1.0 - 2**-53)
     assert float(by_name["U"].start) == 28.6 and md.defaultExperiment.stepSize == "0.001"
     assert md.coSimulation.canHandleVariableCommunicationStepSize and not md.coSimulation.canInterpolateInputs
-    assert md.coSimulation.canGetAndSetFMUstate and md.coSimulation.canSerializeFMUstate
 
 
-def test_both_model_descriptions_agree_variable_by_variable(built_fmu, native_fmu):
+@pytest.mark.parametrize("other", ["native", "native-fmi3"])
+def test_the_model_descriptions_agree_variable_by_variable(built_fmu, native_fmu, native_fmi3_fmu, other):
     python = read_model_description(str(built_fmu)).modelVariables
-    native = read_model_description(str(native_fmu)).modelVariables
+    native = [v for v in read_model_description(str({"native": native_fmu, "native-fmi3": native_fmi3_fmu}[other]))
+              .modelVariables if v.causality != "independent"]
     assert len(python) == len(native)
     for a, b in zip(python, native):
-        assert (a.name, a.valueReference, a.type, a.unit) == (b.name, b.valueReference, b.type, b.unit), a.name
+        kind = "Float64" if b.type == "Float64" else a.type
+        assert (a.name, a.valueReference, kind, a.unit) == (b.name, b.valueReference, b.type, b.unit), a.name
         if a.causality == "parameter":  # frozen in the native FMU: a local constant at the same value
             assert (b.causality, b.variability, b.start, b.min, b.max) == ("local", "constant", a.start, a.min, a.max)
             assert b.description == a.description + " (FROZEN at export: export again to change it)"
@@ -104,6 +115,7 @@ def test_both_model_descriptions_agree_variable_by_variable(built_fmu, native_fm
 def test_dependencies_are_the_direct_feedthrough(backend):
     md = read_model_description(str(backend[1]))
     got = {u.variable.name: {d.name for d in u.dependencies} for u in md.outputs}
+    assert len(md.outputs) == len(got) == len(ALL_OUTPUTS)
     # from the matrices directly: D for the linear outputs, the spring deflections for the energies
     _, _, D_d = MODEL.spring_deflections()
     rows = dict(zip(MODEL.output_names, MODEL.D)) | dict(zip(MODEL.energy_names, D_d))
@@ -141,17 +153,16 @@ def test_direct_feedthrough_is_live(backend_session):
     """After fmi2SetReal of an input, an output that depends on it shows it at once; the others do not move."""
     session = backend_session
     session.initialize()
-    vr = {n: session.variables[n].valueReference for n in ALL_OUTPUTS}
     D = dict(zip(MODEL.output_names, MODEL.D))
-    at_rest = dict(zip(ALL_OUTPUTS, session.fmu.getReal(list(vr.values()))))
+    at_rest = dict(zip(ALL_OUTPUTS, session.get_real(ALL_OUTPUTS)))
     assert all(v == 0.0 for v in at_rest.values())
     session.set_inputs({"w_G": 1.0})
-    now = dict(zip(ALL_OUTPUTS, session.fmu.getReal(list(vr.values()))))
+    now = dict(zip(ALL_OUTPUTS, session.get_real(ALL_OUTPUTS)))
     assert now["lift"] == pytest.approx(D["lift"][0], rel=1e-12) and now["lift"] != 0.0
     assert now["h_ddot"] == pytest.approx(D["h_ddot"][0], rel=1e-12)
     assert now["h"] == now["beta"] == now["E_beta"] == 0.0
     session.set_inputs({"beta_c": 0.01})
-    now = dict(zip(ALL_OUTPUTS, session.fmu.getReal(list(vr.values()))))
+    now = dict(zip(ALL_OUTPUTS, session.get_real(ALL_OUTPUTS)))
     assert now["h_ddot"] == pytest.approx(D["h_ddot"][0] + 0.01 * D["h_ddot"][1], rel=1e-12)
     assert now["M_beta"] == pytest.approx(D["M_beta"][0] + 0.01 * D["M_beta"][1], rel=1e-12)
     k_beta = MODEL.params.structural_stiffness_matrix()[2, 2]
@@ -186,18 +197,18 @@ def test_rollback_serialisation_and_reset(backend_session, backend):
     assert all(np.array_equal(reference[n], again[n]) for n in ALL_OUTPUTS)
     backend_session.initialize()
     _run(backend_session, first_half)
-    state = backend_session.fmu.getFMUstate()
-    blob = backend_session.fmu.serializeFMUstate(state)
+    state = backend_session.get_state()
+    blob = backend_session.serialize_state(state)
     rest = _run(backend_session, second_half, start=200)
-    backend_session.fmu.setFMUstate(state)
-    backend_session.fmu.freeFMUstate(state)
+    backend_session.set_state(state)
+    backend_session.free_state(state)
     assert _run(backend_session, second_half, start=200) == rest
     assert np.array_equal(np.array([r[0] for r in rest]), reference["h"][201:])
     with FmuSession(backend[1], outputs=ALL_OUTPUTS) as fresh:
         fresh.initialize()
-        restored = fresh.fmu.deSerializeFMUstate(blob)
-        fresh.fmu.setFMUstate(restored)
-        fresh.fmu.freeFMUstate(restored)
+        restored = fresh.deserialize_state(blob)
+        fresh.set_state(restored)
+        fresh.free_state(restored)
         # the restored instance holds the inputs in force too: live outputs before any set
         assert fresh.outputs() == [reference[n][200] for n in ALL_OUTPUTS]
         assert _run(fresh, second_half, start=200) == rest

@@ -155,3 +155,11 @@ def test_export_native_command(tmp_path, capsys, monkeypatch, cache):
     assert float(by_name["U"].start) == 22.0 and by_name["printed_gust_moment_sign"].start == "true"
     assert main(["export-native", "--set", "U=-1", "-o", str(tmp_path / "bad.fmu")]) == 2
     assert "`U` = -1.0 is out of range" in capsys.readouterr().err and not (tmp_path / "bad.fmu").exists()
+    three = tmp_path / "n3.fmu"
+    assert main(["export-native", "--fmi-version", "3", "--no-windows", "-o", str(three)]) == 0
+    assert "FMI 3.0, C sources and linux binaries" in capsys.readouterr().out
+    assert read_model_description(str(three)).fmiVersion == "3.0"
+    names = set(zipfile.ZipFile(three).namelist())
+    assert "binaries/x86_64-linux/GustSectionNative.so" in names and not any("windows" in n for n in names)
+    assert main(["export-native", "--fmi-version", "4", "-o", str(tmp_path / "n4.fmu")]) == 2
+    assert "argument --fmi-version: invalid choice: 4" in capsys.readouterr().err

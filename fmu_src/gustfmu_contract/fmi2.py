@@ -15,7 +15,7 @@ from xml.etree.ElementTree import Element, SubElement, tostring
 
 from .interface import UNIT_DEFINITIONS, FmuInterface, Variable
 
-__all__ = ["LOG_CATEGORIES", "model_description", "to_bytes"]
+__all__ = ["LOG_CATEGORIES", "append_units_categories_experiment", "model_description", "to_bytes"]
 
 #: The log categories every back-end uses.
 LOG_CATEGORIES: dict[str, str] = {
@@ -51,6 +51,22 @@ def _scalar_variable(parent: Element, vr: int, v: Variable) -> None:
     SubElement(sv, v.type, typed)
 
 
+def append_units_categories_experiment(root: Element, interface: FmuInterface, extra_units: Sequence[str] = ()) -> None:
+    """Append ``UnitDefinitions`` (the units in use), ``LogCategories`` and ``DefaultExperiment``
+    (the elements FMI 2.0 and 3.0 write alike, in this order)."""
+    units = SubElement(root, "UnitDefinitions")
+    used = {v.unit for v in interface.variables if v.type == "Real"} | set(extra_units)
+    for name, exponents in UNIT_DEFINITIONS.items():
+        if name in used:
+            SubElement(SubElement(units, "Unit", {"name": name}), "BaseUnit", {k: str(e) for k, e in exponents.items()})
+    categories = SubElement(root, "LogCategories")
+    for name, text in LOG_CATEGORIES.items():
+        SubElement(categories, "Category", {"name": name, "description": text})
+    ex = interface.default_experiment
+    SubElement(root, "DefaultExperiment", {"startTime": _number(ex.start_time), "stopTime": _number(ex.stop_time),
+                                           "stepSize": _number(ex.step_size)})
+
+
 def model_description(
     interface: FmuInterface,
     header: dict[str, str],
@@ -83,17 +99,7 @@ def model_description(
         files = SubElement(cs, "SourceFiles")
         for name in source_files:
             SubElement(files, "File", {"name": name})
-    units = SubElement(root, "UnitDefinitions")
-    used = {v.unit for v in interface.variables if v.type == "Real"}
-    for name, exponents in UNIT_DEFINITIONS.items():
-        if name in used:
-            SubElement(SubElement(units, "Unit", {"name": name}), "BaseUnit", {k: str(e) for k, e in exponents.items()})
-    categories = SubElement(root, "LogCategories")
-    for name, text in LOG_CATEGORIES.items():
-        SubElement(categories, "Category", {"name": name, "description": text})
-    ex = interface.default_experiment
-    SubElement(root, "DefaultExperiment", {"startTime": _number(ex.start_time), "stopTime": _number(ex.stop_time),
-                                           "stepSize": _number(ex.step_size)})
+    append_units_categories_experiment(root, interface)
     variables = SubElement(root, "ModelVariables")
     for vr, v in enumerate(interface.variables):
         _scalar_variable(variables, vr, v)

@@ -17,6 +17,7 @@ __all__ = ["UNIT_DEFINITIONS", "Variable", "DefaultExperiment", "FmuInterface"]
 #: FMI units: name -> exponents of the SI base units (kg, m, s, rad).
 UNIT_DEFINITIONS: dict[str, dict[str, int]] = {
     "1": {},
+    "s": {"s": 1},
     "m": {"m": 1},
     "rad": {"rad": 1},
     "m/s": {"m": 1, "s": -1},

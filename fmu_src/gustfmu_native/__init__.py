@@ -4,7 +4,8 @@ As in the Reference FMUs, the model's mathematics is apart from the FMI plumbing
 
 * ``lti_core.h`` / ``lti_core.c``: a generic linear system with held inputs, advanced
   exactly (linear algebra, the matrix exponential, the model file). No physics, no FMI.
-* ``fmi2_glue.c``: the FMI 2.0 co-simulation functions over that core.
+* ``fmi2_glue.c``, ``fmi3_glue.c``: the FMI 2.0 and FMI 3.0 co-simulation functions over
+  that core, side by side.
 
 The physics is computed at export by :mod:`gustfmu_physics` (see ``gustfmu.native_export``).
 """
@@ -16,4 +17,4 @@ _HERE = Path(__file__).parent
 #: The generic core: header and source.
 CORE_SOURCES = (_HERE / "lti_core.h", _HERE / "lti_core.c")
 #: The FMI glue of each FMI version, by version.
-GLUE_SOURCES = {2: _HERE / "fmi2_glue.c"}
+GLUE_SOURCES = {2: _HERE / "fmi2_glue.c", 3: _HERE / "fmi3_glue.c"}

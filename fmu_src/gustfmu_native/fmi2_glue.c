@@ -25,16 +25,9 @@
 #include "fmi2Functions.h"
 #include "lti_core.h"
 
-#define STATE_MAGIC 0x4c544932u /* "LTI2" */
 #define MESSAGE_SIZE 2048
 
 typedef enum { INSTANTIATED, INITIALIZING, STEPPING, TERMINATED } Mode;
-
-typedef struct {
-    double time;
-    Mode mode;
-    double data[1];     /* x (n) then u (m); allocated to size */
-} Snapshot;
 
 typedef struct {
     fmi2CallbackFunctions cb;
@@ -66,12 +59,14 @@ static void log_message(Instance *inst, fmi2Status status, const char *category,
 }
 
 static void resource_path(const char *location, char *out, size_t size)
-{   /* file:///a%20b/resources -> /a b/resources/lti_model.txt */
+{   /* file:///a%20b/resources -> /a b/resources/lti_model.txt; file:///C:/x/resources -> C:/x/resources/...
+       (RFC 8089: after the authority, a drive letter keeps no leading slash) */
     const char *s = location ? location : "";
     size_t k = 0;
     if (strncmp(s, "file://", 7) == 0) s += 7;
     else if (strncmp(s, "file:", 5) == 0) s += 5;
     if (strncmp(s, "localhost/", 10) == 0) s += 9;
+    if (s[0] == '/' && s[1] && s[2] == ':' && ((s[1] >= 'A' && s[1] <= 'Z') || (s[1] >= 'a' && s[1] <= 'z'))) s += 1;
     while (*s && k + 1 < size) {
         if (s[0] == '%' && s[1] && s[2]) {
             char hex[3] = {s[1], s[2], 0};
@@ -203,20 +198,12 @@ fmi2Status fmi2Reset(fmi2Component c)
 fmi2Status fmi2GetReal(fmi2Component c, const fmi2ValueReference vr[], size_t nvr, fmi2Real value[])
 {
     Instance *inst = (Instance *)c;
-    const LtiModel *md = &inst->sys.model;
-    unsigned m = (unsigned)md->m, p = (unsigned)md->p, nq = (unsigned)md->nq, nr = (unsigned)md->nr;
     size_t i;
-    for (i = 0; i < nvr; i++) {
-        unsigned r = vr[i];
-        if (r < m) value[i] = inst->sys.u[r];
-        else if (r < m + p) value[i] = lti_output(&inst->sys, (int)(r - m));
-        else if (r < m + p + nq) value[i] = lti_quadratic(&inst->sys, (int)(r - m - p));
-        else if (r < m + p + nq + nr) value[i] = md->real_constants[r - m - p - nq];
-        else {
-            log_message(inst, fmi2Error, "logStatusError", "Get Real is not allowed for value reference %u", r);
+    for (i = 0; i < nvr; i++)
+        if (lti_get_real(&inst->sys, vr[i], &value[i]) != 0) {
+            log_message(inst, fmi2Error, "logStatusError", "Get Real is not allowed for value reference %u", vr[i]);
             return fmi2Error;
         }
-    }
     return fmi2OK;
 }
 
@@ -233,24 +220,21 @@ fmi2Status fmi2SetReal(fmi2Component c, const fmi2ValueReference vr[], size_t nv
             return fmi2Error;
         }
     }
-    for (i = 0; i < nvr; i++) inst->sys.u[vr[i]] = value[i]; /* checked at the next step */
+    for (i = 0; i < nvr; i++) lti_set_input(&inst->sys, vr[i], value[i]);
     return fmi2OK;
 }
-
-static unsigned boolean_base(const LtiModel *md) { return (unsigned)(md->m + md->p + md->nq + md->nr); }
 
 fmi2Status fmi2GetBoolean(fmi2Component c, const fmi2ValueReference vr[], size_t nvr, fmi2Boolean value[])
 {
     Instance *inst = (Instance *)c;
-    const LtiModel *md = &inst->sys.model;
-    unsigned base = boolean_base(md);
     size_t i;
     for (i = 0; i < nvr; i++) {
-        if (vr[i] < base || vr[i] >= base + (unsigned)md->nb) {
+        int b;
+        if (lti_get_boolean(&inst->sys, vr[i], &b) != 0) {
             log_message(inst, fmi2Error, "logStatusError", "Get Boolean is not allowed for value reference %u", vr[i]);
             return fmi2Error;
         }
-        value[i] = md->bool_constants[vr[i] - base] ? fmi2True : fmi2False;
+        value[i] = b ? fmi2True : fmi2False;
     }
     return fmi2OK;
 }
@@ -289,22 +273,14 @@ fmi2Status fmi2SetString(fmi2Component c, const fmi2ValueReference vr[], size_t 
 }
 
 /* --------------------------------------------------------------------- state */
-static size_t snapshot_size(const LtiSystem *sys) { return sizeof(Snapshot) + sizeof(double) * (size_t)lti_state_size(sys); }
-
-static void save(const Instance *inst, Snapshot *s)
-{
-    s->time = inst->time;
-    s->mode = inst->mode;
-    memcpy(s->data, inst->sys.x, sizeof(double) * (size_t)inst->sys.model.n);
-    memcpy(s->data + inst->sys.model.n, inst->sys.u, sizeof(double) * (size_t)inst->sys.model.m);
-}
+/* an FMU state is a snapshot of the core's (lti_save), allocated by the host's callbacks */
 
 fmi2Status fmi2GetFMUstate(fmi2Component c, fmi2FMUstate *state)
 {
     Instance *inst = (Instance *)c;
-    Snapshot *s = (*state != NULL) ? (Snapshot *)*state : inst->cb.allocateMemory(1, snapshot_size(&inst->sys));
+    double *s = (*state != NULL) ? (double *)*state : inst->cb.allocateMemory(lti_snapshot_size(&inst->sys), sizeof(double));
     if (s == NULL) return fmi2Error;
-    save(inst, s);
+    lti_save(&inst->sys, inst->time, (int)inst->mode, s);
     *state = s;
     return fmi2OK;
 }
@@ -312,12 +288,10 @@ fmi2Status fmi2GetFMUstate(fmi2Component c, fmi2FMUstate *state)
 fmi2Status fmi2SetFMUstate(fmi2Component c, fmi2FMUstate state)
 {
     Instance *inst = (Instance *)c;
-    const Snapshot *s = (const Snapshot *)state;
-    if (s == NULL) return fmi2Error;
-    inst->time = s->time;
-    inst->mode = s->mode;
-    memcpy(inst->sys.x, s->data, sizeof(double) * (size_t)inst->sys.model.n);
-    memcpy(inst->sys.u, s->data + inst->sys.model.n, sizeof(double) * (size_t)inst->sys.model.m);
+    int mode;
+    if (state == NULL) return fmi2Error;
+    lti_restore(&inst->sys, (const double *)state, &inst->time, &mode);
+    inst->mode = (Mode)mode;
     return fmi2OK;
 }
 
@@ -330,54 +304,39 @@ fmi2Status fmi2FreeFMUstate(fmi2Component c, fmi2FMUstate *state)
     return fmi2OK;
 }
 
-/* serialised: magic, n, m (unsigned each), then doubles: time, mode, x, u */
-static size_t serialized_size(const LtiSystem *sys) { return 3 * sizeof(unsigned) + sizeof(double) * (size_t)(2 + lti_state_size(sys)); }
-
 fmi2Status fmi2SerializedFMUstateSize(fmi2Component c, fmi2FMUstate state, size_t *size)
 {
     (void)state;
-    *size = serialized_size(&((Instance *)c)->sys);
+    *size = lti_serialized_size(&((Instance *)c)->sys);
     return fmi2OK;
 }
 
 fmi2Status fmi2SerializeFMUstate(fmi2Component c, fmi2FMUstate state, fmi2Byte serializedState[], size_t size)
 {
     Instance *inst = (Instance *)c;
-    const Snapshot *s = (const Snapshot *)state;
-    unsigned head[3] = {STATE_MAGIC, (unsigned)inst->sys.model.n, (unsigned)inst->sys.model.m};
-    double scalars[2];
-    if (s == NULL || size < serialized_size(&inst->sys)) {
+    if (state == NULL || size < lti_serialized_size(&inst->sys)) {
         log_message(inst, fmi2Error, "logStatusError", "serialisation buffer of %lu bytes is too small", (unsigned long)size);
         return fmi2Error;
     }
-    scalars[0] = s->time; scalars[1] = (double)s->mode;
-    memcpy(serializedState, head, sizeof head);
-    memcpy(serializedState + sizeof head, scalars, sizeof scalars);
-    memcpy(serializedState + sizeof head + sizeof scalars, s->data, sizeof(double) * (size_t)lti_state_size(&inst->sys));
+    lti_serialize(&inst->sys, (const double *)state, (unsigned char *)serializedState);
     return fmi2OK;
 }
 
 fmi2Status fmi2DeSerializeFMUstate(fmi2Component c, const fmi2Byte serializedState[], size_t size, fmi2FMUstate *state)
 {
     Instance *inst = (Instance *)c;
-    unsigned head[3];
-    double scalars[2];
-    Snapshot *s;
-    if (size != serialized_size(&inst->sys)) {
-        log_message(inst, fmi2Error, "logStatusError", "serialised state has %lu bytes, expected %lu",
-                    (unsigned long)size, (unsigned long)serialized_size(&inst->sys));
-        return fmi2Error;
-    }
-    memcpy(head, serializedState, sizeof head);
-    if (head[0] != STATE_MAGIC || head[1] != (unsigned)inst->sys.model.n || head[2] != (unsigned)inst->sys.model.m) {
-        log_message(inst, fmi2Error, "logStatusError", "serialised state belongs to another model");
-        return fmi2Error;
-    }
-    s = (*state != NULL) ? (Snapshot *)*state : inst->cb.allocateMemory(1, snapshot_size(&inst->sys));
+    size_t doubles = lti_snapshot_size(&inst->sys);
+    double *s = (*state != NULL) ? (double *)*state : inst->cb.allocateMemory(doubles, sizeof(double));
+    int problem;
     if (s == NULL) return fmi2Error;
-    memcpy(scalars, serializedState + sizeof head, sizeof scalars);
-    s->time = scalars[0]; s->mode = (Mode)(int)scalars[1];
-    memcpy(s->data, serializedState + sizeof head + sizeof scalars, sizeof(double) * (size_t)lti_state_size(&inst->sys));
+    problem = lti_deserialize(&inst->sys, (const unsigned char *)serializedState, size, s);
+    if (problem != 0) {
+        if (*state == NULL) inst->cb.freeMemory(s);
+        log_message(inst, fmi2Error, "logStatusError", problem == -1 ? "serialised state has %lu bytes, expected %lu"
+                    : "serialised state of %lu bytes belongs to another model (expected %lu bytes of this one)",
+                    (unsigned long)size, (unsigned long)lti_serialized_size(&inst->sys));
+        return fmi2Error;
+    }
     *state = s;
     return fmi2OK;
 }

@@ -178,7 +178,81 @@ int lti_bad_input(const LtiSystem *sys)
     return -1;
 }
 
-int lti_state_size(const LtiSystem *sys) { return sys->model.n + sys->model.m; }
+/* ---------------------------------------------------------- value references */
+unsigned lti_variable_count(const LtiSystem *sys)
+{
+    const LtiModel *md = &sys->model;
+    return (unsigned)(md->m + md->p + md->nq + md->nr + md->nb);
+}
+
+int lti_get_real(const LtiSystem *sys, unsigned vr, double *value)
+{
+    const LtiModel *md = &sys->model;
+    unsigned m = (unsigned)md->m, p = (unsigned)md->p, nq = (unsigned)md->nq, nr = (unsigned)md->nr;
+    if (vr < m) *value = sys->u[vr];
+    else if (vr < m + p) *value = lti_output(sys, (int)(vr - m));
+    else if (vr < m + p + nq) *value = lti_quadratic(sys, (int)(vr - m - p));
+    else if (vr < m + p + nq + nr) *value = md->real_constants[vr - m - p - nq];
+    else return -1;
+    return 0;
+}
+
+int lti_set_input(LtiSystem *sys, unsigned vr, double value)
+{
+    if (vr >= (unsigned)sys->model.m) return -1;
+    sys->u[vr] = value; /* checked at the next step */
+    return 0;
+}
+
+int lti_get_boolean(const LtiSystem *sys, unsigned vr, int *value)
+{
+    const LtiModel *md = &sys->model;
+    unsigned base = (unsigned)(md->m + md->p + md->nq + md->nr);
+    if (vr < base || vr >= base + (unsigned)md->nb) return -1;
+    *value = md->bool_constants[vr - base] != 0;
+    return 0;
+}
+
+/* ------------------------------------------------------------------ snapshots */
+#define LTI_STATE_MAGIC 0x4c544932u /* "LTI2" */
+
+size_t lti_snapshot_size(const LtiSystem *sys) { return (size_t)(2 + sys->model.n + sys->model.m); }
+
+void lti_save(const LtiSystem *sys, double time, int mode, double *snapshot)
+{
+    snapshot[0] = time;
+    snapshot[1] = (double)mode;
+    memcpy(snapshot + 2, sys->x, sizeof(double) * (size_t)sys->model.n);
+    memcpy(snapshot + 2 + sys->model.n, sys->u, sizeof(double) * (size_t)sys->model.m);
+}
+
+void lti_restore(LtiSystem *sys, const double *snapshot, double *time, int *mode)
+{
+    *time = snapshot[0];
+    *mode = (int)snapshot[1];
+    memcpy(sys->x, snapshot + 2, sizeof(double) * (size_t)sys->model.n);
+    memcpy(sys->u, snapshot + 2 + sys->model.n, sizeof(double) * (size_t)sys->model.m);
+}
+
+size_t lti_serialized_size(const LtiSystem *sys) { return 3 * sizeof(unsigned) + sizeof(double) * lti_snapshot_size(sys); }
+
+void lti_serialize(const LtiSystem *sys, const double *snapshot, unsigned char *bytes)
+{
+    unsigned head[3];
+    head[0] = LTI_STATE_MAGIC; head[1] = (unsigned)sys->model.n; head[2] = (unsigned)sys->model.m;
+    memcpy(bytes, head, sizeof head);
+    memcpy(bytes + sizeof head, snapshot, sizeof(double) * lti_snapshot_size(sys));
+}
+
+int lti_deserialize(const LtiSystem *sys, const unsigned char *bytes, size_t size, double *snapshot)
+{
+    unsigned head[3];
+    if (size != lti_serialized_size(sys)) return -1;
+    memcpy(head, bytes, sizeof head);
+    if (head[0] != LTI_STATE_MAGIC || head[1] != (unsigned)sys->model.n || head[2] != (unsigned)sys->model.m) return -2;
+    memcpy(snapshot, bytes + sizeof head, sizeof(double) * lti_snapshot_size(sys));
+    return 0;
+}
 
 void lti_reset(LtiSystem *sys)
 {

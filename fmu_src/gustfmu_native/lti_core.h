@@ -67,7 +67,25 @@ double lti_output(const LtiSystem *sys, int i);
 double lti_quadratic(const LtiSystem *sys, int i);
 /* The first input that is not finite, or -1. */
 int lti_bad_input(const LtiSystem *sys);
-/* The size of the state a snapshot holds (x then u), in doubles. */
-int lti_state_size(const LtiSystem *sys);
+
+/* Value references: one counter for all types, in the model file's layout:
+ *     inputs 0 .. m-1, linear outputs m .. m+p-1, quadratic outputs .. m+p+nq-1,
+ *     Real constants .. m+p+nq+nr-1, Boolean constants .. m+p+nq+nr+nb-1.
+ * 0 on success, -1 if vr is not a variable of that kind. */
+int lti_get_real(const LtiSystem *sys, unsigned vr, double *value);
+int lti_set_input(LtiSystem *sys, unsigned vr, double value);
+int lti_get_boolean(const LtiSystem *sys, unsigned vr, int *value);
+/* The number of value references (the first one past the layout). */
+unsigned lti_variable_count(const LtiSystem *sys);
+
+/* Snapshots of the state for FMU state get/set: the glue's time and mode, then x and u. */
+size_t lti_snapshot_size(const LtiSystem *sys);  /* in doubles */
+void lti_save(const LtiSystem *sys, double time, int mode, double *snapshot);
+void lti_restore(LtiSystem *sys, const double *snapshot, double *time, int *mode);
+/* Serialised snapshots: a header (magic, n, m) that a restore checks, then the doubles. */
+size_t lti_serialized_size(const LtiSystem *sys);
+void lti_serialize(const LtiSystem *sys, const double *snapshot, unsigned char *bytes);
+/* 0 on success, -1 for a wrong size, -2 for another model's state. */
+int lti_deserialize(const LtiSystem *sys, const unsigned char *bytes, size_t size, double *snapshot);
 
 #endif

@@ -361,8 +361,23 @@ def _cmd_export_native(args: argparse.Namespace) -> int:
     from .native_export import export_native
 
     params, _ = apply_settings(parse_settings(args.set))
-    path = export_native(params, _options(args), args.out)
-    print(f"exported {path} ({path.stat().st_size / 1024:.0f} KiB): C sources and a linux64 binary, configuration frozen")
+    platforms = ("linux",) if args.no_windows else ("linux", "windows")
+    try:
+        path = export_native(params, _options(args), args.out, fmi_version=args.fmi_version, platforms=platforms)
+    except RuntimeError as exc:  # a missing compiler: one line
+        raise UsageError(str(exc).splitlines()[0] + ("" if args.no_windows else "; or export with --no-windows")) from None
+    print(f"exported {path} ({path.stat().st_size / 1024:.0f} KiB): FMI {args.fmi_version}.0, C sources and "
+          f"{' and '.join(platforms)} binaries, configuration frozen")
+    return 0
+
+
+def _cmd_cross_check(args: argparse.Namespace) -> int:
+    from .cross_check import write_cross_check_tree
+
+    entries = write_cross_check_tree(args.out)
+    for entry in entries:
+        print(f"{entry.folder}")
+    print(f"wrote {len(entries)} cross-check entries under {Path(args.out) / 'fmus'}")
     return 0
 
 
@@ -438,7 +453,13 @@ def build_parser() -> argparse.ArgumentParser:
     _add_set(p, "parameter to freeze in (repeatable)")
     _add_options(p)
     p.add_argument("-o", "--out", default="dist/GustSectionNative.fmu", help="output FMU (default %(default)s)")
+    p.add_argument("--fmi-version", type=int, choices=(2, 3), default=2, help="FMI 2.0 (default) or 3.0")
+    p.add_argument("--no-windows", action="store_true", help="leave out the Windows DLL (no MinGW-w64 cross compiler)")
     p.set_defaults(func=_cmd_export_native)
+
+    p = sub.add_parser("cross-check", help="write the FMI cross-check tree of every FMU the project makes")
+    p.add_argument("-o", "--out", required=True, help="output folder (gets fmus/<FMI version>/cs/<platform>/...)")
+    p.set_defaults(func=_cmd_cross_check)
 
     p = sub.add_parser("build-fmu", help="build the GustSection FMU (same as python build_fmu.py)")
     p.add_argument("-o", "--out", default="dist/GustSection.fmu", help="output FMU (default %(default)s)")

@@ -1,4 +1,4 @@
-"""Drive an FMU with named inputs and outputs (the GustSection FMUs) with fmpy.
+"""Drive an FMI 2.0 or 3.0 co-simulation FMU with named inputs and outputs (the GustSection FMUs) with fmpy.
 
 :class:`FmuSession` holds one FMU instance (fmpy's ``FMU2Slave``) and runs any number
 of simulations on it, resetting it between runs: parameters are set before
@@ -29,6 +29,7 @@ from fmpy.fmi2 import (
     fmi2CallbackFunctions,
     fmi2CallbackLoggerTYPE,
 )
+from fmpy.fmi3 import FMU3Slave
 
 __all__ = ["LogMessage", "FmuSimulationError", "FmuResult", "FmuSession", "simulate_fmu_checked"]
 
@@ -68,10 +69,15 @@ class FmuResult:
         return self.outputs[name]
 
 
+def _record(sink: list[LogMessage], status: int, category: bytes | None, message: bytes | None) -> None:
+    label = _STATUS[status] if 0 <= status < len(_STATUS) else str(status)
+    sink.append(LogMessage(label, (category or b"").decode(errors="replace"), (message or b"").decode(errors="replace")))
+
+
 def _make_logger(sink: list[LogMessage]):
+    """An FMI 2.0 logger callback (its arguments) that records into ``sink``."""
     def log(_env: Any, _name: bytes, status: int, category: bytes, message: bytes) -> None:
-        label = _STATUS[status] if 0 <= status < len(_STATUS) else str(status)
-        sink.append(LogMessage(label, (category or b"").decode(errors="replace"), (message or b"").decode(errors="replace")))
+        _record(sink, status, category, message)
 
     return log
 
@@ -110,32 +116,62 @@ class FmuSession:
         if unknown:
             raise ValueError(f"unknown output(s) {unknown}; the FMU has {list(self.variables)}")
         self.output_names = tuple(outputs)
-        inputs = [v for v in self.model_description.modelVariables if v.causality == "input" and v.type == "Real"]
+        inputs = [v for v in self.model_description.modelVariables if v.causality == "input" and v.type in ("Real", "Float64")]
         self.input_names = tuple(v.name for v in inputs)
         self.input_starts = {v.name: float(v.start or 0.0) for v in inputs}
         self._tmp = tempfile.mkdtemp(prefix="gustfmu_")  # plain ASCII path (non-ASCII crashes instantiate)
         self._unzipdir = extract(str(self.path), unzipdir=self._tmp)
         self.messages: list[LogMessage] = []
-        self._callbacks = fmi2CallbackFunctions()
-        self._callbacks.logger = fmi2CallbackLoggerTYPE(_make_logger(self.messages))
-        self._callbacks.allocateMemory = fmi2CallbackAllocateMemoryTYPE(calloc)
-        self._callbacks.freeMemory = fmi2CallbackFreeMemoryTYPE(free)
         cs = self.model_description.coSimulation
-        self._fmu = FMU2Slave(
-            guid=self.model_description.guid,
-            unzipDirectory=self._unzipdir,
-            modelIdentifier=cs.modelIdentifier,
-            instanceName="gustfmu",
-        )
-        self._fmu.instantiate(callbacks=self._callbacks, loggingOn=True)
+        self.fmi_version = int(self.model_description.fmiVersion[0])
+        if self.fmi_version == 2:
+            self._callbacks = fmi2CallbackFunctions()
+            self._callbacks.logger = fmi2CallbackLoggerTYPE(_make_logger(self.messages))
+            self._callbacks.allocateMemory = fmi2CallbackAllocateMemoryTYPE(calloc)
+            self._callbacks.freeMemory = fmi2CallbackFreeMemoryTYPE(free)
+            self._fmu = FMU2Slave(guid=self.model_description.guid, unzipDirectory=self._unzipdir,
+                                  modelIdentifier=cs.modelIdentifier, instanceName="gustfmu")
+            self._fmu.instantiate(callbacks=self._callbacks, loggingOn=True)
+            self._get_real, self._set_real = self._fmu.getReal, self._fmu.setReal
+        else:
+            self._fmu = FMU3Slave(guid=self.model_description.guid, unzipDirectory=self._unzipdir,
+                                  modelIdentifier=cs.modelIdentifier, instanceName="gustfmu")
+            self._fmu.instantiate(loggingOn=True, logMessage=lambda _env, status, category, message:
+                                  _record(self.messages, status, category, message))
+            self._get_real, self._set_real = self._fmu.getFloat64, self._fmu.setFloat64
         self._fresh = True
         self._vr_outputs = [self.variables[n].valueReference for n in self.output_names]
 
     # ----------------------------------------------------------------- plumbing
     @property
-    def fmu(self) -> FMU2Slave:
-        """The underlying fmpy instance (for state get/set and other low-level calls)."""
+    def fmu(self) -> FMU2Slave | FMU3Slave:
+        """The underlying fmpy instance (for low-level calls)."""
         return self._fmu
+
+    def get_real(self, names: Iterable[str]) -> list[float]:
+        """Current values of Real (Float64) variables by name."""
+        return self._get_real([self.variables[n].valueReference for n in names])
+
+    # FMU state, the same calls for FMI 2.0 and 3.0
+    def get_state(self) -> Any:
+        """Save the FMU state (free it with :meth:`free_state`)."""
+        return self._fmu.getFMUstate() if self.fmi_version == 2 else self._fmu.getFMUState()
+
+    def set_state(self, state: Any) -> None:
+        """Restore a saved FMU state."""
+        self._fmu.setFMUstate(state) if self.fmi_version == 2 else self._fmu.setFMUState(state)
+
+    def free_state(self, state: Any) -> None:
+        """Free a saved FMU state."""
+        self._fmu.freeFMUstate(state) if self.fmi_version == 2 else self._fmu.freeFMUState(state)
+
+    def serialize_state(self, state: Any) -> bytes:
+        """A saved FMU state as bytes."""
+        return bytes(self._fmu.serializeFMUstate(state) if self.fmi_version == 2 else self._fmu.serializeFMUState(state))
+
+    def deserialize_state(self, blob: bytes) -> Any:
+        """A saved FMU state from :meth:`serialize_state`'s bytes (free it with :meth:`free_state`)."""
+        return self._fmu.deSerializeFMUstate(blob) if self.fmi_version == 2 else self._fmu.deserializeFMUState(blob)
 
     def _apply(self, start_values: dict[str, Any]) -> None:
         """Set parameters; a parameter frozen into the FMU (a constant) must equal its value."""
@@ -156,7 +192,7 @@ class FmuSession:
             if var.type == "Boolean":
                 self._fmu.setBoolean([var.valueReference], [bool(value)])
             else:
-                self._fmu.setReal([var.valueReference], [float(value)])
+                self._set_real([var.valueReference], [float(value)])
 
     def initialize(self, start_values: dict[str, Any] | None = None) -> None:
         """Reset (if used before), set parameters, initialise; raises FmuSimulationError on errors."""
@@ -165,8 +201,11 @@ class FmuSession:
         self._fresh = False
         self.messages.clear()
         self._apply(start_values or {})
-        self._fmu.setupExperiment(startTime=0.0)
-        self._fmu.enterInitializationMode()
+        if self.fmi_version == 2:
+            self._fmu.setupExperiment(startTime=0.0)
+            self._fmu.enterInitializationMode()
+        else:
+            self._fmu.enterInitializationMode(startTime=0.0)
         self._fmu.exitInitializationMode()
         errors = [m for m in self.messages if m.status in ("error", "fatal")]
         if errors:
@@ -174,7 +213,7 @@ class FmuSession:
 
     def outputs(self) -> list[float]:
         """Current values of the recorded outputs."""
-        return self._fmu.getReal(self._vr_outputs)
+        return self._get_real(self._vr_outputs)
 
     def _input_references(self, names: Iterable[str]) -> list[int]:
         unknown = [n for n in names if n not in self.input_names]
@@ -184,7 +223,7 @@ class FmuSession:
 
     def set_inputs(self, values: Mapping[str, float]) -> None:
         """Set inputs by name (outputs with direct feedthrough show them at once)."""
-        self._fmu.setReal(self._input_references(values), [float(v) for v in values.values()])
+        self._set_real(self._input_references(values), [float(v) for v in values.values()])
 
     def step(self, time: float, dt: float, inputs: Mapping[str, float] | None = None) -> None:
         """One communication step from ``time`` with ``inputs`` set first and held; raises FmuSimulationError."""
@@ -236,15 +275,15 @@ class FmuSession:
         self.initialize(start_values)
         out = np.empty((count + 1, len(self._vr_outputs)))
         out[0] = self.outputs()
-        fmu = self._fmu
+        do_step, set_real, get_real = self._fmu.doStep, self._set_real, self._get_real
         for k in range(count):
-            fmu.setReal(refs, u[k].tolist())
+            set_real(refs, u[k].tolist())
             try:
-                fmu.doStep(time[k], steps[k])
+                do_step(time[k], steps[k])
             except FMICallException as exc:
                 raise FmuSimulationError(f"step at t = {time[k]:.9g} s refused ({exc})", list(self.messages)) from None
-            out[k + 1] = fmu.getReal(self._vr_outputs)
-        fmu.terminate()
+            out[k + 1] = get_real(self._vr_outputs)
+        self._fmu.terminate()
         return FmuResult(time, dict(zip(self.output_names, out.T)), list(self.messages))
 
     def close(self) -> None:

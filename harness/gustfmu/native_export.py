@@ -1,16 +1,20 @@
-"""Export the section as a native FMU: C sources and a linux64 binary, no Python on the host.
+"""Export the section as a native FMU (FMI 2.0 or 3.0): C sources and binaries, no Python on the host.
 
 The C code (``fmu_src/gustfmu_native``) is a generic linear-system core with held
-inputs (``lti_core.c``) and the FMI 2.0 glue beside it (``fmi2_glue.c``); it holds no
-physics. At export time the physics package computes the state space of the chosen
-configuration, and this module writes it into the FMU as ``resources/lti_model.txt``.
-The model description, the documentation page and the reference files come from the
-contract (:mod:`gustfmu_contract`), frozen at the configuration's values: the native
-FMU lists the pythonfmu FMU's variables with their names, units, causalities and
-descriptions, except that its parameters are ``constant`` (a back-end fact, stated
-in the model description and the documentation page; ``fmi2SetReal`` refuses them).
-The binary depends only on the C sources, so it is compiled once per source version
-and cached; exporting another configuration only writes a new model file.
+inputs (``lti_core.c``) and the FMI glue beside it (``fmi2_glue.c``, ``fmi3_glue.c``);
+it holds no physics. At export time the physics package computes the state space of
+the chosen configuration, and this module writes it into the FMU as
+``resources/lti_model.txt``. The model description, the documentation page and the
+reference files come from the contract (:mod:`gustfmu_contract`), frozen at the
+configuration's values: the native FMU lists the pythonfmu FMU's variables with their
+names, units, causalities and descriptions, except that its parameters are
+``constant`` (a back-end fact, stated in the model description and the documentation
+page; setting them is refused).
+
+Every FMU carries a Linux binary and, cross-compiled with Debian's MinGW-w64, a Windows
+DLL that links its C runtime statically and imports only ``KERNEL32.dll`` and
+``msvcrt.dll``. The binaries depend only on the C sources, so each is compiled once per
+source version and cached; exporting another configuration only writes a new model file.
 """
 
 from __future__ import annotations
@@ -24,13 +28,14 @@ import subprocess
 import tempfile
 import uuid
 import zipfile
+from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
 
 import fmpy
 import gustfmu_native
-from gustfmu_contract import fmi2
+from gustfmu_contract import fmi2, fmi3
 from gustfmu_contract.crosscheck import reference_files
 from gustfmu_contract.documentation import documentation_page
 from gustfmu_contract.interface import FmuInterface
@@ -39,23 +44,53 @@ from gustfmu_physics.flutter import stability_warning
 from gustfmu_physics.model import SectionModel, build_model
 from gustfmu_physics.parameters import ModelOptions, SectionParameters
 
-__all__ = ["MODEL_IDENTIFIER", "DEFAULT_NATIVE_FMU", "native_binary", "native_model_file", "export_native", "native_fmu_for"]
+__all__ = [
+    "MODEL_IDENTIFIER", "DEFAULT_NATIVE_FMU", "FMI_VERSIONS", "PLATFORMS", "Platform", "native_binary",
+    "native_model_file", "export_native", "native_fmu_for",
+]
 
 MODEL_IDENTIFIER = "GustSectionNative"
 DEFAULT_NATIVE_FMU = Path("dist") / f"{MODEL_IDENTIFIER}.fmu"
-#: The FMI 2.0 headers the sources need, shipped inside the fmpy package.
+FMI_VERSIONS = (2, 3)
+#: The FMI headers the sources need, shipped inside the fmpy package.
 _FMI_C_CODE = Path(fmpy.__file__).parent / "c-code"
-_FMI2_HEADERS = ("fmi2Functions.h", "fmi2FunctionTypes.h", "fmi2TypesPlatform.h")
+_FMI_HEADERS = {
+    2: ("fmi2Functions.h", "fmi2FunctionTypes.h", "fmi2TypesPlatform.h"),
+    3: ("fmi3Functions.h", "fmi3FunctionTypes.h", "fmi3PlatformTypes.h"),
+}
 _FROZEN = "FROZEN at export: export again to change it"
 
 
-def _source_files() -> list[Path]:
-    """The FMU's ``sources/``: the core, the FMI 2.0 glue and the FMI 2.0 headers."""
-    return [*gustfmu_native.CORE_SOURCES, gustfmu_native.GLUE_SOURCES[2]] + [_FMI_C_CODE / n for n in _FMI2_HEADERS]
+@dataclass(frozen=True)
+class Platform:
+    """A binary platform: its folder names in FMI 2.0 and 3.0, the library suffix, the compiler."""
+
+    name: str
+    folders: dict[int, str]
+    suffix: str
+    compiler: tuple[str, ...]
+    package: str  # the Debian package of the compiler, for the error message
 
 
-def _c_files() -> list[str]:
-    return [p.name for p in _source_files() if p.suffix == ".c"]
+#: The platforms every native FMU has a binary for.
+PLATFORMS: dict[str, Platform] = {
+    "linux": Platform("linux", {2: "linux64", 3: "x86_64-linux"}, ".so", ("cc", "-fPIC"), "gcc"),
+    # MinGW-w64: the C runtime linked statically where it can be (libgcc), ANSI stdio so that
+    # messages print NaN as on Linux; the DLL imports KERNEL32.dll and msvcrt.dll only
+    "windows": Platform("windows", {2: "win64", 3: "x86_64-windows"}, ".dll",
+                        ("x86_64-w64-mingw32-gcc", "-static-libgcc", "-D__USE_MINGW_ANSI_STDIO=1"),
+                        "gcc-mingw-w64-x86-64-win32"),
+}
+
+
+def _source_files(fmi_version: int) -> list[Path]:
+    """The FMU's ``sources/``: the core, the glue of ``fmi_version`` and its FMI headers."""
+    return ([*gustfmu_native.CORE_SOURCES, gustfmu_native.GLUE_SOURCES[fmi_version]]
+            + [_FMI_C_CODE / n for n in _FMI_HEADERS[fmi_version]])
+
+
+def _c_files(fmi_version: int) -> list[str]:
+    return [p.name for p in _source_files(fmi_version) if p.suffix == ".c"]
 
 
 def _cache_dir() -> Path:
@@ -63,31 +98,45 @@ def _cache_dir() -> Path:
     return root / "gustfmu" / "native"
 
 
-def _source_digest() -> str:
-    h = hashlib.sha256()
-    for path in _source_files():
+def _source_digest(fmi_version: int) -> str:
+    h = hashlib.sha256(f"fmi{fmi_version}".encode())
+    for path in _source_files(fmi_version):
         h.update(path.name.encode() + b"\0" + path.read_bytes() + b"\0")
     return h.hexdigest()[:16]
 
 
-def native_binary(cache: Path | None = None) -> Path:
-    """The compiled linux64 library of the core and the FMI 2.0 glue (built once per source version).
+def compile_command(platform: Platform, sources: Path, c_files: list[str], target: Path) -> list[str]:
+    """The compiler call that builds ``target`` from ``c_files`` in the folder ``sources``."""
+    return [*platform.compiler, "-std=c99", "-shared", "-O2", "-Wall", "-Wextra", "-Werror", "-pedantic",
+            f"-I{sources}", *[str(sources / name) for name in c_files], "-o", str(target), "-lm"]
 
-    ``cc -shared -fPIC -O2`` with all warnings as errors; it needs only libc and libm.
-    The compiler's output is shown only when the build fails.
+
+def native_binary(fmi_version: int = 2, platform: str = "linux", cache: Path | None = None) -> Path:
+    """The compiled library of the core and the glue of ``fmi_version`` for ``platform``.
+
+    Built once per source version and cached, with all warnings as errors. The
+    compiler's output is shown only when the build fails.
+
+    Raises
+    ------
+    RuntimeError
+        If the compiler is missing (the message names its Debian package) or fails.
     """
+    target_platform = PLATFORMS[platform]
     cache = _cache_dir() if cache is None else Path(cache)
-    target = cache / f"{MODEL_IDENTIFIER}-{_source_digest()}.so"
+    target = cache / f"{MODEL_IDENTIFIER}-fmi{fmi_version}-{platform}-{_source_digest(fmi_version)}{target_platform.suffix}"
     if target.is_file():
         return target
+    if shutil.which(target_platform.compiler[0]) is None:
+        raise RuntimeError(f"the {platform} binary needs the compiler {target_platform.compiler[0]} "
+                           f"(Debian package {target_platform.package}); it is not on PATH")
     cache.mkdir(parents=True, exist_ok=True)
     with tempfile.TemporaryDirectory(prefix="gustfmu_native_", dir=cache) as tmp:
         sources = Path(tmp)
-        for path in _source_files():
+        for path in _source_files(fmi_version):
             shutil.copy2(path, sources / path.name)
-        built = sources / f"{MODEL_IDENTIFIER}.so"
-        command = ["cc", "-std=c99", "-shared", "-fPIC", "-O2", "-Wall", "-Wextra", "-Werror", "-pedantic",
-                   f"-I{sources}", *[str(sources / name) for name in _c_files()], "-o", str(built), "-lm"]
+        built = sources / f"{MODEL_IDENTIFIER}{target_platform.suffix}"
+        command = compile_command(target_platform, sources, _c_files(fmi_version), built)
         proc = subprocess.run(command, capture_output=True, text=True)
         if proc.returncode != 0:
             raise RuntimeError(f"building the native FMU failed ({' '.join(command)}):\n{proc.stdout}{proc.stderr}")
@@ -135,22 +184,37 @@ def _summary(params: SectionParameters, options: ModelOptions) -> str:
     return f"{values}; hinge_gust_moment={options.hinge_gust_moment}; gust_moment_sign={options.gust_moment_sign}"
 
 
-def _documentation(interface: FmuInterface, summary: str) -> str:
-    c_files = " ".join(f"sources/{name}" for name in _c_files())
+def _documentation(interface: FmuInterface, summary: str, fmi_version: int, platforms: tuple[str, ...]) -> str:
+    c_files = " ".join(f"sources/{name}" for name in _c_files(fmi_version))
     sections = {
         "FROZEN configuration": f"""<p>The parameters are constants, not tunable parameters: to change one,
 export again (<code>gustfmu export-native --set NAME=VALUE</code>). {html.escape(summary)}</p>""",
-        "The C code": """<p>A generic core, <code>lti_core.c</code> (a linear system with held inputs, advanced
-exactly with a [6/6] Pade matrix exponential; no physics), and the FMI 2.0 glue <code>fmi2_glue.c</code>
-beside it. The state space of the configuration above was computed by the gustfmu physics package at
-export and is stored in <code>resources/lti_model.txt</code>.</p>""",
+        "The C code": f"""<p>A generic core, <code>lti_core.c</code> (a linear system with held inputs, advanced
+exactly with a [6/6] Pade matrix exponential; no physics, no FMI), and the FMI {fmi_version}.0 glue
+<code>{gustfmu_native.GLUE_SOURCES[fmi_version].name}</code> beside it. The state space of the configuration above
+was computed by the gustfmu physics package at export and is stored in <code>resources/lti_model.txt</code>.</p>""",
         "Building on another platform": f"""<p><code>cc -std=c99 -shared -fPIC -O2 -Isources {c_files}
--o {MODEL_IDENTIFIER}.so -lm</code> (the FMI 2.0 headers are in <code>sources/</code>).</p>""",
+-o {MODEL_IDENTIFIER}.so -lm</code> (the FMI {fmi_version}.0 headers are in <code>sources/</code>{
+", which also holds <code>buildDescription.xml</code>" if fmi_version == 3 else ""}).</p>""",
     }
-    text = ("The native (C) export of <code>gustfmu export-native</code>: C sources and a binary that need only "
-            "libc and libm, no Python on the host. Its variables are those of the pythonfmu FMU "
-            "<code>GustSection</code> (names, units, descriptions, sign conventions), with the parameters frozen.")
-    return documentation_page(interface, text, sections, "linux64 (libc and libm only)", MODEL_IDENTIFIER)
+    text = (f"The native (C) export of <code>gustfmu export-native</code>, FMI {fmi_version}.0 co-simulation: C sources "
+            "and binaries that need only the C runtime, no Python on the host. Its variables are those of the "
+            "pythonfmu FMU <code>GustSection</code> (names, units, descriptions, sign conventions), with the "
+            "parameters frozen.")
+    listed = {"linux": "Linux x86_64 (needs libc and libm only)",
+              "windows": "Windows x86_64 (a MinGW-w64 DLL importing only KERNEL32.dll and msvcrt.dll)"}
+    where = "; ".join(f"<code>binaries/{PLATFORMS[p].folders[fmi_version]}</code>: {listed[p]}" for p in platforms)
+    return documentation_page(interface, text, sections, where, MODEL_IDENTIFIER)
+
+
+_CAPABILITIES = {
+    2: {"needsExecutionTool": "false", "canHandleVariableCommunicationStepSize": "true", "canInterpolateInputs": "false",
+        "canBeInstantiatedOnlyOncePerProcess": "false", "canNotUseMemoryManagementFunctions": "false",
+        "canGetAndSetFMUstate": "true", "canSerializeFMUstate": "true"},
+    3: {"needsExecutionTool": "false", "canHandleVariableCommunicationStepSize": "true",
+        "canBeInstantiatedOnlyOncePerProcess": "false", "canGetAndSetFMUState": "true", "canSerializeFMUState": "true",
+        "providesIntermediateUpdate": "false", "canReturnEarlyAfterIntermediateUpdate": "false", "hasEventMode": "false"},
+}
 
 
 def export_native(
@@ -158,6 +222,8 @@ def export_native(
     options: ModelOptions | None = None,
     out: str | Path = DEFAULT_NATIVE_FMU,
     cache: Path | None = None,
+    fmi_version: int = 2,
+    platforms: tuple[str, ...] = tuple(PLATFORMS),
 ) -> Path:
     """Write the native FMU of one configuration (atomically).
 
@@ -169,7 +235,10 @@ def export_native(
         3-DOF only; ``hinge_gust_moment`` and ``gust_moment_sign`` are frozen too.
     out : path
     cache : path, optional
-        Where the compiled binary is kept (default ``~/.cache/gustfmu/native``).
+        Where the compiled binaries are kept (default ``~/.cache/gustfmu/native``).
+    fmi_version : {2, 3}
+    platforms : tuple of str
+        Keys of :data:`PLATFORMS` to ship binaries for (default all: Linux and Windows).
 
     Returns
     -------
@@ -177,31 +246,28 @@ def export_native(
     """
     params = SectionParameters() if params is None else params
     options = ModelOptions() if options is None else options
+    if fmi_version not in FMI_VERSIONS:
+        raise ValueError(f"`fmi_version` = {fmi_version!r} is not allowed: it must be 2 or 3")
+    unknown = [p for p in platforms if p not in PLATFORMS]
+    if unknown or not platforms:
+        raise ValueError(f"`platforms` = {platforms!r}: each must be one of {', '.join(PLATFORMS)}, at least one")
     if options.dof != 3:
         raise ValueError("`dof` = 2 is not exported: the FMU's outputs include beta and M_beta")
     model = build_model(params, options)
     summary = _summary(params, options)
-    guid = "{" + str(uuid.uuid5(uuid.NAMESPACE_URL, "gustfmu-native:" + _source_digest() + ":" + summary)) + "}"
+    token = "{" + str(uuid.uuid5(uuid.NAMESPACE_URL, f"gustfmu-native:{_source_digest(fmi_version)}:{summary}")) + "}"
     interface = section_interface(model)
     frozen = interface.frozen(fmu_start_values(params, options), _FROZEN)
     frozen = dataclasses.replace(frozen, model_name=MODEL_IDENTIFIER, description=(
         f"{interface.description}. Native (C) export, FROZEN configuration: {summary}"))
-    binary = native_binary(cache)
-    description = fmi2.model_description(
-        frozen,
-        header={"guid": guid, "generationTool": "gustfmu export-native"},
-        cosimulation={
-            "modelIdentifier": MODEL_IDENTIFIER,
-            "needsExecutionTool": "false",
-            "canHandleVariableCommunicationStepSize": "true",
-            "canInterpolateInputs": "false",
-            "canBeInstantiatedOnlyOncePerProcess": "false",
-            "canNotUseMemoryManagementFunctions": "false",
-            "canGetAndSetFMUstate": "true",
-            "canSerializeFMUstate": "true",
-        },
-        source_files=_c_files(),
-    )
+    binaries = {p: native_binary(fmi_version, p, cache) for p in platforms}
+    cosimulation = {"modelIdentifier": MODEL_IDENTIFIER, **_CAPABILITIES[fmi_version]}
+    if fmi_version == 2:
+        description = fmi2.model_description(frozen, {"guid": token, "generationTool": "gustfmu export-native"},
+                                             cosimulation, source_files=_c_files(2))
+    else:
+        description = fmi3.model_description(frozen, {"instantiationToken": token,
+                                                      "generationTool": "gustfmu export-native"}, cosimulation)
     out = Path(out)
     out.parent.mkdir(parents=True, exist_ok=True)
     fd, staged = tempfile.mkstemp(prefix=f".{out.name}.", dir=out.parent)
@@ -209,11 +275,16 @@ def export_native(
     try:
         with zipfile.ZipFile(staged, "w", zipfile.ZIP_DEFLATED) as z:
             z.writestr("modelDescription.xml", fmi2.to_bytes(description))
-            z.write(binary, f"binaries/linux64/{MODEL_IDENTIFIER}.so")
-            for path in _source_files():
+            for platform, binary in binaries.items():
+                target = PLATFORMS[platform]
+                z.write(binary, f"binaries/{target.folders[fmi_version]}/{MODEL_IDENTIFIER}{target.suffix}")
+            for path in _source_files(fmi_version):
                 z.write(path, f"sources/{path.name}")
-            z.writestr("resources/lti_model.txt", native_model_file(model, frozen, guid, stability_warning(params)))
-            z.writestr("documentation/index.html", _documentation(frozen, summary))
+            if fmi_version == 3:
+                z.writestr("sources/buildDescription.xml",
+                           fmi2.to_bytes(fmi3.build_description(MODEL_IDENTIFIER, _c_files(3))))
+            z.writestr("resources/lti_model.txt", native_model_file(model, frozen, token, stability_warning(params)))
+            z.writestr("documentation/index.html", _documentation(frozen, summary, fmi_version, tuple(binaries)))
             for name, text in reference_files(model, MODEL_IDENTIFIER).items():
                 z.writestr(f"documentation/{name}", text)
         os.replace(staged, out)
@@ -224,7 +295,7 @@ def export_native(
 
 
 def native_fmu_for(params: SectionParameters, options: ModelOptions, folder: Path) -> Path:
-    """The native FMU of a configuration in ``folder``, exported unless it is there already."""
-    key = hashlib.sha256((_source_digest() + _summary(params, options)).encode()).hexdigest()[:16]
+    """The native FMI 2.0 FMU (Linux binary) of a configuration in ``folder``, exported unless it is there."""
+    key = hashlib.sha256((_source_digest(2) + _summary(params, options)).encode()).hexdigest()[:16]
     path = Path(folder) / f"{MODEL_IDENTIFIER}-{key}.fmu"
-    return path if path.is_file() else export_native(params, options, path)
+    return path if path.is_file() else export_native(params, options, path, platforms=("linux",))

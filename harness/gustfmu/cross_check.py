@@ -1,0 +1,93 @@
+"""The FMI cross-check tree of every FMU the project makes (``gustfmu cross-check -o DIR``).
+
+The layout of the FMI cross-check repository::
+
+    DIR/fmus/<FMI version>/cs/<platform>/gustfmu/<tool version>/<Model>/
+        <Model>.fmu  <Model>_in.csv  <Model>_ref.csv  <Model>_ref.opt  README.md
+
+with one entry for the pythonfmu FMU (FMI 2.0, linux64) and for the native FMU in FMI 2.0
+(linux64, win64) and FMI 3.0 (x86_64-linux, x86_64-windows). The reference files are the
+ones each FMU carries in ``documentation/`` (the contract's reference experiment through
+the physics package's exact stepping).
+"""
+
+from __future__ import annotations
+
+import shutil
+import tempfile
+import zipfile
+from dataclasses import dataclass
+from importlib import metadata
+from pathlib import Path
+
+from .fmu_build import MODEL_IDENTIFIER as PYTHON_MODEL, build_fmu
+from .native_export import MODEL_IDENTIFIER as NATIVE_MODEL, PLATFORMS, export_native
+
+__all__ = ["CrossCheckEntry", "write_cross_check_tree"]
+
+TOOL = "gustfmu"
+
+
+@dataclass(frozen=True)
+class CrossCheckEntry:
+    """One FMU of the tree."""
+
+    fmi_version: str
+    platform: str
+    model: str
+    folder: Path
+
+
+_README = """# {model}: {title}
+
+A typical airfoil section with a control surface in a vertical gust (plunge h, pitch alpha,
+control surface beta), with Theodorsen aerodynamics through R.T. Jones' Wagner and the Kussner
+lags, after "Worst-Case Gust-Response Analysis for Typical Airfoil Section with Control
+Surface". Inputs: the gust velocity `w_G` [m/s] and the commanded control-surface angle
+`beta_c` [rad], both held over each communication step (the FMU does not interpolate inputs).
+
+FMI {fmi_version} co-simulation, {platform}. {needs}
+
+Reference: a 1-cos gust of 1 m/s over 0.5 s from t = 0.1 s, then a 1-cos command of 0.02 rad
+over 0.3 s from t = 1 s, at a communication step of 1 ms, computed by the model's own exact
+stepping (held inputs, matrix exponential); `{model}_in.csv` holds the inputs, each held from
+its time to the next. Made by {tool} {version}.
+"""
+
+
+def _entry(out: Path, fmu: Path, fmi_version: str, platform: str, title: str, needs: str) -> CrossCheckEntry:
+    model = fmu.stem
+    folder = out / "fmus" / fmi_version / "cs" / platform / TOOL / metadata.version("gustfmu") / model
+    folder.mkdir(parents=True, exist_ok=True)
+    shutil.copy2(fmu, folder / f"{model}.fmu")
+    with zipfile.ZipFile(fmu) as z:
+        for suffix in ("_in.csv", "_ref.csv", "_ref.opt"):
+            (folder / f"{model}{suffix}").write_bytes(z.read(f"documentation/{model}{suffix}"))
+    (folder / "README.md").write_text(_README.format(model=model, title=title, fmi_version=fmi_version,
+                                                     platform=platform, needs=needs, tool=TOOL,
+                                                     version=metadata.version("gustfmu")))
+    return CrossCheckEntry(fmi_version, platform, model, folder)
+
+
+def write_cross_check_tree(out: str | Path, cache: Path | None = None) -> list[CrossCheckEntry]:
+    """Build every FMU and write the cross-check tree under ``out``; returns its entries.
+
+    Parameters
+    ----------
+    out : path
+    cache : path, optional
+        Where the native binaries are compiled (default ``~/.cache/gustfmu/native``).
+    """
+    out = Path(out)
+    entries = []
+    with tempfile.TemporaryDirectory(prefix="gustfmu_xc_") as tmp:
+        tmp = Path(tmp)
+        python_fmu = build_fmu(tmp / "python" / f"{PYTHON_MODEL}.fmu")
+        entries.append(_entry(out, python_fmu, "2.0", "linux64", "the pythonfmu FMU",
+                              "It needs Python 3.11 with numpy and scipy in the host's process."))
+        for version in (2, 3):
+            fmu = export_native(out=tmp / f"native{version}" / f"{NATIVE_MODEL}.fmu", cache=cache, fmi_version=version)
+            for platform in PLATFORMS.values():
+                entries.append(_entry(out, fmu, f"{version}.0", platform.folders[version], "the native (C) FMU",
+                                      "It needs no Python: C binaries for Linux and Windows, and their sources."))
+    return entries

@@ -1,0 +1,197 @@
+"""The native FMU on every host: FMI 2.0 and 3.0, Linux and Windows binaries, the Windows DLL
+run under Wine, and binaries rebuilt from the FMU's own sources.
+
+The tools come from Debian's packages that ``.ci/run`` installs (MinGW-w64, Wine, binutils);
+none of these tests is skipped when one is missing: they fail and say which.
+"""
+
+from __future__ import annotations
+
+import os
+import re
+import shutil
+import subprocess
+import zipfile
+from pathlib import Path
+
+import numpy as np
+import pytest
+from fmpy import read_model_description
+from fmpy.model_description import read_build_description
+
+from gustfmu.fmu_run import FmuSession, simulate_fmu_checked
+from gustfmu.native_export import MODEL_IDENTIFIER, PLATFORMS, compile_command
+from tests.helpers import ALL_OUTPUTS, rel
+
+SCRIPTS = Path(__file__).parent / "scripts"
+FMI_C_CODE = Path(__import__("fmpy").__file__).parent / "c-code"
+WINE = "/usr/lib/wine/wine64"
+FIRST_OUTPUT = 2  # the value reference of h: the inputs w_G and beta_c come first
+
+
+def _tool(name: str) -> str:
+    path = shutil.which(name) or (name if Path(name).is_file() else None)
+    assert path, f"{name} is missing: .ci/run installs it from Debian's packages"
+    return path
+
+
+@pytest.fixture(scope="module")
+def fmus(native_fmu, native_fmi3_fmu) -> dict[int, Path]:
+    return {2: native_fmu, 3: native_fmi3_fmu}
+
+
+def _binary(fmu: Path, version: int, platform: str, folder: Path) -> Path:
+    target = PLATFORMS[platform]
+    name = f"binaries/{target.folders[version]}/{MODEL_IDENTIFIER}{target.suffix}"
+    with zipfile.ZipFile(fmu) as z:
+        z.extract(name, folder)
+    return folder / name
+
+
+def _required_functions(version: int) -> set[str]:
+    """The functions FMI requires of a co-simulation FMU, from the standard's own header."""
+    text = (FMI_C_CODE / f"fmi{version}Functions.h").read_text()
+    if version == 2:  # the common and the co-simulation functions, not model exchange's
+        body = text[text.rindex("Common Functions"):]
+        body = body[: body.index("Functions for FMI2 for Model Exchange")] + \
+            body[body.index("Functions for FMI2 for Co-Simulation"):]
+    else:  # FMI 3.0: every function of the API is exported (those of other interfaces refuse)
+        body = text
+    return set(re.findall(rf"FMI{version}_Export\s+\w+TYPE\s+(\w+);", body))
+
+
+@pytest.mark.parametrize("version", [2, 3])
+def test_windows_dll_exports_fmi_and_imports_only_system_dlls(fmus, version, tmp_path):
+    dll = _binary(fmus[version], version, "windows", tmp_path)
+    dump = subprocess.run([_tool("x86_64-w64-mingw32-objdump"), "-p", str(dll)], capture_output=True, text=True,
+                          check=True).stdout
+    imports = set(re.findall(r"DLL Name: (\S+)", dump))
+    assert imports == {"KERNEL32.dll", "msvcrt.dll"}
+    table = dump[dump.index("[Ordinal/Name Pointer] Table"):]
+    exported = set(re.findall(r"\]\s+(fmi\w+)", table))
+    required = _required_functions(version)
+    assert len(required) == (34 if version == 2 else 75)  # 25 common + 9 co-simulation; all of FMI 3.0
+    assert required <= exported, sorted(required - exported)
+
+
+@pytest.mark.parametrize("version", [2, 3])
+def test_linux_binary_exports_fmi_and_needs_only_libc_and_libm(fmus, version, tmp_path):
+    so = _binary(fmus[version], version, "linux", tmp_path)
+    symbols = subprocess.run(["nm", "-D", "--defined-only", str(so)], capture_output=True, text=True, check=True).stdout
+    assert _required_functions(version) <= set(re.findall(r" T (fmi\w+)", symbols))
+    dynamic = subprocess.run(["readelf", "-d", str(so)], capture_output=True, text=True, check=True).stdout
+    assert sorted(re.findall(r"\(NEEDED\)\s+Shared library: \[(.+?)\]", dynamic)) == ["libc.so.6", "libm.so.6"]
+
+
+def _inputs(n: int, seed: int) -> tuple[np.ndarray, dict[str, np.ndarray]]:
+    rng = np.random.default_rng(seed)
+    steps = rng.uniform(0.5e-3, 2e-3, n)  # variable communication steps
+    return steps, {"w_G": rng.normal(size=n), "beta_c": 0.02 * rng.normal(size=n)}
+
+
+def _host_run(host: list[str], version: int, library: str, resources: str, token: str, table: Path) -> np.ndarray:
+    proc = subprocess.run([*host, str(version), library, resources, token, str(FIRST_OUTPUT), str(len(ALL_OUTPUTS)),
+                           str(table)], capture_output=True, text=True, timeout=600,
+                          env=dict(os.environ, WINEDEBUG="-all"))
+    assert proc.returncode == 0, proc.stderr[-3000:]
+    return np.loadtxt(proc.stdout.splitlines(), delimiter=",")
+
+
+@pytest.fixture(scope="module")
+def hosts(tmp_path_factory) -> dict[str, list[str]]:
+    """The same small FMI host (tests/scripts/fmi_host.c), built for Linux and for Windows."""
+    folder = tmp_path_factory.mktemp("hosts")
+    source = SCRIPTS / "fmi_host.c"
+    linux, windows = folder / "fmi_host", folder / "fmi_host.exe"
+    subprocess.run(["cc", "-std=c99", "-O1", f"-I{FMI_C_CODE}", str(source), "-o", str(linux), "-ldl"],
+                   check=True, capture_output=True)
+    subprocess.run([_tool("x86_64-w64-mingw32-gcc"), "-std=c99", "-O1", "-static-libgcc", "-D__USE_MINGW_ANSI_STDIO=1",
+                    f"-I{FMI_C_CODE}", str(source), "-o", str(windows)], check=True, capture_output=True)
+    os.environ.setdefault("WINEPREFIX", str(tmp_path_factory.mktemp("wine")))  # a fresh prefix, made on first use
+    return {"linux": [str(linux)], "windows": [_tool(WINE), str(windows)]}
+
+
+@pytest.mark.parametrize("version", [2, 3])
+def test_windows_dll_under_wine_equals_the_linux_binary(fmus, hosts, version, tmp_path):
+    """The DLL really runs: a Windows FMI host (MinGW-w64) under Wine against the DLL, and the
+    same host built for Linux against the .so, on the same inputs (hexadecimal floats, which
+    every C runtime reads to the same bits)."""
+    unzipped = tmp_path / "fmu"
+    zipfile.ZipFile(fmus[version]).extractall(unzipped)
+    md = read_model_description(str(fmus[version]))
+    token = md.guid
+    steps, inputs = _inputs(1500, seed=version)
+    table = tmp_path / "inputs.csv"
+    table.write_text("".join(f"{float(h).hex()},{float(w).hex()},{float(b).hex()}\n"
+                             for h, w, b in zip(steps, inputs["w_G"], inputs["beta_c"])))
+    folders = {p: PLATFORMS[p].folders[version] for p in PLATFORMS}
+    resources = {"linux": f"file://{unzipped}/resources" if version == 2 else f"{unzipped}/resources/",
+                 "windows": f"file:///Z:{unzipped}/resources" if version == 2 else f"Z:{unzipped}/resources/".replace("/", "\\")}
+    library = {"linux": str(unzipped / "binaries" / folders["linux"] / f"{MODEL_IDENTIFIER}.so"),
+               "windows": "Z:" + str(unzipped / "binaries" / folders["windows"] / f"{MODEL_IDENTIFIER}.dll").replace("/", "\\")}
+    linux = _host_run(hosts["linux"], version, library["linux"], resources["linux"], token, table)
+    windows = _host_run(hosts["windows"], version, library["windows"], resources["windows"], token, table)
+    assert linux.shape == windows.shape == (1501, len(ALL_OUTPUTS))
+    assert rel(windows, linux) <= 1e-12  # measured: 0, bit for bit
+    # and the Linux host agrees with fmpy
+    with FmuSession(fmus[version], outputs=ALL_OUTPUTS) as session:
+        result = session.simulate(inputs, steps)
+    assert rel(np.column_stack([result[n] for n in ALL_OUTPUTS]), linux) <= 1e-12
+
+
+def test_fmi3_equals_fmi2_under_fmpy(fmus):
+    t = np.arange(3001) * 1e-3
+    _, inputs = _inputs(t.size, seed=7)
+    two = simulate_fmu_checked(fmus[2], t, inputs, outputs=ALL_OUTPUTS)
+    three = simulate_fmu_checked(fmus[3], t, inputs, outputs=ALL_OUTPUTS)
+    for name in ALL_OUTPUTS:
+        assert rel(three[name], two[name]) <= 1e-12, name  # measured: 0
+
+
+def _build_files(fmu: Path, version: int) -> list[str]:
+    """The C files a build from the FMU's sources compiles: the model description's (2.0) or
+    ``sources/buildDescription.xml``'s (3.0, validated against the standard's schema)."""
+    if version == 2:
+        configurations = read_model_description(str(fmu)).buildConfigurations
+    else:
+        configurations = read_build_description(str(fmu), validate=True)
+    assert [c.modelIdentifier for c in configurations] in (([MODEL_IDENTIFIER],) if version == 3 else ([None], [MODEL_IDENTIFIER]))
+    return configurations[0].sourceFileSets[0].sourceFiles
+
+
+@pytest.mark.parametrize("version", [2, 3])
+def test_the_fmus_own_sources_build_the_same_fmu(fmus, version, tmp_path):
+    """Only the FMU's sources/, in a clean folder: the rebuilt binary gives the same results."""
+    fmu = fmus[version]
+    sources = tmp_path / "clean"
+    with zipfile.ZipFile(fmu) as z:
+        for name in z.namelist():
+            if name.startswith("sources/"):
+                target = sources / Path(name).name
+                target.parent.mkdir(parents=True, exist_ok=True)
+                target.write_bytes(z.read(name))
+    files = _build_files(fmu, version)
+    assert files == ["lti_core.c", f"fmi{version}_glue.c"]
+    built = tmp_path / f"{MODEL_IDENTIFIER}.so"
+    proc = subprocess.run(compile_command(PLATFORMS["linux"], sources, files, built), capture_output=True, text=True)
+    assert proc.returncode == 0, proc.stderr
+    rebuilt = tmp_path / "rebuilt.fmu"
+    binary = f"binaries/{PLATFORMS['linux'].folders[version]}/{MODEL_IDENTIFIER}.so"
+    with zipfile.ZipFile(fmu) as zin, zipfile.ZipFile(rebuilt, "w") as zout:
+        for item in zin.infolist():
+            zout.writestr(item, built.read_bytes() if item.filename == binary else zin.read(item.filename))
+    steps, inputs = _inputs(1000, seed=11)
+    with FmuSession(fmu, outputs=ALL_OUTPUTS) as a, FmuSession(rebuilt, outputs=ALL_OUTPUTS) as b:
+        ra, rb = a.simulate(inputs, steps), b.simulate(inputs, steps)
+    for name in ALL_OUTPUTS:
+        assert rel(rb[name], ra[name]) <= 1e-12, name
+
+
+def test_a_missing_cross_compiler_is_named(tmp_path, monkeypatch):
+    from gustfmu.native_export import export_native
+
+    monkeypatch.setenv("PATH", str(tmp_path))  # no compiler at all
+    with pytest.raises(RuntimeError, match=r"needs the compiler x86_64-w64-mingw32-gcc \(Debian package "
+                                           r"gcc-mingw-w64-x86-64-win32\)"):
+        export_native(out=tmp_path / "x.fmu", cache=tmp_path / "cache", platforms=("windows",))
+    assert not (tmp_path / "x.fmu").exists()
