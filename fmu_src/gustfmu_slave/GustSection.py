@@ -108,6 +108,7 @@ class GustSection(Fmi2Slave):
         # Two buffers [x; u; y] that the step matrix maps into each other; _cur is the
         # one holding the current communication point, whose y saw the inputs _held.
         self._bufs = (np.zeros(self._m), np.zeros(self._m))
+        self._heads = self._tails = self._bufs  # views: [x; w_G] (the product's operand) and y
         self._cur = 0
         self._held = list(self._u)
         self._feed: list[tuple[int, list[int], list[float]]] = []  # (input, output rows, their entries of D)
@@ -173,7 +174,7 @@ class GustSection(Fmi2Slave):
         if not n:
             self._stale = False
             return
-        values = self._bufs[self._cur][n + m :].tolist()
+        values = self._tails[self._cur].tolist()
         u, held = self._u, self._held
         if u != held:
             for j, rows, column in self._feed:
@@ -206,6 +207,8 @@ class GustSection(Fmi2Slave):
         n = self._n = model.n_states
         size = n + self._m + model.n_outputs
         self._bufs = (np.zeros(size), np.zeros(size))  # at rest: x = 0, u = 0, y = 0
+        self._heads = tuple(b[: n + 1] for b in self._bufs)
+        self._tails = tuple(b[n + self._m :] for b in self._bufs)
         self._cur = 0
         self._held = [0.0] * self._m
         self._feed = [(j, rows.tolist(), model.D[rows, j].tolist())
@@ -239,18 +242,20 @@ class GustSection(Fmi2Slave):
             if not (self._ready and self._inputs_finite and step_size == self._dt):
                 if not self._check_step(current_time, step_size):
                     return False
-            c = self._cur
-            n = self._n
-            self._bufs[c][n : n + self._m] = self._u
-            self._held = self._u.copy()
-            c = self._cur = 1 - c
+            u = self._u
+            head = self._heads[self._cur]
+            head[-1] = u[0]
+            self._held = u.copy()
+            c = self._cur = 1 - self._cur
             # the product with [x; w_G], then each further input's column where it is not zero:
-            # with beta_c = 0 the arithmetic is the gust-only FMU's, to the last bit
+            # with beta_c = 0 the arithmetic is the gust-only FMU's, to the last bit (the held
+            # inputs' rows of the product give 0 for them, then their columns add them)
             out = self._bufs[c]
-            np.dot(self._M, self._bufs[1 - c][: n + 1], out=out)
-            for column, value in zip(self._M_inputs, self._u[1:]):
-                if value != 0.0:
-                    out += column * value
+            np.dot(self._M, head, out=out)
+            if any(u[1:]):
+                for column, value in zip(self._M_inputs, u[1:]):
+                    if value != 0.0:
+                        out += column * value
             self._stale = True
             return True
         except Exception:  # never let an exception reach the binary
