@@ -56,10 +56,27 @@ def test_build_is_repeatable_and_stale_builds_are_rebuilt(built_fmu, tmp_path):
 
     assert description(other) == description(built_fmu)
     assert built_digest(other) == source_digest()
-    stale = tmp_path / "stale.fmu"
-    stale.write_bytes(b"not an fmu")
-    assert built_digest(stale) is None
+    stale = tmp_path / "stale.fmu"  # a stamped build of other sources: rebuilt
+    with zipfile.ZipFile(other) as zin, zipfile.ZipFile(stale, "w") as zout:
+        for item in zin.infolist():
+            data = zin.read(item.filename)
+            zout.writestr(item, b'{"source_digest": "0"}' if item.filename == "resources/gustfmu_build.json" else data)
+    assert built_digest(stale) == "0"
     assert built_digest(ensure_fmu(stale)) == source_digest()
+    assert built_digest(ensure_fmu(tmp_path / "missing.fmu")) == source_digest()
+
+
+def test_fmus_the_project_did_not_build_are_never_overwritten(tmp_path, native_fmu):
+    """Only the project's own stamped builds are rebuilt: another FMU is used as it is, and a
+    file that is no FMU is refused and left alone."""
+    foreign = tmp_path / "N.fmu"
+    foreign.write_bytes(native_fmu.read_bytes())
+    assert ensure_fmu(foreign) == foreign and foreign.read_bytes() == native_fmu.read_bytes()
+    junk = tmp_path / "notes.fmu"
+    junk.write_bytes(b"not an fmu")
+    with pytest.raises(ValueError, match="notes.fmu exists and is not an FMU: it is not overwritten"):
+        ensure_fmu(junk)
+    assert junk.read_bytes() == b"not an fmu"
 
 
 # ---------------------------------------------------------- tunable parameters

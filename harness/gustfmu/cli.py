@@ -371,6 +371,44 @@ def _cmd_export_native(args: argparse.Namespace) -> int:
     return 0
 
 
+def _cmd_loads(args: argparse.Namespace) -> int:
+    from .fmu_run import FmuSession
+    from .loads import LOAD_OUTPUTS, flight_point, run_loads
+    from gustfmu_physics.regulations import H_RANGE
+
+    if args.H_points < 2:
+        raise UsageError(f"--H-points {args.H_points!r} must be >= 2")
+    low, high = (args.H_min, args.H_max)
+    if not (H_RANGE[0] <= low < high <= H_RANGE[1]):
+        raise UsageError(f"the H grid [{low:g}, {high:g}] m must lie within CS-25.341(a)(3)'s "
+                         f"[{H_RANGE[0]:g}, {H_RANGE[1]:g}] m, with --H-min < --H-max")
+    settings = parse_settings(args.set)
+    apply_settings(settings)  # validates the names and values
+    point = flight_point(settings, args.altitude, args.Fg, args.Zmo, args.R1, args.R2, args.at_VD, _options(args))
+
+    def say(message: str) -> None:
+        print(f"gustfmu loads: {message}", file=sys.stderr, flush=True)
+
+    with FmuSession(_fmu_path(args), outputs=LOAD_OUTPUTS) as session:
+        result = run_loads(point, session, np.linspace(low, high, args.H_points), args.step, progress=say)
+    out = result.to_json()
+    if args.out:
+        from .loads_report import write_loads
+
+        written = write_loads(result, args.out)
+        say(f"wrote {', '.join(p.name for p in written)} in {args.out}")
+    if args.json:
+        print(json.dumps(out))
+    else:
+        print(f"design gust loads at {point.altitude:g} m (rho {point.params.rho:.5g}, U {point.params.U:g} m/s TAS, "
+              f"F_g {point.F_g:.4g}); U_sigma {out['continuous']['U_sigma']:.4g} m/s:")
+        print(f"  {'output':8s} {'discrete max':>14s} {'H [m]':>8s} {'U_sigma A_bar':>14s}")
+        for y in LOAD_OUTPUTS:
+            o = out["discrete"]["outputs"][y]
+            print(f"  {y:8s} {o['max']:14.6g} {o['H_max']:8.2f} {out['continuous']['design'][y]:14.6g}")
+    return 0
+
+
 def _cmd_cross_check(args: argparse.Namespace) -> int:
     from .cross_check import write_cross_check_tree
 
@@ -456,6 +494,24 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--fmi-version", type=int, choices=(2, 3), default=2, help="FMI 2.0 (default) or 3.0")
     p.add_argument("--no-windows", action="store_true", help="leave out the Windows DLL (no MinGW-w64 cross compiler)")
     p.set_defaults(func=_cmd_export_native)
+
+    p = sub.add_parser("loads", help="design gust loads (CS-25.341): discrete gusts, continuous turbulence, MFT correlated loads")
+    p.add_argument("--json", action="store_true", help="print one JSON object")
+    _add_set(p)
+    _add_options(p)
+    p.add_argument("--altitude", type=float, default=0.0, help="pressure altitude [m] (default 0); rho follows it unless set")
+    p.add_argument("--Fg", type=float, default=None, help="flight profile alleviation factor (default 1, or from --Zmo --R1 --R2)")
+    p.add_argument("--Zmo", type=float, default=None, help="maximum operating altitude [m], for F_g (CS-25.341(a)(6))")
+    p.add_argument("--R1", type=float, default=None, help="MLW / MTOW, for F_g")
+    p.add_argument("--R2", type=float, default=None, help="MZFW / MTOW, for F_g")
+    p.add_argument("--at-VD", action="store_true", help="at the design dive speed: half the reference gust velocities")
+    p.add_argument("--H-points", type=int, default=20, help="gust gradient distances on the grid (default %(default)s)")
+    p.add_argument("--H-min", type=float, default=30 * 0.3048, help="smallest H [m] (default 9.144, 30 ft)")
+    p.add_argument("--H-max", type=float, default=350 * 0.3048, help="largest H [m] (default 106.68, 350 ft)")
+    p.add_argument("--step", type=_positive, default=1e-3, help="communication step [s] (default %(default)s)")
+    p.add_argument("--out", default=None, help="folder for loads.json, loads.md and the figures")
+    p.add_argument("--fmu", default=None, help=_FMU_HELP)
+    p.set_defaults(func=_cmd_loads)
 
     p = sub.add_parser("cross-check", help="write the FMI cross-check tree of every FMU the project makes")
     p.add_argument("-o", "--out", required=True, help="output folder (gets fmus/<FMI version>/cs/<platform>/...)")

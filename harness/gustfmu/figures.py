@@ -13,6 +13,8 @@ import numpy as np  # noqa: E402
 
 from gustfmu_physics.flutter import FlutterResult, ModalBranches  # noqa: E402
 
+from .loads import DiscreteGustLoads, LoadsResult  # noqa: E402
+
 __all__ = [
     "save",
     "plot_flutter_sweep",
@@ -22,6 +24,8 @@ __all__ = [
     "plot_gradient_sweep",
     "plot_gust_responses",
     "plot_energies",
+    "plot_discrete_gust_sweep",
+    "plot_correlated_loads",
 ]
 
 
@@ -168,5 +172,51 @@ def plot_energies(omega_beta: np.ndarray, mft: dict[str, np.ndarray], cos: dict[
     ax.set_title("Energy of maximum response (paper Fig. 8)")
     ax.grid(True, which="both", alpha=0.3)
     ax.legend(fontsize=8, ncol=2)
+    fig.tight_layout()
+    return fig
+
+
+def plot_discrete_gust_sweep(discrete: DiscreteGustLoads, outputs: Sequence[str], units: dict[str, str]) -> plt.Figure:
+    """CS-25.341(a): each output's largest and smallest value against the gust gradient distance H,
+    with the refined extremes marked."""
+    fig, axes = plt.subplots(len(outputs), 1, figsize=(6.4, 1.6 * len(outputs) + 0.8), sharex=True)
+    for ax, y in zip(np.atleast_1d(axes), outputs):
+        ax.plot(discrete.H, discrete.grid_max[y], "o-", ms=3, color="C3", label="max")
+        ax.plot(discrete.H, discrete.grid_min[y], "o-", ms=3, color="C0", label="min")
+        for extreme, color in ((discrete.maximum[y], "C3"), (discrete.minimum[y], "C0")):
+            ax.plot([extreme.H], [extreme.value], "*", ms=10, color=color)
+        ax.set_ylabel(f"{y} [{units.get(y, '')}]", fontsize=8)
+        ax.grid(True, alpha=0.3)
+    np.atleast_1d(axes)[0].legend(fontsize=7, loc="upper left")
+    np.atleast_1d(axes)[0].set_title("Discrete gusts (CS-25.341(a)): extremes against H (stars: refined)")
+    np.atleast_1d(axes)[-1].set_xlabel("gust gradient distance H [m]")
+    fig.tight_layout()
+    return fig
+
+
+def plot_correlated_loads(result: LoadsResult, y: str, z: str, units: dict[str, str]) -> plt.Figure:
+    """The plane of two loads: the equal-probability ellipse of continuous turbulence at the
+    design level (``U_sigma A_bar``, ``rho``), the MFT time-correlated points of both loads at
+    that level, and the discrete gusts' time histories (of the gusts critical for each)."""
+    c = result.continuous
+    a_y, a_z, rho = c.design[y], c.design[z], c.correlation[y][z]
+    theta = np.linspace(0.0, 2 * np.pi, 361)
+    fig, ax = plt.subplots(figsize=(5.6, 5.0))
+    ax.plot(a_y * np.cos(theta), a_z * (rho * np.cos(theta) + np.sqrt(max(1 - rho * rho, 0.0)) * np.sin(theta)),
+            color="k", lw=1.2, label=f"U_sigma A_bar ellipse (rho = {rho:.4f})")
+    scale = c.U_sigma
+    for name, marker in ((y, "s"), (z, "^")):
+        m = result.mft[name]
+        point = np.array([m.correlated[y], m.correlated[z]]) * scale
+        ax.plot([point[0], -point[0]], [point[1], -point[1]], marker, ms=8, label=f"MFT worst case of {name}")
+    for name, color in ((y, "C2"), (z, "C4")):
+        run = result.discrete.histories[name]
+        ax.plot(run[y], run[z], color=color, lw=0.8, alpha=0.8,
+                label=f"1-cos gust critical for {name} (H = {result.discrete.maximum[name].H:.1f} m)")
+    ax.set_xlabel(f"{y} [{units.get(y, '')}]")
+    ax.set_ylabel(f"{z} [{units.get(z, '')}]")
+    ax.set_title(f"Correlated loads: {y} and {z}")
+    ax.grid(True, alpha=0.3)
+    ax.legend(fontsize=7)
     fig.tight_layout()
     return fig

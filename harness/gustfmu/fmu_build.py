@@ -148,8 +148,27 @@ def built_digest(fmu: str | Path) -> str | None:
 
 
 def ensure_fmu(fmu: str | Path = DEFAULT_FMU) -> Path:
-    """Return ``fmu``, building it first if it is missing or stale."""
+    """Return ``fmu``, building it first if it is missing or a stale build of this project.
+
+    An FMU that this project did not build (no build stamp: a native export, another
+    tool's FMU) is used as it is and never overwritten.
+
+    Raises
+    ------
+    ValueError
+        If ``fmu`` exists but is not an FMU (it is left alone).
+    """
     fmu = Path(fmu)
-    if built_digest(fmu) != source_digest():
-        build_fmu(fmu)
+    if fmu.exists():
+        digest = built_digest(fmu)
+        if digest == source_digest():
+            return fmu
+        if digest is None:
+            try:
+                with zipfile.ZipFile(fmu) as z:
+                    z.getinfo("modelDescription.xml")
+            except (OSError, KeyError, zipfile.BadZipFile):
+                raise ValueError(f"{fmu} exists and is not an FMU: it is not overwritten; give another path") from None
+            return fmu
+    build_fmu(fmu)
     return fmu

@@ -1,0 +1,111 @@
+r"""Continuous turbulence (CS-25.341(b)): ``A_bar``, zero crossings and correlations of every output.
+
+The section driven by the ``consistent`` von Karman prefilter of unit RMS gust velocity
+(eq 36 with the unit-intensity gain, :mod:`gustfmu_physics.vonkarman`) is a linear
+system driven by unit white noise; its state covariance solves the Lyapunov equation
+
+.. math::
+
+    A P + P A^T + B B^T = 0, \qquad \Sigma_y = C P C^T
+
+(the H2 norm), so that for every output ``y``
+
+* ``A_bar_y = sqrt(Sigma_yy)``: the RMS of ``y`` per unit RMS gust velocity;
+* ``rho_yz = Sigma_yz / (A_bar_y A_bar_z)``: the correlation coefficient of two outputs;
+* ``N0_y = sigma_ydot / (2 pi sigma_y)`` (Rice): the rate of zero crossings with positive
+  slope, with ``sigma_ydot^2 = (C A) P (C A)^T``. It is finite only where ``C B = 0``:
+  an output with direct feedthrough of the gust (the loads and ``h_ddot`` here) is
+  driven by the white noise through one integration only, its derivative has infinite
+  variance and ``N0`` is infinite; it is reported as None, not as infinity.
+
+The design value of CS-25.341(b) is ``U_sigma A_bar`` (``U_sigma`` of
+:func:`gustfmu_physics.regulations.turbulence_intensity`).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from scipy import linalg
+
+from .model import build_model
+from .parameters import GustParameters, ModelOptions, SectionParameters
+from .regulations import TURBULENCE_SCALE
+from .vonkarman import von_karman_prefilter
+
+__all__ = ["TurbulenceResponse", "turbulence_response"]
+
+
+@dataclass(frozen=True)
+class TurbulenceResponse:
+    """RMS responses of every output to continuous von Karman turbulence of unit RMS.
+
+    Attributes
+    ----------
+    outputs : tuple of str
+    A_bar : dict of str to float
+        RMS of each output per unit RMS gust velocity (its unit per m/s).
+    N0 : dict of str to float or None
+        Zero crossings with positive slope per second; None where infinite (module notes).
+    correlation : dict of str to dict of str to float
+        ``rho_yz``.
+    covariance : ndarray, shape (p, p)
+        ``Sigma_y`` per unit gust variance.
+    """
+
+    outputs: tuple[str, ...]
+    A_bar: dict[str, float]
+    N0: dict[str, float | None]
+    correlation: dict[str, dict[str, float]]
+    covariance: np.ndarray
+
+
+def turbulence_response(
+    params: SectionParameters, options: ModelOptions | None = None, L: float = TURBULENCE_SCALE
+) -> TurbulenceResponse:
+    """``A_bar``, ``N0`` and ``rho`` of every output of the section (module notes).
+
+    Parameters
+    ----------
+    params : SectionParameters
+        ``U`` is the true airspeed.
+    options : ModelOptions, optional
+    L : float
+        Scale of turbulence [m] (default 2500 ft, CS-25.341(b)).
+
+    Raises
+    ------
+    ValueError
+        If the section is unstable (no stationary response exists).
+
+    Examples
+    --------
+    >>> r = turbulence_response(SectionParameters())
+    >>> r.N0["h"] is not None, r.N0["lift"] is None
+    (True, True)
+    """
+    section = build_model(params, options).select(inputs="w_G")
+    if np.max(section.eigenvalues.real) >= 0.0:
+        raise ValueError(f"the section is unstable at U = {params.U:g} m/s (at or above its flutter speed): "
+                         "continuous turbulence has no stationary response")
+    system = section.series(von_karman_prefilter(GustParameters(L=L, sigma_g=1.0), params.U))
+    P = linalg.solve_continuous_lyapunov(system.A, -system.B @ system.B.T)
+    P = 0.5 * (P + P.T)
+    C = system.C  # D = 0: the prefilter has no feedthrough
+    covariance = C @ P @ C.T
+    A_bar = np.sqrt(np.diag(covariance))
+    CA, CB = C @ system.A, (C @ system.B)[:, 0]
+    rate = np.sqrt(np.maximum(np.einsum("ij,jk,ik->i", CA, P, CA), 0.0))
+    names = system.output_names
+    scale = np.abs(C).max(axis=1) * np.abs(system.B).max()
+    N0 = {n: (None if abs(CB[i]) > 1e-12 * scale[i] else float(rate[i] / (2 * np.pi * A_bar[i])))
+          for i, n in enumerate(names)}
+    rho = covariance / np.outer(A_bar, A_bar)
+    return TurbulenceResponse(
+        names,
+        {n: float(A_bar[i]) for i, n in enumerate(names)},
+        N0,
+        {n: {m: float(rho[i, j]) for j, m in enumerate(names)} for i, n in enumerate(names)},
+        covariance,
+    )

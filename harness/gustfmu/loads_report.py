@@ -1,0 +1,95 @@
+"""The files of ``gustfmu loads --out DIR``: ``loads.json``, ``loads.md`` and the figures.
+
+They present a :class:`~gustfmu.loads.LoadsResult` and compute nothing new.
+"""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+from gustfmu_physics.model import OUTPUT_INFO
+
+from . import figures
+from .loads import LOAD_OUTPUTS, LoadsResult
+
+__all__ = ["UNITS", "write_loads", "loads_markdown"]
+
+#: The unit of each output.
+UNITS: dict[str, str] = {name: unit for name, (unit, _) in OUTPUT_INFO.items()}
+#: The correlated-load planes drawn.
+PLANES = (("lift", "M_alpha"), ("M_alpha", "M_beta"))
+
+
+def loads_markdown(result: LoadsResult) -> str:
+    """``loads.md``: the flight point, the three tables, and the figures' names."""
+    j = result.to_json()
+    d, c, m = j["discrete"], j["continuous"], j["mft"]
+    lines = [
+        "# Design gust loads (CS-25.341)",
+        "",
+        f"Altitude {j['altitude']:g} m, rho {j['rho']:.6g} kg/m3, U = {j['parameters']['U']:g} m/s TAS, "
+        f"F_g = {j['Fg']:.4g}{' (at V_D: half the reference gust velocities)' if j['at_VD'] else ''}.",
+        "",
+        "## Discrete gusts, CS-25.341(a)",
+        "",
+        f"{len(d['H'])} gust gradient distances H from {d['H'][0]:.3f} to {d['H'][-1]:.3f} m, both signs, through the "
+        f"FMU; U_ds from {d['U_ds'][0]:.4g} to {d['U_ds'][-1]:.4g} m/s TAS. Extremes refined between grid points.",
+        "",
+        "| output | unit | max | H [m] | t [s] | min | H [m] | t [s] |",
+        "|---|---|---|---|---|---|---|---|",
+    ]
+    for y in LOAD_OUTPUTS:
+        o = d["outputs"][y]
+        lines.append(f"| {y} | {UNITS[y]} | {o['max']:.6g} | {o['H_max']:.3f} | {o['t_max']:.4f} | {o['min']:.6g} | "
+                     f"{o['H_min']:.3f} | {o['t_min']:.4f} |")
+    lines += [
+        "",
+        "## Continuous turbulence, CS-25.341(b)",
+        "",
+        f"U_sigma = {c['U_sigma']:.4g} m/s TAS, von Karman L = 762 m. A_bar from the Lyapunov equation of the "
+        "rational prefilter; beside it, by quadrature of the exact spectrum (eq 35). N0: zero crossings with "
+        "positive slope per second; '-' where infinite (direct feedthrough of the white-noise-driven gust).",
+        "",
+        "| output | unit | A_bar [unit per m/s] | A_bar, exact spectrum | N0 [1/s] | U_sigma A_bar |",
+        "|---|---|---|---|---|---|",
+    ]
+    for y in LOAD_OUTPUTS:
+        n0 = "-" if c["N0"][y] is None else f"{c['N0'][y]:.4g}"
+        lines.append(f"| {y} | {UNITS[y]} | {c['A_bar'][y]:.6g} | {c['A_bar_exact_spectrum'][y]:.6g} | {n0} | "
+                     f"{c['design'][y]:.6g} |")
+    lines += ["", "Correlation coefficients rho:", "", "| | " + " | ".join(LOAD_OUTPUTS) + " |",
+              "|---" * (len(LOAD_OUTPUTS) + 1) + "|"]
+    for y in LOAD_OUTPUTS:
+        lines.append(f"| {y} | " + " | ".join(f"{c['correlation'][y][z]:.4f}" for z in LOAD_OUTPUTS) + " |")
+    lines += [
+        "",
+        "## Time-correlated loads, matched filter theory",
+        "",
+        "Each row: the MFT worst case of the output (unit RMS gust velocity, through the FMU) and every output "
+        "at its peak; multiply by U_sigma for the design level.",
+        "",
+        "| worst case of | peak | K | t_peak [s] | " + " | ".join(LOAD_OUTPUTS) + " |",
+        "|---" * (len(LOAD_OUTPUTS) + 4) + "|",
+    ]
+    for y in LOAD_OUTPUTS:
+        row = m[y]
+        lines.append(f"| {y} | {row['peak']:.6g} | {row['K']:.6g} | {row['t_peak']:.3f} | "
+                     + " | ".join(f"{row['correlated'][z]:.5g}" for z in LOAD_OUTPUTS) + " |")
+    lines += ["", "Figures: `discrete_gusts.png` (extremes against H), "
+              + ", ".join(f"`correlated_{a}_{b}.png`" for a, b in PLANES) + " (correlated-load planes).", ""]
+    return "\n".join(lines)
+
+
+def write_loads(result: LoadsResult, out: str | Path) -> list[Path]:
+    """Write ``loads.json``, ``loads.md`` and the figures into ``out``; returns the paths."""
+    out = Path(out)
+    out.mkdir(parents=True, exist_ok=True)
+    paths = [out / "loads.json", out / "loads.md"]
+    paths[0].write_text(json.dumps(result.to_json(), indent=1))
+    paths[1].write_text(loads_markdown(result))
+    paths.append(figures.save(figures.plot_discrete_gust_sweep(result.discrete, LOAD_OUTPUTS, UNITS),
+                              out / "discrete_gusts.png"))
+    for a, b in PLANES:
+        paths.append(figures.save(figures.plot_correlated_loads(result, a, b, UNITS), out / f"correlated_{a}_{b}.png"))
+    return paths
