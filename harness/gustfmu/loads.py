@@ -36,7 +36,7 @@ from scipy import optimize
 from gustfmu_contract.section import fmu_start_values
 from gustfmu_physics.discrete_gust import one_minus_cosine
 from gustfmu_physics.flutter import stability_warning
-from gustfmu_physics.lti import HeldInputStepper
+from gustfmu_physics.lti import HeldInputStepper, StateSpace
 from gustfmu_physics.model import build_model
 from gustfmu_physics.parameters import GustParameters, ModelOptions, SectionParameters
 from gustfmu_physics.regulations import (
@@ -203,13 +203,16 @@ class DiscreteGustLoads:
     histories: dict[str, dict[str, np.ndarray]] = field(repr=False)
 
 
+def _slowest_period(system: StateSpace) -> float:
+    """The period of the slowest oscillatory mode [s]: four of them let a response decay after a gust."""
+    ev = system.eigenvalues
+    return 2 * np.pi / float(np.min(ev.imag[ev.imag > 1e-9]))
+
+
 def _gust_history(point: FlightPoint, H: float, sign: float, step: float) -> np.ndarray:
     """The held input of the 1-cos gust of ``H``: exact step averages over the gust and the decay after it."""
-    U = point.params.U
-    length = 2.0 * H / U
-    ev = build_model(point.params, point.options).eigenvalues
-    slowest = 2 * np.pi / float(np.min(ev.imag[ev.imag > 1e-9]))
-    count = int(np.ceil((length + 4 * slowest) / step))
+    length = 2.0 * H / point.params.U
+    count = int(np.ceil((length + 4 * _slowest_period(build_model(point.params, point.options))) / step))
     gust = one_minus_cosine(np.arange(count + 1) * step, length, sign * 0.5 * float(point.U_ds(H)))
     return np.diff(gust.integral) / step
 
@@ -362,8 +365,7 @@ def mft_correlated_loads(
         system = section.series(prefilter).select(j)
         tau0 = default_shift(system, energy_fraction, step=1.0)
         n0 = int(round(tau0 / step))
-        ev = section.eigenvalues
-        duration = n0 * step + 4 * 2 * np.pi / float(np.min(ev.imag[ev.imag > 1e-9]))
+        duration = n0 * step + 4 * _slowest_period(section)
         design = design_matched_filter(section, prefilter, j, n0 * step, step, duration)
         result = session.simulate({"w_G": design.w_g_held}, step, fmu_start_values(point.params, point.options))
         out[y] = CorrelatedLoad(float(result[y][n0]), design.K, float(result.time[n0]),
