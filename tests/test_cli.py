@@ -75,7 +75,7 @@ def test_bad_arguments_exit_2_with_one_line(capsys, argv, message):
 def test_console_script_runs_without_traceback():
     proc = subprocess.run([sys.executable, "-m", "gustfmu.cli", "flutter", "--set", "rho=-1"], capture_output=True, text=True)
     assert proc.returncode == 2
-    assert proc.stderr.strip() == "gustfmu: error: `rho` = -1.0 is out of range: it must be > 0"
+    assert proc.stderr.strip() == "gustfmu: error: `rho` = -1.0 is out of range: it must be finite and > 0"
 
 
 def test_exact_theodorsen_where_two_modes_nearly_coincide(capsys):
@@ -116,3 +116,28 @@ def test_frequency_response_to_the_control_surface_command(capsys, tmp_path):
     assert gust["input"] == "w_G" and gust["GH_peaks"]["h"][0][0] == pytest.approx(27.2, abs=0.5)
     assert main(["frequency-response", "--input", "beta_c", "--dof", "2"]) == 2
     assert "--input beta_c needs the control surface" in capsys.readouterr().err
+
+
+def test_unstable_airspeeds_warn_on_stderr(capsys, tmp_path):
+    """An airspeed at or above the flutter speed: one warning line with the flutter speed, from
+    every command that computes at that airspeed (simulate's comes from the FMU: test_fmu.py)."""
+    for argv in (["flutter", "--set", "U=200"], ["frequency-response", "--set", "U=200"],
+                 ["export-native", "--set", "U=200", "--no-windows", "-o", str(tmp_path / "n.fmu")]):
+        assert main(argv) == 0
+        err = capsys.readouterr().err
+        assert "gustfmu: warning: airspeed U = 200 m/s is at or above the flutter speed 36.5886 m/s" in err, argv
+    assert main(["flutter"]) == 0 and "warning" not in capsys.readouterr().err
+
+
+@pytest.mark.parametrize(
+    "argv, message",
+    [
+        (["flutter", "--sweep", "omega_beta=1:inf:1"], "sweep of `omega_beta`: STOP = inf must be finite"),
+        (["flutter", "--set", "U=1_0"], "`U`: '1_0' is not a number"),
+        (["flutter", "--set", "U=inf"], "`U` = inf is out of range: it must be finite and > 0"),
+    ],
+)
+def test_numbers_are_read_strictly(capsys, argv, message):
+    assert main(argv) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and message in err, err

@@ -90,12 +90,18 @@ def test_simulate_bad_files(tmp_path, capsys, built_fmu, content, message):
     [
         (["simulate", "--gust", "MISSING.csv", "--out", "o.csv"], "MISSING.csv: cannot read the gust file"),
         (["mft", "--set", "speed=3"], "unknown parameter 'speed'; valid names: b, e, a, m"),
-        (["mft", "--set", "rho=0"], "`rho` = 0.0 is out of range: it must be > 0"),
+        (["mft", "--set", "rho=0"], "`rho` = 0.0 is out of range: it must be finite and > 0"),
         (["mft", "--tau0", "-4"], "--tau0 -4.0 must be a finite number > 0"),
         (["mft", "--response", "theta"], "argument --response: invalid choice: 'theta'"),
         (["one-minus-cosine", "--H", "20"], "--H and --peak-velocity go together"),
         (["paper", "--jobs", "0"], "--jobs 0 must be >= 1"),
         (["mft", "--set", "U=40"], "flutter speed"),
+        # bounded work: refused before anything is allocated, naming the limit and the argument
+        (["mft", "--set", "U=0.01"], "at most 2000000 are allowed: change `U`"),
+        (["mft", "--set", "U=1e-6"], "at most 2000000 are allowed: change `U`"),
+        (["mft", "--tau0", "1e9"], "at most 2000000 are allowed: change --tau0"),
+        (["one-minus-cosine", "--n", "1e6"], "at most 2000000 are allowed: change --n"),
+        (["one-minus-cosine", "--H", "20", "--peak-velocity", "nan"], "`peak_velocity` = nan m/s must be finite"),
     ],
 )
 def test_bad_arguments(capsys, built_fmu, argv, message):
@@ -111,6 +117,12 @@ def test_paper_job_writes_figures_report_and_json(tmp_path, built_fmu):
         capture_output=True, text=True, timeout=900,
     )
     assert proc.returncode == 0, proc.stderr[-3000:]
+    # a second run that fails (an unstable airspeed, found after the flutter figures are drawn)
+    # leaves the first run's folder exactly as it was, and no staging folder behind
+    before = {p.name: p.read_bytes() for p in out.iterdir() if p.is_file()}
+    assert main(["paper", "--out", str(out), "--set", "U=40", "--fmu", str(built_fmu)]) == 2
+    assert {p.name: p.read_bytes() for p in out.iterdir() if p.is_file()} == before
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["paper"]
     assert "[36/36]" in proc.stderr  # progress on the terminal
     results = json.loads((out / "results.json").read_text())
     assert all(c["passed"] for c in results["checks"]) and len(results["checks"]) > 30
@@ -212,3 +224,15 @@ def test_flutter_free_boundary_for_other_airspeeds():
 def test_paper_job_refuses_an_unstable_airspeed(capsys, tmp_path, built_fmu):
     assert main(["paper", "--out", str(tmp_path), "--set", "U=40", "--fmu", str(built_fmu)]) == 2
     assert "`U` = 40 m/s is at or above the flutter speed" in capsys.readouterr().err
+
+
+def test_fmu_native_means_the_native_fmu_of_the_configuration(capsys, tmp_path, monkeypatch, built_fmu):
+    """`--fmu native` exports (once) the native FMU of the run's configuration instead of creating a
+    file named `native`; its MFT equals the pythonfmu FMU's."""
+    monkeypatch.setenv("XDG_CACHE_HOME", str(tmp_path / "cache"))
+    monkeypatch.chdir(tmp_path)
+    native = _json(capsys, ["mft", "--json", "--set", "omega_beta=70", "--fmu", "native"])
+    python = _json(capsys, ["mft", "--json", "--set", "omega_beta=70", "--fmu", str(built_fmu)])
+    assert native["peak"] == pytest.approx(python["peak"], rel=1e-9) and native["K"] == python["K"]
+    assert not (tmp_path / "native").exists()
+    assert len(list((tmp_path / "cache" / "gustfmu" / "native-fmus").glob("GustSectionNative-*.fmu"))) == 1

@@ -142,7 +142,7 @@ def test_instances_are_independent(fmu_session, built_fmu):
 @pytest.mark.parametrize(
     "start, fragment",
     [
-        ({"U": -3.0}, "`U` = -3.0 is out of range: it must be > 0"),
+        ({"U": -3.0}, "`U` = -3.0 is out of range: it must be finite and > 0"),
         ({"a": 1.0}, "`a` = 1.0 is out of range: it must be in (-1, 1)"),
         ({"rho": float("nan")}, "`rho` = nan is out of range"),
         ({"S_alpha": 40.0}, "mass matrix of eq (18) is not positive definite"),
@@ -156,19 +156,21 @@ def test_bad_parameters_are_reported_at_initialisation(fmu_session, start, fragm
         fmu_session.step(0.0, DT, {"w_G": 0.0})
 
 
-def test_airspeed_above_flutter_speed_warns(fmu_session):
-    result = fmu_session.simulate({"w_G": np.zeros(3)}, DT, {"U": 40.0})
+def test_airspeed_above_flutter_speed_warns(fmu_session, built_fmu, tmp_path, capsys):
+    """The FMU's warning reaches the Python API (an FmuWarning) and the command line (stderr)."""
+    from gustfmu.cli import main
+    from gustfmu.fmu_run import FmuWarning
+
+    with pytest.warns(FmuWarning, match="GustSection.fmu: airspeed U = 40 m/s is at or above the flutter speed 36.5886"):
+        result = fmu_session.simulate({"w_G": np.zeros(3)}, DT, {"U": 40.0})
+    gust = tmp_path / "g.csv"
+    gust.write_text("time,w_G\n0,0\n0.001,1\n")
+    assert main(["simulate", "--gust", str(gust), "--out", str(tmp_path / "o.csv"), "--set", "U=40",
+                 "--fmu", str(built_fmu)]) == 0
+    assert "gustfmu: warning: GustSection.fmu: airspeed U = 40 m/s is at or above" in capsys.readouterr().err
     warnings = [m.message for m in result.messages if m.status == "warning"]
     assert len(warnings) == 1 and "flutter speed 36.5886 m/s" in warnings[0]
     assert not [m for m in fmu_session.simulate({"w_G": np.zeros(3)}, DT).messages if m.status == "warning"]
-
-
-def test_parameters_are_fixed_after_initialisation(fmu_session):
-    fmu_session.initialize()
-    fmu_session.step(0.0, DT, {"w_G": 1.0})
-    fmu_session.fmu.setReal([fmu_session.variables["U"].valueReference], [30.0])
-    with pytest.raises(FmuSimulationError, match="parameters are fixed"):
-        fmu_session.step(DT, DT, {"w_G": 1.0})
 
 
 def test_short_result_is_a_failure(built_fmu):
@@ -216,3 +218,19 @@ def test_zero_command_steps_the_gust_only_system_bit_for_bit(fmu_session, paper_
         xuy = np.dot(M, xuy[: n + 1])
         h.append(xuy[0])
     assert np.array_equal(result["h"], np.array(h))
+
+
+def test_host_mistakes_then_free_do_not_crash_the_host(built_fmu, fmu_session):
+    """Setting an output, an unknown value reference or a fixed parameter was fmi2Fatal, and the
+    free after it crashed the host in 2 runs of 6: now six runs in a row exit 0."""
+    import subprocess
+    import sys
+    from pathlib import Path
+
+    fmu_session.initialize()
+    fmu_session.step(0.0, DT, {"w_G": 1.0})
+    expected = f"{fmu_session.outputs()[0]:.6e}"  # the same step without the mistakes
+    script = Path(__file__).parent / "scripts" / "host_mistakes.py"
+    for _ in range(6):
+        proc = subprocess.run([sys.executable, str(script), str(built_fmu)], capture_output=True, text=True, timeout=120)
+        assert proc.returncode == 0 and proc.stdout.strip() == expected, proc.stderr[-2000:]

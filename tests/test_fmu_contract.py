@@ -244,3 +244,44 @@ def test_bad_step_size_is_refused_and_state_kept(backend_session, step):
         backend_session.step(50 * DT, step, {n: float(v[50]) for n, v in inputs.items()})
     after = _run(backend_session, {n: v[50:] for n, v in inputs.items()}, start=50)
     assert np.array_equal(np.array([row[0] for row in before + after]), reference["h"][1:])
+
+
+# ------------------------------------------------------------- host mistakes
+def _set_real(session: FmuSession, vr: int, value: float) -> None:
+    (session.fmu.setReal if session.fmi_version == 2 else session.fmu.setFloat64)([vr], [value])
+
+
+def _refused_or_logged(session: FmuSession, call) -> str:
+    """Run a call FMI forbids: the native FMU answers fmi2Error/fmi3Error, the pythonfmu FMU (which
+    pythonfmu 0.7.0 lets answer only OK or Fatal) logs an error and ignores it; either way the
+    message names the value reference and the instance stays usable."""
+    from fmpy.fmi1 import FMICallException
+
+    count = len(session.messages)
+    try:
+        call()
+    except (FMICallException, FmuSimulationError):
+        pass
+    errors = [m.message for m in session.messages[count:] if m.status in ("error", "discard")]
+    assert errors, "the mistake went unreported"
+    return errors[-1]
+
+
+def test_host_mistakes_are_errors_the_host_survives(backend_session):
+    session = backend_session
+    inputs = _inputs(60, seed=15)
+    reference = session.simulate(inputs, DT)
+    session.initialize()
+    before = _run(session, {n: v[:30] for n, v in inputs.items()})
+    message = _refused_or_logged(session, lambda: _set_real(session, session.variables["h"].valueReference, 1.0))
+    assert f"value reference {session.variables['h'].valueReference}" in message
+    assert "value reference 99999" in _refused_or_logged(session, lambda: _set_real(session, 99999, 1.0))
+    U = session.variables["U"].valueReference
+    assert f"value reference {U}" in _refused_or_logged(session, lambda: _set_real(session, U, 30.0)) or \
+        "parameter U is fixed" in session.messages[-1].message
+    after = _run(session, {n: v[30:] for n, v in inputs.items()}, start=30)  # usable, parameters unchanged
+    assert np.array_equal(np.array([row[0] for row in before + after]), reference["h"][1:])
+    session.fmu.terminate()
+    _refused_or_logged(session, lambda: session.step(60 * DT, DT))  # no step after fmi2Terminate
+    session.initialize()  # reset: usable again
+    assert _run(session, {n: v[:30] for n, v in inputs.items()}) == before

@@ -92,7 +92,7 @@ def _check_range(name: str, value: Any) -> float:
         raise ValueError(f"`{name}` must be a real number, got {value!r}") from None
     if not (math.isfinite(x) and low < x < high):
         if math.isinf(high):
-            allowed = f"> {low:g}" if not math.isinf(low) else "finite"
+            allowed = f"finite and > {low:g}" if not math.isinf(low) else "finite"
         else:
             allowed = f"in ({low:g}, {high:g})"
         raise ValueError(f"`{name}` = {value!r} is out of range: it must be {allowed}")

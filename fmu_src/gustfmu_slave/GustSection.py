@@ -39,7 +39,7 @@ from typing import Any
 from xml.etree.ElementTree import Element
 
 import numpy as np
-from pythonfmu import Boolean, Fmi2Causality, Fmi2Initial, Fmi2Slave, Fmi2Variability, Real
+from pythonfmu import Boolean, Fmi2Causality, Fmi2Initial, Fmi2Slave, Fmi2Variability, Integer, Real, String
 from pythonfmu.enums import Fmi2Status
 
 from gustfmu_contract import fmi2
@@ -93,7 +93,8 @@ class GustSection(Fmi2Slave):
     def __init__(self, **kwargs: Any) -> None:
         super().__init__(**kwargs)
         self._explicit: set[str] = set()
-        self._parameters_changed = False
+        self._initialized = False  # after fmi2ExitInitializationMode: the parameters are fixed
+        self._terminated = False
         self._fault: str | None = None
         self._stepper: HeldInputStepper | None = None
         self._params: SectionParameters | None = None
@@ -128,7 +129,9 @@ class GustSection(Fmi2Slave):
             return (lambda: self._output(i)) if i < p else (lambda: self._energy(i - p))
         return None
 
-    def _setter(self, v: Variable) -> Callable[[Any], None]:
+    def _setter(self, v: Variable) -> Callable[[Any], None] | None:
+        if v.causality == "output":
+            return None  # not settable: set_real refuses it
         if v.causality == "input":
             j = INPUTS.index(v.name)
 
@@ -140,12 +143,79 @@ class GustSection(Fmi2Slave):
             return set_input
 
         def set_parameter(value: Any) -> None:
+            if self._initialized:
+                self.log(f"parameter {v.name} is fixed: set it before fmi2ExitInitializationMode (or reset the "
+                         f"instance); the value {value!r} is ignored", Fmi2Status.error)
+                return
             setattr(self, v.name, value)
             self._explicit.add(v.name)
-            self._parameters_changed = True
-            self._ready = False
 
         return set_parameter
+
+    # ------------------------------------------------------ host mistakes
+    # pythonfmu 0.7.0 answers an escaping exception with fmi2Fatal (and a later free
+    # crashes the host), and cannot answer fmi2Error from these calls: a call that FMI
+    # forbids is logged as an error naming the value reference, and ignored.
+    def _variable(self, call: str, vr: int, kind: type) -> Any:
+        var = self.vars.get(vr)
+        if var is None or not isinstance(var, kind):
+            self.log(f"{call} is not allowed for value reference {vr}: it is not a {kind.__name__} variable of "
+                     f"this FMU", Fmi2Status.error)
+            return None
+        return var
+
+    def _set(self, call: str, kind: type, vrs: list[int], values: list[Any]) -> None:
+        try:
+            for vr, value in zip(vrs, values):
+                var = self._variable(call, vr, kind)
+                if var is None:
+                    continue
+                if var.setter is None:
+                    self.log(f"{call} is not allowed for value reference {vr}: {var.name} is an output",
+                             Fmi2Status.error)
+                    continue
+                var.setter(value)
+        except Exception:
+            self.log(f"internal error in {call}: " + traceback.format_exc(limit=3), Fmi2Status.error)
+
+    def _get(self, call: str, kind: type, vrs: list[int], convert: Callable[[Any], Any], missing: Any) -> list[Any]:
+        try:
+            out = []
+            for vr in vrs:
+                var = self._variable(call, vr, kind)
+                out.append(missing if var is None else convert(var.getter()))
+            return out
+        except Exception:
+            self.log(f"internal error in {call}: " + traceback.format_exc(limit=3), Fmi2Status.error)
+            return [missing] * len(vrs)
+
+    def set_real(self, vrs: list[int], values: list[float]) -> None:
+        self._set("fmi2SetReal", Real, vrs, values)
+
+    def get_real(self, vrs: list[int]) -> list[float]:
+        return self._get("fmi2GetReal", Real, vrs, float, math.nan)
+
+    def set_boolean(self, vrs: list[int], values: list[bool]) -> None:
+        self._set("fmi2SetBoolean", Boolean, vrs, values)
+
+    def get_boolean(self, vrs: list[int]) -> list[bool]:
+        return self._get("fmi2GetBoolean", Boolean, vrs, bool, False)
+
+    def set_integer(self, vrs: list[int], values: list[int]) -> None:
+        self._set("fmi2SetInteger", Integer, vrs, values)
+
+    def get_integer(self, vrs: list[int]) -> list[int]:
+        return self._get("fmi2GetInteger", Integer, vrs, int, 0)
+
+    def set_string(self, vrs: list[int], values: list[str]) -> None:
+        self._set("fmi2SetString", String, vrs, values)
+
+    def get_string(self, vrs: list[int]) -> list[str]:
+        return self._get("fmi2GetString", String, vrs, str, "")
+
+    def terminate(self) -> None:
+        self._terminated = True
+        self._ready = False
 
     def _output(self, i: int) -> float:
         if self._stale:
@@ -220,12 +290,12 @@ class GustSection(Fmi2Slave):
                           [(int(j), float(D_d[i, j])) for j in np.flatnonzero(D_d[i])]) for i in range(k.size)]
         self._stale = True
         self._dt = math.nan
-        self._parameters_changed = False
         warning = stability_warning(params)
         if warning:
             self.log(warning, Fmi2Status.warning)
 
     def exit_initialization_mode(self) -> None:
+        self._initialized = True
         try:
             self._fault = None
             self._build()
@@ -264,15 +334,12 @@ class GustSection(Fmi2Slave):
 
     def _check_step(self, current_time: float, step_size: float) -> bool:
         """do_step's slow path: refuse a step with a message, or fetch a new step matrix."""
+        if self._terminated:
+            self.log(f"t = {current_time:g} s: fmi2DoStep is not allowed after fmi2Terminate (reset the instance)",
+                     Fmi2Status.error)
+            return False
         if self._fault is not None:
             self.log(f"t = {current_time:g} s: step refused: {self._fault}", Fmi2Status.error)
-            return False
-        if self._parameters_changed:
-            self.log(
-                f"t = {current_time:g} s: parameters are fixed; set them before fmi2ExitInitializationMode "
-                "(or reset the instance)",
-                Fmi2Status.error,
-            )
             return False
         if self._stepper is None:
             self.log(f"t = {current_time:g} s: step before initialisation", Fmi2Status.error)
@@ -301,7 +368,8 @@ class GustSection(Fmi2Slave):
             state = {n: getattr(self, n) for n in self._SAVED}
             state.update(
                 _inputs=list(self._u), _held=list(self._held), _point=self._bufs[self._cur].tolist(),
-                _explicit=sorted(self._explicit), _fault=self._fault, _changed=self._parameters_changed,
+                _explicit=sorted(self._explicit), _fault=self._fault, _initialized=self._initialized,
+                _terminated=self._terminated,
             )
             return state
         except Exception:
@@ -316,7 +384,7 @@ class GustSection(Fmi2Slave):
             if state["_fault"] is None and (self._stepper is None or self._rebuild_needed()):
                 self._build()
             self._fault = state["_fault"]
-            self._parameters_changed = state["_changed"]
+            self._initialized, self._terminated = state["_initialized"], state["_terminated"]
             point = np.array(state["_point"], dtype=float)
             if point.size != self._bufs[0].size:
                 raise ValueError(f"the saved state has {point.size} values; this instance needs {self._bufs[0].size}")
@@ -325,7 +393,7 @@ class GustSection(Fmi2Slave):
             self._held = [float(v) for v in state["_held"]]
             self._inputs_finite = all(map(math.isfinite, self._u))
             self._stale = True
-            self._ready = self._stepper is not None and self._fault is None and not self._parameters_changed
+            self._ready = self._stepper is not None and self._fault is None and not self._terminated
             self._dt = math.nan
         except Exception:
             self._fault = "could not restore the FMU state: " + traceback.format_exc(limit=3)

@@ -11,6 +11,7 @@ import argparse
 import json
 import os
 import sys
+import warnings
 from pathlib import Path
 from collections.abc import Sequence
 from typing import Any, NoReturn
@@ -21,6 +22,7 @@ from scipy.signal import argrelmax
 
 from gustfmu_physics.flutter import (
     FLUTTER_DEFAULTS,
+    stability_warning,
     FlutterResult,
     find_flutter,
     flutter_exact_theodorsen,
@@ -28,7 +30,7 @@ from gustfmu_physics.flutter import (
     modal_branches,
 )
 from gustfmu_physics.parameters import PARAMETER_INFO as SECTION_NAMES
-from gustfmu_physics.parameters import ModelOptions
+from gustfmu_physics.parameters import ModelOptions, SectionParameters
 from gustfmu_physics.conventions import CONVENTIONS, get_convention
 from gustfmu_contract.section import fmu_start_values, model_options
 
@@ -51,7 +53,8 @@ def _add_set(p: argparse.ArgumentParser, text: str = "override a parameter (repe
     p.add_argument("--set", metavar="NAME=VALUE", action="append", default=[], help=text)
 
 
-_FMU_HELP = "FMU to use (default $GUSTFMU_FMU or ~/.cache/gustfmu/GustSection.fmu; built if missing or stale)"
+_FMU_HELP = ("FMU to use (default $GUSTFMU_FMU or ~/.cache/gustfmu/GustSection.fmu, built if missing or stale; "
+             "another FMU is used as it is); 'native': the native FMU of the configuration, exported once")
 
 
 def _add_options(p: argparse.ArgumentParser, sign: bool = True) -> None:
@@ -126,6 +129,7 @@ def _cmd_flutter(args: argparse.Namespace) -> int:
                 print(f"  {name} = {v:g}: {r.describe()}")
         return 0
 
+    _warn_if_unstable(params, options)
     result = find_flutter(params, options, **search)
     exact = flutter_exact_theodorsen(params, options, result)
     out = _flutter_json(result)
@@ -171,6 +175,7 @@ def _cmd_frequency_response(args: argparse.Namespace) -> int:
         raise UsageError(f"--points {args.points!r} must be >= 2")
     if args.input == "beta_c" and args.dof == 2:
         raise UsageError("--input beta_c needs the control surface: it does not go with --dof 2")
+    _warn_if_unstable(params, options)
     omega = np.geomspace(args.omega_min, args.omega_max, args.points)
     H = frequency_response(omega, params, args.input, options)
     names = ("h", "alpha", "beta")[: args.dof]
@@ -219,7 +224,7 @@ def _cmd_build_fmu(args: argparse.Namespace) -> int:
     from .fmu_build import build_fmu
 
     path = build_fmu(args.out)
-    print(f"built {path} ({path.stat().st_size / 1024:.0f} KiB) and its reference result beside it")
+    print(f"built {path} ({path.stat().st_size / 1024:.0f} KiB)")
     return 0
 
 
@@ -228,17 +233,23 @@ def _options(args: argparse.Namespace) -> ModelOptions:
     return model_options(not args.no_hinge_gust_moment, args.printed_gust_moment_sign)
 
 
-def _fmu_path(args: argparse.Namespace) -> Path:
-    """The FMU to use: --fmu, else $GUSTFMU_FMU, else the user cache; built if missing or stale."""
+def _fmu_path(args: argparse.Namespace, params: SectionParameters, options: ModelOptions) -> Path:
+    """The FMU to use: --fmu, else $GUSTFMU_FMU, else the user cache; a project build is made if
+    missing or stale, any other FMU used as it is. ``--fmu native``: the native FMU of this
+    configuration (``params``, ``options``), exported into the user cache once."""
     from .fmu_build import ensure_fmu
 
+    cache = Path(os.environ.get("XDG_CACHE_HOME") or Path.home() / ".cache") / "gustfmu"
+    if args.fmu == "native":
+        from .native_export import native_fmu_for
+
+        return native_fmu_for(params, options, cache / "native-fmus")
     if args.fmu:
         path = Path(args.fmu)
     elif os.environ.get("GUSTFMU_FMU"):
         path = Path(os.environ["GUSTFMU_FMU"])
     else:
-        cache = Path(os.environ.get("XDG_CACHE_HOME") or Path.home() / ".cache")
-        path = cache / "gustfmu" / "GustSection.fmu"
+        path = cache / "GustSection.fmu"
     return ensure_fmu(path)
 
 
@@ -249,7 +260,8 @@ def _study(args: argparse.Namespace):
 
     params, gust = apply_settings(parse_settings(args.set))
     config = StudyConfig(params, gust, args.convention, args.response, not args.no_hinge_gust_moment, args.step)
-    session = FmuSession(_fmu_path(args), outputs=fmu_outputs)
+    session = FmuSession(_fmu_path(args, params, config.convention.model_options(hinge_gust_moment=config.hinge_gust_moment)),
+                         outputs=fmu_outputs)
     return GustStudy(config, session), session
 
 
@@ -277,6 +289,11 @@ def _cmd_mft(args: argparse.Namespace) -> int:
     finally:
         session.close()
     d = result.design
+    # the analysis's own identities: K <= sigma_hy (a truncation), and the FMU's peak is K
+    if not (0.0 < d.K <= d.sigma_hy * (1 + 1e-9) and abs(result.peak.value - d.K) <= 5e-3 * d.K):
+        print(f"gustfmu: self-check failed: K = {d.K:.6g}, sigma_hy = {d.sigma_hy:.6g}, FMU peak = "
+              f"{result.peak.value:.6g}: matched filter theory's identities do not hold here", file=sys.stderr)
+        return 1
     out = {"convention": study.config.convention.name, "sigma_hy": d.sigma_hy, "K": d.K, "tau0": d.tau0, "R": d.R}
     out.update(_peak_json(study, result.peak))
     if args.json:
@@ -336,7 +353,7 @@ def _cmd_simulate(args: argparse.Namespace) -> int:
     params, _ = apply_settings(parse_settings(args.set))
     time, inputs = read_gust_csv(args.gust)
     start = fmu_start_values(params, _options(args))
-    with FmuSession(_fmu_path(args), outputs=("h", "alpha", "beta")) as session:
+    with FmuSession(_fmu_path(args, params, _options(args)), outputs=("h", "alpha", "beta")) as session:
         result = session.simulate({name: u[:-1] for name, u in inputs.items()}, np.diff(time), start)
     path = write_response_csv(args.out, time, result.outputs)
     print(f"wrote {path}: {time.size} rows, t = {time[0]:g} .. {time[-1]:g} s")
@@ -361,6 +378,7 @@ def _cmd_export_native(args: argparse.Namespace) -> int:
     from .native_export import export_native
 
     params, _ = apply_settings(parse_settings(args.set))
+    _warn_if_unstable(params, _options(args))
     platforms = ("linux",) if args.no_windows else ("linux", "windows")
     try:
         path = export_native(params, _options(args), args.out, fmi_version=args.fmi_version, platforms=platforms)
@@ -389,7 +407,7 @@ def _cmd_loads(args: argparse.Namespace) -> int:
     def say(message: str) -> None:
         print(f"gustfmu loads: {message}", file=sys.stderr, flush=True)
 
-    with FmuSession(_fmu_path(args), outputs=LOAD_OUTPUTS) as session:
+    with FmuSession(_fmu_path(args, point.params, point.options), outputs=LOAD_OUTPUTS) as session:
         result = run_loads(point, session, np.linspace(low, high, args.H_points), args.step, progress=say)
     out = result.to_json()
     if args.out:
@@ -523,8 +541,20 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
+def _warn_if_unstable(params: SectionParameters, options: ModelOptions | None = None) -> None:
+    """The one stability rule's warning on stderr: results at an unstable airspeed grow without bound."""
+    warning = stability_warning(params, options)
+    if warning:
+        print(f"gustfmu: warning: {warning}", file=sys.stderr)
+
+
+def _show_warning(message, category, filename, lineno, file=None, line=None) -> None:  # noqa: ANN001 (warnings' API)
+    print(f"gustfmu: warning: {message}", file=sys.stderr)
+
+
 def main(argv: Sequence[str] | None = None) -> int:
     """Run the command line; returns the exit status."""
+    shown, warnings.showwarning = warnings.showwarning, _show_warning  # the FMU's warnings, one line each
     try:
         args = build_parser().parse_args(argv)
         return args.func(args)
@@ -537,6 +567,12 @@ def main(argv: Sequence[str] | None = None) -> int:
     except KeyboardInterrupt:
         print("gustfmu: interrupted", file=sys.stderr)
         return 130
+    except BrokenPipeError:  # the reader closed the pipe (`gustfmu ... | head`): stop quietly
+        devnull = os.open(os.devnull, os.O_WRONLY)
+        os.dup2(devnull, sys.stdout.fileno())  # no second error when Python flushes stdout at exit
+        return 141
+    finally:
+        warnings.showwarning = shown
 
 
 if __name__ == "__main__":  # pragma: no cover

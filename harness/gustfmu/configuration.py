@@ -25,7 +25,10 @@ def _check_name(name: str) -> None:
 
 
 def _number(name: str, text: str) -> float:
+    """``text`` as a number; Python's digit separators (``1_0``) are not numbers here."""
     try:
+        if "_" in text:
+            raise ValueError
         return float(text)
     except ValueError:
         raise ValueError(f"`{name}`: {text!r} is not a number") from None
@@ -85,8 +88,11 @@ def parse_sweep(text: str) -> tuple[str, np.ndarray]:
         raise ValueError(f"sweep {text!r} is not of the form NAME=START:STOP:STEP")
     _check_name(name)
     start, stop, step = (_number(name, part) for part in parts)
+    for label, value in (("START", start), ("STOP", stop)):
+        if not np.isfinite(value):
+            raise ValueError(f"sweep of `{name}`: {label} = {value!r} must be finite")
     if not (np.isfinite(step) and step > 0):
-        raise ValueError(f"sweep of `{name}`: STEP = {step!r} must be > 0")
+        raise ValueError(f"sweep of `{name}`: STEP = {step!r} must be finite and > 0")
     if not stop >= start:
         raise ValueError(f"sweep of `{name}`: STOP = {stop!r} must be >= START = {start!r}")
     count = int(np.floor((stop - start) / step + 1e-9)) + 1

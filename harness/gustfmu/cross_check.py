@@ -13,7 +13,6 @@ the physics package's exact stepping).
 
 from __future__ import annotations
 
-import shutil
 import tempfile
 import zipfile
 from dataclasses import dataclass
@@ -22,6 +21,7 @@ from pathlib import Path
 
 from .fmu_build import MODEL_IDENTIFIER as PYTHON_MODEL, build_fmu
 from .native_export import MODEL_IDENTIFIER as NATIVE_MODEL, PLATFORMS, export_native
+from .output_files import ensure_folder, write_output
 
 __all__ = ["CrossCheckEntry", "write_cross_check_tree"]
 
@@ -58,12 +58,12 @@ its time to the next. Made by {tool} {version}.
 def _entry(out: Path, fmu: Path, fmi_version: str, platform: str, title: str, needs: str) -> CrossCheckEntry:
     model = fmu.stem
     folder = out / "fmus" / fmi_version / "cs" / platform / TOOL / metadata.version("gustfmu") / model
-    folder.mkdir(parents=True, exist_ok=True)
-    shutil.copy2(fmu, folder / f"{model}.fmu")
+    ensure_folder(folder)
+    write_output(folder / f"{model}.fmu", fmu.read_bytes())
     with zipfile.ZipFile(fmu) as z:
         for suffix in ("_in.csv", "_ref.csv", "_ref.opt"):
-            (folder / f"{model}{suffix}").write_bytes(z.read(f"documentation/{model}{suffix}"))
-    (folder / "README.md").write_text(_README.format(model=model, title=title, fmi_version=fmi_version,
+            write_output(folder / f"{model}{suffix}", z.read(f"documentation/{model}{suffix}"))
+    write_output(folder / "README.md", _README.format(model=model, title=title, fmi_version=fmi_version,
                                                      platform=platform, needs=needs, tool=TOOL,
                                                      version=metadata.version("gustfmu")))
     return CrossCheckEntry(fmi_version, platform, model, folder)

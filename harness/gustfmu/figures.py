@@ -14,6 +14,7 @@ import numpy as np  # noqa: E402
 from gustfmu_physics.flutter import FlutterResult, ModalBranches  # noqa: E402
 
 from .loads import DiscreteGustLoads, LoadsResult  # noqa: E402
+from .output_files import staged_output  # noqa: E402
 
 __all__ = [
     "save",
@@ -30,12 +31,13 @@ __all__ = [
 
 
 def save(fig: plt.Figure, path: str | Path) -> Path:
-    """Write ``fig`` to ``path`` (folders created) and close it."""
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(path, dpi=120)
-    plt.close(fig)
-    return path
+    """Write ``fig`` to ``path`` as PNG (through :mod:`gustfmu.output_files`) and close it."""
+    try:
+        with staged_output(path) as staged:
+            fig.savefig(staged, dpi=120, format="png")
+    finally:
+        plt.close(fig)
+    return Path(path)
 
 
 def plot_flutter_sweep(

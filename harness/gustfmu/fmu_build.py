@@ -5,8 +5,8 @@ The FMU bundles the physics package :mod:`gustfmu_physics` and the contract
 :mod:`gustfmu_slave`, whose model description the contract writes. The build
 
 * adds the contract's documentation page and reference result in the FMI cross-check
-  layout (``GustSection_in.csv``, ``GustSection_ref.csv``, ``GustSection_ref.opt``,
-  computed by the physics package's own exact stepping), also written next to the FMU;
+  layout (``documentation/GustSection_in.csv``, ``_ref.csv``, ``_ref.opt``, computed by
+  the physics package's own exact stepping; ``gustfmu cross-check`` lays them out);
 * replaces pythonfmu 0.7.0's linux64 binary by a patched copy that does not corrupt the
   heap at process exit (:mod:`gustfmu.pythonfmu_patch`);
 * stamps the FMU with a hash of everything it is built from, so :func:`ensure_fmu`
@@ -19,7 +19,6 @@ from __future__ import annotations
 
 import hashlib
 import json
-import os
 import tempfile
 import zipfile
 from importlib import metadata
@@ -34,6 +33,7 @@ from gustfmu_contract.section import section_interface
 from gustfmu_physics.model import build_model
 
 from . import pythonfmu_patch
+from .output_files import staged_output
 
 __all__ = ["MODEL_IDENTIFIER", "DEFAULT_FMU", "BUNDLED_PACKAGES", "source_digest", "build_fmu", "ensure_fmu"]
 
@@ -101,7 +101,7 @@ def _write_documentation(folder: Path) -> None:
 
 
 def build_fmu(out: str | Path = DEFAULT_FMU) -> Path:
-    """Build the FMU to ``out`` (written atomically) and the reference files beside it.
+    """Build the FMU to ``out``: staged beside it and renamed into place (:mod:`gustfmu.output_files`).
 
     Returns
     -------
@@ -111,8 +111,7 @@ def build_fmu(out: str | Path = DEFAULT_FMU) -> Path:
     from pythonfmu.builder import FmuBuilder
 
     out = Path(out)
-    out.parent.mkdir(parents=True, exist_ok=True)
-    with tempfile.TemporaryDirectory(prefix="gustfmu_build_") as tmp:
+    with staged_output(out) as staged, tempfile.TemporaryDirectory(prefix="gustfmu_build_") as tmp:
         tmp = Path(tmp)
         docs = tmp / "documentation"
         _write_documentation(docs)
@@ -124,7 +123,6 @@ def build_fmu(out: str | Path = DEFAULT_FMU) -> Path:
             canGetAndSetFMUstate=True,
             canSerializeFMUstate=True,
         )
-        staged = tmp / f"{MODEL_IDENTIFIER}.fmu"
         stamp = {"source_digest": source_digest(), "pythonfmu": metadata.version("pythonfmu")}
         with zipfile.ZipFile(built) as zin, zipfile.ZipFile(staged, "w", zipfile.ZIP_DEFLATED) as zout:
             for item in zin.infolist():
@@ -133,8 +131,6 @@ def build_fmu(out: str | Path = DEFAULT_FMU) -> Path:
                     data = pythonfmu_patch.patch_exit_destructor(data)
                 zout.writestr(item.filename, data)
             zout.writestr(STAMP, json.dumps(stamp, indent=1))
-        os.replace(staged, out)
-    write_reference_files(build_model(), MODEL_IDENTIFIER, out.parent)
     return out
 
 

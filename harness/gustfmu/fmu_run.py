@@ -13,6 +13,7 @@ from __future__ import annotations
 import math
 import shutil
 import tempfile
+import warnings
 from collections.abc import Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -31,7 +32,28 @@ from fmpy.fmi2 import (
 )
 from fmpy.fmi3 import FMU3Slave
 
-__all__ = ["LogMessage", "FmuSimulationError", "FmuResult", "FmuSession", "simulate_fmu_checked"]
+__all__ = [
+    "MAX_COMMUNICATION_STEPS", "check_run_length", "LogMessage", "FmuSimulationError", "FmuWarning", "FmuResult",
+    "FmuSession", "simulate_fmu_checked",
+]
+
+#: The longest FMU run any analysis starts: 2 million communication steps (about a minute of
+#: pythonfmu steps, and some 200 MB of recorded outputs). Longer work is refused before
+#: anything is allocated.
+MAX_COMMUNICATION_STEPS = 2_000_000
+
+
+def check_run_length(duration: float, step: float, arguments: str) -> int:
+    """The number of steps of a run of ``duration`` at ``step``; one-line ValueError beyond the limit.
+
+    ``arguments`` names what sets the length (for example ``"--n"`` or ``"`U` (the MFT shift
+    follows L / U)"``).
+    """
+    count = duration / step
+    if not (math.isfinite(count) and count <= MAX_COMMUNICATION_STEPS):
+        raise ValueError(f"the run would take {count:.3g} communication steps of {step:g} (duration {duration:.4g}); "
+                         f"at most {MAX_COMMUNICATION_STEPS} are allowed: change {arguments}")
+    return int(math.ceil(count))
 
 _STATUS = ["ok", "warning", "discard", "error", "fatal", "pending"]
 
@@ -46,6 +68,11 @@ class LogMessage:
 
     def __str__(self) -> str:
         return f"[{self.status}] {self.message}"
+
+
+class FmuWarning(UserWarning):
+    """A warning the FMU logged at initialisation (for example an airspeed above the flutter
+    speed): raised as a Python warning, so that it reaches users who do not read the log."""
 
 
 class FmuSimulationError(RuntimeError):
@@ -210,6 +237,9 @@ class FmuSession:
         errors = [m for m in self.messages if m.status in ("error", "fatal")]
         if errors:
             raise FmuSimulationError("initialisation failed", list(self.messages))
+        for m in self.messages:
+            if m.status == "warning":
+                warnings.warn(f"{self.path.name}: {m.message}", FmuWarning, stacklevel=2)
 
     def outputs(self) -> list[float]:
         """Current values of the recorded outputs."""

@@ -6,19 +6,20 @@ sample. Times must increase strictly; every value must be a finite number. Each 
 sample ``[k]`` is held from ``time[k]`` to ``time[k + 1]`` (the FMU's input hold), so
 the last sample's inputs are not used. A UTF-8 byte-order mark is accepted.
 
-Output: ``time, h, alpha, beta`` at every input time, written to a temporary file
-beside the target and renamed into place, so that nothing is written half.
+Output: ``time, h, alpha, beta`` at every input time, written through
+:mod:`gustfmu.output_files` (staged beside the target and renamed into place, so that
+nothing is written half; symlinks written through, devices refused, modes kept).
 """
 
 from __future__ import annotations
 
 import csv
 import math
-import os
-import tempfile
 from pathlib import Path
 
 import numpy as np
+
+from .output_files import staged_output
 
 __all__ = ["GustFileError", "read_gust_csv", "write_response_csv"]
 
@@ -90,19 +91,11 @@ def read_gust_csv(path: str | Path) -> tuple[np.ndarray, dict[str, np.ndarray]]:
 
 
 def write_response_csv(path: str | Path, time: np.ndarray, outputs: dict[str, np.ndarray]) -> Path:
-    """Write ``time`` and ``outputs`` (columns in their order) atomically."""
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
+    """Write ``time`` and ``outputs`` (columns in their order) atomically (:mod:`gustfmu.output_files`)."""
     names = list(outputs)
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", dir=path.parent)
-    try:
-        with os.fdopen(fd, "w", newline="") as handle:
-            writer = csv.writer(handle)
-            writer.writerow(["time", *names])
-            for k, t in enumerate(time):
-                writer.writerow([repr(float(t))] + [repr(float(outputs[n][k])) for n in names])
-        os.replace(tmp, path)
-    except BaseException:
-        Path(tmp).unlink(missing_ok=True)
-        raise
-    return path
+    with staged_output(path) as staged, staged.open("w", newline="") as handle:
+        writer = csv.writer(handle)
+        writer.writerow(["time", *names])
+        for k, t in enumerate(time):
+            writer.writerow([repr(float(t))] + [repr(float(outputs[n][k])) for n in names])
+    return Path(path)

@@ -51,7 +51,7 @@ from gustfmu_physics.regulations import (
 from gustfmu_physics.turbulence import turbulence_response
 from gustfmu_physics.vonkarman import von_karman_prefilter, von_karman_psd
 
-from .fmu_run import FmuSession
+from .fmu_run import FmuSession, check_run_length
 from .matched_filter import default_shift, design_matched_filter, sigma_frequency
 
 __all__ = [
@@ -212,7 +212,8 @@ def _slowest_period(system: StateSpace) -> float:
 def _gust_history(point: FlightPoint, H: float, sign: float, step: float) -> np.ndarray:
     """The held input of the 1-cos gust of ``H``: exact step averages over the gust and the decay after it."""
     length = 2.0 * H / point.params.U
-    count = int(np.ceil((length + 4 * _slowest_period(build_model(point.params, point.options))) / step))
+    count = check_run_length(length + 4 * _slowest_period(build_model(point.params, point.options)), step,
+                             "--step or `U` (a gust lasts 2 H / U)")
     gust = one_minus_cosine(np.arange(count + 1) * step, length, sign * 0.5 * float(point.U_ds(H)))
     return np.diff(gust.integral) / step
 
@@ -363,6 +364,9 @@ def mft_correlated_loads(
     for y in LOAD_OUTPUTS:
         j = section.output_names.index(y)
         system = section.series(prefilter).select(j)
+        rate = -float(np.max(system.eigenvalues.real))
+        check_run_length(np.log(1.0 / (1.0 - energy_fraction)) / (2.0 * rate), step,
+                         "--step or `U` (the MFT shift follows L / U)")
         tau0 = default_shift(system, energy_fraction, step=1.0)
         n0 = int(round(tau0 / step))
         duration = n0 * step + 4 * _slowest_period(section)

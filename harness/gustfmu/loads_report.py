@@ -12,6 +12,7 @@ from gustfmu_physics.model import OUTPUT_INFO
 
 from . import figures
 from .loads import LOAD_OUTPUTS, LoadsResult
+from .output_files import ensure_folder, write_output
 
 __all__ = ["UNITS", "write_loads", "loads_markdown"]
 
@@ -83,11 +84,9 @@ def loads_markdown(result: LoadsResult) -> str:
 
 def write_loads(result: LoadsResult, out: str | Path) -> list[Path]:
     """Write ``loads.json``, ``loads.md`` and the figures into ``out``; returns the paths."""
-    out = Path(out)
-    out.mkdir(parents=True, exist_ok=True)
-    paths = [out / "loads.json", out / "loads.md"]
-    paths[0].write_text(json.dumps(result.to_json(), indent=1))
-    paths[1].write_text(loads_markdown(result))
+    out = ensure_folder(out)
+    paths = [write_output(out / "loads.json", json.dumps(result.to_json(), indent=1)),
+             write_output(out / "loads.md", loads_markdown(result))]
     paths.append(figures.save(figures.plot_discrete_gust_sweep(result.discrete, LOAD_OUTPUTS, UNITS),
                               out / "discrete_gusts.png"))
     for a, b in PLANES:

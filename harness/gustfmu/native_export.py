@@ -44,6 +44,8 @@ from gustfmu_physics.flutter import stability_warning
 from gustfmu_physics.model import SectionModel, build_model
 from gustfmu_physics.parameters import ModelOptions, SectionParameters
 
+from .output_files import staged_output
+
 __all__ = [
     "MODEL_IDENTIFIER", "DEFAULT_NATIVE_FMU", "FMI_VERSIONS", "PLATFORMS", "Platform", "native_binary",
     "native_model_file", "export_native", "native_fmu_for",
@@ -269,10 +271,7 @@ def export_native(
         description = fmi3.model_description(frozen, {"instantiationToken": token,
                                                       "generationTool": "gustfmu export-native"}, cosimulation)
     out = Path(out)
-    out.parent.mkdir(parents=True, exist_ok=True)
-    fd, staged = tempfile.mkstemp(prefix=f".{out.name}.", dir=out.parent)
-    os.close(fd)
-    try:
+    with staged_output(out) as staged:
         with zipfile.ZipFile(staged, "w", zipfile.ZIP_DEFLATED) as z:
             z.writestr("modelDescription.xml", fmi2.to_bytes(description))
             for platform, binary in binaries.items():
@@ -287,10 +286,6 @@ def export_native(
             z.writestr("documentation/index.html", _documentation(frozen, summary, fmi_version, tuple(binaries)))
             for name, text in reference_files(model, MODEL_IDENTIFIER).items():
                 z.writestr(f"documentation/{name}", text)
-        os.replace(staged, out)
-    except BaseException:
-        Path(staged).unlink(missing_ok=True)
-        raise
     return out
 
 

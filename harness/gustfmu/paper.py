@@ -14,7 +14,9 @@ import atexit
 import json
 import multiprocessing
 import os
+import shutil
 import sys
+import tempfile
 import time
 from collections.abc import Callable
 from concurrent.futures import ProcessPoolExecutor, as_completed
@@ -32,6 +34,7 @@ from gustfmu_physics.vonkarman import von_karman_psd
 from . import figures
 from .fmu_build import ensure_fmu
 from .fmu_run import FmuSession
+from .output_files import OutputError, ensure_folder, write_output
 from .matched_filter import sigma_frequency, sigma_impulse
 from .study import N_GRID, GustStudy, StudyConfig, bracket_around_peak, dof_energies
 
@@ -260,11 +263,50 @@ def run_paper(
     -------
     dict
         What ``results.json`` holds; ``results["checks"]`` lists the self-checks.
+
+    Notes
+    -----
+    The run works in a staging folder beside ``out`` (the FMU build and the native
+    exports of an earlier run carried over) and replaces ``out`` only when it has
+    finished: an error or an interrupt leaves the earlier results as they were, never a
+    mix of old and new.
     """
+    final = Path(out)
+    if final.exists() and not final.is_dir():
+        raise OutputError(f"{final}: is not a folder")
+    ensure_folder(final.parent)
+    staging = Path(tempfile.mkdtemp(prefix=f".{final.name}.staging-", dir=final.parent))
+    try:
+        if (final / "GustSection.fmu").is_file():
+            shutil.copy2(final / "GustSection.fmu", staging / "GustSection.fmu")
+        if (final / "native").is_dir():
+            shutil.copytree(final / "native", staging / "native")
+        document = _run_paper_in(staging, final, conventions, jobs, fmu, params, gust, progress)
+        if final.exists():
+            retired = Path(tempfile.mkdtemp(prefix=f".{final.name}.old-", dir=final.parent))
+            os.rename(final, retired / final.name)
+            os.rename(staging, final)
+            shutil.rmtree(retired, ignore_errors=True)
+        else:
+            os.rename(staging, final)
+        return document
+    finally:
+        shutil.rmtree(staging, ignore_errors=True)
+
+
+def _run_paper_in(
+    out: Path,
+    final: Path,
+    conventions: tuple[str, ...],
+    jobs: int | None,
+    fmu: str | Path | None,
+    params: SectionParameters | None,
+    gust: GustParameters | None,
+    progress: Callable[[str], None] | None,
+) -> dict[str, Any]:
+    """:func:`run_paper`'s work in the folder ``out``; messages name the final folder."""
     started = time.perf_counter()
     say = progress or (lambda line: print(line, file=sys.stderr, flush=True))
-    out = Path(out)
-    out.mkdir(parents=True, exist_ok=True)
     params = SectionParameters() if params is None else params
     gust = GustParameters() if gust is None else gust
     for name in conventions:
@@ -277,14 +319,14 @@ def run_paper(
         def fmu_for(convention: str, p: SectionParameters) -> str:
             return str(native_fmu_for(p, get_convention(convention).model_options(), out / "native"))
 
-        say(f"native FMUs: one per configuration in {out / 'native'}")
+        say(f"native FMUs: one per configuration in {final / 'native'}")
     else:
         built = str(ensure_fmu(out / "GustSection.fmu" if fmu is None else fmu))
 
         def fmu_for(convention: str, p: SectionParameters) -> str:
             return built
 
-        say(f"FMU ready: {built}")
+        say(f"FMU ready: {final / 'GustSection.fmu' if fmu is None else built}")
 
     flutter, (values, sweep, two, three) = _flutter_results(params)
     figures.save(figures.plot_flutter_sweep("omega_beta", values, sweep, two.flutter_speed), out / "fig3a_flutter_speed.png")
@@ -358,9 +400,9 @@ def run_paper(
     }
     document["elapsed_seconds"] = time.perf_counter() - started
     clean = _jsonable(document)
-    (out / "results.json").write_text(json.dumps(clean, indent=1))
-    (out / "report.md").write_text(_report(clean))
-    say(f"wrote {out / 'report.md'}, {out / 'results.json'} and the figures in {document['elapsed_seconds']:.1f} s")
+    write_output(out / "results.json", json.dumps(clean, indent=1))
+    write_output(out / "report.md", _report(clean))
+    say(f"wrote {final / 'report.md'}, {final / 'results.json'} and the figures in {document['elapsed_seconds']:.1f} s")
     return clean
 
 

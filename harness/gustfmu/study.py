@@ -38,7 +38,7 @@ from gustfmu_contract.section import fmu_start_values
 from gustfmu_physics.lti import StateSpace, first_order_hold_response
 from gustfmu_physics.parameters import GustParameters, SectionParameters
 
-from .fmu_run import FmuSession
+from .fmu_run import FmuSession, check_run_length
 from .matched_filter import MFT_DEFAULTS, MatchedFilter, default_shift, design_matched_filter
 
 __all__ = [
@@ -282,6 +282,10 @@ class GustStudy:
         ``MFT_DEFAULTS['energy_fraction']`` of ``sigma_hy^2`` in the truncated waveform."""
         if self.config.convention.reduced_time:
             return MFT_DEFAULTS["tau0_paper"]
+        # the energy of the slowest mode falls as exp(-2 rate t): bound the shift before searching it
+        rate = -float(np.max(self._system.eigenvalues.real))
+        estimate = np.log(1.0 / (1.0 - MFT_DEFAULTS["energy_fraction"])) / (2.0 * rate)
+        check_run_length(estimate, self.config.step, "`U` (the MFT shift follows L / U and the slowest decay) or --tau0")
         return default_shift(self._system, MFT_DEFAULTS["energy_fraction"], step=1.0)
 
     def matched_filter(self, tau0: float | None = None) -> MatchedFilter:
@@ -295,6 +299,7 @@ class GustStudy:
         if abs(n0 * step - tau0) > 1e-9 * tau0:
             raise ValueError(f"`tau0` = {tau0!r} {unit} is not a whole number of steps of {step:g} {unit} (e.g. {n0 * step:g})")
         duration = n0 * step + max(0.25 * tau0, 4 * self._slowest_period())
+        check_run_length(duration, step, "--tau0, --step or `U`")
         return design_matched_filter(self.section, self.prefilter, self.output, n0 * step, step, duration)
 
     def mft(self, tau0: float | None = None) -> MftResult:
@@ -333,13 +338,16 @@ class GustStudy:
     def _gust_grid(self, length: float) -> np.ndarray:
         """Working-time grid over a gust of ``length`` and four periods of the slowest mode."""
         step = self.config.step
-        return np.arange(int(np.ceil((length + 4 * self._slowest_period()) / step)) + 1) * step
+        count = check_run_length(length + 4 * self._slowest_period(), step, "--n (or --H), --step or `U`")
+        return np.arange(count + 1) * step
 
     def plain_one_minus_cosine(self, peak_velocity: float, H: float) -> OneMinusCosineResult:
         """The FMU's response to the gust of eq (44) with peak ``peak_velocity`` [m/s] and
         gradient distance ``H`` [m] (``n = H / (2 b)`` chords); see :func:`one_minus_cosine_gust`."""
-        if not (np.isfinite(peak_velocity) and np.isfinite(H) and H > 0):
-            raise ValueError(f"`peak_velocity` = {peak_velocity!r} must be finite and `H` = {H!r} finite and > 0")
+        if not np.isfinite(peak_velocity):
+            raise ValueError(f"`peak_velocity` = {peak_velocity!r} m/s must be finite")
+        if not (np.isfinite(H) and H > 0):
+            raise ValueError(f"`H` = {H!r} m must be finite and > 0")
         n = H / (2.0 * self.config.params.b)
         energy = (0.5 * peak_velocity) ** 2 * 1.5 * self.gust_length(n)
         return self.one_minus_cosine(n, energy, sign=1.0 if peak_velocity >= 0 else -1.0)
