@@ -236,3 +236,60 @@ def test_fmu_native_means_the_native_fmu_of_the_configuration(capsys, tmp_path, 
     assert native["peak"] == pytest.approx(python["peak"], rel=1e-9) and native["K"] == python["K"]
     assert not (tmp_path / "native").exists()
     assert len(list((tmp_path / "cache" / "gustfmu" / "native-fmus").glob("GustSectionNative-*.fmu"))) == 1
+
+
+def _children(pid: int) -> set[int]:
+    """The live processes whose parent is ``pid``."""
+    out = set()
+    for stat in Path("/proc").glob("[0-9]*/stat"):
+        try:
+            fields = stat.read_text().rsplit(")", 1)[1].split()
+        except OSError:
+            continue
+        if int(fields[1]) == pid and fields[0] != "Z":
+            out.add(int(stat.parent.name))
+    return out
+
+
+def _alive(pid: int) -> bool:
+    try:
+        state = (Path("/proc") / str(pid) / "stat").read_text().rsplit(")", 1)[1].split()[0]
+    except OSError:
+        return False
+    return state != "Z"
+
+
+@pytest.mark.parametrize("signum", ["SIGINT", "SIGTERM"])
+def test_an_interrupted_paper_job_stops_at_once_and_leaves_nothing(tmp_path, built_fmu, signum):
+    """SIGINT or SIGTERM to the parent alone: it stops within seconds, kills its workers, removes
+    their unzipped FMUs and its staging folder; an earlier result folder is left as it was."""
+    import signal
+    import time
+
+    temp = tmp_path / "tmp"
+    temp.mkdir()
+    out = tmp_path / "results"
+    out.mkdir()
+    (out / "report.md").write_text("earlier run")
+    proc = subprocess.Popen([sys.executable, "-m", "gustfmu.cli", "paper", "--out", str(out), "--jobs", "2",
+                             "--fmu", str(built_fmu)], stdout=subprocess.PIPE, stderr=subprocess.PIPE,
+                            env=dict(os.environ, TMPDIR=str(temp)))
+    deadline = time.monotonic() + 120
+    workers: set[int] = set()
+    while len(workers) < 2 and time.monotonic() < deadline:  # the two workers of the pool
+        workers = {c for c in _children(proc.pid) if "spawn" in (Path("/proc") / str(c) / "cmdline").read_bytes().decode(errors="replace")}
+        time.sleep(0.2)
+    assert len(workers) == 2, proc.stderr.read().decode()[-2000:] if proc.poll() is not None else "no workers"
+    time.sleep(3.0)  # the workers have FMUs open
+    assert any(temp.rglob("gustfmu_*"))
+    sent = time.monotonic()
+    proc.send_signal(getattr(signal, signum))
+    code = proc.wait(timeout=60)
+    elapsed = time.monotonic() - sent
+    assert code == (130 if signum == "SIGINT" else 143), proc.stderr.read().decode()[-2000:]
+    assert elapsed < 10.0  # measured: well under a second
+    time.sleep(0.5)
+    assert not [w for w in workers if _alive(w)]
+    assert not list(temp.iterdir())  # no unzipped FMU, no run folder left
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["results", "tmp"]  # no staging folder
+    assert (out / "report.md").read_text() == "earlier run"

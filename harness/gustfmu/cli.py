@@ -10,7 +10,9 @@ from __future__ import annotations
 import argparse
 import json
 import os
+import signal
 import sys
+import threading
 import warnings
 from pathlib import Path
 from collections.abc import Sequence
@@ -552,9 +554,18 @@ def _show_warning(message, category, filename, lineno, file=None, line=None) -> 
     print(f"gustfmu: warning: {message}", file=sys.stderr)
 
 
+class Terminated(Exception):
+    """SIGTERM: raised in the main thread, so that the work stops as after Ctrl-C (workers, staging)."""
+
+
+def _terminate(signum: int, frame: Any) -> NoReturn:
+    raise Terminated
+
+
 def main(argv: Sequence[str] | None = None) -> int:
     """Run the command line; returns the exit status."""
     shown, warnings.showwarning = warnings.showwarning, _show_warning  # the FMU's warnings, one line each
+    previous = signal.signal(signal.SIGTERM, _terminate) if threading.current_thread() is threading.main_thread() else None
     try:
         args = build_parser().parse_args(argv)
         return args.func(args)
@@ -567,12 +578,17 @@ def main(argv: Sequence[str] | None = None) -> int:
     except KeyboardInterrupt:
         print("gustfmu: interrupted", file=sys.stderr)
         return 130
+    except Terminated:
+        print("gustfmu: terminated", file=sys.stderr)
+        return 143
     except BrokenPipeError:  # the reader closed the pipe (`gustfmu ... | head`): stop quietly
         devnull = os.open(os.devnull, os.O_WRONLY)
         os.dup2(devnull, sys.stdout.fileno())  # no second error when Python flushes stdout at exit
         return 141
     finally:
         warnings.showwarning = shown
+        if previous is not None:
+            signal.signal(signal.SIGTERM, previous)
 
 
 if __name__ == "__main__":  # pragma: no cover

@@ -15,11 +15,11 @@ import json
 import multiprocessing
 import os
 import shutil
+import signal
 import sys
 import tempfile
 import time
 from collections.abc import Callable
-from concurrent.futures import ProcessPoolExecutor, as_completed
 from pathlib import Path
 from typing import Any
 
@@ -74,8 +74,17 @@ def _close_sessions() -> None:
     _SESSIONS.clear()
 
 
-def _init_worker() -> None:
+def _init_worker(temp_root: str) -> None:
+    """A worker: its unzipped FMUs go under the run's own temp folder (which the parent removes,
+    also after killing the worker), and an interrupt is the parent's to handle."""
+    tempfile.tempdir = temp_root
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
     atexit.register(_close_sessions)
+
+
+def _indexed_task(item: tuple[int, str, tuple[Any, ...]]) -> tuple[int, dict[str, Any]]:
+    index, kind, args = item
+    return index, (_task_detail if kind == "detail" else _task_energy)(*args)
 
 
 def _study(fmu: str, convention: str, params: dict[str, float], gust: dict[str, float], response: str) -> GustStudy:
@@ -355,20 +364,27 @@ def _run_paper_in(
     tasks += [("energy", name, params.replace(omega_beta=float(w))) for name in conventions for w in stable]
     results: dict[str, Any] = {name: {"omega_beta_sweep": {"rows": []}} for name in conventions}
     context = multiprocessing.get_context("spawn")  # workers load the FMU themselves
-    with ProcessPoolExecutor(max_workers=jobs, mp_context=context, initializer=_init_worker) as pool:
-        futures = {}
-        for kind, name, p in tasks:
-            task = _task_detail if kind == "detail" else _task_energy
-            futures[pool.submit(task, fmu_for(name, p), name, p.as_dict(), g_dict, "h")] = (kind, name, p.omega_beta)
-        for done, future in enumerate(as_completed(futures), start=1):
-            kind, name, w = futures[future]
-            value = future.result()
+    items = [(i, kind, (fmu_for(name, p), name, p.as_dict(), g_dict, "h")) for i, (kind, name, p) in enumerate(tasks)]
+    temp_root = tempfile.mkdtemp(prefix="gustfmu_run_")
+    pool = context.Pool(processes=jobs, initializer=_init_worker, initargs=(temp_root,))
+    try:
+        for done, (index, value) in enumerate(pool.imap_unordered(_indexed_task, items), start=1):
+            kind, name, p = tasks[index]
+            w = p.omega_beta
             if kind == "detail":
                 results[name].update(value)
                 say(f"[{done}/{len(tasks)}] {name}: MFT peak {value['mft']['peak']:.6g} (K {value['mft']['K']:.6g}), tuned n {value['one_minus_cosine']['n_tuned']:.4f}")
             else:
                 results[name]["omega_beta_sweep"]["rows"].append(value)
                 say(f"[{done}/{len(tasks)}] {name}, omega_beta = {w:g}: MFT E_h {value['mft_energy']['h']:.4g}, 1-cos E_h {value['cos_energy']['h']:.4g}")
+        pool.close()
+        pool.join()
+    except BaseException:  # an error, an interrupt: stop the workers now, not after their tasks
+        pool.terminate()
+        pool.join()
+        raise
+    finally:
+        shutil.rmtree(temp_root, ignore_errors=True)
 
     for name in conventions:
         res = results[name]
