@@ -234,3 +234,19 @@ def test_host_mistakes_then_free_do_not_crash_the_host(built_fmu, fmu_session):
     for _ in range(6):
         proc = subprocess.run([sys.executable, str(script), str(built_fmu)], capture_output=True, text=True, timeout=120)
         assert proc.returncode == 0 and proc.stdout.strip() == expected, proc.stderr[-2000:]
+
+
+def test_an_fmu_that_cannot_be_instantiated_leaves_no_unzipped_folder(built_fmu, tmp_path, monkeypatch):
+    import tempfile
+
+    broken = tmp_path / "broken.fmu"  # a valid model description, no binary
+    with zipfile.ZipFile(built_fmu) as zin, zipfile.ZipFile(broken, "w") as zout:
+        for item in zin.infolist():
+            if not item.filename.startswith("binaries/"):
+                zout.writestr(item, zin.read(item.filename))
+    temp = tmp_path / "tmp"
+    temp.mkdir()
+    monkeypatch.setattr(tempfile, "tempdir", str(temp))
+    with pytest.raises(Exception):
+        FmuSession(broken)
+    assert not list(temp.iterdir())

@@ -147,25 +147,29 @@ class FmuSession:
         self.input_names = tuple(v.name for v in inputs)
         self.input_starts = {v.name: float(v.start or 0.0) for v in inputs}
         self._tmp = tempfile.mkdtemp(prefix="gustfmu_")  # plain ASCII path (non-ASCII crashes instantiate)
-        self._unzipdir = extract(str(self.path), unzipdir=self._tmp)
-        self.messages: list[LogMessage] = []
-        cs = self.model_description.coSimulation
-        self.fmi_version = int(self.model_description.fmiVersion[0])
-        if self.fmi_version == 2:
-            self._callbacks = fmi2CallbackFunctions()
-            self._callbacks.logger = fmi2CallbackLoggerTYPE(_make_logger(self.messages))
-            self._callbacks.allocateMemory = fmi2CallbackAllocateMemoryTYPE(calloc)
-            self._callbacks.freeMemory = fmi2CallbackFreeMemoryTYPE(free)
-            self._fmu = FMU2Slave(guid=self.model_description.guid, unzipDirectory=self._unzipdir,
-                                  modelIdentifier=cs.modelIdentifier, instanceName="gustfmu")
-            self._fmu.instantiate(callbacks=self._callbacks, loggingOn=True)
-            self._get_real, self._set_real = self._fmu.getReal, self._fmu.setReal
-        else:
-            self._fmu = FMU3Slave(guid=self.model_description.guid, unzipDirectory=self._unzipdir,
-                                  modelIdentifier=cs.modelIdentifier, instanceName="gustfmu")
-            self._fmu.instantiate(loggingOn=True, logMessage=lambda _env, status, category, message:
-                                  _record(self.messages, status, category, message))
-            self._get_real, self._set_real = self._fmu.getFloat64, self._fmu.setFloat64
+        try:  # a bad FMU (not a zip, no binary, a failed instantiation) leaves no unzipped folder
+            self._unzipdir = extract(str(self.path), unzipdir=self._tmp)
+            self.messages: list[LogMessage] = []
+            cs = self.model_description.coSimulation
+            self.fmi_version = int(self.model_description.fmiVersion[0])
+            if self.fmi_version == 2:
+                self._callbacks = fmi2CallbackFunctions()
+                self._callbacks.logger = fmi2CallbackLoggerTYPE(_make_logger(self.messages))
+                self._callbacks.allocateMemory = fmi2CallbackAllocateMemoryTYPE(calloc)
+                self._callbacks.freeMemory = fmi2CallbackFreeMemoryTYPE(free)
+                self._fmu = FMU2Slave(guid=self.model_description.guid, unzipDirectory=self._unzipdir,
+                                      modelIdentifier=cs.modelIdentifier, instanceName="gustfmu")
+                self._fmu.instantiate(callbacks=self._callbacks, loggingOn=True)
+                self._get_real, self._set_real = self._fmu.getReal, self._fmu.setReal
+            else:
+                self._fmu = FMU3Slave(guid=self.model_description.guid, unzipDirectory=self._unzipdir,
+                                      modelIdentifier=cs.modelIdentifier, instanceName="gustfmu")
+                self._fmu.instantiate(loggingOn=True, logMessage=lambda _env, status, category, message:
+                                      _record(self.messages, status, category, message))
+                self._get_real, self._set_real = self._fmu.getFloat64, self._fmu.setFloat64
+        except BaseException:
+            shutil.rmtree(self._tmp, ignore_errors=True)
+            raise
         self._fresh = True
         self._vr_outputs = [self.variables[n].valueReference for n in self.output_names]
 
