@@ -28,7 +28,7 @@ from gustfmu.fmu_build import BUNDLED_PACKAGES, build_fmu
 FLOOR_SLAVE = '''"""Do-nothing slave with GustSection's variables: pythonfmu's floor."""
 from pythonfmu import Fmi2Slave
 
-from GustSection import register_variables
+from gustfmu_slave.section_slave import register_variables
 
 
 def _zero():

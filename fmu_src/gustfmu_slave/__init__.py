@@ -1,6 +1,6 @@
-"""The FMU's slave script, shipped as package data so that the FMU can be built after
-a plain ``pip install``. It is not imported as part of this package: pythonfmu copies
-``GustSection.py`` into the FMU's resources, where the FMU loads it by its own name."""
+"""The FMU's slave: the script pythonfmu builds the FMU from (``GustSection.py``, copied into
+the FMU's resources and loaded there by its own name) and its implementation
+(:mod:`gustfmu_slave.section_slave`, bundled as this package)."""
 
 from pathlib import Path
 

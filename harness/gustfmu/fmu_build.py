@@ -42,7 +42,7 @@ DEFAULT_FMU = Path("dist") / f"{MODEL_IDENTIFIER}.fmu"
 STAMP = "resources/gustfmu_build.json"
 
 #: The packages the FMU bundles in its resources.
-BUNDLED_PACKAGES = (gustfmu_physics, gustfmu_contract)
+BUNDLED_PACKAGES = (gustfmu_physics, gustfmu_contract, gustfmu_slave)
 
 
 def _source_files() -> list[tuple[str, Path]]:
