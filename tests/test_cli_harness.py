@@ -117,6 +117,9 @@ def test_paper_job_writes_figures_report_and_json(tmp_path, built_fmu):
         capture_output=True, text=True, timeout=900,
     )
     assert proc.returncode == 0, proc.stderr[-3000:]
+    from gustfmu.output_files import umask
+
+    assert (out.stat().st_mode & 0o777) == 0o777 & ~umask()  # the staging folder's 0700 is not kept
     # a second run that fails (an unstable airspeed, found after the flutter figures are drawn)
     # leaves the first run's folder exactly as it was, and no staging folder behind
     before = {p.name: p.read_bytes() for p in out.iterdir() if p.is_file()}

@@ -163,3 +163,12 @@ def test_loads_bad_input_is_one_line_and_exit_2(capsys, native_fmu, argv, messag
     assert main(["loads", *argv, "--fmu", str(native_fmu)]) == 2
     err = capsys.readouterr().err
     assert err.count("\n") == 1 and message in err, err
+
+
+def test_a_set_density_converts_the_gust_with_it():
+    """EAS to TAS with the density the aerodynamics use: set rho = 0.4 at sea level and U_ds (TAS)
+    grows by sqrt(1.225 / 0.4), as the ISA gives it at the altitude of that density."""
+    from gustfmu_physics.regulations import design_gust_velocity
+
+    point = flight_point({"rho": 0.4})
+    assert point.U_ds(106.68) == pytest.approx(design_gust_velocity(106.68, 0.0, 1.0) * (1.225 / 0.4) ** 0.5, rel=1e-6)

@@ -163,3 +163,13 @@ def test_export_native_command(tmp_path, capsys, monkeypatch, cache):
     assert "binaries/x86_64-linux/GustSectionNative.so" in names and not any("windows" in n for n in names)
     assert main(["export-native", "--fmi-version", "4", "-o", str(tmp_path / "n4.fmu")]) == 2
     assert "argument --fmi-version: invalid choice: 4" in capsys.readouterr().err
+
+
+def test_exports_are_reused_only_for_the_same_configuration(tmp_path, cache):
+    """The cached export of a configuration is keyed on every parameter to the last bit (and the
+    physics sources): two values equal to 6 digits are two FMUs."""
+    from gustfmu.native_export import native_fmu_for
+
+    a = native_fmu_for(SectionParameters(U=20.0), ModelOptions(), tmp_path)
+    b = native_fmu_for(SectionParameters(U=20.0000001), ModelOptions(), tmp_path)
+    assert a != b and native_fmu_for(SectionParameters(U=20.0), ModelOptions(), tmp_path) == a

@@ -272,9 +272,9 @@ static int read_doubles(FILE *f, const char *key, int count, double *out)
 }
 
 static int read_count(FILE *f, const char *key, int *out)
-{
+{   /* at most 4096: the products of two counts stay far inside an int */
     char word[64];
-    if (fscanf(f, "%63s %d", word, out) != 2 || strcmp(word, key) != 0 || *out < 0 || *out > 100000) return -1;
+    if (fscanf(f, "%63s %d", word, out) != 2 || strcmp(word, key) != 0 || *out < 0 || *out > 4096) return -1;
     return 0;
 }
 
@@ -327,8 +327,10 @@ const char *lti_load(LtiSystem *sys, const char *path, lti_allocate allocate, lt
     for (i = 0; i < LTI_CACHE_SIZE; i++) sys->cache[i].M = allocate((size_t)n * (n + m), sizeof(double));
     if (!md->A || !md->B || !md->C || !md->D || !md->Cq || !md->Dq || !md->kq || !md->u_start ||
         !md->real_constants || !md->bool_constants || !md->input_names || !sys->x || !sys->u || !sys->operand ||
-        !sys->work || !sys->cache[LTI_CACHE_SIZE - 1].M)
+        !sys->work)
         goto bad;
+    for (i = 0; i < LTI_CACHE_SIZE; i++)
+        if (!sys->cache[i].M) goto bad;
     if (fscanf(f, "%63s", word) != 1 || strcmp(word, "input_names") != 0) goto bad;
     for (i = 0; i < m; i++)
         if (fscanf(f, "%63s", md->input_names[i]) != 1) goto bad;

@@ -45,7 +45,6 @@ from gustfmu_physics.regulations import (
     design_gust_velocity,
     flight_profile_alleviation_factor,
     isa_density,
-    tas_from_eas,
     turbulence_intensity,
 )
 from gustfmu_physics.turbulence import turbulence_response
@@ -114,8 +113,13 @@ class FlightPoint:
         return turbulence_intensity(self.altitude, self.F_g, self.at_VD)
 
     def U_ds(self, H: np.ndarray | float) -> np.ndarray | float:
-        """CS-25.341(a)(4): the design gust velocity at ``H`` [m/s TAS]."""
-        return tas_from_eas(1.0, self.altitude) * design_gust_velocity(H, self.altitude, self.F_g, self.at_VD)
+        """CS-25.341(a)(4): the design gust velocity at ``H`` [m/s TAS].
+
+        EAS to TAS with the section's density, ``sqrt(rho_0 / rho)``: the ISA density of
+        the altitude, or the one the user set (the gust and the aerodynamics agree).
+        """
+        tas_per_eas = math.sqrt(isa_density(0.0) / self.params.rho)
+        return tas_per_eas * design_gust_velocity(H, self.altitude, self.F_g, self.at_VD)
 
 
 def flight_point(
@@ -203,16 +207,21 @@ class DiscreteGustLoads:
     histories: dict[str, dict[str, np.ndarray]] = field(repr=False)
 
 
-def _slowest_period(system: StateSpace) -> float:
-    """The period of the slowest oscillatory mode [s]: four of them let a response decay after a gust."""
+def _settling_time(system: StateSpace) -> float:
+    """How long a response is followed after its excitation ends [s]: four periods of the slowest
+    oscillatory mode (a free decay peaks within them), or the slowest real mode's decay to 1 %
+    where no mode oscillates."""
     ev = system.eigenvalues
-    return 2 * np.pi / float(np.min(ev.imag[ev.imag > 1e-9]))
+    oscillating = ev.imag[ev.imag > 1e-9]
+    if oscillating.size:
+        return 4 * 2 * np.pi / float(np.min(oscillating))
+    return np.log(100.0) / float(-np.max(ev.real))
 
 
 def _gust_history(point: FlightPoint, H: float, sign: float, step: float) -> np.ndarray:
     """The held input of the 1-cos gust of ``H``: exact step averages over the gust and the decay after it."""
     length = 2.0 * H / point.params.U
-    count = check_run_length(length + 4 * _slowest_period(build_model(point.params, point.options)), step,
+    count = check_run_length(length + _settling_time(build_model(point.params, point.options)), step,
                              "--step or `U` (a gust lasts 2 H / U)")
     gust = one_minus_cosine(np.arange(count + 1) * step, length, sign * 0.5 * float(point.U_ds(H)))
     return np.diff(gust.integral) / step
@@ -369,7 +378,7 @@ def mft_correlated_loads(
                          "--step or `U` (the MFT shift follows L / U)")
         tau0 = default_shift(system, energy_fraction, step=1.0)
         n0 = int(round(tau0 / step))
-        duration = n0 * step + 4 * _slowest_period(section)
+        duration = n0 * step + _settling_time(section)
         design = design_matched_filter(section, prefilter, j, n0 * step, step, duration)
         result = session.simulate({"w_G": design.w_g_held}, step, fmu_start_values(point.params, point.options))
         out[y] = CorrelatedLoad(float(result[y][n0]), design.K, float(result.time[n0]),

@@ -35,6 +35,7 @@ import numpy as np
 
 import fmpy
 import gustfmu_native
+import gustfmu_physics
 from gustfmu_contract import fmi2, fmi3
 from gustfmu_contract.crosscheck import reference_files
 from gustfmu_contract.documentation import documentation_page
@@ -181,6 +182,15 @@ def native_model_file(model: SectionModel, interface: FmuInterface, token: str, 
     return "\n".join(lines) + "\n"
 
 
+def _configuration_digest(params: SectionParameters, options: ModelOptions) -> str:
+    """What a native FMU is made of: every parameter to the last bit, the options, and the physics
+    package's sources (which compute its matrices); a cached export is reused only on equality."""
+    h = hashlib.sha256(repr((sorted(params.as_dict().items()), options)).encode())
+    for path in sorted(Path(gustfmu_physics.__file__).parent.glob("*.py")):
+        h.update(path.name.encode() + b"\0" + path.read_bytes())
+    return h.hexdigest()[:16]
+
+
 def _summary(params: SectionParameters, options: ModelOptions) -> str:
     values = ", ".join(f"{k}={v:.6g}" for k, v in params.as_dict().items())
     return f"{values}; hinge_gust_moment={options.hinge_gust_moment}; gust_moment_sign={options.gust_moment_sign}"
@@ -257,7 +267,8 @@ def export_native(
         raise ValueError("`dof` = 2 is not exported: the FMU's outputs include beta and M_beta")
     model = build_model(params, options)
     summary = _summary(params, options)
-    token = "{" + str(uuid.uuid5(uuid.NAMESPACE_URL, f"gustfmu-native:{_source_digest(fmi_version)}:{summary}")) + "}"
+    token = "{" + str(uuid.uuid5(uuid.NAMESPACE_URL, f"gustfmu-native:{_source_digest(fmi_version)}:"
+                                 f"{_configuration_digest(params, options)}")) + "}"
     interface = section_interface(model)
     frozen = interface.frozen(fmu_start_values(params, options), _FROZEN)
     frozen = dataclasses.replace(frozen, model_name=MODEL_IDENTIFIER, description=(
@@ -291,6 +302,6 @@ def export_native(
 
 def native_fmu_for(params: SectionParameters, options: ModelOptions, folder: Path) -> Path:
     """The native FMI 2.0 FMU (Linux binary) of a configuration in ``folder``, exported unless it is there."""
-    key = hashlib.sha256((_source_digest(2) + _summary(params, options)).encode()).hexdigest()[:16]
+    key = hashlib.sha256((_source_digest(2) + _configuration_digest(params, options)).encode()).hexdigest()[:16]
     path = Path(folder) / f"{MODEL_IDENTIFIER}-{key}.fmu"
     return path if path.is_file() else export_native(params, options, path, platforms=("linux",))

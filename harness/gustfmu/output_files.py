@@ -20,14 +20,22 @@ from collections.abc import Iterator
 from contextlib import contextmanager
 from pathlib import Path
 
-__all__ = ["OutputError", "output_target", "staged_output", "write_output", "ensure_folder"]
+__all__ = ["OutputError", "umask", "output_target", "staged_output", "write_output", "ensure_folder"]
 
 
 class OutputError(ValueError):
     """An output that cannot or must not be written; the message names the path."""
 
 
-def _umask() -> int:
+def umask() -> int:
+    """The process's umask, read without setting it where the kernel says it (Linux), else set back at once."""
+    try:
+        with open("/proc/self/status") as status:
+            for line in status:
+                if line.startswith("Umask:"):
+                    return int(line.split()[1], 8)
+    except OSError:
+        pass
     current = os.umask(0)
     os.umask(current)
     return current
@@ -99,7 +107,7 @@ def staged_output(path: str | Path) -> Iterator[Path]:
         try:
             mode = stat.S_IMODE(os.stat(target).st_mode)
         except FileNotFoundError:
-            mode = 0o666 & ~_umask()
+            mode = 0o666 & ~umask()
         os.chmod(staged, mode)
         os.replace(staged, target)
     except OSError as exc:

@@ -16,6 +16,7 @@ import multiprocessing
 import os
 import shutil
 import signal
+import stat
 import sys
 import tempfile
 import time
@@ -34,7 +35,7 @@ from gustfmu_physics.vonkarman import von_karman_psd
 from . import figures
 from .fmu_build import ensure_fmu
 from .fmu_run import FmuSession
-from .output_files import OutputError, ensure_folder, write_output
+from .output_files import OutputError, ensure_folder, umask, write_output
 from .matched_filter import sigma_frequency, sigma_impulse
 from .study import N_GRID, GustStudy, StudyConfig, bracket_around_peak, dof_energies
 
@@ -280,11 +281,13 @@ def run_paper(
     finished: an error or an interrupt leaves the earlier results as they were, never a
     mix of old and new.
     """
-    final = Path(out)
+    final = Path(os.path.realpath(out))  # a symlink to a folder: its target is replaced, the link stays
     if final.exists() and not final.is_dir():
-        raise OutputError(f"{final}: is not a folder")
+        raise OutputError(f"{out}: is not a folder")
     ensure_folder(final.parent)
     staging = Path(tempfile.mkdtemp(prefix=f".{final.name}.staging-", dir=final.parent))
+    # mkdtemp makes 0700: the results keep the old folder's mode, or get the umask's
+    os.chmod(staging, stat.S_IMODE(final.stat().st_mode) if final.exists() else 0o777 & ~umask())
     try:
         if (final / "GustSection.fmu").is_file():
             shutil.copy2(final / "GustSection.fmu", staging / "GustSection.fmu")
@@ -294,7 +297,11 @@ def run_paper(
         if final.exists():
             retired = Path(tempfile.mkdtemp(prefix=f".{final.name}.old-", dir=final.parent))
             os.rename(final, retired / final.name)
-            os.rename(staging, final)
+            try:
+                os.rename(staging, final)
+            except OSError:
+                os.rename(retired / final.name, final)  # the earlier results back in place
+                raise
             shutil.rmtree(retired, ignore_errors=True)
         else:
             os.rename(staging, final)
@@ -366,8 +373,9 @@ def _run_paper_in(
     context = multiprocessing.get_context("spawn")  # workers load the FMU themselves
     items = [(i, kind, (fmu_for(name, p), name, p.as_dict(), g_dict, "h")) for i, (kind, name, p) in enumerate(tasks)]
     temp_root = tempfile.mkdtemp(prefix="gustfmu_run_")
-    pool = context.Pool(processes=jobs, initializer=_init_worker, initargs=(temp_root,))
+    pool = None
     try:
+        pool = context.Pool(processes=jobs, initializer=_init_worker, initargs=(temp_root,))
         for done, (index, value) in enumerate(pool.imap_unordered(_indexed_task, items), start=1):
             kind, name, p = tasks[index]
             w = p.omega_beta
@@ -380,8 +388,9 @@ def _run_paper_in(
         pool.close()
         pool.join()
     except BaseException:  # an error, an interrupt: stop the workers now, not after their tasks
-        pool.terminate()
-        pool.join()
+        if pool is not None:
+            pool.terminate()
+            pool.join()
         raise
     finally:
         shutil.rmtree(temp_root, ignore_errors=True)
