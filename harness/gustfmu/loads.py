@@ -218,17 +218,17 @@ def _settling_time(system: StateSpace) -> float:
     return np.log(100.0) / float(-np.max(ev.real))
 
 
-def _gust_history(point: FlightPoint, H: float, sign: float, step: float) -> np.ndarray:
-    """The held input of the 1-cos gust of ``H``: exact step averages over the gust and the decay after it."""
+def _gust_history(point: FlightPoint, H: float, sign: float, step: float, settle: float) -> np.ndarray:
+    """The held input of the 1-cos gust of ``H``: exact step averages over the gust and ``settle`` s after it."""
     length = 2.0 * H / point.params.U
-    count = check_run_length(length + _settling_time(build_model(point.params, point.options)), step,
-                             "--step or `U` (a gust lasts 2 H / U)")
+    count = check_run_length(length + settle, step, "--step or `U` (a gust lasts 2 H / U)")
     gust = one_minus_cosine(np.arange(count + 1) * step, length, sign * 0.5 * float(point.U_ds(H)))
     return np.diff(gust.integral) / step
 
 
-def _fmu_gust(session: FmuSession, point: FlightPoint, H: float, sign: float, step: float) -> dict[str, np.ndarray]:
-    result = session.simulate({"w_G": _gust_history(point, H, sign, step)}, step,
+def _fmu_gust(session: FmuSession, point: FlightPoint, H: float, sign: float, step: float,
+              settle: float) -> dict[str, np.ndarray]:
+    result = session.simulate({"w_G": _gust_history(point, H, sign, step, settle)}, step,
                               fmu_start_values(point.params, point.options))
     return {"time": result.time, **result.outputs}
 
@@ -259,18 +259,26 @@ def discrete_gust_loads(
     if H.ndim != 1 or H.size < 2:
         raise ValueError(f"`H` needs at least two gust gradient distances, got {H.tolist()!r}")
     U_ds = np.asarray(point.U_ds(H))  # also checks the range
+    model = build_model(point.params, point.options)
+    settle = _settling_time(model)
     runs: dict[tuple[float, float], dict[str, np.ndarray]] = {}
+
+    def fmu_run(h: float, sign: float) -> dict[str, np.ndarray]:
+        """The FMU's response to the gust of ``h`` and ``sign``, run once."""
+        if (h, sign) not in runs:
+            runs[(h, sign)] = _fmu_gust(session, point, h, sign, step, settle)
+        return runs[(h, sign)]
+
     for i, h in enumerate(H):
         for sign in (1.0, -1.0):
-            runs[(float(h), sign)] = _fmu_gust(session, point, float(h), sign, step)
+            fmu_run(float(h), sign)
         progress(f"discrete gusts: H {i + 1}/{H.size} = {h:.2f} m")
     grid_max = {y: np.array([max(runs[(float(h), s)][y].max() for s in (1.0, -1.0)) for h in H]) for y in LOAD_OUTPUTS}
     grid_min = {y: np.array([min(runs[(float(h), s)][y].min() for s in (1.0, -1.0)) for h in H]) for y in LOAD_OUTPUTS}
-    model = build_model(point.params, point.options)
     stepper = HeldInputStepper(model.select(inputs="w_G"))
 
     def physics_extreme(h: float, y: str, largest: bool) -> float:
-        _, out = stepper.simulate(_gust_history(point, h, 1.0, step), step)
+        _, out = stepper.simulate(_gust_history(point, h, 1.0, step, settle), step)
         values = out[:, model.output_names.index(y)]
         return max(values.max(), -values.min()) if largest else min(values.min(), -values.max())
 
@@ -290,7 +298,7 @@ def discrete_gust_loads(
             best: tuple[float, float, float, dict[str, np.ndarray]] | None = None
             for h in candidates:
                 for sign in (1.0, -1.0):
-                    run = runs.get((h, sign)) or runs.setdefault((h, sign), _fmu_gust(session, point, h, sign, step))
+                    run = fmu_run(h, sign)
                     value, t = parabolic_peak(run["time"], run[y], largest)
                     if best is None or (value > best[0] if largest else value < best[0]):
                         best = (value, h, t, run)
