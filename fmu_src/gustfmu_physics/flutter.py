@@ -27,6 +27,7 @@ import numpy as np
 from scipy import linalg
 
 from .frequency import appendix_matrix
+from .lti import StateSpace
 from .model import build_model
 from .parameters import ModelOptions, SectionParameters
 from .theodorsen import theodorsen_function
@@ -93,9 +94,23 @@ class FlutterResult:
         )
 
 
-def stability_margin(params: SectionParameters, options: ModelOptions | None = None) -> float:
-    """Largest real part of the eigenvalues of the state matrix [1/s] (< 0: stable)."""
-    return float(np.max(build_model(params, options).eigenvalues.real))
+def _state_matrix(params: SectionParameters, options: ModelOptions | None, controller: StateSpace | None) -> np.ndarray:
+    """The section's state matrix, or the closed loop's with ``controller`` (:func:`gustfmu_physics.gla.closed_loop`)."""
+    model = build_model(params, options)
+    if controller is None:
+        return model.A
+    from .gla import closed_loop  # python-control, which the FMU does not need
+
+    return closed_loop(model, controller).A
+
+
+def stability_margin(params: SectionParameters, options: ModelOptions | None = None,
+                     controller: StateSpace | None = None) -> float:
+    """Largest real part of the eigenvalues of the state matrix [1/s] (< 0: stable).
+
+    With ``controller``, of the closed loop (the controller's matrices fixed, the section at ``params``).
+    """
+    return float(np.max(np.linalg.eigvals(_state_matrix(params, options, controller)).real))
 
 
 def stability_warning(params: SectionParameters, options: ModelOptions | None = None) -> str | None:
@@ -148,10 +163,13 @@ def find_flutter(
     U_stop: float = FLUTTER_DEFAULTS["U_stop"],
     U_step: float = FLUTTER_DEFAULTS["U_step"],
     rtol: float = FLUTTER_DEFAULTS["rtol"],
+    controller: StateSpace | None = None,
 ) -> FlutterResult:
     """Lowest airspeed at which the section becomes unstable (eq 40).
 
-    The airspeed of ``params`` is ignored; every other parameter is kept.
+    The airspeed of ``params`` is ignored; every other parameter is kept. With
+    ``controller``, of the closed loop: the controller stays as it is while the
+    section's airspeed changes (a controller designed for one flight point).
 
     Parameters
     ----------
@@ -164,6 +182,8 @@ def find_flutter(
         stable excursion narrower than this step can be missed.
     rtol : float
         Relative tolerance of the root (Brent's method).
+    controller : StateSpace, optional
+        A gust-load alleviation controller closing the loop (:mod:`gustfmu_physics.gla`).
 
     Returns
     -------
@@ -181,7 +201,7 @@ def find_flutter(
     _validate_range(U_start, U_stop, U_step)
 
     def margin(U: float) -> float:
-        return stability_margin(params.replace(U=U), options)
+        return stability_margin(params.replace(U=U), options, controller)
 
     grid = _search_grid(U_start, U_stop, U_step)
     if margin(grid[0]) >= 0.0:
@@ -192,10 +212,10 @@ def find_flutter(
             U_f = optimize.brentq(margin, U_lo, U_hi, xtol=1e-12, rtol=rtol)
             # Take the crossing mode just past the root, where its real part is >= 0.
             U_eval = U_f * (1.0 + 4.0 * rtol) if margin(U_f) < 0.0 else U_f
-            model = build_model(params.replace(U=U_eval), options)
-            vals, vecs = np.linalg.eig(model.A)
+            n_dof = (options or ModelOptions()).dof
+            vals, vecs = np.linalg.eig(_state_matrix(params.replace(U=U_eval), options, controller))
             i = int(np.argmax(vals.real))
-            mode = vecs[: model.n_dof, i].copy()
+            mode = vecs[:n_dof, i].copy()
             mode[0] /= params.b
             mode /= mode[np.argmax(np.abs(mode))]
             return FlutterResult("flutter", float(U_f), float(abs(vals[i].imag)), mode, U_start, U_stop)

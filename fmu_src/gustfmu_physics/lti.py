@@ -13,6 +13,13 @@ constant the exact solution is
 both read off one matrix exponential of the augmented matrix ``[[A, B], [0, 0]] dt``
 (Van Loan). :class:`HeldInputStepper` keeps the step matrices of a few step sizes,
 matched within a relative tolerance, so a constant step costs one exponential.
+
+:class:`DiscreteStateSpace` is the sampled-data form, ``z_{k+1} = F z_k + G u_k``,
+``o_k = H z_k + J u_k``, where ``u_k`` is held over step ``k`` and ``o_k`` is read at
+its end: :func:`held_discretisation` gives a held-input block as an FMU steps it
+(``o_k = y(t_{k+1})``, the outputs an FMU reports after ``doStep``), and
+:func:`step_average_discretisation` one whose ``o_k`` is the exact average of ``y``
+over step ``k`` (the held value with the same impulse, fed to an FMU's input).
 """
 
 from __future__ import annotations
@@ -25,7 +32,10 @@ from functools import cached_property
 import numpy as np
 from scipy import linalg
 
-__all__ = ["StateSpace", "HeldInputStepper", "held_input_matrices", "first_order_hold_response"]
+__all__ = [
+    "StateSpace", "HeldInputStepper", "held_input_matrices", "first_order_hold_response",
+    "DiscreteStateSpace", "held_discretisation", "step_average_discretisation",
+]
 
 Signals = int | str | Sequence[int | str] | None
 
@@ -369,3 +379,132 @@ class HeldInputStepper:
             x[k + 1] = Mx @ x[k] + Mu @ u[k]
         held = np.vstack([u0, u])  # the input in force at each point
         return x, x @ sys_.C.T + held @ sys_.D.T
+
+
+@dataclass(frozen=True)
+class DiscreteStateSpace:
+    r"""A sampled-data system with named signals: ``z_{k+1} = F z_k + G u_k``, ``o_k = H z_k + J u_k``.
+
+    ``u_k`` is held over step ``k`` (from ``t_k = k dt`` to ``t_{k+1}``) and ``o_k`` is
+    read at the end of that step (module notes).
+
+    Parameters
+    ----------
+    F, G, H, J : ndarray
+        Shapes (n, n), (n, m), (p, n), (p, m).
+    dt : float
+        The step [s].
+    input_names, output_names : sequence of str, optional
+
+    Examples
+    --------
+    >>> lag = StateSpace(np.array([[-1.0]]), np.array([[1.0]]), np.eye(1), np.zeros((1, 1)))
+    >>> d = held_discretisation(lag, np.log(2.0))
+    >>> d.impulse_response(3)[:, 0].round(12).tolist()   # o_k for u = (1, 0, 0)
+    [0.5, 0.25, 0.125]
+    """
+
+    F: np.ndarray
+    G: np.ndarray
+    H: np.ndarray
+    J: np.ndarray
+    dt: float
+    input_names: tuple[str, ...] | None = None
+    output_names: tuple[str, ...] | None = None
+
+    def __post_init__(self) -> None:
+        n, m, p = self.F.shape[0], self.G.shape[1], self.H.shape[0]
+        if self.F.shape != (n, n) or self.G.shape != (n, m) or self.H.shape != (p, n) or self.J.shape != (p, m):
+            raise ValueError(
+                f"inconsistent shapes: F {self.F.shape}, G {self.G.shape}, H {self.H.shape}, J {self.J.shape}"
+            )
+        if not (np.isfinite(self.dt) and self.dt > 0.0):
+            raise ValueError(f"`dt` = {self.dt!r} must be finite and > 0")
+        object.__setattr__(self, "input_names", _names(self.input_names, m, "u", "input_names"))
+        object.__setattr__(self, "output_names", _names(self.output_names, p, "y", "output_names"))
+
+    @property
+    def n_states(self) -> int:
+        """Number of states."""
+        return self.F.shape[0]
+
+    @cached_property
+    def spectral_radius(self) -> float:
+        """Largest modulus of the eigenvalues of ``F`` (< 1: stable)."""
+        return float(np.max(np.abs(np.linalg.eigvals(self.F)))) if self.n_states else 0.0
+
+    def select(self, outputs: Signals = None, inputs: Signals = None) -> DiscreteStateSpace:
+        """The subsystem from ``inputs`` to ``outputs`` (names or indices; None: all)."""
+        rows = _indices(outputs, self.output_names, "output")
+        cols = _indices(inputs, self.input_names, "input")
+        return DiscreteStateSpace(
+            self.F, self.G[:, cols], self.H[rows], self.J[np.ix_(rows, cols)], self.dt,
+            tuple(self.input_names[j] for j in cols), tuple(self.output_names[i] for i in rows),
+        )
+
+    def series(self, first: DiscreteStateSpace) -> DiscreteStateSpace:
+        """The cascade ``self(first(u))`` at the same step: ``first``'s ``o_k`` is ``self``'s ``u_k``."""
+        if first.H.shape[0] != self.G.shape[1]:
+            raise ValueError(f"`first` has {first.H.shape[0]} output(s); this system needs {self.G.shape[1]} input(s)")
+        if abs(first.dt - self.dt) > 1e-12 * self.dt:
+            raise ValueError(f"`first` steps with dt = {first.dt!r}, this system with {self.dt!r}")
+        n1, n2 = first.n_states, self.n_states
+        F = np.block([[first.F, np.zeros((n1, n2))], [self.G @ first.H, self.F]])
+        G = np.vstack([first.G, self.G @ first.J])
+        H = np.hstack([self.J @ first.H, self.H])
+        return DiscreteStateSpace(F, G, H, self.J @ first.J, self.dt, first.input_names, self.output_names)
+
+    def simulate(self, u: np.ndarray, z0: np.ndarray | None = None) -> np.ndarray:
+        """Outputs ``o_k`` (shape (N, p)) for inputs ``u_k`` (shape (N,) for one input, or (N, m))."""
+        u = _input_array(u, self.G.shape[1])
+        z = np.zeros(self.n_states) if z0 is None else np.asarray(z0, dtype=float)
+        out = np.empty((u.shape[0], self.H.shape[0]))
+        for k in range(u.shape[0]):
+            out[k] = self.H @ z + self.J @ u[k]
+            z = self.F @ z + self.G @ u[k]
+        return out
+
+    def impulse_response(self, count: int, input: int | str = 0) -> np.ndarray:
+        """``o_0 .. o_{count-1}`` (shape (count, p)) for ``u_0 = 1`` on ``input`` and zero after."""
+        (j,) = _indices(input, self.input_names, "input")
+        out = np.empty((count, self.H.shape[0]))
+        if count:
+            out[0] = self.J[:, j]
+        z = self.G[:, j].copy()
+        for k in range(1, count):
+            out[k] = self.H @ z
+            z = self.F @ z
+        return out
+
+
+def held_discretisation(system: StateSpace, dt: float) -> DiscreteStateSpace:
+    r"""``system`` as an FMU steps it: inputs held over each step, outputs read at its end.
+
+    ``F = Phi``, ``G = Gamma``, ``H = C Phi``, ``J = C Gamma + D`` (the rows of
+    :class:`HeldInputStepper`'s step matrix), so ``o_k = y(t_{k+1})`` with ``u_k`` in force.
+    """
+    Phi, Gamma = held_input_matrices(system.A, system.B, dt)
+    return DiscreteStateSpace(Phi, Gamma, system.C @ Phi, system.C @ Gamma + system.D, dt,
+                              system.input_names, system.output_names)
+
+
+def step_average_discretisation(system: StateSpace, dt: float) -> DiscreteStateSpace:
+    r"""``system`` with inputs held over each step and ``o_k`` the exact average of ``y`` over it.
+
+    One exponential of ``[[A, B, 0], [0, 0, 0], [C, D, 0]] dt`` (the state, the held
+    input and the integral of ``y``) gives ``F = Phi``, ``G = Gamma`` and
+    ``o_k = (E_{yx} z_k + E_{yu} u_k) / dt``.
+
+    Examples
+    --------
+    >>> integrator = StateSpace(np.zeros((1, 1)), np.ones((1, 1)), np.eye(1), np.zeros((1, 1)))
+    >>> step_average_discretisation(integrator, 2.0).simulate(np.array([1.0, 0.0]))[:, 0].tolist()
+    [1.0, 2.0]
+    """
+    n, m, p = system.n_states, system.n_inputs, system.n_outputs
+    aug = np.zeros((n + m + p, n + m + p))
+    aug[:n, :n], aug[:n, n : n + m] = system.A, system.B
+    aug[n + m :, :n], aug[n + m :, n : n + m] = system.C, system.D
+    E = linalg.expm(aug * dt)
+    return DiscreteStateSpace(E[:n, :n], E[:n, n : n + m], E[n + m :, :n] / dt, E[n + m :, n : n + m] / dt, dt,
+                              system.input_names, system.output_names)

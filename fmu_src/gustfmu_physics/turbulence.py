@@ -29,12 +29,13 @@ from dataclasses import dataclass
 import numpy as np
 from scipy import linalg
 
+from .lti import StateSpace
 from .model import build_model
 from .parameters import GustParameters, ModelOptions, SectionParameters
 from .regulations import TURBULENCE_SCALE
 from .vonkarman import von_karman_prefilter
 
-__all__ = ["TurbulenceResponse", "turbulence_response"]
+__all__ = ["TurbulenceResponse", "turbulence_response", "turbulence_covariance"]
 
 
 @dataclass(frozen=True)
@@ -59,6 +60,28 @@ class TurbulenceResponse:
     N0: dict[str, float | None]
     correlation: dict[str, dict[str, float]]
     covariance: np.ndarray
+
+
+def _state_covariance(system: StateSpace) -> np.ndarray:
+    P = linalg.solve_continuous_lyapunov(system.A, -system.B @ system.B.T)
+    return 0.5 * (P + P.T)
+
+
+def turbulence_covariance(system: StateSpace, U: float, L: float = TURBULENCE_SCALE) -> np.ndarray:
+    """``Sigma_y`` of every output of a stable ``system`` driven at ``w_G`` by unit-RMS von Karman turbulence.
+
+    ``system`` is any linear model with the one input ``w_G`` (the section, or a closed
+    loop, :func:`gustfmu_physics.gla.closed_loop`); ``U`` [m/s] scales the prefilter.
+
+    Raises
+    ------
+    ValueError
+        If ``system`` is not stable.
+    """
+    if np.max(system.eigenvalues.real) >= 0.0:
+        raise ValueError("the system is unstable: continuous turbulence has no stationary response")
+    cascade = system.series(von_karman_prefilter(GustParameters(L=L, sigma_g=1.0), U))
+    return cascade.C @ _state_covariance(cascade) @ cascade.C.T
 
 
 def turbulence_response(
@@ -90,8 +113,7 @@ def turbulence_response(
         raise ValueError(f"the section is unstable at U = {params.U:g} m/s (at or above its flutter speed): "
                          "continuous turbulence has no stationary response")
     system = section.series(von_karman_prefilter(GustParameters(L=L, sigma_g=1.0), params.U))
-    P = linalg.solve_continuous_lyapunov(system.A, -system.B @ system.B.T)
-    P = 0.5 * (P + P.T)
+    P = _state_covariance(system)
     C = system.C  # D = 0: the prefilter has no feedthrough
     covariance = C @ P @ C.T
     A_bar = np.sqrt(np.diag(covariance))

@@ -32,27 +32,32 @@ from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
+from scipy import linalg
 
 import fmpy
 import gustfmu_native
 import gustfmu_physics
 from gustfmu_contract import fmi2, fmi3
 from gustfmu_contract.crosscheck import reference_files
-from gustfmu_contract.documentation import documentation_page
+from gustfmu_contract.controller import CONTROLLER_TEXT, controller_interface
+from gustfmu_contract.documentation import SECTION_TEXT, documentation_page
 from gustfmu_contract.interface import FmuInterface
 from gustfmu_contract.section import fmu_start_values, section_interface
 from gustfmu_physics.flutter import stability_warning
-from gustfmu_physics.model import SectionModel, build_model
+from gustfmu_physics.lti import StateSpace
+from gustfmu_physics.model import build_model
 from gustfmu_physics.parameters import ModelOptions, SectionParameters
 
 from .output_files import staged_output
 
 __all__ = [
     "MODEL_IDENTIFIER", "DEFAULT_NATIVE_FMU", "FMI_VERSIONS", "PLATFORMS", "Platform", "native_binary",
-    "native_model_file", "export_native", "native_fmu_for",
+    "native_model_file", "export_native", "export_controller", "native_fmu_for", "CONTROLLER_IDENTIFIER",
 ]
 
 MODEL_IDENTIFIER = "GustSectionNative"
+#: The model identifier of controller FMUs (:func:`export_controller`).
+CONTROLLER_IDENTIFIER = "GustController"
 DEFAULT_NATIVE_FMU = Path("dist") / f"{MODEL_IDENTIFIER}.fmu"
 FMI_VERSIONS = (2, 3)
 #: The FMI headers the sources need, shipped inside the fmpy package.
@@ -151,8 +156,32 @@ def _numbers(values: np.ndarray) -> str:
     return " ".join(repr(float(v)) for v in np.ravel(values))
 
 
-def native_model_file(model: SectionModel, interface: FmuInterface, token: str, warning: str | None) -> str:
-    """The core's model file (format in ``lti_core.c``) for ``model`` with ``interface``'s layout.
+def native_model_file(
+    system: StateSpace,
+    interface: FmuInterface,
+    token: str,
+    warning: str | None,
+    quadratic: tuple[tuple[str, ...], np.ndarray, np.ndarray, np.ndarray] | None = None,
+) -> str:
+    """The core's model file (format in ``lti_core.c``) for ``system`` with ``interface``'s layout.
+
+    Parameters
+    ----------
+    system : StateSpace
+        The linear part. The core needs at least one state: a static gain gets one inert
+        state (``A = B = C = 0``), which changes no output. The file holds a balanced
+        realisation: the states scaled by powers of two, ``x = T x'`` (LAPACK's balancing,
+        scipy's ``matrix_balance``), so that the core's scaling and squaring works on a
+        matrix of its eigenvalues' size (the section's ``||A dt||`` drops 40-fold, an LQG
+        controller's 600-fold, and the FMUs then agree with the physics package's stepping
+        to 1e-11 instead of 1e-9 over 10^4 steps); the scaling is exact, the outputs the same.
+    interface : FmuInterface
+        Frozen (no parameters left).
+    token : str
+    warning : str or None
+        Logged at initialisation.
+    quadratic : (names, k, C_d, D_d), optional
+        Quadratic outputs ``k_i (C_d x + D_d u)_i^2 / 2`` (the section's strain energies).
 
     Raises
     ------
@@ -160,19 +189,25 @@ def native_model_file(model: SectionModel, interface: FmuInterface, token: str, 
         If the interface's variables are not in the core's value-reference layout
         (inputs, linear outputs, quadratic outputs, Real constants, Boolean constants).
     """
-    k, C_d, D_d = model.spring_deflections()
-    layout = [*model.input_names, *model.output_names, *model.energy_names]
+    names, k, C_d, D_d = quadratic or ((), np.zeros(0), np.zeros((0, system.n_states)), np.zeros((0, system.n_inputs)))
+    A, B, C = system.A, system.B, system.C
+    if system.n_states == 0:
+        A, B, C = np.zeros((1, 1)), np.zeros((1, system.n_inputs)), np.zeros((system.n_outputs, 1))
+        C_d = np.zeros((len(names), 1))
+    _, (t, _) = linalg.matrix_balance(A, permute=False, separate=True)
+    A, B, C, C_d = A * t[None, :] / t[:, None], B / t[:, None], C * t[None, :], C_d * t[None, :]
+    layout = [*system.input_names, *system.output_names, *names]
     reals = [v for v in interface.variables if v.causality not in ("input", "output") and v.type == "Real"]
     booleans = [v for v in interface.variables if v.type == "Boolean"]
     if [v.name for v in interface.variables] != layout + [v.name for v in reals + booleans]:
         raise ValueError("the interface's variables are not in the native core's value-reference layout")
-    u_start = [float(interface[name].start) for name in model.input_names]
+    u_start = [float(interface[name].start) for name in system.input_names]
     lines = [
         "gustfmu-lti 2", f"token {token}",
-        f"states {model.n_states}", f"inputs {model.n_inputs}", f"outputs {model.n_outputs}",
-        f"quadratic {k.size}", f"real_constants {len(reals)}", f"boolean_constants {len(booleans)}",
-        "input_names " + " ".join(model.input_names),
-        "A", _numbers(model.A), "B", _numbers(model.B), "C", _numbers(model.C), "D", _numbers(model.D),
+        f"states {A.shape[0]}", f"inputs {system.n_inputs}", f"outputs {system.n_outputs}",
+        f"quadratic {len(names)}", f"real_constants {len(reals)}", f"boolean_constants {len(booleans)}",
+        "input_names " + " ".join(system.input_names),
+        "A", _numbers(A), "B", _numbers(B), "C", _numbers(C), "D", _numbers(system.D),
         "Cq", _numbers(C_d), "Dq", _numbers(D_d), "kq", _numbers(k),
         "u_start", _numbers(np.array(u_start)),
         "r", _numbers(np.array([float(v.start) for v in reals])),
@@ -196,27 +231,25 @@ def _summary(params: SectionParameters, options: ModelOptions) -> str:
     return f"{values}; hinge_gust_moment={options.hinge_gust_moment}; gust_moment_sign={options.gust_moment_sign}"
 
 
-def _documentation(interface: FmuInterface, summary: str, fmi_version: int, platforms: tuple[str, ...]) -> str:
+def _documentation(interface: FmuInterface, identifier: str, summary: str, frozen_text: str, fmi_version: int,
+                   platforms: tuple[str, ...], model_text: tuple[str, str]) -> str:
     c_files = " ".join(f"sources/{name}" for name in _c_files(fmi_version))
     sections = {
-        "FROZEN configuration": f"""<p>The parameters are constants, not tunable parameters: to change one,
-export again (<code>gustfmu export-native --set NAME=VALUE</code>). {html.escape(summary)}</p>""",
+        "FROZEN configuration": f"<p>{frozen_text} {html.escape(summary)}</p>",
         "The C code": f"""<p>A generic core, <code>lti_core.c</code> (a linear system with held inputs, advanced
 exactly with a [6/6] Pade matrix exponential; no physics, no FMI), and the FMI {fmi_version}.0 glue
 <code>{gustfmu_native.GLUE_SOURCES[fmi_version].name}</code> beside it. The state space of the configuration above
 was computed by the gustfmu physics package at export and is stored in <code>resources/lti_model.txt</code>.</p>""",
         "Building on another platform": f"""<p><code>cc -std=c99 -shared -fPIC -O2 -Isources {c_files}
--o {MODEL_IDENTIFIER}.so -lm</code> (the FMI {fmi_version}.0 headers are in <code>sources/</code>{
+-o {identifier}.so -lm</code> (the FMI {fmi_version}.0 headers are in <code>sources/</code>{
 ", which also holds <code>buildDescription.xml</code>" if fmi_version == 3 else ""}).</p>""",
     }
-    text = (f"The native (C) export of <code>gustfmu export-native</code>, FMI {fmi_version}.0 co-simulation: C sources "
-            "and binaries that need only the C runtime, no Python on the host. Its variables are those of the "
-            "pythonfmu FMU <code>GustSection</code> (names, units, descriptions, sign conventions), with the "
-            "parameters frozen.")
     listed = {"linux": "Linux x86_64 (needs libc and libm only)",
               "windows": "Windows x86_64 (a MinGW-w64 DLL importing only KERNEL32.dll and msvcrt.dll)"}
     where = "; ".join(f"<code>binaries/{PLATFORMS[p].folders[fmi_version]}</code>: {listed[p]}" for p in platforms)
-    return documentation_page(interface, text, sections, where, MODEL_IDENTIFIER)
+    text = (f"A native (C) FMU of gustfmu, FMI {fmi_version}.0 co-simulation: C sources and binaries that need "
+            "only the C runtime, no Python on the host.")
+    return documentation_page(interface, text, sections, where, identifier, model_text)
 
 
 _CAPABILITIES = {
@@ -229,6 +262,50 @@ _CAPABILITIES = {
 }
 
 
+def _check_target(fmi_version: int, platforms: tuple[str, ...]) -> None:
+    if fmi_version not in FMI_VERSIONS:
+        raise ValueError(f"`fmi_version` = {fmi_version!r} is not allowed: it must be 2 or 3")
+    unknown = [p for p in platforms if p not in PLATFORMS]
+    if unknown or not platforms:
+        raise ValueError(f"`platforms` = {platforms!r}: each must be one of {', '.join(PLATFORMS)}, at least one")
+
+
+def _token(kind: str, fmi_version: int, digest: str) -> str:
+    return "{" + str(uuid.uuid5(uuid.NAMESPACE_URL, f"gustfmu-{kind}:{_source_digest(fmi_version)}:{digest}")) + "}"
+
+
+def _write_fmu(out: Path, interface: FmuInterface, token: str, model_file: str, page: str, fmi_version: int,
+               platforms: tuple[str, ...], cache: Path | None, documents: dict[str, str]) -> Path:
+    """Write a native FMU (atomically): the model description of ``interface``, the binaries and
+    sources of the core, the model file, the documentation page and ``documents``."""
+    identifier = interface.model_name
+    binaries = {p: native_binary(fmi_version, p, cache) for p in platforms}
+    cosimulation = {"modelIdentifier": identifier, **_CAPABILITIES[fmi_version]}
+    tool = "gustfmu " + ("export-native" if identifier == MODEL_IDENTIFIER else "export-controller")
+    if fmi_version == 2:
+        description = fmi2.model_description(interface, {"guid": token, "generationTool": tool},
+                                             cosimulation, source_files=_c_files(2))
+    else:
+        description = fmi3.model_description(interface, {"instantiationToken": token, "generationTool": tool},
+                                             cosimulation)
+    with staged_output(out) as staged:
+        with zipfile.ZipFile(staged, "w", zipfile.ZIP_DEFLATED) as z:
+            z.writestr("modelDescription.xml", fmi2.to_bytes(description))
+            for platform, binary in binaries.items():
+                target = PLATFORMS[platform]
+                z.write(binary, f"binaries/{target.folders[fmi_version]}/{identifier}{target.suffix}")
+            for path in _source_files(fmi_version):
+                z.write(path, f"sources/{path.name}")
+            if fmi_version == 3:
+                z.writestr("sources/buildDescription.xml",
+                           fmi2.to_bytes(fmi3.build_description(identifier, _c_files(3))))
+            z.writestr("resources/lti_model.txt", model_file)
+            z.writestr("documentation/index.html", page)
+            for name, text in documents.items():
+                z.writestr(f"documentation/{name}", text)
+    return out
+
+
 def export_native(
     params: SectionParameters | None = None,
     options: ModelOptions | None = None,
@@ -237,7 +314,7 @@ def export_native(
     fmi_version: int = 2,
     platforms: tuple[str, ...] = tuple(PLATFORMS),
 ) -> Path:
-    """Write the native FMU of one configuration (atomically).
+    """Write the native FMU of one configuration of the section (atomically).
 
     Parameters
     ----------
@@ -258,46 +335,62 @@ def export_native(
     """
     params = SectionParameters() if params is None else params
     options = ModelOptions() if options is None else options
-    if fmi_version not in FMI_VERSIONS:
-        raise ValueError(f"`fmi_version` = {fmi_version!r} is not allowed: it must be 2 or 3")
-    unknown = [p for p in platforms if p not in PLATFORMS]
-    if unknown or not platforms:
-        raise ValueError(f"`platforms` = {platforms!r}: each must be one of {', '.join(PLATFORMS)}, at least one")
+    _check_target(fmi_version, platforms)
     if options.dof != 3:
         raise ValueError("`dof` = 2 is not exported: the FMU's outputs include beta and M_beta")
     model = build_model(params, options)
     summary = _summary(params, options)
-    token = "{" + str(uuid.uuid5(uuid.NAMESPACE_URL, f"gustfmu-native:{_source_digest(fmi_version)}:"
-                                 f"{_configuration_digest(params, options)}")) + "}"
+    token = _token("native", fmi_version, _configuration_digest(params, options))
     interface = section_interface(model)
     frozen = interface.frozen(fmu_start_values(params, options), _FROZEN)
     frozen = dataclasses.replace(frozen, model_name=MODEL_IDENTIFIER, description=(
         f"{interface.description}. Native (C) export, FROZEN configuration: {summary}"))
-    binaries = {p: native_binary(fmi_version, p, cache) for p in platforms}
-    cosimulation = {"modelIdentifier": MODEL_IDENTIFIER, **_CAPABILITIES[fmi_version]}
-    if fmi_version == 2:
-        description = fmi2.model_description(frozen, {"guid": token, "generationTool": "gustfmu export-native"},
-                                             cosimulation, source_files=_c_files(2))
-    else:
-        description = fmi3.model_description(frozen, {"instantiationToken": token,
-                                                      "generationTool": "gustfmu export-native"}, cosimulation)
-    out = Path(out)
-    with staged_output(out) as staged:
-        with zipfile.ZipFile(staged, "w", zipfile.ZIP_DEFLATED) as z:
-            z.writestr("modelDescription.xml", fmi2.to_bytes(description))
-            for platform, binary in binaries.items():
-                target = PLATFORMS[platform]
-                z.write(binary, f"binaries/{target.folders[fmi_version]}/{MODEL_IDENTIFIER}{target.suffix}")
-            for path in _source_files(fmi_version):
-                z.write(path, f"sources/{path.name}")
-            if fmi_version == 3:
-                z.writestr("sources/buildDescription.xml",
-                           fmi2.to_bytes(fmi3.build_description(MODEL_IDENTIFIER, _c_files(3))))
-            z.writestr("resources/lti_model.txt", native_model_file(model, frozen, token, stability_warning(params)))
-            z.writestr("documentation/index.html", _documentation(frozen, summary, fmi_version, tuple(binaries)))
-            for name, text in reference_files(model, MODEL_IDENTIFIER).items():
-                z.writestr(f"documentation/{name}", text)
-    return out
+    model_file = native_model_file(model, frozen, token, stability_warning(params),
+                                   (model.energy_names, *model.spring_deflections()))
+    frozen_text = ("The parameters are constants, not tunable parameters: to change one, export again "
+                   "(<code>gustfmu export-native --set NAME=VALUE</code>). Its variables are those of the pythonfmu "
+                   "FMU <code>GustSection</code> (names, units, descriptions, sign conventions), with the parameters "
+                   "frozen.")
+    page = _documentation(frozen, MODEL_IDENTIFIER, summary, frozen_text, fmi_version, platforms, SECTION_TEXT)
+    return _write_fmu(Path(out), frozen, token, model_file, page, fmi_version, platforms, cache,
+                      reference_files(model, MODEL_IDENTIFIER))
+
+
+def export_controller(
+    controller: StateSpace,
+    out: str | Path,
+    cache: Path | None = None,
+    fmi_version: int = 2,
+    platforms: tuple[str, ...] = tuple(PLATFORMS),
+    summary: str = "",
+) -> Path:
+    """Write a gust-load alleviation controller as a native FMU (atomically), on the same core.
+
+    Parameters
+    ----------
+    controller : StateSpace
+        Inputs: section outputs (the sensors); output ``beta_c``
+        (:func:`gustfmu_contract.controller.controller_interface`).
+    out : path
+    cache, fmi_version, platforms
+        As for :func:`export_native`.
+    summary : str
+        Where the controller comes from (its file, its design), for the documentation.
+
+    Returns
+    -------
+    Path
+    """
+    _check_target(fmi_version, platforms)
+    interface = controller_interface(controller, CONTROLLER_IDENTIFIER)
+    digest = hashlib.sha256(repr([controller.input_names, *(np.asarray(m).tobytes() for m in
+                                  (controller.A, controller.B, controller.C, controller.D))]).encode()).hexdigest()[:16]
+    token = _token("controller", fmi_version, digest)
+    model_file = native_model_file(controller, interface, token, None)
+    frozen_text = "The matrices are the configuration: export again to change them."
+    page = _documentation(interface, CONTROLLER_IDENTIFIER, summary or interface.description, frozen_text, fmi_version,
+                          platforms, CONTROLLER_TEXT)
+    return _write_fmu(Path(out), interface, token, model_file, page, fmi_version, platforms, cache, {})
 
 
 def native_fmu_for(params: SectionParameters, options: ModelOptions, folder: Path) -> Path:
