@@ -36,7 +36,7 @@ from gustfmu_physics.parameters import ModelOptions, SectionParameters
 from gustfmu_physics.conventions import CONVENTIONS, get_convention
 from gustfmu_contract.section import fmu_start_values, model_options
 
-from .configuration import apply_settings, parse_settings, parse_sweep
+from .configuration import apply_settings, parse_number, parse_settings, parse_sweep
 from .fmu_run import FmuSimulationError
 
 __all__ = ["main"]
@@ -63,6 +63,25 @@ def _add_options(p: argparse.ArgumentParser, sign: bool = True) -> None:
     p.add_argument("--no-hinge-gust-moment", action="store_true", help="leave out M_beta^G (eq 34)")
     if sign:
         p.add_argument("--printed-gust-moment-sign", action="store_true", help="eq (30) with its printed sign")
+
+
+def _add_flight_point(p: argparse.ArgumentParser) -> None:
+    """The flight point's options (:func:`gustfmu.loads.flight_point`)."""
+    p.add_argument("--altitude", type=float, default=0.0, help="pressure altitude [m] (default 0); rho follows it unless set")
+    p.add_argument("--Fg", type=float, default=None, help="flight profile alleviation factor (default 1, or from --Zmo --R1 --R2)")
+    p.add_argument("--Zmo", type=float, default=None, help="maximum operating altitude [m], for F_g (CS-25.341(a)(6))")
+    p.add_argument("--R1", type=float, default=None, help="MLW / MTOW, for F_g")
+    p.add_argument("--R2", type=float, default=None, help="MZFW / MTOW, for F_g")
+    p.add_argument("--at-VD", action="store_true", help="at the design dive speed: half the reference gust velocities")
+
+
+def _flight_point(args: argparse.Namespace):
+    """The flight point of --set and the flight-point options."""
+    from .loads import flight_point
+
+    settings = parse_settings(args.set)
+    apply_settings(settings)  # validates the names and values
+    return flight_point(settings, args.altitude, args.Fg, args.Zmo, args.R1, args.R2, args.at_VD, _options(args))
 
 
 def _add_common(p: argparse.ArgumentParser, json_help: str = "print one JSON object") -> None:
@@ -393,7 +412,7 @@ def _cmd_export_native(args: argparse.Namespace) -> int:
 
 def _cmd_loads(args: argparse.Namespace) -> int:
     from .fmu_run import FmuSession
-    from .loads import LOAD_OUTPUTS, flight_point, run_loads
+    from .loads import LOAD_OUTPUTS, run_loads
     from gustfmu_physics.regulations import H_RANGE
 
     if args.H_points < 2:
@@ -402,9 +421,7 @@ def _cmd_loads(args: argparse.Namespace) -> int:
     if not (H_RANGE[0] <= low < high <= H_RANGE[1]):
         raise UsageError(f"the H grid [{low:g}, {high:g}] m must lie within CS-25.341(a)(3)'s "
                          f"[{H_RANGE[0]:g}, {H_RANGE[1]:g}] m, with --H-min < --H-max")
-    settings = parse_settings(args.set)
-    apply_settings(settings)  # validates the names and values
-    point = flight_point(settings, args.altitude, args.Fg, args.Zmo, args.R1, args.R2, args.at_VD, _options(args))
+    point = _flight_point(args)
 
     def say(message: str) -> None:
         print(f"gustfmu loads: {message}", file=sys.stderr, flush=True)
@@ -426,6 +443,100 @@ def _cmd_loads(args: argparse.Namespace) -> int:
         for y in LOAD_OUTPUTS:
             o = out["discrete"]["outputs"][y]
             print(f"  {y:8s} {o['max']:14.6g} {o['H_max']:8.2f} {out['continuous']['design'][y]:14.6g}")
+    return 0
+
+
+def _weights(items: list[str]) -> dict[str, float]:
+    """--weight NAME=W, repeatable: the design weights over the defaults."""
+    from gustfmu_physics.gla import GLA_DEFAULTS
+
+    weights = dict(GLA_DEFAULTS["weights"])  # type: ignore[arg-type]
+    for item in items:
+        name, sep, text = item.partition("=")
+        value = parse_number(f"--weight {name.strip()}", text) if sep else -1.0
+        if not (np.isfinite(value) and value >= 0):
+            raise UsageError(f"--weight {item!r} must be NAME=W with W a finite number >= 0")
+        weights[name.strip()] = value
+    return weights
+
+
+def _cmd_design_gla(args: argparse.Namespace) -> int:
+    from gustfmu_physics.gla import design_lqg
+
+    from .controller_file import write_controller
+
+    point = _flight_point(args)
+    sensors = [s.strip() for s in args.sensors.split(",") if s.strip()]
+    design = design_lqg(point.params, point.options, sensors, _weights(args.weight), args.sensor_noise)
+    info = {"method": "LQG (python-control lqr, lqe) on the section with the consistent von Karman prefilter",
+            "weights": design.weights, "sensor_noise": design.sensor_noise, "U": point.params.U,
+            "parameters": point.params.as_dict()}
+    write_controller(args.out, design.controller, f"LQG gust-load alleviation, sensors {', '.join(design.sensors)}", info)
+    print(f"wrote {args.out}: {design.controller.n_states} states, sensors {', '.join(design.sensors)}, "
+          f"weights {design.weights}")
+    return 0
+
+
+def _cmd_export_controller(args: argparse.Namespace) -> int:
+    from .controller_file import read_controller
+    from .native_export import export_controller
+
+    controller = read_controller(args.controller)
+    platforms = ("linux",) if args.no_windows else ("linux", "windows")
+    try:
+        path = export_controller(controller, args.out, fmi_version=args.fmi_version, platforms=platforms,
+                                 summary=f"from {Path(args.controller).name}")
+    except RuntimeError as exc:  # the compiler is missing or fails
+        raise UsageError(str(exc).splitlines()[0] + ("" if args.no_windows else "; or export with --no-windows")) from None
+    print(f"exported {path} (FMI {args.fmi_version}.0, {controller.n_states} states, "
+          f"inputs {', '.join(controller.input_names)})")
+    return 0
+
+
+def _cmd_gla(args: argparse.Namespace) -> int:
+    from .controller_file import read_controller
+    from .gla import LOADS, run_gla
+
+    controller = read_controller(args.controller)
+    point = _flight_point(args)
+
+    def say(message: str) -> None:
+        print(f"gustfmu gla: {message}", file=sys.stderr, flush=True)
+
+    out = Path(args.out) if args.out else None
+    if out is not None:
+        from .output_files import ensure_folder
+
+        ensure_folder(out)
+    result = run_gla(point, controller, _fmu_path(args, point.params, point.options), out, args.dt,
+                     args.energy_fraction, args.H_points, not args.no_libcosim,
+                     f"from {Path(args.controller).name}", say)
+    if out is not None:
+        from .gla_report import write_gla
+
+        written = write_gla(result, out)
+        say(f"wrote {', '.join(p.name for p in written)} in {out}")
+    doc = result.to_json()
+    if args.json:
+        print(json.dumps(doc))
+        return 0
+    o, c = result.open, result.closed
+    def speed(v: float | None) -> str:
+        return "none found" if v is None else f"{v:.5g} m/s"
+    print(f"gust-load alleviation at U = {point.params.U:g} m/s, altitude {point.altitude:g} m, dt {result.dt:g} s")
+    print(f"  flutter speed: open {speed(o.flutter_speed)}, closed {speed(c.flutter_speed)}")
+    if not c.stable:
+        print(f"  the closed loop is UNSTABLE: {c.unstable_mode}")
+        return 1
+    print(f"  {'load':8s} {'A_bar open':>12s} {'closed':>12s} {'-%':>6s} {'discrete open':>14s} {'closed':>12s} {'-%':>6s}")
+    red = result.reduction_percent
+    for y in LOADS:
+        print(f"  {y:8s} {o.A_bar[y]:12.5g} {c.A_bar[y]:12.5g} {red['A_bar'][y]:6.1f} "
+              f"{o.discrete_max[y]:14.5g} {c.discrete_max[y]:12.5g} {red['discrete_max'][y]:6.1f}")
+    print(f"  largest beta_c {c.beta_c_max:.4g} rad, beta {c.beta_max:.4g} rad (open loop beta {o.beta_max:.4g} rad)")
+    dev = result.cosim
+    print("  co-simulation, largest relative deviations: " + ", ".join(
+        f"{k} {v:.2g}" for k, v in dev.items() if v is not None))
     return 0
 
 
@@ -519,12 +630,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--json", action="store_true", help="print one JSON object")
     _add_set(p)
     _add_options(p)
-    p.add_argument("--altitude", type=float, default=0.0, help="pressure altitude [m] (default 0); rho follows it unless set")
-    p.add_argument("--Fg", type=float, default=None, help="flight profile alleviation factor (default 1, or from --Zmo --R1 --R2)")
-    p.add_argument("--Zmo", type=float, default=None, help="maximum operating altitude [m], for F_g (CS-25.341(a)(6))")
-    p.add_argument("--R1", type=float, default=None, help="MLW / MTOW, for F_g")
-    p.add_argument("--R2", type=float, default=None, help="MZFW / MTOW, for F_g")
-    p.add_argument("--at-VD", action="store_true", help="at the design dive speed: half the reference gust velocities")
+    _add_flight_point(p)
     p.add_argument("--H-points", type=int, default=20, help="gust gradient distances on the grid (default %(default)s)")
     p.add_argument("--H-min", type=float, default=30 * 0.3048, help="smallest H [m] (default 9.144, 30 ft)")
     p.add_argument("--H-max", type=float, default=350 * 0.3048, help="largest H [m] (default 106.68, 350 ft)")
@@ -532,6 +638,41 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--out", default=None, help="folder for loads.json, loads.md and the figures")
     p.add_argument("--fmu", default=None, help=_FMU_HELP)
     p.set_defaults(func=_cmd_loads)
+
+    p = sub.add_parser("design-gla", help="design an LQG gust-load alleviation controller (JSON) for the section")
+    _add_set(p)
+    _add_options(p)
+    _add_flight_point(p)
+    p.add_argument("--sensors", default="h_ddot,alpha_dot", help="section outputs the controller reads (default %(default)s)")
+    p.add_argument("--weight", metavar="NAME=W", action="append", default=[],
+                   help="LQR weight of an output (normalised by its open-loop A_bar), or beta_c=R [1/rad^2] "
+                        "(defaults lift=1, M_alpha=1, beta_c=100; repeatable)")
+    p.add_argument("--sensor-noise", type=_positive, default=0.05, help="sensor noise as a fraction of each "
+                   "sensor's open-loop A_bar (default %(default)s)")
+    p.add_argument("-o", "--out", required=True, help="controller file (JSON)")
+    p.set_defaults(func=_cmd_design_gla)
+
+    p = sub.add_parser("export-controller", help="export a controller file as a native (C) FMU")
+    p.add_argument("controller", help="controller file (JSON)")
+    p.add_argument("-o", "--out", required=True, help="output FMU")
+    p.add_argument("--fmi-version", type=int, choices=(2, 3), default=2, help="FMI 2.0 (default) or 3.0")
+    p.add_argument("--no-windows", action="store_true", help="leave out the Windows DLL (no MinGW-w64 cross compiler)")
+    p.set_defaults(func=_cmd_export_controller)
+
+    p = sub.add_parser("gla", help="gust-load alleviation: open against closed loop, through co-simulation")
+    p.add_argument("--controller", required=True, help="controller file (JSON; gustfmu design-gla writes one)")
+    p.add_argument("--json", action="store_true", help="print one JSON object")
+    _add_set(p)
+    _add_options(p)
+    _add_flight_point(p)
+    p.add_argument("--dt", type=_positive, default=5e-3, help="communication step [s] (default %(default)s)")
+    p.add_argument("--energy-fraction", type=_positive, default=0.999, help="energy each MFT excitation captures "
+                   "(default %(default)s)")
+    p.add_argument("--H-points", type=int, default=20, help="gust gradient distances on the grid (default %(default)s)")
+    p.add_argument("--no-libcosim", action="store_true", help="skip the libcosim run of the SSP file")
+    p.add_argument("--out", default=None, help="folder for gla.json, gla.md, the figures, the controller FMU and gla.ssp")
+    p.add_argument("--fmu", default=None, help=_FMU_HELP)
+    p.set_defaults(func=_cmd_gla)
 
     p = sub.add_parser("cross-check", help="write the FMI cross-check tree of every FMU the project makes")
     p.add_argument("-o", "--out", required=True, help="output folder (gets fmus/<FMI version>/cs/<platform>/...)")

@@ -13,7 +13,7 @@ from gustfmu_physics.parameters import (
     SectionParameters,
 )
 
-__all__ = ["ALL_PARAMETER_NAMES", "parse_settings", "apply_settings", "parse_sweep"]
+__all__ = ["ALL_PARAMETER_NAMES", "parse_number", "parse_settings", "apply_settings", "parse_sweep"]
 
 #: Every name ``--set`` accepts: the section/flow parameters, then the gust's.
 ALL_PARAMETER_NAMES: tuple[str, ...] = tuple(PARAMETER_INFO) + tuple(GUST_PARAMETER_INFO)
@@ -24,7 +24,7 @@ def _check_name(name: str) -> None:
         raise ValueError(f"unknown parameter {name!r}; valid names: {', '.join(ALL_PARAMETER_NAMES)}")
 
 
-def _number(name: str, text: str) -> float:
+def parse_number(name: str, text: str) -> float:
     """``text`` as a number; Python's digit separators (``1_0``) are not numbers here."""
     try:
         if "_" in text:
@@ -55,7 +55,7 @@ def parse_settings(items: Iterable[str]) -> dict[str, float]:
         if not sep:
             raise ValueError(f"setting {item!r} is not of the form NAME=VALUE")
         _check_name(name)
-        out[name] = _number(name, value.strip())
+        out[name] = parse_number(name, value.strip())
     return out
 
 
@@ -87,7 +87,7 @@ def parse_sweep(text: str) -> tuple[str, np.ndarray]:
     if not sep or len(parts) != 3:
         raise ValueError(f"sweep {text!r} is not of the form NAME=START:STOP:STEP")
     _check_name(name)
-    start, stop, step = (_number(name, part) for part in parts)
+    start, stop, step = (parse_number(name, part) for part in parts)
     for label, value in (("START", start), ("STOP", stop)):
         if not np.isfinite(value):
             raise ValueError(f"sweep of `{name}`: {label} = {value!r} must be finite")

@@ -27,6 +27,8 @@ __all__ = [
     "plot_energies",
     "plot_discrete_gust_sweep",
     "plot_correlated_loads",
+    "plot_gla_histories",
+    "plot_gla_bars",
 ]
 
 
@@ -220,5 +222,45 @@ def plot_correlated_loads(result: LoadsResult, y: str, z: str, units: dict[str, 
     ax.set_title(f"Correlated loads: {y} and {z}")
     ax.grid(True, alpha=0.3)
     ax.legend(fontsize=7)
+    fig.tight_layout()
+    return fig
+
+
+def plot_gla_histories(open_run: dict[str, np.ndarray], closed_run: dict[str, np.ndarray], title: str,
+                       outputs: Sequence[str], units: dict[str, str]) -> plt.Figure:
+    """Time histories of one gust, open loop beside closed loop: the gust, ``outputs`` and ``beta_c``."""
+    rows = ["w_G", *outputs, "beta_c"]
+    fig, axes = plt.subplots(len(rows), 1, figsize=(7.0, 1.3 * len(rows) + 0.8), sharex=True)
+    for ax, y in zip(axes, rows):
+        for run, label, color in ((open_run, "open loop", "C0"), (closed_run, "closed loop", "C3")):
+            if y in run:
+                ax.plot(run["time"][: run[y].size], run[y], color=color, lw=0.9, label=label)
+        ax.set_ylabel(f"{y} [{units.get(y, '')}]", fontsize=8)
+        ax.grid(True, alpha=0.3)
+    axes[0].legend(fontsize=7, loc="upper left")
+    axes[0].set_title(title, fontsize=9)
+    axes[-1].set_xlabel("t [s]")
+    fig.tight_layout()
+    return fig
+
+
+def plot_gla_bars(values: dict[str, dict[str, dict[str, float]]], loads: Sequence[str]) -> plt.Figure:
+    """Bars of each load's ``A_bar`` and discrete maximum, closed loop relative to open loop.
+
+    ``values[quantity]["open" | "closed"][load]``.
+    """
+    fig, axes = plt.subplots(1, len(values), figsize=(4.0 * len(values), 3.6), squeeze=False)
+    x = np.arange(len(loads))
+    for ax, (quantity, v) in zip(axes[0], values.items()):
+        ax.bar(x - 0.2, [1.0] * len(loads), 0.4, color="C0", label="open loop")
+        ratio = [v["closed"][y] / v["open"][y] for y in loads]
+        ax.bar(x + 0.2, ratio, 0.4, color="C3", label="closed loop")
+        for xi, r in zip(x, ratio):
+            ax.text(xi + 0.2, r, f"{100 * (r - 1):+.1f}%", ha="center", va="bottom", fontsize=7)
+        ax.set_xticks(x, loads)
+        ax.set_ylabel(f"{quantity} / open loop")
+        ax.set_title(quantity, fontsize=9)
+        ax.grid(True, axis="y", alpha=0.3)
+    axes[0][0].legend(fontsize=7, loc="lower left")
     fig.tight_layout()
     return fig

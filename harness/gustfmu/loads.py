@@ -68,6 +68,8 @@ __all__ = [
     "mft_correlated_loads",
     "run_loads",
     "parabolic_peak",
+    "settling_time",
+    "discrete_gust_history",
 ]
 
 #: The outputs every loads analysis reports.
@@ -207,7 +209,7 @@ class DiscreteGustLoads:
     histories: dict[str, dict[str, np.ndarray]] = field(repr=False)
 
 
-def _settling_time(system: StateSpace) -> float:
+def settling_time(system: StateSpace) -> float:
     """How long a response is followed after its excitation ends [s]: four periods of the slowest
     oscillatory mode (a free decay peaks within them), or the slowest real mode's decay to 1 %
     where no mode oscillates."""
@@ -218,7 +220,7 @@ def _settling_time(system: StateSpace) -> float:
     return np.log(100.0) / float(-np.max(ev.real))
 
 
-def _gust_history(point: FlightPoint, H: float, sign: float, step: float, settle: float) -> np.ndarray:
+def discrete_gust_history(point: FlightPoint, H: float, sign: float, step: float, settle: float) -> np.ndarray:
     """The held input of the 1-cos gust of ``H``: exact step averages over the gust and ``settle`` s after it."""
     length = 2.0 * H / point.params.U
     count = check_run_length(length + settle, step, "--step or `U` (a gust lasts 2 H / U)")
@@ -228,7 +230,7 @@ def _gust_history(point: FlightPoint, H: float, sign: float, step: float, settle
 
 def _fmu_gust(session: FmuSession, point: FlightPoint, H: float, sign: float, step: float,
               settle: float) -> dict[str, np.ndarray]:
-    result = session.simulate({"w_G": _gust_history(point, H, sign, step, settle)}, step,
+    result = session.simulate({"w_G": discrete_gust_history(point, H, sign, step, settle)}, step,
                               fmu_start_values(point.params, point.options))
     return {"time": result.time, **result.outputs}
 
@@ -260,7 +262,7 @@ def discrete_gust_loads(
         raise ValueError(f"`H` needs at least two gust gradient distances, got {H.tolist()!r}")
     U_ds = np.asarray(point.U_ds(H))  # also checks the range
     model = build_model(point.params, point.options)
-    settle = _settling_time(model)
+    settle = settling_time(model)
     runs: dict[tuple[float, float], dict[str, np.ndarray]] = {}
 
     def fmu_run(h: float, sign: float) -> dict[str, np.ndarray]:
@@ -278,7 +280,7 @@ def discrete_gust_loads(
     stepper = HeldInputStepper(model.select(inputs="w_G"))
 
     def physics_extreme(h: float, y: str, largest: bool) -> float:
-        _, out = stepper.simulate(_gust_history(point, h, 1.0, step, settle), step)
+        _, out = stepper.simulate(discrete_gust_history(point, h, 1.0, step, settle), step)
         values = out[:, model.output_names.index(y)]
         return max(values.max(), -values.min()) if largest else min(values.min(), -values.max())
 
@@ -386,7 +388,7 @@ def mft_correlated_loads(
                          "--step or `U` (the MFT shift follows L / U)")
         tau0 = default_shift(system, energy_fraction, step=1.0)
         n0 = int(round(tau0 / step))
-        duration = n0 * step + _settling_time(section)
+        duration = n0 * step + settling_time(section)
         design = design_matched_filter(section, prefilter, j, n0 * step, step, duration)
         result = session.simulate({"w_G": design.w_g_held}, step, fmu_start_values(point.params, point.options))
         out[y] = CorrelatedLoad(float(result[y][n0]), design.K, float(result.time[n0]),

@@ -1,0 +1,337 @@
+r"""Gust-load alleviation: open loop against closed loop, through co-simulation of two FMUs.
+
+For a controller (:mod:`gustfmu.controller_file`) and a flight point
+(:func:`gustfmu.loads.flight_point`), :func:`run_gla` reports for the open section
+and for the closed loop (:mod:`gustfmu_physics.gla`):
+
+* the flutter speed (the closed loop's with the controller fixed while ``U`` varies);
+* ``A_bar`` of every output (continuous turbulence, CS-25.341(b), unit RMS), from the
+  continuous models;
+* the MFT worst case of every output: the matched excitation is designed on the
+  **sampled-data** loop that the co-simulation runs (the ``consistent`` von Karman
+  prefilter, its output handed over as exact step averages, then the section, or the
+  section and the controller under the Jacobi master), which is exact for held inputs
+  (:mod:`gustfmu_physics.discrete_mft`); the peak is run through the FMU(s) and must
+  equal that loop's ``K`` to 1e-9, or the analysis fails;
+* the CS-25.341(a) discrete-gust maxima ``max |y|`` of the loads over the ``H`` grid at
+  the design gust velocity (the response is linear: the gust of the other sign gives
+  ``-y``), by the exact sampled-data loops, and the largest ``beta_c`` and ``beta``
+  they call for (the actuator's limits);
+* the reductions in per cent, closed against open.
+
+The closed loop runs in two masters: the fmpy Jacobi master and OSP libcosim from the
+SSP file (:mod:`gustfmu.cosim`); their deviations from the exact sampled-data loop and
+from each other are reported for the MFT gust of ``M_alpha``. A closed loop that is
+unstable at the flight point is reported (its flutter speed and unstable mode) and not
+simulated. The convergence of the sampled-data closed loop to the continuous one is
+reported for three steps: ``dt``, ``dt/2``, ``dt/4``.
+"""
+
+from __future__ import annotations
+
+import tempfile
+from collections.abc import Callable
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from gustfmu_contract.section import fmu_start_values
+from gustfmu_physics.discrete_mft import energy_horizon, matched_excitation, sampled_sigma
+from gustfmu_physics.flutter import find_flutter
+from gustfmu_physics.gla import COMMAND, closed_loop, jacobi_loop
+from gustfmu_physics.lti import DiscreteStateSpace, StateSpace, held_discretisation, step_average_discretisation
+from gustfmu_physics.model import build_model
+from gustfmu_physics.parameters import GustParameters
+from gustfmu_physics.regulations import H_RANGE, TURBULENCE_SCALE
+from gustfmu_physics.turbulence import turbulence_covariance
+from gustfmu_physics.vonkarman import von_karman_prefilter
+
+from .cosim import Component, cosimulate, cosimulate_libcosim, write_ssp
+from .fmu_run import FmuSession
+from .loads import FlightPoint, discrete_gust_history, settling_time
+from .native_export import CONTROLLER_IDENTIFIER, export_controller
+
+__all__ = ["GLA_RUN_DEFAULTS", "LOADS", "LoopResult", "GlaResult", "run_gla", "GlaSelfCheckError"]
+
+#: Defaults: the communication step [s], the captured energy of each MFT excitation,
+#: the H grid, and the self-check tolerance of the MFT peaks.
+GLA_RUN_DEFAULTS: dict[str, float] = {"dt": 5e-3, "energy_fraction": 0.999, "H_points": 20, "mft_rtol": 1e-9,
+                                      "max_steps": 200_000}
+#: The loads whose discrete-gust maxima and reductions are reported.
+LOADS: tuple[str, ...] = ("lift", "M_alpha", "M_beta")
+#: The gust whose time histories and co-simulation deviations are reported.
+FIGURE_OUTPUT = "M_alpha"
+
+Progress = Callable[[str], None]
+
+
+class GlaSelfCheckError(RuntimeError):
+    """An identity the analysis rests on does not hold (an FMU's peak is not the designed ``K``)."""
+
+
+@dataclass
+class LoopResult:
+    """One loop: ``"open"`` (the section) or ``"closed"`` (section and controller).
+
+    Attributes
+    ----------
+    stable : bool
+        At the flight point.
+    unstable_mode : str or None
+        The eigenvalue with the largest real part, where not stable.
+    flutter_speed : float or None
+        [m/s]; None where none is found below the search limit.
+    flutter : str
+        The flutter search in plain words.
+    A_bar : dict
+        Per unit RMS gust velocity (continuous).
+    mft_K, mft_peak, mft_t_peak : dict
+        The sampled-data loop's ``K``, the co-simulated peak and its time [s], per unit RMS.
+    discrete_max, discrete_H : dict
+        ``max |y|`` over the CS-25.341(a) gusts of the loads and its ``H`` [m].
+    beta_c_max, beta_max : float
+        Largest ``|beta_c|`` and ``|beta|`` over those gusts [rad].
+    histories : dict
+        ``"mft"`` and ``"discrete"``: time histories of the gusts of :data:`FIGURE_OUTPUT`.
+    """
+
+    stable: bool
+    unstable_mode: str | None
+    flutter_speed: float | None
+    flutter: str
+    A_bar: dict[str, float] = field(default_factory=dict)
+    mft_K: dict[str, float] = field(default_factory=dict)
+    mft_peak: dict[str, float] = field(default_factory=dict)
+    mft_t_peak: dict[str, float] = field(default_factory=dict)
+    discrete_max: dict[str, float] = field(default_factory=dict)
+    discrete_H: dict[str, float] = field(default_factory=dict)
+    beta_c_max: float | None = None
+    beta_max: float | None = None
+    histories: dict[str, dict[str, np.ndarray]] = field(default_factory=dict, repr=False)
+
+    def to_json(self) -> dict[str, Any]:
+        """The JSON form (without the histories)."""
+        return {"stable": self.stable, "unstable_mode": self.unstable_mode, "flutter_speed": self.flutter_speed,
+                "flutter": self.flutter, "A_bar": self.A_bar, "mft_K": self.mft_K, "mft_peak": self.mft_peak,
+                "mft_t_peak": self.mft_t_peak, "discrete_max": self.discrete_max, "discrete_H": self.discrete_H,
+                "beta_c_max": self.beta_c_max, "beta_max": self.beta_max}
+
+
+@dataclass
+class GlaResult:
+    """Open loop beside closed loop (module notes); :meth:`to_json` is the one schema."""
+
+    point: FlightPoint
+    dt: float
+    open: LoopResult
+    closed: LoopResult
+    cosim: dict[str, float | None]
+    controller: dict[str, Any]
+    convergence: list[dict[str, Any]]
+    files: dict[str, str]
+
+    @property
+    def reduction_percent(self) -> dict[str, dict[str, float]]:
+        """``100 (1 - closed / open)`` of ``A_bar`` and the discrete maxima of the loads."""
+        out: dict[str, dict[str, float]] = {}
+        for key in ("A_bar", "discrete_max", "mft_peak"):
+            o, c = getattr(self.open, key), getattr(self.closed, key)
+            out[key] = {y: 100.0 * (1.0 - c[y] / o[y]) for y in LOADS if y in o and y in c}
+        return out
+
+    def to_json(self) -> dict[str, Any]:
+        """``{"open", "closed", "cosim", "controller", "reduction_percent", "convergence", ...}``."""
+        return {"open": self.open.to_json(), "closed": self.closed.to_json(), "cosim": self.cosim,
+                "controller": self.controller, "reduction_percent": self.reduction_percent,
+                "convergence": self.convergence, "dt": self.dt, "altitude": self.point.altitude,
+                "F_g": self.point.F_g, "U_sigma": self.point.U_sigma, "parameters": self.point.params.as_dict(),
+                "files": self.files}
+
+
+def _quiet(_: str) -> None:
+    pass
+
+
+def _describe_mode(A: np.ndarray) -> str:
+    ev = np.linalg.eigvals(A)
+    lam = ev[int(np.argmax(ev.real))]
+    return (f"eigenvalue {lam.real:.6g} {'+' if lam.imag >= 0 else '-'} {abs(lam.imag):.6g}i 1/s "
+            f"({abs(lam.imag) / (2 * np.pi):.4g} Hz, amplitude doubling in {np.log(2) / lam.real:.4g} s)"
+            if lam.real > 0 else f"eigenvalue {lam.real:.6g} {'+' if lam.imag >= 0 else '-'} {abs(lam.imag):.6g}i 1/s")
+
+
+def _relative_deviation(a: dict[str, np.ndarray], b: dict[str, np.ndarray]) -> float:
+    """Largest ``max |a - b| / max |b|`` over the outputs both hold."""
+    return max(float(np.max(np.abs(a[n] - b[n])) / max(np.max(np.abs(b[n])), 1e-300)) for n in a if n in b)
+
+
+def _sampled_loop(section: StateSpace, controller: StateSpace | None, dt: float) -> DiscreteStateSpace:
+    if controller is None:
+        return held_discretisation(section.select(inputs="w_G"), dt)
+    return jacobi_loop([section, controller], dt)
+
+
+def _cascade(loop: DiscreteStateSpace, U: float) -> tuple[DiscreteStateSpace, DiscreteStateSpace]:
+    prefilter = step_average_discretisation(von_karman_prefilter(GustParameters(L=TURBULENCE_SCALE, sigma_g=1.0), U),
+                                            loop.dt)
+    return prefilter, loop.series(prefilter)
+
+
+def _loop_result(point: FlightPoint, controller: StateSpace | None, dt: float, fraction: float, H_points: int,
+                 run: Callable[[np.ndarray, tuple[str, ...]], dict[str, np.ndarray]], progress: Progress,
+                 label: str, max_steps: int) -> tuple[LoopResult, DiscreteStateSpace | None]:
+    params = point.params
+    section = build_model(params, point.options)
+    continuous = section.select(inputs="w_G") if controller is None else closed_loop(section, controller)
+    flutter = find_flutter(params, point.options, controller=controller)
+    stable = bool(np.max(continuous.eigenvalues.real) < 0.0)
+    result = LoopResult(stable, None if stable else _describe_mode(continuous.A), flutter.flutter_speed,
+                        flutter.describe())
+    if not stable:
+        return result, None
+    names = continuous.output_names
+    cov = turbulence_covariance(continuous, params.U)
+    result.A_bar = {n: float(np.sqrt(cov[i, i])) for i, n in enumerate(names)}
+
+    loop = _sampled_loop(section, controller, dt)
+    if loop.spectral_radius >= 1.0:  # the co-simulation's one-step delay can destabilise a stable loop
+        result.stable = False
+        result.unstable_mode = (f"the sampled-data loop at dt = {dt:g} s is unstable (spectral radius "
+                                f"{loop.spectral_radius:.6g}): the co-simulation's one-step delay; use a smaller step")
+        return result, None
+    prefilter, cascade = _cascade(loop, params.U)
+    for i, y in enumerate(names):
+        N = energy_horizon(cascade, y, fraction, max_steps)
+        mft = matched_excitation(cascade.impulse_response(N)[:, i], dt)
+        gust = prefilter.simulate(mft.u)[:, 0]
+        out = run(gust, names)
+        result.mft_K[y], result.mft_peak[y], result.mft_t_peak[y] = mft.K, float(out[y][N]), mft.t_peak
+        if abs(out[y][N] - mft.K) > GLA_RUN_DEFAULTS["mft_rtol"] * mft.K:
+            raise GlaSelfCheckError(f"{label} loop: the co-simulated MFT peak of {y} is {out[y][N]:.12g}, the "
+                                    f"sampled-data loop's K is {mft.K:.12g} (tolerance {GLA_RUN_DEFAULTS['mft_rtol']:g})")
+        if y == FIGURE_OUTPUT:
+            result.histories["mft"] = {"time": np.arange(N + 1) * dt, "w_G": np.append(gust, 0.0), **out}
+        progress(f"{label} loop: MFT of {y} ({i + 1}/{len(names)}), peak {mft.K:.6g}")
+
+    settle = settling_time(continuous)
+    best: dict[str, tuple[float, float, dict[str, np.ndarray]]] = {}
+    beta_c = beta = 0.0
+    for H in np.linspace(*H_RANGE, int(H_points)):
+        gust = discrete_gust_history(point, float(H), 1.0, dt, settle)
+        o = loop.simulate(gust)
+        histories = dict(zip(loop.output_names, o.T))
+        for y in LOADS:
+            value = float(np.max(np.abs(histories[y])))
+            if y not in best or value > best[y][0]:
+                best[y] = (value, float(H), {"time": np.arange(1, gust.size + 1) * dt, "w_G": gust, **histories})
+        beta = max(beta, float(np.max(np.abs(histories["beta"]))))
+        beta_c = max(beta_c, float(np.max(np.abs(histories[COMMAND])))) if COMMAND in histories else 0.0
+    result.discrete_max = {y: v[0] for y, v in best.items()}
+    result.discrete_H = {y: v[1] for y, v in best.items()}
+    result.histories["discrete"] = best[FIGURE_OUTPUT][2]
+    result.beta_c_max, result.beta_max = beta_c, beta
+    progress(f"{label} loop: {int(H_points)} discrete gusts")
+    return result, loop
+
+
+def _convergence(point: FlightPoint, controller: StateSpace, dt: float, fraction: float, A_bar: dict[str, float],
+                 max_steps: int) -> list[dict[str, Any]]:
+    section = build_model(point.params, point.options)
+    rows = []
+    for step in (dt, dt / 2, dt / 4):
+        _, cascade = _cascade(jacobi_loop([section, controller], step), point.params.U)
+        sigma = {y: sampled_sigma(cascade, y) for y in (*LOADS, COMMAND)}
+        K = {}
+        for y in (*LOADS, COMMAND):
+            N = energy_horizon(cascade, y, fraction, 4 * max_steps)
+            K[y] = matched_excitation(cascade.impulse_response(N)[:, cascade.output_names.index(y)], step).K
+        rows.append({"dt": step, "A_bar_sampled": sigma, "mft_K": K,
+                     "A_bar_deviation": {y: sigma[y] / A_bar[y] - 1.0 for y in sigma}})
+    return rows
+
+
+def run_gla(
+    point: FlightPoint,
+    controller: StateSpace,
+    section_fmu: Path,
+    out: Path | None = None,
+    dt: float = GLA_RUN_DEFAULTS["dt"],
+    energy_fraction: float = GLA_RUN_DEFAULTS["energy_fraction"],
+    H_points: int = int(GLA_RUN_DEFAULTS["H_points"]),
+    libcosim: bool = True,
+    controller_summary: str = "",
+    progress: Progress = _quiet,
+) -> GlaResult:
+    """Open loop against closed loop at ``point`` (module notes).
+
+    Parameters
+    ----------
+    point : FlightPoint
+    controller : StateSpace
+        Sensors in, ``beta_c`` out.
+    section_fmu : path
+        The section FMU (pythonfmu or native) of ``point``'s configuration.
+    out : path, optional
+        Folder for the controller FMU and the SSP file (default a temporary folder).
+    dt : float
+        The communication step [s].
+    energy_fraction : float
+        Of each MFT excitation.
+    H_points : int
+        The discrete gusts' ``H`` grid.
+    libcosim : bool
+        Also run the closed loop in OSP libcosim from the SSP file.
+    controller_summary : str
+        Where the controller comes from (for its FMU's documentation).
+
+    Raises
+    ------
+    GlaSelfCheckError
+        If a co-simulated MFT peak is not the sampled-data loop's ``K``.
+    """
+    if not (np.isfinite(dt) and 0.0 < dt <= 0.05):
+        raise ValueError(f"`dt` = {dt!r} must be in (0, 0.05] s")
+    max_steps = int(GLA_RUN_DEFAULTS["max_steps"])
+    start = fmu_start_values(point.params, point.options)
+    with tempfile.TemporaryDirectory(prefix="gustfmu_gla_") as tmp:
+        folder = Path(tmp) if out is None else Path(out)
+        controller_fmu = export_controller(controller, folder / f"{CONTROLLER_IDENTIFIER}.fmu", platforms=("linux",),
+                                           summary=controller_summary)
+        components = [Component("section", Path(section_fmu), start), Component("controller", controller_fmu, {})]
+
+        def open_run(gust: np.ndarray, names: tuple[str, ...]) -> dict[str, np.ndarray]:
+            with FmuSession(section_fmu, outputs=names) as session:
+                return dict(session.simulate({"w_G": gust}, dt, start).outputs)
+
+        def closed_run(gust: np.ndarray, names: tuple[str, ...]) -> dict[str, np.ndarray]:
+            return cosimulate(components, {"w_G": gust}, dt, record=names).outputs
+
+        opened, _ = _loop_result(point, None, dt, energy_fraction, H_points, open_run, progress, "open", max_steps)
+        closed, loop = _loop_result(point, controller, dt, energy_fraction, H_points, closed_run, progress, "closed",
+                                    max_steps)
+        cosim: dict[str, float | None] = {"fmpy_vs_exact": None, "libcosim_vs_exact": None, "fmpy_vs_libcosim": None}
+        convergence: list[dict[str, Any]] = []
+        files: dict[str, str] = {}
+        if loop is not None:
+            history = closed.histories["mft"]
+            gust = history["w_G"][:-1]
+            fmpy_run = {n: history[n][1:] for n in loop.output_names}
+            exact = dict(zip(loop.output_names, loop.simulate(gust).T))
+            cosim["fmpy_vs_exact"] = _relative_deviation(fmpy_run, exact)
+            ssp = write_ssp(folder / "gla.ssp", components, dt, gust.size * dt)
+            if out is not None:
+                files = {"controller_fmu": str(controller_fmu), "ssp": str(ssp)}
+            if libcosim:
+                section_names = [n for n in loop.output_names if n != COMMAND]
+                lib = cosimulate_libcosim(ssp, {"w_G": ("section", gust)}, dt,
+                                          {"section": section_names, "controller": [COMMAND]}).outputs
+                lib = {n: v[1:] for n, v in lib.items()}
+                cosim["libcosim_vs_exact"] = _relative_deviation(lib, exact)
+                cosim["fmpy_vs_libcosim"] = _relative_deviation(fmpy_run, lib)
+                progress("closed loop: libcosim run from the SSP file")
+            convergence = _convergence(point, controller, dt, energy_fraction, closed.A_bar, max_steps)
+    info = {"inputs": list(controller.input_names), "outputs": list(controller.output_names),
+            "states": controller.n_states, "summary": controller_summary}
+    return GlaResult(point, dt, opened, closed, cosim, info, convergence, files)
