@@ -72,10 +72,11 @@ def test_variables_are_the_contracts(backend):
     name, fmu = backend
     md = read_model_description(str(fmu))
     variables = [v for v in md.modelVariables if v.causality != "independent"]  # FMI 3.0's time
-    assert [v.name for v in variables] == [v.name for v in CONTRACT.variables]
+    contract = section_interface(MODEL, freeplay=name == "pythonfmu")  # the native FMU is linear
+    assert [v.name for v in variables] == [v.name for v in contract.variables]
     units = {u.name for u in md.unitDefinitions}
     real = "Float64" if md.fmiVersion == "3.0" else "Real"
-    for vr, (got, want) in enumerate(zip(variables, CONTRACT.variables)):
+    for vr, (got, want) in enumerate(zip(variables, contract.variables)):
         assert got.valueReference == vr and got.type == (real if want.type == "Real" else want.type), want.name
         if want.type == "Real":
             assert got.unit == want.unit and got.unit in units, want.name
@@ -101,6 +102,8 @@ def test_the_model_descriptions_agree_variable_by_variable(built_fmu, native_fmu
     python = read_model_description(str(built_fmu)).modelVariables
     native = [v for v in read_model_description(str({"native": native_fmu, "native-fmi3": native_fmi3_fmu}[other]))
               .modelVariables if v.causality != "independent"]
+    assert python[-1].name == "beta_freeplay"  # the pythonfmu FMU's freeplay, last; the native FMU is linear
+    python = python[:-1]
     assert len(python) == len(native)
     for a, b in zip(python, native):
         kind = "Float64" if b.type == "Float64" else a.type

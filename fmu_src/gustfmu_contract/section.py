@@ -28,6 +28,7 @@ from .interface import DefaultExperiment, FmuInterface, Variable
 
 __all__ = [
     "OPTION_INFO",
+    "FREEPLAY",
     "SECTION_DESCRIPTION",
     "DEFAULT_EXPERIMENT",
     "REFERENCE",
@@ -89,8 +90,20 @@ def _inclusive(name: str) -> tuple[float | None, float | None]:
             math.nextafter(high, -math.inf) if math.isfinite(high) else None)
 
 
-def section_interface(model: SectionModel) -> FmuInterface:
+#: The control-surface freeplay parameter of the nonlinear back-end (:mod:`gustfmu_physics.freeplay`).
+FREEPLAY = Variable(
+    "beta_freeplay", "parameter", "fixed", "Real",
+    "control-surface freeplay: the hinge spring exerts no moment while |beta - beta_c| <= beta_freeplay, and acts "
+    "on the excess outside; 0: linear (the native FMU is linear and has no freeplay)", "rad",
+    start=0.0, min=0.0, initial="exact",
+)
+
+
+def section_interface(model: SectionModel, freeplay: bool = False) -> FmuInterface:
     """The FMU interface of the section whose state space is ``model`` (3-DOF).
+
+    ``freeplay``: with the parameter :data:`FREEPLAY` last, past every other value
+    reference (the pythonfmu back-end; the native one is linear and lists the rest alike).
 
     Outputs depend on an input exactly where the model's direct feedthrough is
     non-zero (``D`` for the linear outputs; for a strain energy, the input in its
@@ -131,6 +144,8 @@ def section_interface(model: SectionModel) -> FmuInterface:
     flags = fmu_start_values(model.params, model.options)
     for name, (_, text) in OPTION_INFO.items():
         variables.append(Variable(name, "parameter", "fixed", "Boolean", text, start=bool(flags[name]), initial="exact"))
+    if freeplay:
+        variables.append(FREEPLAY)
     return FmuInterface("GustSection", SECTION_DESCRIPTION, tuple(variables), DEFAULT_EXPERIMENT)
 
 

@@ -29,6 +29,12 @@ is a use-after-free; so no exception leaves this module's callbacks):
 * a non-finite input: the step returns fmi2Discard, logs the input, its value and the
   time, and keeps the state, so a later step with valid inputs continues from it;
 * an airspeed at or above the flutter speed: a warning at initialisation.
+
+Freeplay: ``beta_freeplay > 0`` makes the hinge spring a dead zone
+(:class:`gustfmu_physics.freeplay.FreeplayStepper`, piecewise-linear and integrated
+exactly, with each switch located inside the step); every step then takes that path
+and the outputs are those of the regime of the current point. ``beta_freeplay = 0``
+(the default) is the linear section, computed exactly as without the parameter.
 """
 
 from __future__ import annotations
@@ -48,12 +54,13 @@ from gustfmu_contract import fmi2
 from gustfmu_contract.interface import Variable
 from gustfmu_contract.section import OPTION_INFO, model_options, section_interface
 from gustfmu_physics.flutter import stability_warning
+from gustfmu_physics.freeplay import FreeplayStepper
 from gustfmu_physics.lti import HeldInputStepper
 from gustfmu_physics.model import ENERGY_NAMES, build_model
 from gustfmu_physics.parameters import DERIVED_DEFAULTS, PARAMETER_INFO, SectionParameters
 
 #: The FMU's interface: the contract at the default configuration.
-CONTRACT = section_interface(build_model())
+CONTRACT = section_interface(build_model(), freeplay=True)
 INPUTS = tuple(v.name for v in CONTRACT.inputs)
 
 
@@ -100,6 +107,8 @@ class SectionSlave(Fmi2Slave):
         self._terminated = False
         self._fault: str | None = None
         self._stepper: HeldInputStepper | None = None
+        self._freeplay: FreeplayStepper | None = None
+        self._regime = 0  # of the current point, with freeplay
         self._params: SectionParameters | None = None
         self._ready = False  # built, no fault, parameters unchanged: do_step's fast path
         self._n = 0
@@ -231,6 +240,9 @@ class SectionSlave(Fmi2Slave):
             self._refresh()
         if not self._springs:
             return 0.0
+        if self._freeplay is not None and i == 2:
+            x, u = self._point()
+            return self._freeplay.hinge_energy(x, u)
         output, k, terms = self._springs[i]
         u = self._u
         deflection = self._values[output] + sum(d * u[j] for j, d in terms)
@@ -247,6 +259,11 @@ class SectionSlave(Fmi2Slave):
         if not n:
             self._stale = False
             return
+        if self._freeplay is not None:
+            x, u = self._point()
+            self._values = self._freeplay.outputs(x, u, self._freeplay.regime(x, u, self._regime)).tolist()
+            self._stale = False
+            return
         values = self._tails[self._cur].tolist()
         u, held = self._u, self._held
         if u != held:
@@ -257,6 +274,10 @@ class SectionSlave(Fmi2Slave):
                         values[r] += d * change
         self._values = values
         self._stale = False
+
+    def _point(self) -> tuple[np.ndarray, np.ndarray]:
+        """The state of the current point and the inputs in force."""
+        return self._bufs[self._cur][: self._n], np.array(self._u)
 
     def to_xml(self, model_options: dict[str, str] = dict()) -> Element:  # noqa: B006 (pythonfmu's signature)
         """The model description from the contract; pythonfmu's own gives the header only (build time)."""
@@ -291,6 +312,11 @@ class SectionSlave(Fmi2Slave):
         outputs = list(model.output_names)
         self._springs = [(outputs.index(model.state_names[int(np.flatnonzero(C_d[i])[0])]), float(k[i]),
                           [(int(j), float(D_d[i, j])) for j in np.flatnonzero(D_d[i])]) for i in range(k.size)]
+        delta = float(self.beta_freeplay)
+        if not (math.isfinite(delta) and delta >= 0.0):
+            raise ValueError(f"`beta_freeplay` = {self.beta_freeplay!r} is out of range: it must be finite and >= 0 [rad]")
+        self._freeplay = FreeplayStepper(model, delta) if delta > 0.0 else None
+        self._regime = 0
         self._stale = True
         self._dt = math.nan
         warning = stability_warning(params)
@@ -312,6 +338,8 @@ class SectionSlave(Fmi2Slave):
 
     def do_step(self, current_time: float, step_size: float) -> bool:
         try:
+            if self._freeplay is not None:
+                return self._freeplay_step(current_time, step_size)
             if not (self._ready and self._inputs_finite and step_size == self._dt):
                 if not self._check_step(current_time, step_size):
                     return False
@@ -334,6 +362,22 @@ class SectionSlave(Fmi2Slave):
         except Exception:  # never let an exception reach the binary
             self.log("internal error in do_step: " + traceback.format_exc(limit=3), Fmi2Status.error)
             return False
+
+    def _freeplay_step(self, current_time: float, step_size: float) -> bool:
+        """One exact step of the piecewise-linear section (module notes)."""
+        if not (self._ready and self._inputs_finite and step_size == self._dt):
+            if not self._check_step(current_time, step_size):
+                return False
+        x, u = self._point()
+        x_new, self._regime = self._freeplay.step(x, u, step_size, self._regime)
+        n, m = self._n, self._m
+        out = self._bufs[1 - self._cur]
+        out[:n], out[n : n + m] = x_new, u
+        out[n + m :] = self._freeplay.outputs(x_new, u, self._regime)
+        self._held = list(self._u)
+        self._cur = 1 - self._cur
+        self._stale = True
+        return True
 
     def _check_step(self, current_time: float, step_size: float) -> bool:
         """do_step's slow path: refuse a step with a message, or fetch a new step matrix."""
@@ -364,7 +408,7 @@ class SectionSlave(Fmi2Slave):
         return True
 
     # --------------------------------------------------------------------- state
-    _SAVED = (*PARAMETER_INFO, *OPTION_INFO)
+    _SAVED = (*PARAMETER_INFO, "beta_freeplay", *OPTION_INFO)
 
     def _get_fmu_state(self) -> dict[str, Any]:
         try:
@@ -372,7 +416,7 @@ class SectionSlave(Fmi2Slave):
             state.update(
                 _inputs=list(self._u), _held=list(self._held), _point=self._bufs[self._cur].tolist(),
                 _explicit=sorted(self._explicit), _fault=self._fault, _initialized=self._initialized,
-                _terminated=self._terminated,
+                _terminated=self._terminated, _regime=self._regime,
             )
             return state
         except Exception:
@@ -394,6 +438,7 @@ class SectionSlave(Fmi2Slave):
             self._bufs[self._cur][:] = point
             self._u = [float(v) for v in state["_inputs"]]
             self._held = [float(v) for v in state["_held"]]
+            self._regime = int(state["_regime"])
             self._inputs_finite = all(map(math.isfinite, self._u))
             self._stale = True
             self._ready = self._stepper is not None and self._fault is None and not self._terminated
@@ -407,7 +452,8 @@ class SectionSlave(Fmi2Slave):
         built = self._params
         options = model_options(self.hinge_gust_moment, self.printed_gust_moment_sign)
         same = all(getattr(built, n) == getattr(self, n) for n in PARAMETER_INFO)
-        return not same or self._stepper.system.options != options
+        delta = self._freeplay.delta if self._freeplay is not None else 0.0
+        return not same or self._stepper.system.options != options or float(self.beta_freeplay) != delta
 
     @staticmethod
     def _fmu_state_to_bytes(state: dict[str, Any]) -> bytes:

@@ -540,6 +540,51 @@ def _cmd_gla(args: argparse.Namespace) -> int:
     return 0
 
 
+def _cmd_worst_case(args: argparse.Namespace) -> int:
+    from .worst_case import worst_case
+
+    settings = parse_settings(args.set, known_names=False)
+    outputs = [o.strip() for o in args.output.split(",") if o.strip()]
+    if not outputs:
+        raise UsageError("--output needs at least one output name")
+    fmu = Path(args.fmu)
+    if not fmu.is_file():
+        raise UsageError(f"--fmu {args.fmu!r} is not a file")
+    search_options: dict[str, Any] = {}
+    if args.search == "ssb":
+        search_options = {"records": args.records, "record_length": args.record_length, "intensity": args.intensity,
+                          "seed": args.seed}
+    elif args.search == "mfb" and args.levels:
+        search_options = {"levels": [parse_number("--levels", v) for v in args.levels.split(",")]}
+
+    def say(message: str) -> None:
+        print(f"gustfmu worst-case: {message}", file=sys.stderr, flush=True)
+
+    result = worst_case(fmu, args.input, outputs, settings, args.U, args.dt, args.duration, args.amplitude,
+                        args.energy_fraction, args.search, search_options, say)
+    if args.out:
+        from .output_files import ensure_folder, write_output
+
+        folder = ensure_folder(args.out)
+        for y, o in result.outputs.items():
+            rows = "\n".join(f"{k * result.dt!r},{e!r},{w!r}" for k, (e, w) in enumerate(zip(o.excitation, o.gust)))
+            write_output(folder / f"gust_{y}.csv", f"time,excitation,{args.input}\n{rows}\n")
+        write_output(folder / "worst_case.json", json.dumps(result.to_json(), indent=1))
+        say(f"wrote worst_case.json and gust_<output>.csv in {folder}")
+    doc = result.to_json()
+    if args.json:
+        print(json.dumps(doc))
+        return 0
+    print(f"{fmu.name}: {'linear' if result.linear else 'NOT linear'}, dt {result.dt:g} s, impulse response "
+          f"{result.impulse_response_length} steps ({result.duration:g} s), U {result.U:g} m/s; "
+          f"{result.runs} FMU runs, {result.steps} steps")
+    for y, o in result.outputs.items():
+        print(f"  {y:10s} sigma {o.sigma:12.6g}  K {o.K:12.6g}  FMU peak {o.peak:12.6g} at {o.t_peak:.4g} s")
+    if result.search is not None:
+        print(f"  search {result.search.method}: " + json.dumps(result.search.table["outputs"]))
+    return 0
+
+
 def _cmd_cross_check(args: argparse.Namespace) -> int:
     from .cross_check import write_cross_check_tree
 
@@ -673,6 +718,29 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--out", default=None, help="folder for gla.json, gla.md, the figures, the controller FMU and gla.ssp")
     p.add_argument("--fmu", default=None, help=_FMU_HELP)
     p.set_defaults(func=_cmd_gla)
+
+    p = sub.add_parser("worst-case", help="worst-case gust of any FMU with a gust input: black-box MFT, or a search")
+    p.add_argument("--fmu", required=True, help="any FMI 2.0 or 3.0 co-simulation FMU")
+    p.add_argument("--input", required=True, help="its Real gust input [m/s]")
+    p.add_argument("--output", required=True, help="output(s) to maximise, comma-separated")
+    _add_set(p, "set a parameter of the FMU (repeatable)")
+    p.add_argument("--U", type=_positive, default=None, help="airspeed of the von Karman prefilter [m/s] "
+                   "(default the FMU's U)")
+    p.add_argument("--dt", type=_positive, default=None, help="communication step [s] (default: from the response)")
+    p.add_argument("--duration", type=_positive, default=None, help="impulse response length [s] (default: measured)")
+    p.add_argument("--amplitude", type=_positive, default=1.0, help="identification pulse and test gust [input unit] "
+                   "(default %(default)s)")
+    p.add_argument("--energy-fraction", type=_positive, default=0.999, help="of each matched excitation (default %(default)s)")
+    p.add_argument("--search", choices=("mfb", "ssb"), default=None, help="for a nonlinear FMU: matched-filter-based "
+                   "search (mfb) or stochastic simulation (ssb)")
+    p.add_argument("--levels", default=None, help="mfb: intensities [m/s], comma-separated (default 0.1..10, 9 levels)")
+    p.add_argument("--records", type=int, default=10, help="ssb: number of records (default %(default)s)")
+    p.add_argument("--record-length", type=_positive, default=60.0, help="ssb: record length [s] (default %(default)s)")
+    p.add_argument("--intensity", type=_positive, default=1.0, help="ssb: RMS gust velocity [m/s] (default %(default)s)")
+    p.add_argument("--seed", type=int, default=0, help="ssb: random seed (default %(default)s)")
+    p.add_argument("--json", action="store_true", help="print one JSON object")
+    p.add_argument("--out", default=None, help="folder for worst_case.json and the gust histories (CSV)")
+    p.set_defaults(func=_cmd_worst_case)
 
     p = sub.add_parser("cross-check", help="write the FMI cross-check tree of every FMU the project makes")
     p.add_argument("-o", "--out", required=True, help="output folder (gets fmus/<FMI version>/cs/<platform>/...)")

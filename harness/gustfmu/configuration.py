@@ -34,8 +34,11 @@ def parse_number(name: str, text: str) -> float:
         raise ValueError(f"`{name}`: {text!r} is not a number") from None
 
 
-def parse_settings(items: Iterable[str]) -> dict[str, float]:
+def parse_settings(items: Iterable[str], known_names: bool = True) -> dict[str, float]:
     """``["U=30", "omega_beta=50"]`` -> ``{"U": 30.0, "omega_beta": 50.0}``.
+
+    ``known_names=False`` accepts any name (the parameters of an FMU the project does not
+    know; the FMU session checks them).
 
     Raises
     ------
@@ -54,7 +57,8 @@ def parse_settings(items: Iterable[str]) -> dict[str, float]:
         name = name.strip()
         if not sep:
             raise ValueError(f"setting {item!r} is not of the form NAME=VALUE")
-        _check_name(name)
+        if known_names:
+            _check_name(name)
         out[name] = parse_number(name, value.strip())
     return out
 

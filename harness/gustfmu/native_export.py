@@ -350,7 +350,8 @@ def export_native(
     frozen_text = ("The parameters are constants, not tunable parameters: to change one, export again "
                    "(<code>gustfmu export-native --set NAME=VALUE</code>). Its variables are those of the pythonfmu "
                    "FMU <code>GustSection</code> (names, units, descriptions, sign conventions), with the parameters "
-                   "frozen.")
+                   "frozen. It is linear: the pythonfmu FMU's control-surface freeplay <code>beta_freeplay</code> is "
+                   "not available here.")
     page = _documentation(frozen, MODEL_IDENTIFIER, summary, frozen_text, fmi_version, platforms, SECTION_TEXT)
     return _write_fmu(Path(out), frozen, token, model_file, page, fmi_version, platforms, cache,
                       reference_files(model, MODEL_IDENTIFIER))
