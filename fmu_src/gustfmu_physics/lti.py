@@ -67,6 +67,14 @@ def _indices(selection: Signals, names: tuple[str, ...], what: str) -> list[int]
     return out
 
 
+def _selection(system: StateSpace | DiscreteStateSpace, outputs: Signals, inputs: Signals
+               ) -> tuple[list[int], list[int], tuple[str, ...], tuple[str, ...]]:
+    """Rows, columns and names of a subsystem's outputs and inputs (``select``)."""
+    rows = _indices(outputs, system.output_names, "output")
+    cols = _indices(inputs, system.input_names, "input")
+    return rows, cols, tuple(system.input_names[j] for j in cols), tuple(system.output_names[i] for i in rows)
+
+
 @dataclass(frozen=True)
 class StateSpace:
     """A continuous LTI system with named inputs and outputs.
@@ -174,12 +182,8 @@ class StateSpace:
         >>> sub.input_names, sub.output_names, sub.D.shape
         (('b',), ('z',), (1, 1))
         """
-        rows = _indices(outputs, self.output_names, "output")
-        cols = _indices(inputs, self.input_names, "input")
-        return StateSpace(
-            self.A, self.B[:, cols], self.C[rows], self.D[np.ix_(rows, cols)],
-            tuple(self.input_names[j] for j in cols), tuple(self.output_names[i] for i in rows),
-        )
+        rows, cols, input_names, output_names = _selection(self, outputs, inputs)
+        return StateSpace(self.A, self.B[:, cols], self.C[rows], self.D[np.ix_(rows, cols)], input_names, output_names)
 
     def series(self, first: StateSpace) -> StateSpace:
         """The cascade ``self(first(u))``: ``first``'s outputs drive ``self``'s inputs, in order.
@@ -435,12 +439,9 @@ class DiscreteStateSpace:
 
     def select(self, outputs: Signals = None, inputs: Signals = None) -> DiscreteStateSpace:
         """The subsystem from ``inputs`` to ``outputs`` (names or indices; None: all)."""
-        rows = _indices(outputs, self.output_names, "output")
-        cols = _indices(inputs, self.input_names, "input")
-        return DiscreteStateSpace(
-            self.F, self.G[:, cols], self.H[rows], self.J[np.ix_(rows, cols)], self.dt,
-            tuple(self.input_names[j] for j in cols), tuple(self.output_names[i] for i in rows),
-        )
+        rows, cols, input_names, output_names = _selection(self, outputs, inputs)
+        return DiscreteStateSpace(self.F, self.G[:, cols], self.H[rows], self.J[np.ix_(rows, cols)], self.dt,
+                                  input_names, output_names)
 
     def series(self, first: DiscreteStateSpace) -> DiscreteStateSpace:
         """The cascade ``self(first(u))`` at the same step: ``first``'s ``o_k`` is ``self``'s ``u_k``."""
