@@ -94,6 +94,27 @@ def test_tuned_n_maximises_the_fmu_response(paper_study, paper_mft, paper_tuned)
         assert paper_study.one_minus_cosine(n, energy).peak.value < paper_tuned.peak.value
 
 
+def test_bracket_batch_and_one_fmu_run_per_brent_point(paper_study, paper_mft, monkeypatch):
+    """bracket_n runs all its gusts in one batch: each gust's response equals its own run to 1e-12;
+    tune_n asks the FMU once for each n Brent evaluates, the returned n included (no second run)."""
+    energy = paper_mft.design.R ** 2
+    ns = np.array([0.5, 1.0, 3.0])
+    lengths = [paper_study.gust_length(n) for n in ns]
+    grids = [paper_study._gust_grid(length) for length in lengths]
+    batch = np.zeros((grids[-1].size, 1, ns.size))
+    for i, (length, grid) in enumerate(zip(lengths, grids)):
+        batch[: grid.size, 0, i] = np.sqrt(energy / (1.5 * length)) * (1 - np.cos(2 * np.pi * np.clip(grid / length, 0, 1)))
+    together = first_order_hold_response(paper_study.section, batch, paper_study.config.step)
+    for i, grid in enumerate(grids):
+        alone = first_order_hold_response(paper_study.section, batch[: grid.size, :, i], paper_study.config.step)
+        np.testing.assert_allclose(together[: grid.size, :, i], alone, rtol=0, atol=1e-12 * np.abs(alone).max())
+    asked = []
+    run = paper_study.one_minus_cosine
+    monkeypatch.setattr(paper_study, "one_minus_cosine", lambda n, e: asked.append(n) or run(n, e))
+    tuned = paper_study.tune_n(energy, (1.0, 1.2))
+    assert len(asked) == len(set(asked)) >= 5 and tuned.n in asked
+
+
 def test_plain_gust_matches_eq_44(paper_study):
     params = paper_study.config.params
     r = paper_study.plain_one_minus_cosine(5.0, 20.0)

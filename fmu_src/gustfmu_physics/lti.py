@@ -245,18 +245,19 @@ def first_order_hold_response(system: StateSpace, u: np.ndarray, dt: float) -> n
 
     Exact for piecewise-linear inputs (a first-order hold), from rest. Each step uses
     ``expm([[A, B, 0], [0, 0, I], [0, 0, 0]] dt)``, which maps ``[x; u_k; r]`` with the
-    slopes ``r = (u_{k+1} - u_k) / dt`` to ``[x_{k+1}; u_{k+1}; r]``.
+    slopes ``r = (u_{k+1} - u_k) / dt`` to ``[x_{k+1}; u_{k+1}; r]``. A batch of input
+    histories runs in one pass (one matrix product per step for all of them).
 
     Parameters
     ----------
     system : StateSpace
-    u : array_like, shape (N + 1,) for one input or (N + 1, m)
-        Input samples.
+    u : array_like, shape (N + 1,) for one input, (N + 1, m), or (N + 1, m, B) for a batch
+        Input samples (of ``B`` runs).
     dt : float
 
     Returns
     -------
-    ndarray, shape (N + 1, p)
+    ndarray, shape (N + 1, p), or (N + 1, p, B) for a batch
 
     Examples
     --------
@@ -265,16 +266,21 @@ def first_order_hold_response(system: StateSpace, u: np.ndarray, dt: float) -> n
     [0.0, 0.5, 2.0]
     """
     n, m = system.n_states, system.n_inputs
-    u = _input_array(u, m)
+    batch = np.ndim(u) == 3
+    u = np.asarray(u, dtype=float) if batch else _input_array(u, m)
+    if batch and u.shape[1] != m:
+        raise ValueError(f"`u` has shape {u.shape}; the system has {m} input(s): shape (N + 1, {m}, B) is needed")
     aug = np.zeros((n + 2 * m, n + 2 * m))
     aug[:n, :n] = system.A
     aug[:n, n : n + m] = system.B
     aug[n : n + m, n + m :] = np.eye(m)
     E = linalg.expm(aug * dt)
     Phi, G0, G1 = E[:n, :n], E[:n, n : n + m], E[:n, n + m :]
-    x = np.zeros((u.shape[0], n))
+    x = np.zeros((u.shape[0], n, *u.shape[2:]))
     for k in range(u.shape[0] - 1):
         x[k + 1] = Phi @ x[k] + G0 @ u[k] + G1 @ (u[k + 1] - u[k]) / dt
+    if batch:
+        return np.einsum("pn,knb->kpb", system.C, x) + np.einsum("pm,kmb->kpb", system.D, u)
     return x @ system.C.T + u @ system.D.T
 
 

@@ -2,20 +2,19 @@
 
 :func:`run_paper` builds the FMU if it is missing or stale, computes the flutter
 results (in-process physics, they do not depend on the gust conventions), and runs
-every gust response on the FMU in parallel worker processes (one FMU instance per
-worker; the parent process never loads the FMU). It writes PNG figures,
+every gust response on the FMU as tasks on Dask (:mod:`gustfmu.engine`: a local
+cluster of worker processes by default, one FMU instance per worker; the parent
+process never loads the FMU). The workers start on the longest tasks while the
+parent computes flutter and draws Figs 3 and 4. It writes PNG figures,
 ``results.json`` and ``report.md`` to the output folder and returns the results with
 the self-checks, which the command line turns into its exit status.
 """
 
 from __future__ import annotations
 
-import atexit
 import json
-import multiprocessing
 import os
 import shutil
-import signal
 import stat
 import sys
 import tempfile
@@ -33,8 +32,8 @@ from gustfmu_physics.parameters import GustParameters, ModelOptions, SectionPara
 from gustfmu_physics.vonkarman import von_karman_psd
 
 from . import figures
+from .engine import as_finished, dask_client, submit, worker_session
 from .fmu_build import ensure_fmu
-from .fmu_run import FmuSession
 from .output_files import OutputError, ensure_folder, umask, write_output
 from .matched_filter import sigma_frequency, sigma_impulse
 from .study import N_GRID, GustStudy, StudyConfig, bracket_around_peak, dof_energies
@@ -63,41 +62,17 @@ SWEEP: dict[str, np.ndarray] = {
 #: The FMU outputs a study records.
 fmu_outputs = ("h", "alpha", "beta", "E_h", "E_alpha", "E_beta")
 
-#: A worker's FMU sessions, by FMU path (one FMU for the pythonfmu build; one per
-#: configuration for native exports, whose parameters are frozen).
-_SESSIONS: dict[str, FmuSession] = {}
+
+# ------------------------------------------------------------------ the tasks
+def _task(kind: str, fmu: str, convention: str, params: dict[str, float], gust: dict[str, float], response: str) -> dict[str, Any]:
+    """One task of the job, on a worker: ``kind`` ``"detail"`` or ``"energy"`` at one configuration."""
+    with worker_session(fmu, fmu_outputs) as session:
+        study = GustStudy(StudyConfig(SectionParameters(**params), GustParameters(**gust), convention, response), session)
+        return (_task_detail if kind == "detail" else _task_energy)(study)
 
 
-# ------------------------------------------------------------- worker processes
-def _close_sessions() -> None:
-    for session in _SESSIONS.values():
-        session.close()
-    _SESSIONS.clear()
-
-
-def _init_worker(temp_root: str) -> None:
-    """A worker: its unzipped FMUs go under the run's own temp folder (which the parent removes,
-    also after killing the worker), and an interrupt is the parent's to handle."""
-    tempfile.tempdir = temp_root
-    signal.signal(signal.SIGINT, signal.SIG_IGN)
-    atexit.register(_close_sessions)
-
-
-def _indexed_task(item: tuple[int, str, tuple[Any, ...]]) -> tuple[int, dict[str, Any]]:
-    index, kind, args = item
-    return index, (_task_detail if kind == "detail" else _task_energy)(*args)
-
-
-def _study(fmu: str, convention: str, params: dict[str, float], gust: dict[str, float], response: str) -> GustStudy:
-    if fmu not in _SESSIONS:
-        _SESSIONS[fmu] = FmuSession(fmu, outputs=fmu_outputs)
-    config = StudyConfig(SectionParameters(**params), GustParameters(**gust), convention, response)
-    return GustStudy(config, _SESSIONS[fmu])
-
-
-def _task_detail(fmu: str, convention: str, params: dict[str, float], gust: dict[str, float], response: str) -> dict[str, Any]:
+def _task_detail(study: GustStudy) -> dict[str, Any]:
     """Everything at one omega_beta: MFT, the n sweep, the tuned gust, the fair comparison."""
-    study = _study(fmu, convention, params, gust, response)
     mft = study.mft()
     d = mft.design
     sigmas = {"lyapunov": d.sigma_hy, "impulse": sigma_impulse(study.system), "frequency": sigma_frequency(study.system)}
@@ -142,12 +117,9 @@ def _task_detail(fmu: str, convention: str, params: dict[str, float], gust: dict
     return out
 
 
-def _task_energy(
-    fmu: str, convention: str, params: dict[str, float], gust: dict[str, float], response: str
-) -> dict[str, Any]:
+def _task_energy(study: GustStudy) -> dict[str, Any]:
     """Fig. 8 at one omega_beta: energies at the maximum of the MFT and the tuned 1-cos responses."""
-    study = _study(fmu, convention, params, gust, response)
-    omega_beta = params["omega_beta"]
+    omega_beta = study.config.params.omega_beta
     mft = study.mft()
     tuned = study.tune_n(mft.design.R**2)
     return {
@@ -250,6 +222,7 @@ def run_paper(
     params: SectionParameters | None = None,
     gust: GustParameters | None = None,
     progress: Callable[[str], None] | None = None,
+    scheduler: str | None = None,
 ) -> dict[str, Any]:
     """Reproduce the paper's results; write figures, ``results.json`` and ``report.md``.
 
@@ -260,7 +233,7 @@ def run_paper(
     conventions : tuple of str
         Conventions to run (default both).
     jobs : int, optional
-        Worker processes (default: all cores).
+        Worker processes of the local Dask cluster (default: all cores).
     fmu : path or "native", optional
         The FMU (default ``out/GustSection.fmu``), built if missing or stale. ``"native"``:
         native FMUs exported into ``out/native/``, one per configuration.
@@ -268,6 +241,9 @@ def run_paper(
         Section and gust parameters (default: the paper's).
     progress : callable, optional
         Receives one line per finished step (default: print to stderr).
+    scheduler : str, optional
+        Run the tasks on the Dask cluster of this scheduler (``tcp://HOST:PORT``) instead
+        of a local one; its workers must read the FMU at the same path.
 
     Returns
     -------
@@ -293,7 +269,7 @@ def run_paper(
             shutil.copy2(final / "GustSection.fmu", staging / "GustSection.fmu")
         if (final / "native").is_dir():
             shutil.copytree(final / "native", staging / "native")
-        document = _run_paper_in(staging, final, conventions, jobs, fmu, params, gust, progress)
+        document = _run_paper_in(staging, final, conventions, jobs, fmu, params, gust, progress, scheduler)
         if final.exists():
             retired = Path(tempfile.mkdtemp(prefix=f".{final.name}.old-", dir=final.parent))
             os.rename(final, retired / final.name)
@@ -319,6 +295,7 @@ def _run_paper_in(
     params: SectionParameters | None,
     gust: GustParameters | None,
     progress: Callable[[str], None] | None,
+    scheduler: str | None,
 ) -> dict[str, Any]:
     """:func:`run_paper`'s work in the folder ``out``; messages name the final folder."""
     started = time.perf_counter()
@@ -327,7 +304,6 @@ def _run_paper_in(
     gust = GustParameters() if gust is None else gust
     for name in conventions:
         get_convention(name)
-    jobs = jobs or os.cpu_count() or 1
     native = fmu == "native"
     if native:
         from .native_export import native_fmu_for
@@ -344,56 +320,44 @@ def _run_paper_in(
 
         say(f"FMU ready: {final / 'GustSection.fmu' if fmu is None else built}")
 
-    flutter, (values, sweep, two, three) = _flutter_results(params)
-    figures.save(figures.plot_flutter_sweep("omega_beta", values, sweep, two.flutter_speed), out / "fig3a_flutter_speed.png")
-    U = np.linspace(0.5, 1.25 * three.flutter_speed if three.flutter_speed else 400.0, 300)
-    figures.save(figures.plot_modal_branches(modal_branches(params, U), three), out / "fig3b_modes.png")
-    say(f"flutter: 2-DOF {two.describe()}; 3-DOF at omega_beta = {params.omega_beta:g}: {three.describe()}")
-
-    omega = np.geomspace(1.0, 300.0, 1500)
-    for name in conventions:
-        c = get_convention(name)
-        H, GH = c.frequency_responses(params, gust, omega, c.model_options())
-        title = f"Frequency responses, {name} convention (paper Fig. 4)"
-        figures.save(figures.plot_frequency_response(omega, figures.gust_response_curves(H, GH), params.omega_h, title),
-                     out / f"fig4_{name}.png")
-
-    boundary = flutter["flutter_free_above_omega_beta"]
-    grid = SWEEP["energy_omega_beta"]
-    stable = grid[grid > boundary] if boundary is not None else grid[:0]
     if find_flutter(params, U_stop=params.U).status != "none":
         raise ValueError(
             f"`U` = {params.U:g} m/s is at or above the flutter speed of the section at omega_beta = "
             f"{params.omega_beta:g}: matched filter theory needs a stable section"
         )
     g_dict = gust.as_dict()
-    tasks = [("detail", name, params) for name in conventions]
-    tasks += [("energy", name, params.replace(omega_beta=float(w))) for name in conventions for w in stable]
     results: dict[str, Any] = {name: {"omega_beta_sweep": {"rows": []}} for name in conventions}
-    context = multiprocessing.get_context("spawn")  # workers load the FMU themselves
-    items = [(i, kind, (fmu_for(name, p), name, p.as_dict(), g_dict, "h")) for i, (kind, name, p) in enumerate(tasks)]
-    temp_root = tempfile.mkdtemp(prefix="gustfmu_run_")
-    pool = None
-    try:
-        pool = context.Pool(processes=jobs, initializer=_init_worker, initargs=(temp_root,))
-        for done, (index, value) in enumerate(pool.imap_unordered(_indexed_task, items), start=1):
+    with dask_client(scheduler, jobs) as client:
+        # the longest tasks first, then the main process's own work while the workers run
+        tasks = [("detail", name, params) for name in conventions]
+        futures = submit(client, _task, [(kind, fmu_for(name, p), name, p.as_dict(), g_dict, "h") for kind, name, p in tasks])
+        flutter, (values, sweep, two, three) = _flutter_results(params)
+        boundary = flutter["flutter_free_above_omega_beta"]
+        grid = SWEEP["energy_omega_beta"]
+        stable = grid[grid > boundary] if boundary is not None else grid[:0]
+        energy = [("energy", name, params.replace(omega_beta=float(w))) for name in conventions for w in stable]
+        futures += submit(client, _task, [(kind, fmu_for(name, p), name, p.as_dict(), g_dict, "h") for kind, name, p in energy])
+        tasks += energy
+        say(f"flutter: 2-DOF {two.describe()}; 3-DOF at omega_beta = {params.omega_beta:g}: {three.describe()}")
+        figures.save(figures.plot_flutter_sweep("omega_beta", values, sweep, two.flutter_speed), out / "fig3a_flutter_speed.png")
+        U = np.linspace(0.5, 1.25 * three.flutter_speed if three.flutter_speed else 400.0, 300)
+        figures.save(figures.plot_modal_branches(modal_branches(params, U), three), out / "fig3b_modes.png")
+        omega = np.geomspace(1.0, 300.0, 1500)
+        for name in conventions:
+            c = get_convention(name)
+            H, GH = c.frequency_responses(params, gust, omega, c.model_options())
+            title = f"Frequency responses, {name} convention (paper Fig. 4)"
+            figures.save(figures.plot_frequency_response(omega, figures.gust_response_curves(H, GH), params.omega_h, title),
+                         out / f"fig4_{name}.png")
+        for done, (index, future) in enumerate(as_finished(futures), start=1):
+            value = future.result()
             kind, name, p = tasks[index]
-            w = p.omega_beta
             if kind == "detail":
                 results[name].update(value)
                 say(f"[{done}/{len(tasks)}] {name}: MFT peak {value['mft']['peak']:.6g} (K {value['mft']['K']:.6g}), tuned n {value['one_minus_cosine']['n_tuned']:.4f}")
             else:
                 results[name]["omega_beta_sweep"]["rows"].append(value)
-                say(f"[{done}/{len(tasks)}] {name}, omega_beta = {w:g}: MFT E_h {value['mft_energy']['h']:.4g}, 1-cos E_h {value['cos_energy']['h']:.4g}")
-        pool.close()
-        pool.join()
-    except BaseException:  # an error, an interrupt: stop the workers now, not after their tasks
-        if pool is not None:
-            pool.terminate()
-            pool.join()
-        raise
-    finally:
-        shutil.rmtree(temp_root, ignore_errors=True)
+                say(f"[{done}/{len(tasks)}] {name}, omega_beta = {p.omega_beta:g}: MFT E_h {value['mft_energy']['h']:.4g}, 1-cos E_h {value['cos_energy']['h']:.4g}")
 
     for name in conventions:
         res = results[name]

@@ -360,24 +360,35 @@ class GustStudy:
         """A bracket of the tuned ``n`` from the in-process model (no FMU runs).
 
         The 1-cos response is computed by the state space with a first-order hold on
-        a grid of ``n``; the bracket is the grid cell pair around the largest peak.
+        a grid of ``n``, all gusts in one batch (each over its own grid, zero after it);
+        the bracket is the grid cell pair around the largest peak.
         """
         ns = N_GRID if ns is None else np.asarray(ns)
-        peaks = []
-        for n in ns:
-            length = self.gust_length(n)
-            w = one_minus_cosine(self._gust_grid(length), length, np.sqrt(energy / (1.5 * length))).value
-            peaks.append(np.max(np.abs(first_order_hold_response(self.section, w, self.config.step)[:, self.output])))
+        lengths = [self.gust_length(n) for n in ns]
+        grids = [self._gust_grid(length) for length in lengths]
+        w = np.zeros((max(g.size for g in grids), 1, len(ns)))
+        for i, (length, grid) in enumerate(zip(lengths, grids)):
+            w[: grid.size, 0, i] = one_minus_cosine(grid, length, np.sqrt(energy / (1.5 * length))).value
+        y = first_order_hold_response(self.section, w, self.config.step)[:, self.output]
+        peaks = [np.max(np.abs(y[: grid.size, i])) for i, grid in enumerate(grids)]
         return bracket_around_peak(ns, np.array(peaks))
 
     def tune_n(self, energy: float, bracket: tuple[float, float] | None = None, xtol: float = 1e-4) -> OneMinusCosineResult:
-        """The gradient distance that maximises the FMU's peak response (bounded Brent)."""
+        """The gradient distance that maximises the FMU's peak response (bounded Brent).
+
+        The result is Brent's best point, whose FMU run is kept, not run again.
+        """
         lo, hi = self.bracket_n(energy) if bracket is None else bracket
-        res = optimize.minimize_scalar(
-            lambda n: -self.one_minus_cosine(n, energy).peak.value, bounds=(lo, hi), method="bounded",
-            options={"xatol": xtol},
-        )
-        return self.one_minus_cosine(float(res.x), energy)
+        runs: dict[float, OneMinusCosineResult] = {}
+
+        def run(n: float) -> OneMinusCosineResult:
+            if n not in runs:
+                runs[n] = self.one_minus_cosine(n, energy)
+            return runs[n]
+
+        res = optimize.minimize_scalar(lambda n: -run(float(n)).peak.value, bounds=(lo, hi), method="bounded",
+                                       options={"xatol": xtol})
+        return run(float(res.x))
 
     # ------------------------------------------------------- fair comparison
     def pre_image_energy(self, n: float, amplitude: float, fine: int = 4000) -> float:

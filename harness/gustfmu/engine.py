@@ -1,0 +1,170 @@
+"""The one engine of the many-task jobs (``gustfmu paper``, ``gustfmu sweep``): Dask distributed.
+
+:func:`dask_client` gives a Dask client: on a local cluster of worker processes by
+default (one thread each), or on a running cluster by its scheduler's address.
+:func:`submit` makes one task per item, :func:`as_finished` yields them as they finish. On a
+worker, :func:`worker_session` keeps the FMU sessions of that process.
+
+* **One FMU per worker process, never threads.** A pythonfmu FMU shares the process's
+  interpreter, so a worker's FMU work is serialised by a process-wide lock (a worker
+  started with several threads stays correct, only not faster).
+* **One BLAS thread per worker.** Dask's nanny starts its worker processes with
+  ``OPENBLAS_NUM_THREADS=1`` (and OMP, MKL); measured on 2 cores, two paper-job workers
+  with OpenBLAS's default of one thread per core took 29 s of wall time and 53 s of CPU,
+  with one thread each 18 s and 31 s: their small matrices gained nothing from threads,
+  and their spinning threads took the other worker's core.
+* **Nothing left behind.** A local cluster's workers unzip their FMUs into the run's
+  own temp folder (``TMPDIR`` of the workers; Dask's scratch space too), removed when
+  the client is closed; an
+  error or an interrupt kills the local workers at once (their tasks are lost, not
+  waited for). Workers close their sessions when they exit.
+* **Resilience is Dask's.** A task whose worker dies is run again elsewhere, so every
+  task must be safe to run twice: here they are pure functions of their arguments.
+"""
+
+from __future__ import annotations
+
+import atexit
+import logging
+import os
+import shutil
+import signal
+import tempfile
+import threading
+from collections import OrderedDict
+from collections.abc import Callable, Iterator, Sequence
+from contextlib import ExitStack, contextmanager
+from typing import Any
+
+from .fmu_run import FmuSession
+
+__all__ = ["ENGINE_DEFAULTS", "dask_client", "dashboard_address", "submit", "as_finished", "worker_session"]
+
+#: Sessions a worker process keeps open (native FMUs are one per configuration; the
+#: least recently used one is closed beyond this), and how long a scheduler address
+#: is tried before giving up [s].
+ENGINE_DEFAULTS: dict[str, float] = {"sessions_per_worker": 4, "connect_timeout": 10.0}
+
+_SESSIONS: OrderedDict[tuple[str, tuple[str, ...]], FmuSession] = OrderedDict()
+_LOCK = threading.Lock()
+
+
+def _close_sessions() -> None:
+    while _SESSIONS:
+        _SESSIONS.popitem(last=False)[1].close()
+
+
+@contextmanager
+def worker_session(fmu: str, outputs: tuple[str, ...]) -> Iterator[FmuSession]:
+    """This process's session of ``fmu`` recording ``outputs``, held alone while the block runs.
+
+    Parameters
+    ----------
+    fmu : str
+        The FMU file, readable where the task runs.
+    outputs : tuple of str
+        The outputs to record.
+    """
+    with _LOCK:
+        key = (str(fmu), tuple(outputs))
+        if key not in _SESSIONS:
+            if not _SESSIONS:
+                atexit.register(_close_sessions)
+            _SESSIONS[key] = FmuSession(fmu, outputs=outputs)
+            while len(_SESSIONS) > ENGINE_DEFAULTS["sessions_per_worker"]:
+                _SESSIONS.popitem(last=False)[1].close()
+        _SESSIONS.move_to_end(key)
+        yield _SESSIONS[key]
+
+
+def _kill_local_workers(cluster: Any) -> None:
+    """SIGKILL the worker processes of a local cluster: an interrupt does not wait for their tasks."""
+    for nanny in list(cluster.workers.values()):
+        pid = getattr(getattr(nanny, "process", None), "pid", None)
+        if pid:
+            try:
+                os.kill(pid, signal.SIGKILL)
+            except ProcessLookupError:
+                pass
+
+
+@contextmanager
+def dask_client(scheduler: str | None = None, workers: int | None = None) -> Iterator[Any]:
+    """A Dask client on a local cluster (default) or on the cluster of ``scheduler``.
+
+    Parameters
+    ----------
+    scheduler : str, optional
+        A running scheduler's address, ``tcp://HOST:PORT``. Default: a local cluster.
+    workers : int, optional
+        Worker processes of the local cluster, one thread each (default: all cores).
+        Not allowed with ``scheduler`` (that cluster has its own).
+
+    Raises
+    ------
+    ValueError
+        For ``workers`` < 1, ``workers`` with ``scheduler``, or a scheduler that does not
+        answer within :data:`ENGINE_DEFAULTS` ``["connect_timeout"]``.
+    """
+    import dask
+    from distributed import Client, LocalCluster
+
+    if workers is not None and workers < 1:
+        raise ValueError(f"`workers` = {workers!r} must be >= 1")
+    if scheduler is not None and workers is not None:
+        raise ValueError("`workers` goes with the local cluster; a cluster given by `scheduler` has its own workers")
+    temp_root = tempfile.mkdtemp(prefix="gustfmu_run_")
+    stack = ExitStack()
+    cluster = None
+    try:
+        stack.enter_context(dask.config.set({"temporary-directory": temp_root}))  # the scheduler's scratch space
+        if scheduler is None:
+            cluster = LocalCluster(n_workers=workers or os.cpu_count() or 1, threads_per_worker=1, processes=True,
+                                   dashboard_address=":0", env={"TMPDIR": temp_root},
+                                   silence_logs=logging.ERROR)
+            client = Client(cluster)
+        else:
+            try:
+                client = Client(scheduler, timeout=ENGINE_DEFAULTS["connect_timeout"])
+            except (OSError, TimeoutError) as exc:
+                raise ValueError(f"`scheduler` = {scheduler!r}: no Dask scheduler answers there ({exc})") from None
+        try:
+            yield client
+        except BaseException:
+            if cluster is not None:
+                _kill_local_workers(cluster)
+            raise
+        finally:
+            client.close(timeout=5)
+    finally:
+        if cluster is not None:
+            cluster.close(timeout=5)
+        stack.close()
+        shutil.rmtree(temp_root, ignore_errors=True)
+
+
+def dashboard_address(client: Any) -> str | None:
+    """The cluster's dashboard, if its scheduler runs one (it needs bokeh), else None."""
+    if "dashboard" not in client.scheduler_info().get("services", {}):
+        return None
+    try:
+        import bokeh  # noqa: F401 (the dashboard's pages need it)
+    except ImportError:
+        return None
+    return client.dashboard_link
+
+
+def submit(client: Any, function: Callable[..., Any], items: Sequence[tuple[Any, ...]]) -> list[Any]:
+    """``function(*item)`` for every item, as Dask futures in the items' order (Dask starts the
+    first ones first). Every task is run anew (``pure=False``): equal arguments are two tasks."""
+    return [client.submit(function, *item, pure=False) for item in items]
+
+
+def as_finished(futures: Sequence[Any]) -> Iterator[tuple[int, Any]]:
+    """``(index, future)`` of each of ``futures`` as it finishes; a finished future holds a
+    result, or the task's exception (``future.result()`` raises it)."""
+    from distributed import as_completed
+
+    index = {future.key: i for i, future in enumerate(futures)}
+    for future in as_completed(futures):
+        yield index[future.key], future
