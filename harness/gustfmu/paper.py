@@ -61,12 +61,15 @@ SWEEP: dict[str, np.ndarray] = {
 
 #: The FMU outputs a study records.
 fmu_outputs = ("h", "alpha", "beta", "E_h", "E_alpha", "E_beta")
+#: The outputs the job's tasks read: the response and the strain energies (each output read
+#: costs about 0.4 us of a pythonfmu step).
+_TASK_ENERGIES = ("E_h", "E_alpha", "E_beta")
 
 
 # ------------------------------------------------------------------ the tasks
 def _task(kind: str, fmu: str, convention: str, params: dict[str, float], gust: dict[str, float], response: str) -> dict[str, Any]:
     """One task of the job, on a worker: ``kind`` ``"detail"`` or ``"energy"`` at one configuration."""
-    with worker_session(fmu, fmu_outputs) as session:
+    with worker_session(fmu, (response, *_TASK_ENERGIES)) as session:
         study = GustStudy(StudyConfig(SectionParameters(**params), GustParameters(**gust), convention, response), session)
         return (_task_detail if kind == "detail" else _task_energy)(study)
 
@@ -355,6 +358,7 @@ def _run_paper_in(
             if kind == "detail":
                 results[name].update(value)
                 say(f"[{done}/{len(tasks)}] {name}: MFT peak {value['mft']['peak']:.6g} (K {value['mft']['K']:.6g}), tuned n {value['one_minus_cosine']['n_tuned']:.4f}")
+                _detail_figures(out, name, results[name])  # while the workers go on
             else:
                 results[name]["omega_beta_sweep"]["rows"].append(value)
                 say(f"[{done}/{len(tasks)}] {name}, omega_beta = {p.omega_beta:g}: MFT E_h {value['mft_energy']['h']:.4g}, 1-cos E_h {value['cos_energy']['h']:.4g}")
@@ -371,12 +375,6 @@ def _run_paper_in(
             {"omega_beta": sweep_w, "mft_energy": mft_e, "cos_energy": cos_e, "n_tuned": [r["n_tuned"] for r in rows]}
         )
         res["energy_ratio_h"] = res["mft"]["energy"]["h"] / res["one_minus_cosine"]["energy"]["h"]
-        unit = get_convention(name).time_unit
-        s = res.pop("series")  # time series for the figures, not for results.json
-        c = res["one_minus_cosine"]
-        figures.save(figures.plot_one_minus_cosine_profile(s["cos_time"], s["cos_gust"], c["n_tuned"], unit), out / f"fig5_{name}.png")
-        figures.save(figures.plot_gradient_sweep(SWEEP["n"], np.array(c["n_sweep"]["peak"]), c["n_tuned"], c["peak"], "h"), out / f"fig6_{name}.png")
-        figures.save(figures.plot_gust_responses(s["mft_time"], s["x"], s["w_g"], s["mft_response"], s["cos_time"], s["cos_gust"], s["cos_response"], res["mft"]["tau0"], unit, "h [m]"), out / f"fig7_{name}.png")
         figures.save(figures.plot_energies(sweep_w, mft_e, cos_e), out / f"fig8_{name}.png")
 
     document = {
@@ -393,6 +391,16 @@ def _run_paper_in(
     write_output(out / "report.md", _report(clean))
     say(f"wrote {final / 'report.md'}, {final / 'results.json'} and the figures in {document['elapsed_seconds']:.1f} s")
     return clean
+
+
+def _detail_figures(out: Path, name: str, res: dict[str, Any]) -> None:
+    """Figs 5, 6 and 7 of a convention from its detail task's results (whose time series they take)."""
+    unit = get_convention(name).time_unit
+    s = res.pop("series")  # time series for the figures, not for results.json
+    c = res["one_minus_cosine"]
+    figures.save(figures.plot_one_minus_cosine_profile(s["cos_time"], s["cos_gust"], c["n_tuned"], unit), out / f"fig5_{name}.png")
+    figures.save(figures.plot_gradient_sweep(SWEEP["n"], np.array(c["n_sweep"]["peak"]), c["n_tuned"], c["peak"], "h"), out / f"fig6_{name}.png")
+    figures.save(figures.plot_gust_responses(s["mft_time"], s["x"], s["w_g"], s["mft_response"], s["cos_time"], s["cos_gust"], s["cos_response"], res["mft"]["tau0"], unit, "h [m]"), out / f"fig7_{name}.png")
 
 
 def _fmt(value: Any, spec: str = ".4g") -> str:

@@ -237,7 +237,7 @@ class GustStudy:
     ----------
     config : StudyConfig
     session : FmuSession
-        An FMU session recording at least ``h, alpha, beta`` and ``E_h, E_alpha, E_beta``.
+        An FMU session recording at least the response and ``E_h, E_alpha, E_beta``.
 
     Examples
     --------
