@@ -367,8 +367,11 @@ def _cmd_paper(args: argparse.Namespace) -> int:
 
     if args.jobs is not None and args.jobs < 1:
         raise UsageError(f"--jobs {args.jobs!r} must be >= 1")
+    if args.jobs is not None and args.scheduler:
+        raise UsageError("--jobs goes with the local cluster; the cluster of --scheduler has its own workers")
     params, gust = apply_settings(parse_settings(args.set))
-    results = run_paper(args.out, conventions_from_option(args.convention), args.jobs, args.fmu, params, gust)
+    results = run_paper(args.out, conventions_from_option(args.convention), args.jobs, args.fmu, params, gust,
+                        scheduler=args.scheduler)
     failed = [c for c in results["checks"] if not c["passed"]]
     for c in failed:
         print(f"gustfmu: self-check failed: {c['name']}: {c['detail']}", file=sys.stderr)
@@ -429,6 +432,20 @@ def _cmd_loads(args: argparse.Namespace) -> int:
     return 0
 
 
+def _cmd_sweep(args: argparse.Namespace) -> int:
+    from .sweep import read_cases, run_sweep
+
+    read_cases(args.cases)  # a bad matrix is refused before the FMU is built
+    native = args.fmu == "native"
+    cache = Path(os.environ.get("XDG_CACHE_HOME") or Path.home() / ".cache") / "gustfmu" / "native-fmus"
+    fmu = "native" if native else _fmu_path(args, SectionParameters(), ModelOptions())
+    summary = run_sweep(args.cases, args.out, fmu, args.scheduler, args.workers, args.H_points, args.step,
+                        cache if native else None)
+    print(f"{summary.cases} cases: {summary.skipped} done before, {summary.ran} run now, {summary.failed} of them "
+          f"failed; wrote {', '.join(p.name for p in summary.files)} in {args.out}")
+    return 0
+
+
 def _cmd_cross_check(args: argparse.Namespace) -> int:
     from .cross_check import write_cross_check_tree
 
@@ -474,7 +491,8 @@ def build_parser() -> argparse.ArgumentParser:
     p = sub.add_parser("paper", help="the main job: the paper's results (Figs 3a-8), report.md, results.json")
     p.add_argument("--out", default="paper-results", help="output folder (default %(default)s)")
     p.add_argument("--convention", choices=("both", *CONVENTIONS), default="both", help="default: both")
-    p.add_argument("--jobs", type=int, default=None, help="worker processes (default: all cores)")
+    p.add_argument("--jobs", type=int, default=None, help="worker processes of the local Dask cluster (default: all cores)")
+    p.add_argument("--scheduler", default=None, metavar="ADDRESS", help="run on this Dask scheduler's cluster (tcp://HOST:PORT)")
     p.add_argument("--fmu", default=None, help="FMU to use (default OUT/GustSection.fmu, built if missing or stale); "
                    "'native': native FMUs exported per configuration into OUT/native/")
     _add_set(p)
@@ -532,6 +550,16 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--out", default=None, help="folder for loads.json, loads.md and the figures")
     p.add_argument("--fmu", default=None, help=_FMU_HELP)
     p.set_defaults(func=_cmd_loads)
+
+    p = sub.add_parser("sweep", help="design loads of every case of a CSV matrix on Dask, with resume and the envelope")
+    p.add_argument("cases", metavar="CASES.csv", help="one case per row: --set names, altitude, Fg or Zmo R1 R2, case_id")
+    p.add_argument("--out", required=True, help="folder for results.csv, results.parquet, envelope.md and the figures")
+    p.add_argument("--scheduler", default=None, metavar="ADDRESS", help="a running Dask scheduler (tcp://HOST:PORT); default: a local cluster")
+    p.add_argument("--workers", type=int, default=None, help="worker processes of the local cluster (default: all cores)")
+    p.add_argument("--H-points", type=int, default=20, help="gust gradient distances on the grid (default %(default)s)")
+    p.add_argument("--step", type=_positive, default=1e-3, help="communication step [s] (default %(default)s)")
+    p.add_argument("--fmu", default=None, help=_FMU_HELP.replace("of the configuration", "of each case's configuration"))
+    p.set_defaults(func=_cmd_sweep)
 
     p = sub.add_parser("cross-check", help="write the FMI cross-check tree of every FMU the project makes")
     p.add_argument("-o", "--out", required=True, help="output folder (gets fmus/<FMI version>/cs/<platform>/...)")

@@ -38,7 +38,7 @@ from typing import Any
 
 from .fmu_run import FmuSession
 
-__all__ = ["ENGINE_DEFAULTS", "dask_client", "dashboard_address", "submit", "as_finished", "worker_session"]
+__all__ = ["ENGINE_DEFAULTS", "check_engine", "dask_client", "dashboard_address", "submit", "as_finished", "worker_session"]
 
 #: Sessions a worker process keeps open (native FMUs are one per configuration; the
 #: least recently used one is closed beyond this), and how long a scheduler address
@@ -88,6 +88,20 @@ def _kill_local_workers(cluster: Any) -> None:
                 pass
 
 
+def check_engine(scheduler: str | None, workers: int | None) -> None:
+    """:func:`dask_client`'s argument checks, for a caller to make before anything runs.
+
+    Raises
+    ------
+    ValueError
+        For ``workers`` < 1, or ``workers`` with ``scheduler``.
+    """
+    if workers is not None and workers < 1:
+        raise ValueError(f"`workers` = {workers!r} must be >= 1")
+    if scheduler is not None and workers is not None:
+        raise ValueError("`workers` goes with the local cluster; a cluster given by `scheduler` has its own workers")
+
+
 @contextmanager
 def dask_client(scheduler: str | None = None, workers: int | None = None) -> Iterator[Any]:
     """A Dask client on a local cluster (default) or on the cluster of ``scheduler``.
@@ -103,16 +117,13 @@ def dask_client(scheduler: str | None = None, workers: int | None = None) -> Ite
     Raises
     ------
     ValueError
-        For ``workers`` < 1, ``workers`` with ``scheduler``, or a scheduler that does not
-        answer within :data:`ENGINE_DEFAULTS` ``["connect_timeout"]``.
+        See :func:`check_engine`; or a scheduler that does not answer within
+        :data:`ENGINE_DEFAULTS` ``["connect_timeout"]``.
     """
     import dask
     from distributed import Client, LocalCluster
 
-    if workers is not None and workers < 1:
-        raise ValueError(f"`workers` = {workers!r} must be >= 1")
-    if scheduler is not None and workers is not None:
-        raise ValueError("`workers` goes with the local cluster; a cluster given by `scheduler` has its own workers")
+    check_engine(scheduler, workers)
     temp_root = tempfile.mkdtemp(prefix="gustfmu_run_")
     stack = ExitStack()
     cluster = None

@@ -196,6 +196,46 @@ def plot_discrete_gust_sweep(discrete: DiscreteGustLoads, outputs: Sequence[str]
     return fig
 
 
+def plot_sweep_maxima(rows: Sequence[dict], swept: str, outputs: Sequence[str], units: dict[str, str]) -> plt.Figure:
+    """Each load's maxima over a sweep's cases (the design value ``U_sigma A_bar`` and the
+    discrete gusts' maximum) against the swept input ``swept``, one panel per load."""
+    x = np.array([r[swept] for r in rows], dtype=float)
+    fig, axes = plt.subplots(len(outputs), 1, figsize=(6.0, 1.7 * len(outputs)), sharex=True)
+    for ax, y in zip(np.atleast_1d(axes), outputs):
+        ax.plot(x, [r[f"design_{y}"] for r in rows], "o", ms=4, label="U_sigma A_bar")
+        ax.plot(x, [r[f"discrete_max_{y}"] for r in rows], "^", ms=4, label="discrete max")
+        ax.set_ylabel(f"{y} [{units.get(y, '')}]", fontsize=8)
+        ax.grid(True, alpha=0.3)
+    axes = np.atleast_1d(axes)
+    axes[0].legend(fontsize=7)
+    axes[0].set_title(f"Load maxima over the cases against {swept}")
+    axes[-1].set_xlabel(swept)
+    fig.tight_layout()
+    return fig
+
+
+def plot_load_envelope(points: np.ndarray, hull: np.ndarray, plane: tuple[str, str], units: dict[str, str]) -> plt.Figure:
+    """The correlated-load plane of a sweep: every case's MFT points at the design level and their
+    convex hull, the overall envelope."""
+    y, z = plane
+    fig, ax = plt.subplots(figsize=(5.6, 5.0))
+    ax.plot(points[:, 0], points[:, 1], ".", ms=5, alpha=0.7, label="MFT points of the cases")
+    if hull.size:
+        ax.plot(hull[:, 0], hull[:, 1], "k-", lw=1.2, label="envelope (convex hull)")
+    return _plane(fig, ax, y, z, units, f"Correlated loads over the cases: {y} and {z}")
+
+
+def _plane(fig: plt.Figure, ax: plt.Axes, y: str, z: str, units: dict[str, str], title: str) -> plt.Figure:
+    """Label a plane of two loads and finish its figure."""
+    ax.set_xlabel(f"{y} [{units.get(y, '')}]")
+    ax.set_ylabel(f"{z} [{units.get(z, '')}]")
+    ax.set_title(title)
+    ax.grid(True, alpha=0.3)
+    ax.legend(fontsize=7)
+    fig.tight_layout()
+    return fig
+
+
 def plot_correlated_loads(result: LoadsResult, y: str, z: str, units: dict[str, str]) -> plt.Figure:
     """The plane of two loads: the equal-probability ellipse of continuous turbulence at the
     design level (``U_sigma A_bar``, ``rho``), the MFT time-correlated points of both loads at
@@ -215,10 +255,4 @@ def plot_correlated_loads(result: LoadsResult, y: str, z: str, units: dict[str, 
         run = result.discrete.histories[name]
         ax.plot(run[y], run[z], color=color, lw=0.8, alpha=0.8,
                 label=f"1-cos gust critical for {name} (H = {result.discrete.maximum[name].H:.1f} m)")
-    ax.set_xlabel(f"{y} [{units.get(y, '')}]")
-    ax.set_ylabel(f"{z} [{units.get(z, '')}]")
-    ax.set_title(f"Correlated loads: {y} and {z}")
-    ax.grid(True, alpha=0.3)
-    ax.legend(fontsize=7)
-    fig.tight_layout()
-    return fig
+    return _plane(fig, ax, y, z, units, f"Correlated loads: {y} and {z}")

@@ -1,0 +1,439 @@
+"""Load-case sweeps: the design-loads analysis (:func:`gustfmu.loads.run_loads`) of every case of a matrix, on Dask.
+
+* **The matrix**, ``CASES.csv``: one case per row; the columns are any ``--set`` parameter
+  names, the flight columns ``altitude``, ``Fg`` (or ``Zmo``, ``R1``, ``R2``) and an optional
+  ``case_id`` (default: the row number). :func:`read_cases` refuses a bad header or value
+  with one line naming the row and the column, before anything runs.
+* **A case** is one task (:func:`run_case`): flutter, then the loads through the FMU, on a
+  Dask worker (:mod:`gustfmu.engine`). A case that cannot be analysed (an unstable section,
+  a parameter out of range) is a row with ``status = error`` and the reason.
+* **Results**: :class:`SweepResults` keeps ``DIR/results.csv`` and ``DIR/results.parquet``,
+  one row per case (:func:`result_columns`), rewritten through :mod:`gustfmu.output_files`
+  as cases finish (at most once a second, and at the end or on an interrupt).
+* **Resume**: a case's key is made from its inputs (:func:`case_key`); a rerun into the same
+  folder runs only the cases whose key has no row yet. A task whose worker dies is run again
+  by Dask; only cases in flight are lost when the sweep itself stops.
+"""
+
+from __future__ import annotations
+
+import csv
+import hashlib
+import io
+import json
+import math
+import sys
+import time
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any, TextIO
+
+import numpy as np
+
+from gustfmu_physics.flutter import find_flutter, stability_warning
+from gustfmu_physics.parameters import ModelOptions
+from gustfmu_physics.regulations import H_RANGE
+
+from .configuration import ALL_PARAMETER_NAMES, apply_settings
+from .engine import as_finished, check_engine, dashboard_address, dask_client, submit, worker_session
+from .loads import LOAD_OUTPUTS, LOADS_DEFAULTS, LoadsResult, flight_point, run_loads
+from .output_files import ensure_folder, write_output
+
+__all__ = [
+    "FLIGHT_COLUMNS",
+    "RESULT_PREFIXES",
+    "Case",
+    "case_key",
+    "read_cases",
+    "result_columns",
+    "run_case",
+    "SweepResults",
+    "SweepProgress",
+    "SweepSummary",
+    "run_sweep",
+]
+
+#: The flight columns of a case matrix besides the parameters (``Fg`` or the three that give it).
+FLIGHT_COLUMNS: tuple[str, ...] = ("altitude", "Fg", "Zmo", "R1", "R2")
+_PROFILE = ("Zmo", "R1", "R2")
+#: The per-output result columns, ``<prefix>_<output>``.
+RESULT_PREFIXES: tuple[str, ...] = ("A_bar", "design", "discrete_max", "discrete_H", "mft_peak")
+#: The columns after the per-output ones: the design RMS gust velocity, the MFT points of the
+#: correlated-load plane lift-M_alpha (per unit RMS gust velocity), flutter.
+_TAIL = ("U_sigma", "mft_M_alpha_at_lift_peak", "mft_lift_at_M_alpha_peak", "flutter_speed", "stable")
+_TEXT = ("case_id", "status", "error")
+
+
+@dataclass(frozen=True)
+class Case:
+    """One row of the case matrix: its row number, ``case_id`` and inputs (header order)."""
+
+    row: int
+    case_id: str
+    inputs: dict[str, float]
+
+    @property
+    def key(self) -> str:
+        """:func:`case_key` of the inputs."""
+        return case_key(self.inputs)
+
+
+def case_key(inputs: dict[str, float]) -> str:
+    """The resume key of a case: a digest of its input names and exact values (order free).
+
+    Examples
+    --------
+    >>> case_key({"U": 20.0, "altitude": 0.0}) == case_key({"altitude": 0.0, "U": 20.0})
+    True
+    >>> case_key({"U": 20.0}) == case_key({"U": 20.000000001})
+    False
+    """
+    text = json.dumps(sorted((name, float(value)) for name, value in inputs.items()))
+    return hashlib.sha256(text.encode()).hexdigest()[:16]
+
+
+def _check_header(path: str, header: list[str]) -> None:
+    allowed = ("case_id", *FLIGHT_COLUMNS, *ALL_PARAMETER_NAMES)
+    seen: set[str] = set()
+    for j, name in enumerate(header, start=1):
+        if name not in allowed:
+            raise ValueError(f"{path}: line 1, column {j} {name!r}: unknown column; allowed: {', '.join(allowed)}")
+        if name in seen:
+            raise ValueError(f"{path}: line 1, column {j} {name!r}: the column appears twice")
+        seen.add(name)
+    profile = [c for c in _PROFILE if c in seen]
+    if "Fg" in seen and profile:
+        raise ValueError(f"{path}: line 1: columns `Fg` and `{'`, `'.join(profile)}` do not go together "
+                         "(F_g is given, or computed from Zmo, R1, R2)")
+    if profile and len(profile) != len(_PROFILE):
+        raise ValueError(f"{path}: line 1: columns `Zmo`, `R1` and `R2` go together (CS-25.341(a)(6)); "
+                         f"the header has only `{'`, `'.join(profile)}`")
+
+
+def _value(path: str, where: str, text: str) -> float:
+    text = text.strip()
+    if not text:
+        raise ValueError(f"{path}: {where}: the value is empty")
+    try:
+        if "_" in text:  # Python's digit separators are not numbers here
+            raise ValueError
+        value = float(text)
+    except ValueError:
+        raise ValueError(f"{path}: {where}: {text!r} is not a number") from None
+    if not math.isfinite(value):
+        raise ValueError(f"{path}: {where}: {text!r} is not finite")
+    return value
+
+
+def read_cases(path: str | Path) -> list[Case]:
+    """The cases of ``CASES.csv`` (module notes), checked before anything runs.
+
+    Raises
+    ------
+    ValueError
+        One line naming the file, the row (and its line) and the column: an unknown or
+        repeated column, ``Fg`` beside ``Zmo/R1/R2``, a row of the wrong length, a value
+        that is empty, not a number or not finite, a repeated ``case_id``, two rows with
+        the same inputs, or no rows.
+    """
+    try:
+        text = Path(path).read_text(encoding="utf-8-sig")
+    except (OSError, UnicodeDecodeError) as exc:
+        raise ValueError(f"{path}: cannot read the case file ({getattr(exc, 'strerror', None) or exc})") from None
+    rows = [(line, fields) for line, fields in enumerate(csv.reader(io.StringIO(text)), start=1)
+            if any(f.strip() for f in fields)]
+    if not rows:
+        raise ValueError(f"{path}: the file is empty")
+    header = [name.strip() for name in rows[0][1]]
+    _check_header(str(path), header)
+    cases: list[Case] = []
+    ids: dict[str, int] = {}
+    keys: dict[str, int] = {}
+    for row, (line, fields) in enumerate(rows[1:], start=1):
+        if len(fields) != len(header):
+            raise ValueError(f"{path}: row {row} (line {line}): {len(fields)} fields, the header has {len(header)}")
+        inputs = {name: _value(str(path), f"row {row} (line {line}), column `{name}`", v)
+                  for name, v in zip(header, fields) if name != "case_id"}
+        case_id = fields[header.index("case_id")].strip() if "case_id" in header else str(row)
+        if not case_id:
+            raise ValueError(f"{path}: row {row} (line {line}), column `case_id`: the value is empty")
+        if case_id in ids:
+            raise ValueError(f"{path}: row {row} (line {line}), column `case_id`: {case_id!r} is also row {ids[case_id]}'s")
+        case = Case(row, case_id, inputs)
+        if case.key in keys:
+            raise ValueError(f"{path}: row {row} (line {line}): the same inputs as row {keys[case.key]} (a case runs once)")
+        ids[case_id], keys[case.key] = row, row
+        cases.append(case)
+    if not cases:
+        raise ValueError(f"{path}: no cases, only a header")
+    return cases
+
+
+def result_columns(inputs: Sequence[str]) -> list[str]:
+    """The columns of ``results.csv`` for a matrix with the input columns ``inputs``."""
+    per_output = [f"{prefix}_{y}" for y in LOAD_OUTPUTS for prefix in RESULT_PREFIXES]
+    return ["case_id", *inputs, "status", "error", *per_output, *_TAIL]
+
+
+def _loads_row(result: LoadsResult) -> dict[str, float]:
+    """The result columns of one analysed case."""
+    c, d, m = result.continuous, result.discrete, result.mft
+    row: dict[str, float] = {}
+    for y in LOAD_OUTPUTS:
+        row.update({f"A_bar_{y}": c.A_bar[y], f"design_{y}": c.design[y], f"discrete_max_{y}": d.maximum[y].value,
+                    f"discrete_H_{y}": d.maximum[y].H, f"mft_peak_{y}": m[y].peak})
+    row.update({"U_sigma": c.U_sigma, "mft_M_alpha_at_lift_peak": m["lift"].correlated["M_alpha"],
+                "mft_lift_at_M_alpha_peak": m["M_alpha"].correlated["lift"]})
+    return row
+
+
+def run_case(inputs: dict[str, float], fmu: str, H_points: int, step: float, native_folder: str | None = None) -> dict[str, Any]:
+    """One case on a worker: flutter, then the design loads through the FMU.
+
+    Parameters
+    ----------
+    inputs : dict
+        The case's inputs (parameter names and flight columns).
+    fmu : str
+        The FMU file, or ``"native"``: the native FMU of the case's configuration, exported
+        into ``native_folder`` unless it is there.
+    H_points : int
+        Gust gradient distances of the discrete gusts' grid.
+    step : float
+        Communication step [s].
+
+    Returns
+    -------
+    dict
+        The result columns but the inputs and ``case_id``: ``status`` ``"ok"``, or
+        ``"error"`` with the reason in ``error`` (the loads columns then None).
+    """
+    from .fmu_run import FmuSimulationError
+
+    row: dict[str, Any] = {"status": "ok", "error": "", "flutter_speed": None, "stable": None}
+    try:
+        settings = {k: v for k, v in inputs.items() if k in ALL_PARAMETER_NAMES}
+        apply_settings(settings)  # the parameters' ranges
+        point = flight_point(settings, inputs.get("altitude", 0.0), inputs.get("Fg"), inputs.get("Zmo"),
+                             inputs.get("R1"), inputs.get("R2"), options=ModelOptions())
+        row["flutter_speed"] = find_flutter(point.params, point.options).flutter_speed
+        row["stable"] = stability_warning(point.params, point.options) is None
+        if fmu == "native":
+            from .native_export import native_fmu_for
+
+            fmu = str(native_fmu_for(point.params, point.options, Path(native_folder or ".")))
+        with worker_session(fmu, LOAD_OUTPUTS) as session:
+            row.update(_loads_row(run_loads(point, session, np.linspace(*H_RANGE, H_points), step)))
+    except (ValueError, FmuSimulationError) as exc:
+        row.update(status="error", error=str(exc).splitlines()[0])
+    return row
+
+
+# ------------------------------------------------------------------ the results
+def _cell(value: Any) -> str:
+    if value is None:
+        return ""
+    if isinstance(value, bool):
+        return "true" if value else "false"
+    return repr(float(value)) if isinstance(value, (float, int, np.floating)) else str(value)
+
+
+def _parse(column: str, text: str) -> Any:
+    if column in _TEXT:
+        return text
+    if column == "stable":
+        return {"true": True, "false": False}.get(text)
+    return float(text) if text else None
+
+
+class SweepResults:
+    """The rows of ``DIR/results.csv`` (one per case key), and their files.
+
+    Parameters
+    ----------
+    folder : path
+        ``DIR``; an earlier ``results.csv`` there is read (resume).
+    inputs : sequence of str
+        The matrix's input columns.
+
+    Raises
+    ------
+    ValueError
+        If an earlier ``results.csv`` has other columns (another matrix: use another folder).
+    """
+
+    def __init__(self, folder: str | Path, inputs: Sequence[str]) -> None:
+        self.folder = ensure_folder(folder)
+        self.inputs = list(inputs)
+        self.columns = result_columns(self.inputs)
+        self.rows: dict[str, dict[str, Any]] = {}
+        self._flushed = 0.0
+        path = self.folder / "results.csv"
+        if path.is_file():
+            with open(path, newline="") as f:
+                reader = csv.DictReader(f)
+                found = list(reader.fieldnames or [])
+                if sorted(found) != sorted(self.columns):
+                    old = [c for c in found if c not in result_columns([])]
+                    raise ValueError(f"{path}: holds a sweep of the inputs {', '.join(old) or '-'}, not of "
+                                     f"{', '.join(self.inputs)}; give another --out")
+                for record in reader:
+                    row = {c: _parse(c, record[c]) for c in self.columns}
+                    self.rows[case_key({c: row[c] for c in self.inputs})] = row
+
+    def add(self, case: Case, result: dict[str, Any]) -> None:
+        """Record a finished case (once: a key already recorded is kept)."""
+        if case.key not in self.rows:
+            given = {"case_id": case.case_id, **case.inputs, **result}
+            self.rows[case.key] = {c: given.get(c) for c in self.columns}
+
+    def flush(self, at_most_every: float = 0.0) -> None:
+        """Write ``results.csv`` and ``results.parquet`` (unless written less than ``at_most_every`` s ago)."""
+        if time.monotonic() - self._flushed < at_most_every:
+            return
+        text = io.StringIO()
+        writer = csv.writer(text, lineterminator="\n")
+        writer.writerow(self.columns)
+        for row in self.rows.values():
+            writer.writerow([_cell(row[c]) for c in self.columns])
+        write_output(self.folder / "results.csv", text.getvalue())
+        write_output(self.folder / "results.parquet", self._parquet())
+        self._flushed = time.monotonic()
+
+    def _parquet(self) -> bytes:
+        import pyarrow as pa
+        import pyarrow.parquet as pq
+
+        rows = list(self.rows.values())
+        types = {c: pa.string() if c in _TEXT else pa.bool_() if c == "stable" else pa.float64() for c in self.columns}
+        table = pa.table({c: pa.array([r[c] for r in rows], type=types[c]) for c in self.columns})
+        sink = pa.BufferOutputStream()
+        pq.write_table(table, sink)
+        return sink.getvalue().to_pybytes()
+
+
+# ------------------------------------------------------------------ progress
+class SweepProgress:
+    """The progress bar on stderr: cases done (of all), failed, rate, time left.
+
+    On a terminal the bar is redrawn in place; elsewhere (a log) each update is a line.
+    """
+
+    def __init__(self, total: int, done: int = 0, stream: TextIO | None = None, width: int = 24) -> None:
+        self.total, self.done, self.failed, self.width = total, done, 0, width
+        self.stream = stream or sys.stderr
+        self._started, self._run = time.monotonic(), 0
+
+    def update(self, failed: bool) -> None:
+        """One more case finished (``failed``: with ``status = error``)."""
+        self.done += 1
+        self._run += 1
+        self.failed += int(failed)
+        elapsed = time.monotonic() - self._started
+        rate = self._run / elapsed if elapsed > 0 else 0.0
+        left = (self.total - self.done) / rate if rate > 0 else math.inf
+        filled = int(self.width * self.done / self.total) if self.total else self.width
+        bar = "#" * filled + "-" * (self.width - filled)
+        eta = "-" if not math.isfinite(left) else time.strftime("%H:%M:%S", time.gmtime(left))
+        line = f"sweep [{bar}] {self.done}/{self.total} done, {self.failed} failed, {rate:.2f} cases/s, {eta} left"
+        tty = self.stream.isatty()
+        self.stream.write(("\r" + line + ("\n" if self.done == self.total else "")) if tty else line + "\n")
+        self.stream.flush()
+
+
+@dataclass(frozen=True)
+class SweepSummary:
+    """What a sweep did: cases in the matrix, skipped (done before), run now, failed, and the files."""
+
+    cases: int
+    skipped: int
+    ran: int
+    failed: int
+    files: list[Path]
+
+
+def run_sweep(
+    cases_path: str | Path,
+    out: str | Path,
+    fmu: str | Path,
+    scheduler: str | None = None,
+    workers: int | None = None,
+    H_points: int = int(LOADS_DEFAULTS["H_points"]),
+    step: float = LOADS_DEFAULTS["step"],
+    native_folder: str | Path | None = None,
+    say: Callable[[str], None] | None = None,
+    stream: TextIO | None = None,
+) -> SweepSummary:
+    """Run the case matrix ``cases_path`` into ``out`` (module notes), then write its envelope.
+
+    Parameters
+    ----------
+    cases_path : path
+        ``CASES.csv``.
+    out : path
+        ``DIR``: ``results.csv``, ``results.parquet``, ``envelope.md`` and the figures.
+    fmu : path or "native"
+        The FMU every worker reads (at this path), or native FMUs per case in ``native_folder``.
+    scheduler, workers
+        See :func:`gustfmu.engine.dask_client`.
+    H_points, step
+        See :func:`gustfmu.loads.run_loads`.
+    say : callable, optional
+        Receives the messages (default: stderr).
+    stream : file, optional
+        The progress bar's stream (default stderr).
+    """
+    from .sweep_report import write_envelope
+
+    say = say or (lambda line: print(f"gustfmu sweep: {line}", file=sys.stderr, flush=True))
+    cases = read_cases(cases_path)
+    if H_points < 2:
+        raise ValueError(f"`H_points` = {H_points!r} must be >= 2")
+    if not (math.isfinite(step) and step > 0):
+        raise ValueError(f"`step` = {step!r} must be finite and > 0")
+    check_engine(scheduler, workers)
+    results = SweepResults(out, list(cases[0].inputs))
+    todo = [c for c in cases if c.key not in results.rows]
+    if len(todo) < len(cases):
+        say(f"{len(cases) - len(todo)} of {len(cases)} cases are in {Path(out) / 'results.csv'} already: skipped")
+    progress = SweepProgress(len(cases), len(cases) - len(todo), stream)
+    ran = failed = 0
+    if todo:
+        if str(fmu) == "native":
+            from .native_export import native_binary
+
+            native_binary()  # compiled here once, not by every worker at the same time
+        folder = None if native_folder is None else str(native_folder)
+        try:
+            with dask_client(scheduler, workers) as client:
+                link = dashboard_address(client)
+                say(f"{len(todo)} cases on {len(client.scheduler_info()['workers'])} Dask workers"
+                    + (f"; dashboard {link}" if link else ""))
+                futures = submit(client, run_case, [(c.inputs, str(fmu), H_points, step, folder) for c in todo])
+                for index, future in as_finished(futures):
+                    row = _finished(future)
+                    results.add(todo[index], row)
+                    ran += 1
+                    failed += row["status"] == "error"
+                    progress.update(row["status"] == "error")
+                    results.flush(at_most_every=1.0)
+        finally:
+            if ran:
+                results.flush()
+    done = {c.key for c in cases}
+    files = [results.folder / "results.csv", results.folder / "results.parquet"]
+    files += write_envelope([row for key, row in results.rows.items() if key in done], list(cases[0].inputs), results.folder)
+    return SweepSummary(len(cases), len(cases) - len(todo), ran, failed, files)
+
+
+def _finished(future: Any) -> dict[str, Any]:
+    """A finished task's row; a case that killed its workers (Dask gave up on it) is an error row."""
+    from distributed import KilledWorker
+
+    try:
+        return future.result()
+    except KilledWorker as exc:
+        return {"status": "error", "error": f"the case's workers died ({exc})".splitlines()[0],
+                "flutter_speed": None, "stable": None}
+
