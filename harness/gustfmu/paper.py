@@ -31,7 +31,6 @@ from gustfmu_physics.flutter import find_flutter, flutter_exact_theodorsen, flut
 from gustfmu_physics.parameters import GustParameters, ModelOptions, SectionParameters
 from gustfmu_physics.vonkarman import von_karman_psd
 
-from . import figures
 from .engine import as_finished, dask_client, submit, worker_session
 from .fmu_build import ensure_fmu
 from .output_files import OutputError, ensure_folder, umask, write_output
@@ -334,6 +333,8 @@ def _run_paper_in(
         # the longest tasks first, then the main process's own work while the workers run
         tasks = [("detail", name, params) for name in conventions]
         futures = submit(client, _task, [(kind, fmu_for(name, p), name, p.as_dict(), g_dict, "h") for kind, name, p in tasks])
+        from . import figures  # not at the top: the workers import this module for its tasks, not matplotlib
+
         flutter, (values, sweep, two, three) = _flutter_results(params)
         boundary = flutter["flutter_free_above_omega_beta"]
         grid = SWEEP["energy_omega_beta"]
@@ -395,6 +396,7 @@ def _run_paper_in(
 
 def _detail_figures(out: Path, name: str, res: dict[str, Any]) -> None:
     """Figs 5, 6 and 7 of a convention from its detail task's results (whose time series they take)."""
+    from . import figures
     unit = get_convention(name).time_unit
     s = res.pop("series")  # time series for the figures, not for results.json
     c = res["one_minus_cosine"]
