@@ -582,8 +582,11 @@ def _show_warning(message, category, filename, lineno, file=None, line=None) -> 
     print(f"gustfmu: warning: {message}", file=sys.stderr)
 
 
-class Terminated(Exception):
-    """SIGTERM: raised in the main thread, so that the work stops as after Ctrl-C (workers, staging)."""
+class Terminated(BaseException):
+    """SIGTERM: raised in the main thread, so that the work stops as after Ctrl-C (workers, staging).
+
+    A BaseException, as KeyboardInterrupt is: library code's ``except Exception`` (matplotlib's,
+    while the parent draws figures beside its workers) must not swallow it."""
 
 
 def _terminate(signum: int, frame: Any) -> NoReturn:

@@ -78,8 +78,12 @@ def worker_session(fmu: str, outputs: tuple[str, ...]) -> Iterator[FmuSession]:
 
 
 def _kill_local_workers(cluster: Any) -> None:
-    """SIGKILL the worker processes of a local cluster: an interrupt does not wait for their tasks."""
+    """SIGKILL the worker processes of a local cluster: an interrupt does not wait for their tasks.
+
+    Their nannies are told first that the cluster is closing, or they would start new workers.
+    """
     for nanny in list(cluster.workers.values()):
+        nanny.close_gracefully(reason="gustfmu: interrupted")
         pid = getattr(getattr(nanny, "process", None), "pid", None)
         if pid:
             try:
@@ -122,17 +126,26 @@ def dask_client(scheduler: str | None = None, workers: int | None = None) -> Ite
     """
     import dask
     from distributed import Client, LocalCluster
+    from distributed.gc import disable_gc_diagnosis
 
     check_engine(scheduler, workers)
     temp_root = tempfile.mkdtemp(prefix="gustfmu_run_")
     stack = ExitStack()
     cluster = None
+    failed = False
     try:
         stack.enter_context(dask.config.set({"temporary-directory": temp_root}))  # the scheduler's scratch space
         if scheduler is None:
-            cluster = LocalCluster(n_workers=workers or os.cpu_count() or 1, threads_per_worker=1, processes=True,
-                                   dashboard_address=":0", env={"TMPDIR": temp_root},
+            # no workers yet: the cluster object exists before any worker process does, so that
+            # an interrupt while they start finds it to close (else Dask closes it at exit,
+            # after the temp folder is gone, and leaves its lock files there)
+            cluster = LocalCluster(n_workers=0, threads_per_worker=1, processes=True,
+                                   dashboard_address="127.0.0.1:0", env={"TMPDIR": temp_root},
                                    silence_logs=logging.ERROR)
+            # The scheduler runs in this process and hooks a diagnosis into every garbage
+            # collection; an interrupt that lands in that hook is "ignored" by Python (measured:
+            # a SIGTERM lost in 3 of 3 paper jobs that drew figures beside their workers).
+            disable_gc_diagnosis()
             client = Client(cluster)
         else:
             try:
@@ -140,18 +153,28 @@ def dask_client(scheduler: str | None = None, workers: int | None = None) -> Ite
             except (OSError, TimeoutError) as exc:
                 raise ValueError(f"`scheduler` = {scheduler!r}: no Dask scheduler answers there ({exc})") from None
         try:
+            if cluster is not None:
+                count = workers or os.cpu_count() or 1
+                cluster.scale(count)
+                client.wait_for_workers(count)
             yield client
         except BaseException:
+            failed = True
             if cluster is not None:
                 _kill_local_workers(cluster)
             raise
         finally:
             client.close(timeout=5)
     finally:
-        if cluster is not None:
-            cluster.close(timeout=5)
-        stack.close()
-        shutil.rmtree(temp_root, ignore_errors=True)
+        try:
+            if cluster is not None:
+                cluster.close(timeout=5)
+        except Exception:
+            if not failed:  # after an interrupt, Dask's own races in closing (a worker still registering) are not news
+                raise
+        finally:
+            stack.close()
+            shutil.rmtree(temp_root, ignore_errors=True)
 
 
 def dashboard_address(client: Any) -> str | None:

@@ -300,6 +300,10 @@ def _run_paper_in(
     scheduler: str | None,
 ) -> dict[str, Any]:
     """:func:`run_paper`'s work in the folder ``out``; messages name the final folder."""
+    # Here, not at the top: the workers import this module for its tasks, not matplotlib. Not
+    # later: an interrupt that lands in an import comes out as a RuntimeError.
+    from . import figures
+
     started = time.perf_counter()
     say = progress or (lambda line: print(line, file=sys.stderr, flush=True))
     params = SectionParameters() if params is None else params
@@ -333,8 +337,6 @@ def _run_paper_in(
         # the longest tasks first, then the main process's own work while the workers run
         tasks = [("detail", name, params) for name in conventions]
         futures = submit(client, _task, [(kind, fmu_for(name, p), name, p.as_dict(), g_dict, "h") for kind, name, p in tasks])
-        from . import figures  # not at the top: the workers import this module for its tasks, not matplotlib
-
         flutter, (values, sweep, two, three) = _flutter_results(params)
         boundary = flutter["flutter_free_above_omega_beta"]
         grid = SWEEP["energy_omega_beta"]
