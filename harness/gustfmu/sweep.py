@@ -428,12 +428,23 @@ def run_sweep(
 
 
 def _finished(future: Any) -> dict[str, Any]:
-    """A finished task's row; a case that killed its workers (Dask gave up on it) is an error row."""
+    """A finished task's row; a case that killed its workers (Dask gave up on it) is an error row.
+
+    Raises
+    ------
+    ValueError
+        If Dask cancelled the task (the scheduler is lost): the sweep stops, its finished
+        cases kept, and a rerun goes on.
+    """
     from distributed import KilledWorker
+    from distributed.utils import CancelledError
 
     try:
         return future.result()
     except KilledWorker as exc:
         return {"status": "error", "error": f"the case's workers died ({exc})".splitlines()[0],
                 "flutter_speed": None, "stable": None}
+    except CancelledError:
+        raise ValueError("Dask cancelled the cases in flight (the scheduler is lost?); the finished cases are "
+                         "kept: rerun the sweep to go on") from None
 
