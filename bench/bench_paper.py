@@ -1,4 +1,4 @@
-"""Wall time of the main job, `gustfmu paper`, on this machine (goal: under 2 minutes on 2 cores).
+"""Wall time of the main job, `gustfmu paper`, on this machine (goal: at most 15 s on 2 cores).
 
 Machines here are shared and noisy, so the job's time is also given as a multiple of a
 baseline measured in the same run: one `gustfmu mft --convention paper` call (process
@@ -35,7 +35,7 @@ def main() -> None:
         subprocess.run(cli + ["build-fmu", "-o", str(tmp / "GustSection.fmu")], check=True, env=env, capture_output=True)
         baseline = min(_timed(cli + ["mft", "--convention", "paper"], env) for _ in range(3))
         job = _timed(cli + ["paper", "--out", str(tmp / "out"), "--jobs", str(args.jobs), "--fmu", str(tmp / "GustSection.fmu")], env)
-    print(f"gustfmu paper --jobs {args.jobs}: {job:.1f} s ({job / 120:.2f} of the 2-minute budget); "
+    print(f"gustfmu paper --jobs {args.jobs}: {job:.1f} s ({job / 15:.2f} of the 15 s goal); "
           f"baseline (one mft call) {baseline:.2f} s; job = {job / baseline:.1f} baselines")
 
 
