@@ -18,6 +18,10 @@ worker, :func:`worker_session` keeps the FMU sessions of that process.
   the client is closed; an
   error or an interrupt kills the local workers at once (their tasks are lost, not
   waited for). Workers close their sessions when they exit.
+* **The GIL.** A pythonfmu FMU releases and takes back the GIL at every FMI call, and the
+  worker's event-loop thread then competes for it: a sweep case cost 1.4-1.5 s in a plain
+  process and about 2.1 s on a one-worker cluster (measured). The workers' profiler, one of
+  the loop's users, is off (:data:`_WORKER_ENV`).
 * **Resilience is Dask's.** A task whose worker dies is run again elsewhere, so every
   task must be safe to run twice: here they are pure functions of their arguments.
 """
@@ -44,6 +48,12 @@ __all__ = ["ENGINE_DEFAULTS", "check_engine", "dask_client", "dashboard_address"
 #: least recently used one is closed beyond this), and how long a scheduler address
 #: is tried before giving up [s].
 ENGINE_DEFAULTS: dict[str, float] = {"sessions_per_worker": 4, "connect_timeout": 10.0}
+
+#: The local workers' settings: no statistical profiler. It samples the task thread every
+#: 10 ms from the worker's event loop, and a pythonfmu FMU hands the GIL over at every FMI
+#: call, so the loop thread takes it at once: a paper job took 20.7-22.3 s with it, 19.9 s
+#: without (2 cores), a one-worker sweep 7 % less.
+_WORKER_ENV = {"DASK_DISTRIBUTED__WORKER__PROFILE__ENABLED": "False"}
 
 _SESSIONS: OrderedDict[tuple[str, tuple[str, ...]], FmuSession] = OrderedDict()
 _LOCK = threading.Lock()
@@ -140,7 +150,7 @@ def dask_client(scheduler: str | None = None, workers: int | None = None) -> Ite
             # an interrupt while they start finds it to close (else Dask closes it at exit,
             # after the temp folder is gone, and leaves its lock files there)
             cluster = LocalCluster(n_workers=0, threads_per_worker=1, processes=True,
-                                   dashboard_address="127.0.0.1:0", env={"TMPDIR": temp_root},
+                                   dashboard_address="127.0.0.1:0", env={"TMPDIR": temp_root, **_WORKER_ENV},
                                    silence_logs=logging.ERROR)
             # The scheduler runs in this process and hooks a diagnosis into every garbage
             # collection; an interrupt that lands in that hook is "ignored" by Python (measured:
