@@ -11,11 +11,11 @@ from gustfmu.cli import main
 from gustfmu.native_export import export_controller, export_native
 from gustfmu.worst_case import NonlinearFmuError, worst_case
 from gustfmu_contract.section import fmu_start_values
-from gustfmu_physics.lti import StateSpace, held_discretisation, step_average_discretisation
+from gustfmu_physics.lti import StateSpace, held_discretisation
 from gustfmu_physics.model import build_model
-from gustfmu_physics.parameters import GustParameters, ModelOptions, SectionParameters
+from gustfmu_physics.parameters import ModelOptions, SectionParameters
 from gustfmu_physics.turbulence import turbulence_response
-from gustfmu_physics.vonkarman import von_karman_prefilter
+from gustfmu_physics.vonkarman import sampled_prefilter
 
 OUTPUTS = ("h", "lift", "M_beta")
 SETS = {"paper": SectionParameters(), "other": SectionParameters(U=20.0, omega_beta=80.0, a=0.5)}
@@ -24,7 +24,7 @@ SETS = {"paper": SectionParameters(), "other": SectionParameters(U=20.0, omega_b
 def _model_K(params: SectionParameters, output: str, dt: float, count: int) -> float:
     """The model-based MFT K of the same sampled cascade, truncated at the same length."""
     section = held_discretisation(build_model(params).select(output, "w_G"), dt)
-    prefilter = step_average_discretisation(von_karman_prefilter(GustParameters(), params.U), dt)
+    prefilter = sampled_prefilter(params.U, dt)
     c = section.series(prefilter).impulse_response(count)[:, 0]
     return float(np.sqrt(np.sum(c * c) / dt))
 

@@ -32,10 +32,10 @@ from typing import Literal
 import numpy as np
 from scipy import signal
 
-from .lti import StateSpace
+from .lti import DiscreteStateSpace, StateSpace, step_average_discretisation
 from .parameters import GustParameters
 
-__all__ = ["VON_KARMAN_FIT", "von_karman_psd", "von_karman_prefilter", "prefilter_gain"]
+__all__ = ["VON_KARMAN_FIT", "von_karman_psd", "von_karman_prefilter", "sampled_prefilter", "prefilter_gain"]
 
 #: Time-constant factors of eq (36): numerator, denominator (multiples of L/U).
 VON_KARMAN_FIT: dict[str, tuple[float, ...]] = {"num": (2.618, 0.1298), "den": (2.083, 0.823, 0.0898)}
@@ -102,3 +102,12 @@ def von_karman_prefilter(
     A, B, C, D = signal.zpk2ss(zeros, poles, k)
     return StateSpace(np.asarray(A, float), np.asarray(B, float), np.asarray(C, float), np.asarray(D, float),
                       input_names=("x",), output_names=("w_G",))
+
+
+def sampled_prefilter(U: float, dt: float, gust: GustParameters | None = None) -> DiscreteStateSpace:
+    """The prefilter (unit-intensity gain, seconds) as a sampled-data system whose output is the exact
+    average of ``w_G`` over each step: the held gust an FMU is given for held white noise.
+
+    ``gust`` defaults to unit RMS and L = 762 m (2500 ft).
+    """
+    return step_average_discretisation(von_karman_prefilter(GustParameters() if gust is None else gust, U), dt)

@@ -41,12 +41,12 @@ from gustfmu_contract.section import fmu_start_values
 from gustfmu_physics.discrete_mft import energy_horizon, matched_excitation, sampled_sigma
 from gustfmu_physics.flutter import find_flutter
 from gustfmu_physics.gla import COMMAND, closed_loop, jacobi_loop
-from gustfmu_physics.lti import DiscreteStateSpace, StateSpace, held_discretisation, step_average_discretisation
+from gustfmu_physics.lti import DiscreteStateSpace, StateSpace, held_discretisation
 from gustfmu_physics.model import build_model
 from gustfmu_physics.parameters import GustParameters
 from gustfmu_physics.regulations import H_RANGE, TURBULENCE_SCALE
 from gustfmu_physics.turbulence import turbulence_covariance
-from gustfmu_physics.vonkarman import von_karman_prefilter
+from gustfmu_physics.vonkarman import sampled_prefilter
 
 from .cosim import Component, cosimulate, cosimulate_libcosim, write_ssp
 from .fmu_run import FmuSession
@@ -157,9 +157,10 @@ def _quiet(_: str) -> None:
 def _describe_mode(A: np.ndarray) -> str:
     ev = np.linalg.eigvals(A)
     lam = ev[int(np.argmax(ev.real))]
-    return (f"eigenvalue {lam.real:.6g} {'+' if lam.imag >= 0 else '-'} {abs(lam.imag):.6g}i 1/s "
-            f"({abs(lam.imag) / (2 * np.pi):.4g} Hz, amplitude doubling in {np.log(2) / lam.real:.4g} s)"
-            if lam.real > 0 else f"eigenvalue {lam.real:.6g} {'+' if lam.imag >= 0 else '-'} {abs(lam.imag):.6g}i 1/s")
+    text = f"eigenvalue {lam.real:.6g} {'+' if lam.imag >= 0 else '-'} {abs(lam.imag):.6g}i 1/s"
+    if lam.real > 0:
+        text += f" ({abs(lam.imag) / (2 * np.pi):.4g} Hz, amplitude doubling in {np.log(2) / lam.real:.4g} s)"
+    return text
 
 
 def _relative_deviation(a: dict[str, np.ndarray], b: dict[str, np.ndarray]) -> float:
@@ -174,8 +175,7 @@ def _sampled_loop(section: StateSpace, controller: StateSpace | None, dt: float)
 
 
 def _cascade(loop: DiscreteStateSpace, U: float) -> tuple[DiscreteStateSpace, DiscreteStateSpace]:
-    prefilter = step_average_discretisation(von_karman_prefilter(GustParameters(L=TURBULENCE_SCALE, sigma_g=1.0), U),
-                                            loop.dt)
+    prefilter = sampled_prefilter(U, loop.dt, GustParameters(L=TURBULENCE_SCALE, sigma_g=1.0))
     return prefilter, loop.series(prefilter)
 
 
@@ -236,12 +236,14 @@ def _loop_result(point: FlightPoint, controller: StateSpace | None, dt: float, f
     return result, loop
 
 
-def _convergence(point: FlightPoint, controller: StateSpace, dt: float, fraction: float, A_bar: dict[str, float],
-                 max_steps: int) -> list[dict[str, Any]]:
+def _convergence(point: FlightPoint, controller: StateSpace, loop: DiscreteStateSpace, fraction: float,
+                 A_bar: dict[str, float], max_steps: int) -> list[dict[str, Any]]:
+    """The sampled-data closed loop at ``loop``'s step and at half and a quarter of it."""
     section = build_model(point.params, point.options)
     rows = []
-    for step in (dt, dt / 2, dt / 4):
-        _, cascade = _cascade(jacobi_loop([section, controller], step), point.params.U)
+    for step in (loop.dt, loop.dt / 2, loop.dt / 4):
+        sampled = loop if step == loop.dt else jacobi_loop([section, controller], step)
+        _, cascade = _cascade(sampled, point.params.U)
         sigma = {y: sampled_sigma(cascade, y) for y in (*LOADS, COMMAND)}
         K = {}
         for y in (*LOADS, COMMAND):
@@ -331,7 +333,7 @@ def run_gla(
                 cosim["libcosim_vs_exact"] = _relative_deviation(lib, exact)
                 cosim["fmpy_vs_libcosim"] = _relative_deviation(fmpy_run, lib)
                 progress("closed loop: libcosim run from the SSP file")
-            convergence = _convergence(point, controller, dt, energy_fraction, closed.A_bar, max_steps)
+            convergence = _convergence(point, controller, loop, energy_fraction, closed.A_bar, max_steps)
     info = {"inputs": list(controller.input_names), "outputs": list(controller.output_names),
             "states": controller.n_states, "summary": controller_summary}
     return GlaResult(point, dt, opened, closed, cosim, info, convergence, files)

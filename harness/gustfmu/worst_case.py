@@ -52,9 +52,8 @@ from fmpy import read_model_description
 from scipy import signal
 
 from gustfmu_physics.discrete_mft import energy_horizon, matched_excitation
-from gustfmu_physics.lti import DiscreteStateSpace, step_average_discretisation
-from gustfmu_physics.parameters import GustParameters
-from gustfmu_physics.vonkarman import von_karman_prefilter
+from gustfmu_physics.lti import DiscreteStateSpace
+from gustfmu_physics.vonkarman import sampled_prefilter
 
 from .fmu_run import MAX_COMMUNICATION_STEPS, FmuSession
 
@@ -177,10 +176,6 @@ class WorstCaseResult:
         if self.search is not None:
             doc["search"] = {"method": self.search.method, **self.search.table}
         return doc
-
-
-def _prefilter(U: float, dt: float) -> DiscreteStateSpace:
-    return step_average_discretisation(von_karman_prefilter(GustParameters(sigma_g=1.0), U), dt)
 
 
 def _cascade_impulse(prefilter: DiscreteStateSpace, g: np.ndarray) -> np.ndarray:
@@ -308,7 +303,7 @@ def worst_case(
             step, previous = probe, None
             while True:
                 g = _impulse(box, step, duration, amplitude)
-                sigma = _sigma(_cascade_impulse(_prefilter(U, step), g), step)
+                sigma = _sigma(_cascade_impulse(sampled_prefilter(U, step), g), step)
                 if previous is not None:
                     error = float(np.max(np.abs(sigma - previous) / 3.0 / sigma))
                     progress(f"dt {step:g} s: sigma changed by {3 * error:.2e} from dt {2 * step:g} s")
@@ -340,7 +335,7 @@ def worst_case(
                 f"{box.fmu.name} is not linear (scaling deviates by {scaling:.3g}, superposition by {superposition:.3g}, "
                 f"tolerance {d['linearity_rtol']:g}): the exact MFT needs a linear model; use --search mfb or --search ssb")
         # 4. design and check
-        prefilter = _prefilter(U, dt)
+        prefilter = sampled_prefilter(U, dt)
         c = _cascade_impulse(prefilter, g)
         results: dict[str, OutputWorstCase] = {}
         peak_checks: dict[str, float] = {}
