@@ -35,7 +35,7 @@ from gustfmu_physics.flutter import find_flutter, stability_warning
 from gustfmu_physics.parameters import ModelOptions
 from gustfmu_physics.regulations import H_RANGE
 
-from .configuration import ALL_PARAMETER_NAMES, apply_settings
+from .configuration import ALL_PARAMETER_NAMES, apply_settings, parse_number
 from .engine import as_finished, check_engine, dashboard_address, dask_client, submit, worker_session
 from .loads import LOAD_OUTPUTS, LOADS_DEFAULTS, LoadsResult, flight_point, run_loads
 from .output_files import ensure_folder, write_output
@@ -116,9 +116,7 @@ def _value(path: str, where: str, text: str) -> float:
     if not text:
         raise ValueError(f"{path}: {where}: the value is empty")
     try:
-        if "_" in text:  # Python's digit separators are not numbers here
-            raise ValueError
-        value = float(text)
+        value = parse_number(where, text)  # the one number rule of --set (no digit separators)
     except ValueError:
         raise ValueError(f"{path}: {where}: {text!r} is not a number") from None
     if not math.isfinite(value):
