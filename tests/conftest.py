@@ -4,12 +4,13 @@ the back-ends (the contract suite)."""
 
 from __future__ import annotations
 
+import subprocess
 from pathlib import Path
 
 import pytest
 
 from gustfmu_physics.parameters import SectionParameters
-from tests.helpers import ALL_OUTPUTS
+from tests.helpers import ALL_OUTPUTS, FMI_C_CODE, SCRIPTS
 
 #: Scripts run as separate processes by the tests, not test modules.
 collect_ignore = ["scripts"]
@@ -77,3 +78,12 @@ def backend_session(backend):
 
     with FmuSession(backend[1], outputs=ALL_OUTPUTS) as session:
         yield session
+
+
+@pytest.fixture(scope="session")
+def fmi_host(tmp_path_factory) -> Path:
+    """The small FMI 2.0/3.0 host ``tests/scripts/fmi_host.c`` (no Python), built for Linux."""
+    host = tmp_path_factory.mktemp("fmi_host") / "fmi_host"
+    subprocess.run(["cc", "-std=c99", "-O1", f"-I{FMI_C_CODE}", str(SCRIPTS / "fmi_host.c"), "-o", str(host), "-ldl"],
+                   check=True, capture_output=True)
+    return host

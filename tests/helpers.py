@@ -2,12 +2,18 @@
 
 from __future__ import annotations
 
+from pathlib import Path
+
 import numpy as np
 
 from gustfmu_contract.section import section_interface
 from gustfmu_physics.model import build_model
 from gustfmu_physics.parameters import SectionParameters
 
+#: Programs and scripts the tests run as separate processes.
+SCRIPTS = Path(__file__).parent / "scripts"
+#: The FMI headers shipped with fmpy.
+FMI_C_CODE = Path(__import__("fmpy").__file__).parent / "c-code"
 #: Every output of the FMUs, in order (the contract's).
 ALL_OUTPUTS = tuple(v.name for v in section_interface(build_model()).outputs)
 

@@ -253,17 +253,41 @@ def test_an_fmu_that_cannot_be_instantiated_leaves_no_unzipped_folder(built_fmu,
     assert not list(temp.iterdir())
 
 
-def test_memory_per_instance_stays_small(built_fmu):
-    """pythonfmu 0.7.0 executes the slave script again at every instantiation and keeps what that
-    creates: with the whole slave in the script an instantiate/free cycle kept 58 kB (58 MB per
-    1000 cycles); with the thin script about 7 kB. Bound: 12 MB over 1000 cycles after the first
-    (measured 7.7 MB; the issue's 1 MB needs a fix of pythonfmu's re-import)."""
-    import subprocess
+def test_a_freed_instance_leaves_nothing_behind(built_fmu):
+    """pythonfmu 0.7.0 executes the slave script again at every fmi2Instantiate, adds the resources
+    to sys.path again and releases a reference to the script's namespace that it does not own
+    (gustfmu_slave/GustSection.py). After the first instance, another one changes none of these,
+    and fmi2FreeInstance frees the slave at once, without waiting for the cyclic collector."""
+    import gc
     import sys
-    from pathlib import Path
 
-    proc = subprocess.run([sys.executable, str(Path(__file__).parent / "scripts" / "instance_cycles.py"), str(built_fmu),
-                           "1001"], capture_output=True, text=True, timeout=600)
-    assert proc.returncode == 0, proc.stderr[-2000:]
-    first, last = (float(v) for v in proc.stdout.split())
-    assert last - first <= 12.0, (first, last)
+    from fmpy import extract, read_model_description
+    from fmpy.fmi2 import FMU2Slave
+
+    md = read_model_description(str(built_fmu))
+    unzipped = extract(str(built_fmu))
+
+    def cycle() -> None:
+        slave = FMU2Slave(guid=md.guid, unzipDirectory=unzipped, modelIdentifier=md.coSimulation.modelIdentifier,
+                          instanceName="cycle")
+        slave.instantiate()
+        slave.setupExperiment(startTime=0.0)
+        slave.enterInitializationMode()
+        slave.exitInitializationMode()
+        slave.doStep(0.0, 1e-3)
+        slave.terminate()
+        slave.freeInstance()
+
+    def slaves() -> int:
+        return sum(type(o).__name__ == "SectionSlave" for o in gc.get_objects())
+
+    cycle()
+    namespace = sys.modules[md.coSimulation.modelIdentifier].__dict__
+    before = (len(sys.path), sys.getrefcount(namespace), slaves())
+    gc.disable()
+    try:
+        for _ in range(3):
+            cycle()
+        assert (len(sys.path), sys.getrefcount(namespace), slaves()) == before
+    finally:
+        gc.enable()

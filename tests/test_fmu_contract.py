@@ -288,3 +288,34 @@ def test_host_mistakes_are_errors_the_host_survives(backend_session):
     _refused_or_logged(session, lambda: session.step(60 * DT, DT))  # no step after fmi2Terminate
     session.initialize()  # reset: usable again
     assert _run(session, {n: v[:30] for n, v in inputs.items()}) == before
+
+
+# -------------------------------------------------------------------- memory
+#: Growth of the resident memory over 1000 instantiate/run/free cycles after the first [MB].
+#: pythonfmu 0.7.0's fmi2Instantiate keeps about 0.9 kB of Python objects an instance that no
+#: slave can release (gustfmu_slave/GustSection.py): measured 1.3 MB, against 9.6 MB before the
+#: slave script bound its class once and held the slave weakly. The native back-ends: 0.02 MB.
+MEMORY_GROWTH_CAP_MB = {"pythonfmu": 2.0, "native": 1.0, "native-fmi3": 1.0}
+
+
+def test_memory_per_instance_stays_flat(backend, fmi_host, tmp_path):
+    """1001 cycles of instantiate, 10 steps, terminate and free in the C host, which has no Python
+    garbage of its own to blur the measurement."""
+    from tests.second_hosts import ecos_environment
+
+    name, fmu = backend
+    md = read_model_description(str(fmu))
+    unzipped = tmp_path / "fmu"
+    zipfile.ZipFile(fmu).extractall(unzipped)
+    folder = "linux64" if md.fmiVersion == "2.0" else "x86_64-linux"
+    library = unzipped / "binaries" / folder / f"{md.coSimulation.modelIdentifier}.so"
+    resources = f"file://{unzipped}/resources" if md.fmiVersion == "2.0" else f"{unzipped}/resources/"
+    table = tmp_path / "inputs.csv"
+    table.write_text("".join(f"{DT},{w},{b}\n" for w, b in zip(*_inputs(10, seed=16).values())))
+    first = CONTRACT.value_reference(ALL_OUTPUTS[0])
+    proc = subprocess.run([str(fmi_host), md.fmiVersion[0], str(library), resources, md.guid, str(first),
+                           str(len(ALL_OUTPUTS)), str(table), "1001"], capture_output=True, text=True, timeout=600,
+                          env=ecos_environment() if name == "pythonfmu" else None)
+    assert proc.returncode == 0, proc.stderr[-2000:]
+    once, last = (float(v) for v in proc.stderr.strip().splitlines()[-1].removeprefix("resident MB:").split())
+    assert last - once <= MEMORY_GROWTH_CAP_MB[name], (once, last)

@@ -6,14 +6,13 @@ from __future__ import annotations
 
 import subprocess
 import zipfile
-from pathlib import Path
 
 import numpy as np
 import pytest
 from fmpy import read_model_description
 from fmpy.validation import validate_fmu
 
-from tests.helpers import ALL_OUTPUTS, rel
+from tests.helpers import ALL_OUTPUTS, SCRIPTS, rel
 from gustfmu.fmu_run import FmuSession
 from gustfmu.native_export import export_native
 from gustfmu_contract.section import fmu_start_values
@@ -21,7 +20,6 @@ from gustfmu_physics.parameters import ModelOptions, SectionParameters
 from tests.second_hosts import OUTPUTS, simulate_ecos_cli
 
 DT = 1e-3
-SCRIPTS = Path(__file__).parent / "scripts"
 CONFIGS = {
     "paper": (SectionParameters(), ModelOptions()),
     "custom": (SectionParameters(U=20.0, omega_beta=80.0, m=50.0), ModelOptions(gust_moment_sign="printed", hinge_gust_moment=False)),

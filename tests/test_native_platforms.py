@@ -21,10 +21,8 @@ from fmpy.model_description import read_build_description
 
 from gustfmu.fmu_run import FmuSession, simulate_fmu_checked
 from gustfmu.native_export import MODEL_IDENTIFIER, PLATFORMS, compile_command
-from tests.helpers import ALL_OUTPUTS, rel
+from tests.helpers import ALL_OUTPUTS, FMI_C_CODE, SCRIPTS, rel
 
-SCRIPTS = Path(__file__).parent / "scripts"
-FMI_C_CODE = Path(__import__("fmpy").__file__).parent / "c-code"
 WINE = "/usr/lib/wine/wine64"
 FIRST_OUTPUT = 2  # the value reference of h: the inputs w_G and beta_c come first
 
@@ -98,17 +96,14 @@ def _host_run(host: list[str], version: int, library: str, resources: str, token
 
 
 @pytest.fixture(scope="module")
-def hosts(tmp_path_factory) -> dict[str, list[str]]:
+def hosts(tmp_path_factory, fmi_host) -> dict[str, list[str]]:
     """The same small FMI host (tests/scripts/fmi_host.c), built for Linux and for Windows."""
-    folder = tmp_path_factory.mktemp("hosts")
+    windows = tmp_path_factory.mktemp("hosts") / "fmi_host.exe"
     source = SCRIPTS / "fmi_host.c"
-    linux, windows = folder / "fmi_host", folder / "fmi_host.exe"
-    subprocess.run(["cc", "-std=c99", "-O1", f"-I{FMI_C_CODE}", str(source), "-o", str(linux), "-ldl"],
-                   check=True, capture_output=True)
     subprocess.run([_tool("x86_64-w64-mingw32-gcc"), "-std=c99", "-O1", "-static-libgcc", "-D__USE_MINGW_ANSI_STDIO=1",
                     f"-I{FMI_C_CODE}", str(source), "-o", str(windows)], check=True, capture_output=True)
     os.environ.setdefault("WINEPREFIX", str(tmp_path_factory.mktemp("wine")))  # a fresh prefix, made on first use
-    return {"linux": [str(linux)], "windows": [_tool(WINE), str(windows)]}
+    return {"linux": [str(fmi_host)], "windows": [_tool(WINE), str(windows)]}
 
 
 @pytest.mark.parametrize("version", [2, 3])

@@ -42,6 +42,7 @@ from __future__ import annotations
 import json
 import math
 import traceback
+import weakref
 from collections.abc import Callable
 from typing import Any
 from xml.etree.ElementTree import Element
@@ -131,36 +132,45 @@ class SectionSlave(Fmi2Slave):
         register_variables(self, self._getter, self._setter)
 
     # ------------------------------------------------------------ variable plumbing
-    def _getter(self, v: Variable) -> Callable[[], Any] | None:
+    # The callbacks hold the slave weakly: with strong references the slave and its
+    # variables form cycles (about 300 objects an instance), which fmi2FreeInstance
+    # cannot free and which wait for the cyclic garbage collector; so a host that
+    # instantiates many times grew by megabytes between collections.
+    def _getter(self, v: Variable) -> Callable[[], Any]:
+        me = weakref.proxy(self)
         if v.causality == "input":
             j = INPUTS.index(v.name)
-            return lambda: self._u[j]
+            return lambda: me._u[j]
         if v.causality == "output":
             i = [o.name for o in CONTRACT.outputs].index(v.name)
             p = len(CONTRACT.outputs) - len(ENERGY_NAMES)
-            return (lambda: self._output(i)) if i < p else (lambda: self._energy(i - p))
-        return None
+            return (lambda: me._output(i)) if i < p else (lambda: me._energy(i - p))
+        name = v.name
+        return lambda: getattr(me, name)
 
     def _setter(self, v: Variable) -> Callable[[Any], None] | None:
         if v.causality == "output":
             return None  # not settable: set_real refuses it
+        me = weakref.proxy(self)
         if v.causality == "input":
             j = INPUTS.index(v.name)
 
             def set_input(value: Any) -> None:
-                self._u[j] = float(value)
-                self._inputs_finite = all(map(math.isfinite, self._u))
-                self._stale = True
+                me._u[j] = float(value)
+                me._inputs_finite = all(map(math.isfinite, me._u))
+                me._stale = True
 
             return set_input
 
+        name = v.name
+
         def set_parameter(value: Any) -> None:
-            if self._initialized:
-                self.log(f"parameter {v.name} is fixed: set it before fmi2ExitInitializationMode (or reset the "
-                         f"instance); the value {value!r} is ignored", Fmi2Status.error)
+            if me._initialized:
+                me.log(f"parameter {name} is fixed: set it before fmi2ExitInitializationMode (or reset the "
+                       f"instance); the value {value!r} is ignored", Fmi2Status.error)
                 return
-            setattr(self, v.name, value)
-            self._explicit.add(v.name)
+            setattr(me, name, value)
+            me._explicit.add(name)
 
         return set_parameter
 

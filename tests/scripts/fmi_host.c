@@ -1,13 +1,17 @@
 /* A small FMI host for FMI 2.0 and 3.0 co-simulation FMUs, the same source for Linux and
  * Windows (built with MinGW-w64 and run under Wine), to compare a DLL with the Linux binary.
  *
- * Usage: fmi_host VERSION LIBRARY RESOURCES TOKEN FIRST_OUTPUT_VR N_OUTPUTS INPUT.csv
+ * Usage: fmi_host VERSION LIBRARY RESOURCES TOKEN FIRST_OUTPUT_VR N_OUTPUTS INPUT.csv [CYCLES]
  *   VERSION    2 or 3
  *   RESOURCES  FMI 2.0: the resources URI (file:///...); FMI 3.0: the native resources path
  *   TOKEN      the GUID (2.0) or instantiation token (3.0)
  *   INPUT.csv  one step per line: dt,w_G,beta_c (the inputs have value references 0 and 1)
+ *   CYCLES     instantiate, run the input, terminate and free this many times (default 1);
+ *              on Linux, the resident memory [MB] after the first and after the last cycle
+ *              is printed to stderr as "resident MB: FIRST LAST"
  * Prints the outputs N_OUTPUTS value references from FIRST_OUTPUT_VR on, one line per
- * communication point from t = 0, with %.17g; exits non-zero when a call fails.
+ * communication point from t = 0, with %.17g, in the first cycle; exits non-zero when a
+ * call fails.
  */
 #include <stdarg.h>
 #include <stdio.h>
@@ -51,72 +55,110 @@ static void print_row(const double *y, int n)
     printf("\n");
 }
 
+static double resident_mb(void)
+{
+#ifdef __linux__
+    long pages = 0, resident = 0;
+    FILE *f = fopen("/proc/self/statm", "r");
+    if (f) {
+        if (fscanf(f, "%ld %ld", &pages, &resident) != 2) resident = 0;
+        fclose(f);
+    }
+    return resident * 4096.0 / 1e6;
+#else
+    return 0.0;
+#endif
+}
+
+/* One cycle of an FMI 2.0 FMU: instantiate, initialise, run the input, terminate, free. */
+static int run2(void *lib, char **argv, FILE *in, const unsigned *vr_out, int count, int print)
+{
+    fmi2CallbackFunctions cb = {log2_message, calloc, free, NULL, NULL};
+    fmi2Component c;
+    double dt, u[2], y[MAX_OUTPUTS], t = 0.0;
+    unsigned vr_in[2] = {0, 1};
+    FIND(fmi2InstantiateTYPE, fmi2Instantiate) FIND(fmi2SetupExperimentTYPE, fmi2SetupExperiment)
+    FIND(fmi2EnterInitializationModeTYPE, fmi2EnterInitializationMode)
+    FIND(fmi2ExitInitializationModeTYPE, fmi2ExitInitializationMode) FIND(fmi2SetRealTYPE, fmi2SetReal)
+    FIND(fmi2GetRealTYPE, fmi2GetReal) FIND(fmi2DoStepTYPE, fmi2DoStep) FIND(fmi2TerminateTYPE, fmi2Terminate)
+    FIND(fmi2FreeInstanceTYPE, fmi2FreeInstance)
+    c = fmi2Instantiate("host", fmi2CoSimulation, argv[4], argv[3], &cb, fmi2False, fmi2False);
+    if (!c) { fprintf(stderr, "fmi2Instantiate failed\n"); return 4; }
+    CHECK(fmi2SetupExperiment(c, fmi2False, 0.0, 0.0, fmi2False, 0.0))
+    CHECK(fmi2EnterInitializationMode(c))
+    CHECK(fmi2ExitInitializationMode(c))
+    CHECK(fmi2GetReal(c, vr_out, (size_t)count, y))
+    if (print) print_row(y, count);
+    while (fscanf(in, "%lf,%lf,%lf", &dt, &u[0], &u[1]) == 3) {
+        CHECK(fmi2SetReal(c, vr_in, 2, u))
+        CHECK(fmi2DoStep(c, t, dt, fmi2True))
+        t += dt;
+        CHECK(fmi2GetReal(c, vr_out, (size_t)count, y))
+        if (print) print_row(y, count);
+    }
+    CHECK(fmi2Terminate(c))
+    fmi2FreeInstance(c);
+    return 0;
+}
+
+/* One cycle of an FMI 3.0 FMU, as run2. */
+static int run3(void *lib, char **argv, FILE *in, const unsigned *vr_out, int count, int print)
+{
+    fmi3Instance c;
+    fmi3Boolean event, terminate, early;
+    fmi3Float64 last;
+    double dt, u[2], y[MAX_OUTPUTS], t = 0.0;
+    unsigned vr_in[2] = {0, 1};
+    FIND(fmi3InstantiateCoSimulationTYPE, fmi3InstantiateCoSimulation)
+    FIND(fmi3EnterInitializationModeTYPE, fmi3EnterInitializationMode)
+    FIND(fmi3ExitInitializationModeTYPE, fmi3ExitInitializationMode) FIND(fmi3SetFloat64TYPE, fmi3SetFloat64)
+    FIND(fmi3GetFloat64TYPE, fmi3GetFloat64) FIND(fmi3DoStepTYPE, fmi3DoStep) FIND(fmi3TerminateTYPE, fmi3Terminate)
+    FIND(fmi3FreeInstanceTYPE, fmi3FreeInstance)
+    c = fmi3InstantiateCoSimulation("host", argv[4], argv[3], fmi3False, fmi3False, fmi3False, fmi3False, NULL, 0,
+                                    NULL, log3_message, NULL);
+    if (!c) { fprintf(stderr, "fmi3InstantiateCoSimulation failed\n"); return 4; }
+    CHECK(fmi3EnterInitializationMode(c, fmi3False, 0.0, 0.0, fmi3False, 0.0))
+    CHECK(fmi3ExitInitializationMode(c))
+    CHECK(fmi3GetFloat64(c, vr_out, (size_t)count, y, (size_t)count))
+    if (print) print_row(y, count);
+    while (fscanf(in, "%lf,%lf,%lf", &dt, &u[0], &u[1]) == 3) {
+        CHECK(fmi3SetFloat64(c, vr_in, 2, u, 2))
+        CHECK(fmi3DoStep(c, t, dt, fmi3True, &event, &terminate, &early, &last))
+        t += dt;
+        CHECK(fmi3GetFloat64(c, vr_out, (size_t)count, y, (size_t)count))
+        if (print) print_row(y, count);
+    }
+    CHECK(fmi3Terminate(c))
+    fmi3FreeInstance(c);
+    return 0;
+}
+
 int main(int argc, char **argv)
 {
     void *lib;
     FILE *in;
-    double dt, u[2], y[MAX_OUTPUTS], t = 0.0;
-    unsigned vr_in[2] = {0, 1}, vr_out[MAX_OUTPUTS];
-    int version, first, count, i;
-    if (argc != 8) { fprintf(stderr, "usage: fmi_host VERSION LIBRARY RESOURCES TOKEN FIRST_VR N INPUT.csv\n"); return 1; }
+    unsigned vr_out[MAX_OUTPUTS];
+    int version, first, count, cycles, k, i, status = 0;
+    double first_mb = 0.0;
+    if (argc != 8 && argc != 9) {
+        fprintf(stderr, "usage: fmi_host VERSION LIBRARY RESOURCES TOKEN FIRST_VR N INPUT.csv [CYCLES]\n");
+        return 1;
+    }
     version = atoi(argv[1]);
     first = atoi(argv[5]);
     count = atoi(argv[6]);
-    if (count < 1 || count > MAX_OUTPUTS) return 1;
+    cycles = argc == 9 ? atoi(argv[8]) : 1;
+    if (count < 1 || count > MAX_OUTPUTS || cycles < 1 || (version != 2 && version != 3)) return 1;
     for (i = 0; i < count; i++) vr_out[i] = (unsigned)(first + i);
     lib = LOAD(argv[2]);
     in = fopen(argv[7], "r");
     if (!lib || !in) { fprintf(stderr, "cannot load %s or open %s\n", argv[2], argv[7]); return 1; }
-    if (version == 2) {
-        fmi2CallbackFunctions cb = {log2_message, calloc, free, NULL, NULL};
-        fmi2Component c;
-        FIND(fmi2InstantiateTYPE, fmi2Instantiate) FIND(fmi2SetupExperimentTYPE, fmi2SetupExperiment)
-        FIND(fmi2EnterInitializationModeTYPE, fmi2EnterInitializationMode)
-        FIND(fmi2ExitInitializationModeTYPE, fmi2ExitInitializationMode) FIND(fmi2SetRealTYPE, fmi2SetReal)
-        FIND(fmi2GetRealTYPE, fmi2GetReal) FIND(fmi2DoStepTYPE, fmi2DoStep) FIND(fmi2TerminateTYPE, fmi2Terminate)
-        FIND(fmi2FreeInstanceTYPE, fmi2FreeInstance)
-        c = fmi2Instantiate("host", fmi2CoSimulation, argv[4], argv[3], &cb, fmi2False, fmi2False);
-        if (!c) { fprintf(stderr, "fmi2Instantiate failed\n"); return 4; }
-        CHECK(fmi2SetupExperiment(c, fmi2False, 0.0, 0.0, fmi2False, 0.0))
-        CHECK(fmi2EnterInitializationMode(c))
-        CHECK(fmi2ExitInitializationMode(c))
-        CHECK(fmi2GetReal(c, vr_out, (size_t)count, y))
-        print_row(y, count);
-        while (fscanf(in, "%lf,%lf,%lf", &dt, &u[0], &u[1]) == 3) {
-            CHECK(fmi2SetReal(c, vr_in, 2, u))
-            CHECK(fmi2DoStep(c, t, dt, fmi2True))
-            t += dt;
-            CHECK(fmi2GetReal(c, vr_out, (size_t)count, y))
-            print_row(y, count);
-        }
-        CHECK(fmi2Terminate(c))
-        fmi2FreeInstance(c);
-    } else {
-        fmi3Instance c;
-        fmi3Boolean event, terminate, early;
-        fmi3Float64 last;
-        FIND(fmi3InstantiateCoSimulationTYPE, fmi3InstantiateCoSimulation)
-        FIND(fmi3EnterInitializationModeTYPE, fmi3EnterInitializationMode)
-        FIND(fmi3ExitInitializationModeTYPE, fmi3ExitInitializationMode) FIND(fmi3SetFloat64TYPE, fmi3SetFloat64)
-        FIND(fmi3GetFloat64TYPE, fmi3GetFloat64) FIND(fmi3DoStepTYPE, fmi3DoStep) FIND(fmi3TerminateTYPE, fmi3Terminate)
-        FIND(fmi3FreeInstanceTYPE, fmi3FreeInstance)
-        c = fmi3InstantiateCoSimulation("host", argv[4], argv[3], fmi3False, fmi3False, fmi3False, fmi3False, NULL, 0,
-                                        NULL, log3_message, NULL);
-        if (!c) { fprintf(stderr, "fmi3InstantiateCoSimulation failed\n"); return 4; }
-        CHECK(fmi3EnterInitializationMode(c, fmi3False, 0.0, 0.0, fmi3False, 0.0))
-        CHECK(fmi3ExitInitializationMode(c))
-        CHECK(fmi3GetFloat64(c, vr_out, (size_t)count, y, (size_t)count))
-        print_row(y, count);
-        while (fscanf(in, "%lf,%lf,%lf", &dt, &u[0], &u[1]) == 3) {
-            CHECK(fmi3SetFloat64(c, vr_in, 2, u, 2))
-            CHECK(fmi3DoStep(c, t, dt, fmi3True, &event, &terminate, &early, &last))
-            t += dt;
-            CHECK(fmi3GetFloat64(c, vr_out, (size_t)count, y, (size_t)count))
-            print_row(y, count);
-        }
-        CHECK(fmi3Terminate(c))
-        fmi3FreeInstance(c);
+    for (k = 0; k < cycles && !status; k++) {
+        rewind(in);
+        status = (version == 2 ? run2 : run3)(lib, argv, in, vr_out, count, k == 0);
+        if (k == 0) first_mb = resident_mb();
     }
+    if (argc == 9 && !status) fprintf(stderr, "resident MB: %.3f %.3f\n", first_mb, resident_mb());
     fclose(in);
-    return 0;
+    return status;
 }
