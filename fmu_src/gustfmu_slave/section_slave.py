@@ -128,8 +128,13 @@ class SectionSlave(Fmi2Slave):
         self._feed: list[tuple[int, list[int], list[float]]] = []  # (input, output rows, their entries of D)
         self._springs: list[tuple[int, float, list[tuple[int, float]]]] = []  # (output, k, [(input, D_d)])
         self._values: list[float] = [0.0] * (len(CONTRACT.outputs) - len(ENERGY_NAMES))  # linear outputs
+        self._energies: list[float] | None = None  # of the current point, once read
         self._stale = False  # the outputs need recomputing (a step, or an input set)
         register_variables(self, self._getter, self._setter)
+        # the callbacks of the Real variables by value reference: get_real's and set_real's fast path
+        self._real_getters = {vr: var.getter for vr, var in self.vars.items() if isinstance(var, Real)}
+        self._real_setters = {vr: var.setter for vr, var in self.vars.items()
+                              if isinstance(var, Real) and var.setter is not None}
 
     # ------------------------------------------------------------ variable plumbing
     # The callbacks hold the slave weakly: with strong references the slave and its
@@ -212,10 +217,19 @@ class SectionSlave(Fmi2Slave):
             return [missing] * len(vrs)
 
     def set_real(self, vrs: list[int], values: list[float]) -> None:
-        self._set("fmi2SetReal", Real, vrs, values)
+        setters = self._real_setters
+        try:
+            for vr, value in zip(vrs, values):
+                setters[vr](value)
+        except Exception:  # a reference that is not a settable Real (or an internal error): named and logged
+            self._set("fmi2SetReal", Real, vrs, values)
 
     def get_real(self, vrs: list[int]) -> list[float]:
-        return self._get("fmi2GetReal", Real, vrs, float, math.nan)
+        getters = self._real_getters
+        try:
+            return [float(getters[vr]()) for vr in vrs]
+        except Exception:  # as set_real
+            return self._get("fmi2GetReal", Real, vrs, float, math.nan)
 
     def set_boolean(self, vrs: list[int], values: list[bool]) -> None:
         self._set("fmi2SetBoolean", Boolean, vrs, values)
@@ -245,18 +259,26 @@ class SectionSlave(Fmi2Slave):
         return self._values[i]
 
     def _energy(self, i: int) -> float:
-        """Strain energy of spring ``i``: ``k d^2 / 2`` of its deflection (output plus its inputs' terms)."""
+        """Strain energy of spring ``i`` at the current point (all three are computed at the first read)."""
         if self._stale:
             self._refresh()
+        if self._energies is None:
+            self._energies = self._strain_energies()
+        return self._energies[i]
+
+    def _strain_energies(self) -> list[float]:
+        """``k d^2 / 2`` of each spring's deflection (its output plus its inputs' terms)."""
         if not self._springs:
-            return 0.0
-        if self._freeplay is not None and i == 2:
-            x, u = self._point()
-            return self._freeplay.hinge_energy(x, u)
-        output, k, terms = self._springs[i]
-        u = self._u
-        deflection = self._values[output] + sum(d * u[j] for j, d in terms)
-        return 0.5 * k * deflection**2
+            return [0.0] * len(ENERGY_NAMES)
+        u, values = self._u, self._values
+        energies = []
+        for output, k, terms in self._springs:
+            deflection = values[output] + sum(d * u[j] for j, d in terms) if terms else values[output]
+            energies.append(0.5 * k * deflection**2)
+        if self._freeplay is not None:
+            x, u_point = self._point()
+            energies[2] = self._freeplay.hinge_energy(x, u_point)
+        return energies
 
     def _refresh(self) -> None:
         """Linear outputs of the current point with the inputs in force.
@@ -272,6 +294,7 @@ class SectionSlave(Fmi2Slave):
         if self._freeplay is not None:
             x, u = self._point()
             self._values = self._freeplay.outputs(x, u, self._freeplay.regime(x, u, self._regime)).tolist()
+            self._energies = None
             self._stale = False
             return
         values = self._tails[self._cur].tolist()
@@ -283,6 +306,7 @@ class SectionSlave(Fmi2Slave):
                     for r, d in zip(rows, column):
                         values[r] += d * change
         self._values = values
+        self._energies = None
         self._stale = False
 
     def _point(self) -> tuple[np.ndarray, np.ndarray]:
