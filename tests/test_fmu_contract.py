@@ -142,6 +142,19 @@ def test_both_inputs_are_stepped_exactly(backend_session):
         assert rel(result[name], _exact(only_command)[name]) <= 1e-10, name
 
 
+def test_runs_of_equal_inputs_are_held_exactly(backend_session):
+    """simulate sets an input row only when it changes: a gust that stops, a command held over
+    runs of steps and a gust that starts again give the exact response all the same."""
+    rng = np.random.default_rng(17)
+    w = np.repeat(rng.normal(scale=1.5, size=60), 9)
+    w[200:400] = 0.0
+    inputs = {"w_G": w, "beta_c": np.repeat(rng.normal(scale=0.02, size=20), 27)}
+    result = backend_session.simulate(inputs, DT)
+    exact = _exact(inputs)
+    for name in ("h", "alpha", "beta", "lift", "M_beta", "E_beta"):
+        assert rel(result[name], exact[name]) <= 1e-10, name
+
+
 def test_variable_communication_steps_are_exact(backend_session):
     rng = np.random.default_rng(11)
     steps = rng.uniform(0.2e-3, 3e-3, size=400)

@@ -47,6 +47,14 @@ __all__ = [
 MAX_COMMUNICATION_STEPS = 2_000_000
 
 
+class _StepRefused(Exception):
+    """A communication step the FMU refused: its time and fmpy's error (for :class:`FmuSimulationError`)."""
+
+    def __init__(self, time: float, error: FMICallException) -> None:
+        super().__init__(time, error)
+        self.time, self.error = time, error
+
+
 def check_run_length(duration: float, step: float, arguments: str) -> int:
     """The number of steps of a run of ``duration`` at ``step``; one-line ValueError beyond the limit.
 
@@ -313,52 +321,55 @@ class FmuSession:
         self.initialize(start_values)
         out = np.empty((count + 1, len(self._vr_outputs)))
         out[0] = self.outputs()
-        set_inputs, do_step, get_outputs = self._step_calls(refs)
-        for k in range(count):
-            set_inputs(u[k])
-            try:
-                do_step(time[k], steps[k])
-            except FMICallException as exc:
-                raise FmuSimulationError(f"step at t = {time[k]:.9g} s refused ({exc})", list(self.messages)) from None
-            out[k + 1] = get_outputs()
+        try:
+            (self._run_fmi2 if self.fmi_version == 2 else self._run_fmi3)(refs, u, time, steps, out)
+        except _StepRefused as exc:
+            raise FmuSimulationError(f"step at t = {exc.time:.9g} s refused ({exc.error})", list(self.messages)) from None
         self._fmu.terminate()
         return FmuResult(time, dict(zip(self.output_names, out.T)), list(self.messages))
 
-    def _step_calls(self, refs: list[int]) -> tuple[Any, Any, Any]:
-        """``set_inputs(u)``, ``do_step(t, dt)``, ``get_outputs()`` of :meth:`simulate`'s loop.
+    def _run_fmi2(self, refs: list[int], u: np.ndarray, time: np.ndarray, steps: np.ndarray, out: np.ndarray) -> None:
+        """:meth:`simulate`'s loop for FMI 2.0: ``u[k]`` held over step ``k``, outputs into ``out[k + 1]``.
 
-        For FMI 2.0 they call the binary's functions on buffers made once, and check the
-        status as fmpy does (an error raises ``FMICallException``): the same calls with the
-        same values as fmpy's ``setReal``, ``doStep``, ``getReal``, which build their
-        arrays anew at every call and took a quarter of a pythonfmu step (14.2 against
-        10.4 us, measured).
+        It calls the binary's functions on buffers made once, with the step's numbers as
+        Python floats, and checks every status as fmpy does (an error raises
+        ``FMICallException``; a refused step :class:`_StepRefused`). An input row equal to
+        the one before is not set again (FMI holds an input until it is set): the FMU sees
+        the same values at every step as with a set each step. fmpy's own ``setReal``,
+        ``doStep`` and ``getReal`` build their arrays anew at every call and took a
+        quarter of a pythonfmu step (14.2 against 10.4 us, measured).
         """
-        if self.fmi_version != 2:
-            return (lambda u: self._set_real(refs, u.tolist()), self._fmu.doStep,
-                    lambda: self._get_real(self._vr_outputs))
         dll, component = self._fmu.dll, self._fmu.component
         c_set, c_step, c_get = dll.fmi2SetReal, dll.fmi2DoStep, dll.fmi2GetReal
-        in_refs, in_values = (fmi2ValueReference * len(refs))(*refs), (fmi2Real * len(refs))()
-        out_refs = (fmi2ValueReference * len(self._vr_outputs))(*self._vr_outputs)
-        out_values = (fmi2Real * len(self._vr_outputs))()
         n_in, n_out = len(refs), len(self._vr_outputs)
-
-        def check(name: str, status: int) -> None:
+        in_refs, in_values = (fmi2ValueReference * n_in)(*refs), (fmi2Real * n_in)()
+        out_refs, out_values = (fmi2ValueReference * n_out)(*self._vr_outputs), (fmi2Real * n_out)()
+        received = np.frombuffer(out_values)  # a view of what fmi2GetReal writes
+        rows, times, sizes = u.tolist(), time.tolist(), steps.tolist()
+        changed = [True, *np.any(u[1:] != u[:-1], axis=1).tolist()]  # NaN != NaN: set again
+        for k in range(len(rows)):
+            if changed[k]:
+                in_values[:] = rows[k]
+                status = c_set(component, in_refs, n_in, in_values)
+                if status > fmi2Warning:
+                    raise FMICallException(function="fmi2SetReal", status=status)
+            status = c_step(component, times[k], sizes[k], fmi2True)
             if status > fmi2Warning:
-                raise FMICallException(function=name, status=status)
+                raise _StepRefused(times[k], FMICallException(function="fmi2DoStep", status=status))
+            status = c_get(component, out_refs, n_out, out_values)
+            if status > fmi2Warning:
+                raise FMICallException(function="fmi2GetReal", status=status)
+            out[k + 1] = received
 
-        def set_inputs(u: np.ndarray) -> None:
-            in_values[:] = u.tolist()
-            check("fmi2SetReal", c_set(component, in_refs, n_in, in_values))
-
-        def do_step(t: float, dt: float) -> None:
-            check("fmi2DoStep", c_step(component, fmi2Real(t), fmi2Real(dt), fmi2True))
-
-        def get_outputs() -> list[float]:
-            check("fmi2GetReal", c_get(component, out_refs, n_out, out_values))
-            return out_values[:]
-
-        return set_inputs, do_step, get_outputs
+    def _run_fmi3(self, refs: list[int], u: np.ndarray, time: np.ndarray, steps: np.ndarray, out: np.ndarray) -> None:
+        """:meth:`_run_fmi2` through fmpy's FMI 3.0 calls."""
+        for k in range(u.shape[0]):
+            self._set_real(refs, u[k].tolist())
+            try:
+                self._fmu.doStep(time[k], steps[k])
+            except FMICallException as exc:
+                raise _StepRefused(float(time[k]), exc) from None
+            out[k + 1] = self._get_real(self._vr_outputs)
 
     def close(self) -> None:
         """Free the instance and remove the extracted files."""

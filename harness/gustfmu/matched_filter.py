@@ -90,13 +90,18 @@ def sigma_impulse(system: StateSpace, step: float | None = None, tail: float = 1
     horizon = np.log(1.0 / tail) / (2.0 * rate)
     n = int(np.ceil(horizon / step))
     Phi = linalg.expm(system.A * step)
-    v = system.B[:, 0].copy()
+    v, w = system.B[:, 0].copy(), np.empty(system.n_states)
     c = system.C[0]
-    total = 0.0
-    for k in range(n + 1):
-        h = c @ v
-        total += (0.5 if k in (0, n) else 1.0) * h * h
-        v = Phi @ v
+    h = float(c @ v)
+    total = 0.5 * h * h
+    for _ in range(n - 1):
+        np.dot(Phi, v, out=w)
+        v, w = w, v
+        h = float(c @ v)
+        total += h * h
+    np.dot(Phi, v, out=w)
+    h = float(c @ w)
+    total += 0.5 * h * h
     return float(np.sqrt(total * step))
 
 
@@ -229,7 +234,7 @@ def design_matched_filter(
     xi = np.empty((n0 + 1, Hy.n_states))
     xi[n0] = Hy.B[:, 0]
     for j in range(n0 - 1, -1, -1):
-        xi[j] = Phi_y @ xi[j + 1]
+        np.dot(Phi_y, xi[j + 1], out=xi[j])
     x = np.zeros(N + 1)
     x[: n0 + 1] = xi @ Hy.C[0] / K
 
@@ -252,8 +257,11 @@ def design_matched_filter(
     Phi_z = E[: nG + 1, : nG + 1]
     W = E[: nG + 1, nG + 1 :] @ Phi_y
     z = np.zeros((N + 1, nG + 1))
+    forced = np.empty(nG + 1)
     for j in range(N):
-        z[j + 1] = Phi_z @ z[j] + (W @ xi[j + 1] if j < n0 else 0.0)
+        np.dot(Phi_z, z[j], out=z[j + 1])
+        if j < n0:
+            z[j + 1] += np.dot(W, xi[j + 1], out=forced)
     w_g = z[:, :nG] @ prefilter.C[0]
     w_g_held = np.diff(z[:, nG]) / step
     # energy of w_g: the grid (trapezoid) plus the exact decay after its end
