@@ -73,6 +73,10 @@ def truncated_energy(system: StateSpace, tau0: float) -> float:
     return float((system.C @ (P - E @ P @ E.T) @ system.C.T)[0, 0])
 
 
+#: Samples of the impulse response computed from one block of states (:func:`sigma_impulse`).
+_IMPULSE_BLOCK = 512
+
+
 def _slowest_decay(system: StateSpace) -> float:
     return float(-np.max(system.eigenvalues.real))
 
@@ -82,7 +86,9 @@ def sigma_impulse(system: StateSpace, step: float | None = None, tail: float = 1
 
     The grid runs until the slowest mode's energy has decayed to ``tail``. As
     ``h_y`` starts from zero with zero slope (relative degree >= 2), the rule's error
-    falls off with a high power of the step.
+    falls off with a high power of the step. The samples ``h_k = C e^{A k step} B`` are
+    computed in blocks of :data:`_IMPULSE_BLOCK`, ``h_{jm+i} = (C Phi^{jm}) (Phi^i B)``:
+    a thousand matrix products instead of one per sample (370,000 for the paper's section).
     """
     rate = _slowest_decay(system)
     fast = float(np.max(np.abs(system.eigenvalues)))
@@ -90,18 +96,19 @@ def sigma_impulse(system: StateSpace, step: float | None = None, tail: float = 1
     horizon = np.log(1.0 / tail) / (2.0 * rate)
     n = int(np.ceil(horizon / step))
     Phi = linalg.expm(system.A * step)
-    v, w = system.B[:, 0].copy(), np.empty(system.n_states)
-    c = system.C[0]
-    h = float(c @ v)
-    total = 0.5 * h * h
-    for _ in range(n - 1):
-        np.dot(Phi, v, out=w)
-        v, w = w, v
-        h = float(c @ v)
-        total += h * h
-    np.dot(Phi, v, out=w)
-    h = float(c @ w)
-    total += 0.5 * h * h
+    m = min(n + 1, _IMPULSE_BLOCK)
+    columns = np.empty((system.n_states, m))  # Phi^i B, i < m
+    columns[:, 0] = system.B[:, 0]
+    for i in range(1, m):
+        columns[:, i] = Phi @ columns[:, i - 1]
+    Phi_m = np.linalg.matrix_power(Phi, m)
+    row = system.C[0].copy()  # C Phi^{jm}
+    samples = []
+    for _ in range(-(-(n + 1) // m)):
+        samples.append(row @ columns)
+        row = row @ Phi_m
+    h = np.concatenate(samples)[: n + 1]
+    total = float(np.sum(h * h)) - 0.5 * (h[0] ** 2 + h[n] ** 2)
     return float(np.sqrt(total * step))
 
 
