@@ -10,6 +10,7 @@ discarded a step) raises :class:`FmuSimulationError` with the FMU's messages.
 
 from __future__ import annotations
 
+import ctypes
 import math
 import shutil
 import tempfile
@@ -25,6 +26,7 @@ from fmpy import calloc, extract, free, read_model_description, simulate_fmu
 from fmpy.fmi1 import FMICallException
 from fmpy.fmi2 import (
     FMU2Slave,
+    fmi2Boolean,
     fmi2CallbackAllocateMemoryTYPE,
     fmi2CallbackFreeMemoryTYPE,
     fmi2CallbackFunctions,
@@ -331,21 +333,28 @@ class FmuSession:
     def _run_fmi2(self, refs: list[int], u: np.ndarray, time: np.ndarray, steps: np.ndarray, out: np.ndarray) -> None:
         """:meth:`simulate`'s loop for FMI 2.0: ``u[k]`` held over step ``k``, outputs into ``out[k + 1]``.
 
-        It calls the binary's functions on buffers made once, with the step's numbers as
-        Python floats, and checks every status as fmpy does (an error raises
-        ``FMICallException``; a refused step :class:`_StepRefused`). An input row equal to
-        the one before is not set again (FMI holds an input until it is set): the FMU sees
-        the same values at every step as with a set each step. fmpy's own ``setReal``,
-        ``doStep`` and ``getReal`` build their arrays anew at every call and took a
-        quarter of a pythonfmu step (14.2 against 10.4 us, measured).
+        It calls the binary's functions with ctypes objects made once (and the step's
+        time as a ``c_double``), without the argument conversions of fmpy's prototypes,
+        and checks every status as fmpy does (an error raises ``FMICallException``; a
+        refused step :class:`_StepRefused`). An input row equal to the one before is not
+        set again (FMI holds an input until it is set): the FMU sees the same values at
+        every step as with a set each step. Measured per step against fmpy's own
+        ``setReal``/``doStep``/``getReal``, which build their arrays at every call: 14.2
+        against 8.5 us (pythonfmu), 2.8 against 1.6 us against the prototypes (native).
         """
-        dll, component = self._fmu.dll, self._fmu.component
-        c_set, c_step, c_get = dll.fmi2SetReal, dll.fmi2DoStep, dll.fmi2GetReal
-        n_in, n_out = len(refs), len(self._vr_outputs)
-        in_refs, in_values = (fmi2ValueReference * n_in)(*refs), (fmi2Real * n_in)()
-        out_refs, out_values = (fmi2ValueReference * n_out)(*self._vr_outputs), (fmi2Real * n_out)()
+        library = ctypes.CDLL(self._fmu.dll._name, handle=self._fmu.dll._handle)  # the loaded library, bare functions
+        c_set, c_step, c_get = library.fmi2SetReal, library.fmi2DoStep, library.fmi2GetReal
+        for function in (c_set, c_step, c_get):
+            function.restype = ctypes.c_int  # fmi2Status
+        component = ctypes.c_void_p(self._fmu.component)
+        n_in, n_out = ctypes.c_size_t(len(refs)), ctypes.c_size_t(len(self._vr_outputs))
+        in_refs, in_values = (fmi2ValueReference * len(refs))(*refs), (fmi2Real * len(refs))()
+        out_refs = (fmi2ValueReference * len(self._vr_outputs))(*self._vr_outputs)
+        out_values = (fmi2Real * len(self._vr_outputs))()
         received = np.frombuffer(out_values)  # a view of what fmi2GetReal writes
+        no_rollback = fmi2Boolean(fmi2True)
         rows, times, sizes = u.tolist(), time.tolist(), steps.tolist()
+        fixed = fmi2Real(sizes[0]) if len(set(sizes)) == 1 else None  # the usual constant step, made once
         changed = [True, *np.any(u[1:] != u[:-1], axis=1).tolist()]  # NaN != NaN: set again
         for k in range(len(rows)):
             if changed[k]:
@@ -353,7 +362,7 @@ class FmuSession:
                 status = c_set(component, in_refs, n_in, in_values)
                 if status > fmi2Warning:
                     raise FMICallException(function="fmi2SetReal", status=status)
-            status = c_step(component, times[k], sizes[k], fmi2True)
+            status = c_step(component, fmi2Real(times[k]), fmi2Real(sizes[k]) if fixed is None else fixed, no_rollback)
             if status > fmi2Warning:
                 raise _StepRefused(times[k], FMICallException(function="fmi2DoStep", status=status))
             status = c_get(component, out_refs, n_out, out_values)
