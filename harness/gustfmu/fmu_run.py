@@ -49,14 +49,6 @@ __all__ = [
 MAX_COMMUNICATION_STEPS = 2_000_000
 
 
-class _StepRefused(Exception):
-    """A communication step the FMU refused: its time and fmpy's error (for :class:`FmuSimulationError`)."""
-
-    def __init__(self, time: float, error: FMICallException) -> None:
-        super().__init__(time, error)
-        self.time, self.error = time, error
-
-
 def check_run_length(duration: float, step: float, arguments: str) -> int:
     """The number of steps of a run of ``duration`` at ``step``; one-line ValueError beyond the limit.
 
@@ -280,7 +272,11 @@ class FmuSession:
         try:
             self._fmu.doStep(time, dt)
         except FMICallException as exc:
-            raise FmuSimulationError(f"step at t = {time:.9g} s refused ({exc})", list(self.messages)) from None
+            raise self._refused(time, exc) from None
+
+    def _refused(self, time: float, error: FMICallException) -> FmuSimulationError:
+        """The error for a communication step from ``time`` that the FMU refused, with its messages."""
+        return FmuSimulationError(f"step at t = {time:.9g} s refused ({error})", list(self.messages))
 
     def simulate(
         self, inputs: Mapping[str, np.ndarray], dt: float | np.ndarray, start_values: dict[str, Any] | None = None
@@ -323,10 +319,7 @@ class FmuSession:
         self.initialize(start_values)
         out = np.empty((count + 1, len(self._vr_outputs)))
         out[0] = self.outputs()
-        try:
-            (self._run_fmi2 if self.fmi_version == 2 else self._run_fmi3)(refs, u, time, steps, out)
-        except _StepRefused as exc:
-            raise FmuSimulationError(f"step at t = {exc.time:.9g} s refused ({exc.error})", list(self.messages)) from None
+        (self._run_fmi2 if self.fmi_version == 2 else self._run_fmi3)(refs, u, time, steps, out)
         self._fmu.terminate()
         return FmuResult(time, dict(zip(self.output_names, out.T)), list(self.messages))
 
@@ -336,7 +329,7 @@ class FmuSession:
         It calls the binary's functions with ctypes objects made once (and the step's
         time as a ``c_double``), without the argument conversions of fmpy's prototypes,
         and checks every status as fmpy does (an error raises ``FMICallException``; a
-        refused step :class:`_StepRefused`). An input row equal to the one before is not
+        refused step :class:`FmuSimulationError`). An input row equal to the one before is not
         set again (FMI holds an input until it is set): the FMU sees the same values at
         every step as with a set each step. Measured per step against fmpy's own
         ``setReal``/``doStep``/``getReal``, which build their arrays at every call: 14.2
@@ -364,7 +357,7 @@ class FmuSession:
                     raise FMICallException(function="fmi2SetReal", status=status)
             status = c_step(component, fmi2Real(times[k]), fmi2Real(sizes[k]) if fixed is None else fixed, no_rollback)
             if status > fmi2Warning:
-                raise _StepRefused(times[k], FMICallException(function="fmi2DoStep", status=status))
+                raise self._refused(times[k], FMICallException(function="fmi2DoStep", status=status))
             status = c_get(component, out_refs, n_out, out_values)
             if status > fmi2Warning:
                 raise FMICallException(function="fmi2GetReal", status=status)
@@ -377,7 +370,7 @@ class FmuSession:
             try:
                 self._fmu.doStep(time[k], steps[k])
             except FMICallException as exc:
-                raise _StepRefused(float(time[k]), exc) from None
+                raise self._refused(float(time[k]), exc) from None
             out[k + 1] = self._get_real(self._vr_outputs)
 
     def close(self) -> None:
