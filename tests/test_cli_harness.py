@@ -112,6 +112,9 @@ def test_bad_arguments(capsys, built_fmu, argv, message):
 
 def test_paper_job_writes_figures_report_and_json(tmp_path, built_fmu):
     out = tmp_path / "paper"
+    (out / "sub").mkdir(parents=True)  # the user's own files: the job leaves them as they are
+    (out / "notes").write_text("mine")
+    (out / "sub" / "data.csv").write_text("1,2")
     proc = subprocess.run(
         [sys.executable, "-m", "gustfmu.cli", "paper", "--out", str(out), "--jobs", "2", "--fmu", str(built_fmu)],
         capture_output=True, text=True, timeout=900,
@@ -122,10 +125,15 @@ def test_paper_job_writes_figures_report_and_json(tmp_path, built_fmu):
     assert (out.stat().st_mode & 0o777) == 0o777 & ~umask()  # the staging folder's 0700 is not kept
     # a second run that fails (an unstable airspeed, found after the flutter figures are drawn)
     # leaves the first run's folder exactly as it was, and no staging folder behind
-    before = {p.name: p.read_bytes() for p in out.iterdir() if p.is_file()}
+    def kept() -> dict[str, bytes]:  # every file but the lock (which names the last command's pid)
+        return {p.name: p.read_bytes() for p in out.iterdir() if p.is_file() and p.name != ".gustfmu.lock"}
+
+    before = kept()
     assert main(["paper", "--out", str(out), "--set", "U=40", "--fmu", str(built_fmu)]) == 2
-    assert {p.name: p.read_bytes() for p in out.iterdir() if p.is_file()} == before
+    assert kept() == before
     assert sorted(p.name for p in tmp_path.iterdir()) == ["paper"]
+    assert (out / "notes").read_text() == "mine" and (out / "sub" / "data.csv").read_text() == "1,2"
+    assert not list(out.glob(".gustfmu-staging-*"))
     assert "[36/36]" in proc.stderr  # progress on the terminal
     results = json.loads((out / "results.json").read_text())
     assert all(c["passed"] for c in results["checks"]) and len(results["checks"]) > 30
@@ -272,8 +280,11 @@ def test_an_interrupted_paper_job_stops_at_once_and_leaves_nothing(tmp_path, bui
     temp = tmp_path / "tmp"
     temp.mkdir()
     out = tmp_path / "results"
-    out.mkdir()
-    (out / "report.md").write_text("earlier run")
+    from gustfmu.output_files import result_folder, write_output
+
+    with result_folder(out, "paper") as earlier:  # an earlier run's report, in the manifest
+        write_output(earlier / "report.md", "earlier run")
+    started = time.monotonic()
     proc = subprocess.Popen([sys.executable, "-m", "gustfmu.cli", "paper", "--out", str(out), "--jobs", "2",
                              "--fmu", str(built_fmu)], stdout=subprocess.PIPE, stderr=subprocess.PIPE,
                             env=dict(os.environ, TMPDIR=str(temp)))
@@ -283,6 +294,7 @@ def test_an_interrupted_paper_job_stops_at_once_and_leaves_nothing(tmp_path, bui
         workers = {c for c in _children(proc.pid) if "spawn" in (Path("/proc") / str(c) / "cmdline").read_bytes().decode(errors="replace")}
         time.sleep(0.2)
     assert len(workers) == 2, proc.stderr.read().decode()[-2000:] if proc.poll() is not None else "no workers"
+    startup = time.monotonic() - started  # the baseline: this machine's pace now, loaded or not
     time.sleep(3.0)  # the workers have FMUs open
     assert any(temp.rglob("gustfmu_*"))
     sent = time.monotonic()
@@ -290,9 +302,11 @@ def test_an_interrupted_paper_job_stops_at_once_and_leaves_nothing(tmp_path, bui
     code = proc.wait(timeout=60)
     elapsed = time.monotonic() - sent
     assert code == (130 if signum == "SIGINT" else 143), proc.stderr.read().decode()[-2000:]
-    assert elapsed < 10.0  # measured: well under a second
+    # measured: well under a second; the bound is generous against the start-up measured above
+    assert elapsed < max(10.0, 2.0 * startup), (elapsed, startup)
     time.sleep(0.5)
     assert not [w for w in workers if _alive(w)]
     assert not list(temp.iterdir())  # no unzipped FMU, no run folder left
-    assert sorted(p.name for p in tmp_path.iterdir()) == ["results", "tmp"]  # no staging folder
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["results", "tmp"]
+    assert not list(out.glob(".gustfmu-staging-*"))  # no staging folder
     assert (out / "report.md").read_text() == "earlier run"

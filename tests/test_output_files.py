@@ -3,6 +3,7 @@ impossible paths, another filesystem's temp folder; and the command line's answe
 
 from __future__ import annotations
 
+import json
 import os
 import stat
 import subprocess
@@ -121,3 +122,218 @@ def test_a_closed_pipe_is_not_a_traceback():
     proc.stdout.close()  # what `| head -c1` does
     err = proc.stderr.read().decode()
     assert proc.wait(timeout=300) == 141 and "Traceback" not in err and "BrokenPipe" not in err, err
+
+
+# ---------------------------------------------------------------- folders of results (issue 24, item 1)
+from gustfmu.output_files import MANIFEST, claimed_folder, result_folder  # noqa: E402
+
+
+def _user_files(folder: Path) -> dict[str, bytes]:
+    """What the user had in ``folder``: every file but gustfmu's own, by relative path."""
+    folder.mkdir(exist_ok=True)
+    (folder / "sub").mkdir(exist_ok=True)
+    (folder / "notes").write_text("mine")
+    (folder / "sub" / "data.csv").write_text("1,2\n")
+    return {"notes": b"mine", "sub/data.csv": b"1,2\n"}
+
+
+def _tree(folder: Path) -> dict[str, bytes]:
+    return {str(p.relative_to(folder)): p.read_bytes() for p in folder.rglob("*") if p.is_file()}
+
+
+def _write(staging: Path, files: dict[str, str]) -> None:
+    for name, text in files.items():
+        (staging / name).parent.mkdir(parents=True, exist_ok=True)
+        write_output(staging / name, text)
+
+
+def test_a_result_folder_replaces_only_its_own_files(tmp_path):
+    folder = tmp_path / "d"
+    mine = _user_files(folder)
+    with result_folder(folder, "job") as staging:
+        _write(staging, {"report.md": "1", "figs/a.png": "a1", "figs/b.png": "b1"})
+    (folder / "report.md").chmod(0o640)
+    with result_folder(folder, "job") as staging:  # the second set has no figs/b.png
+        _write(staging, {"report.md": "2", "figs/a.png": "a2"})
+    tree = _tree(folder)
+    assert {k: tree[k] for k in mine} == mine
+    assert tree["report.md"] == b"2" and tree["figs/a.png"] == b"a2" and "figs/b.png" not in tree
+    assert stat.S_IMODE((folder / "report.md").stat().st_mode) == 0o640  # the earlier file's mode
+    assert set(tree) == {*mine, "report.md", "figs/a.png", MANIFEST, ".gustfmu.lock"}
+    manifest = json.loads((folder / MANIFEST).read_text())
+    assert manifest["files"] == {"figs/a.png": "job", "report.md": "job"}
+    with result_folder(folder, "job") as staging:  # a set without figs/: its emptied folder goes too
+        _write(staging, {"report.md": "3"})
+    assert not (folder / "figs").exists() and (folder / "sub").is_dir()
+
+
+def test_a_run_that_fails_leaves_the_earlier_results_whole(tmp_path):
+    folder = tmp_path / "d"
+    mine = _user_files(folder)
+    with result_folder(folder, "job") as staging:
+        _write(staging, {"report.md": "1", "results.json": "{}"})
+    before = _tree(folder)
+    with pytest.raises(RuntimeError, match="part-way"):
+        with result_folder(folder, "job") as staging:
+            _write(staging, {"report.md": "2"})
+            raise RuntimeError("failed part-way")
+    assert _tree(folder) == before and {k: before[k] for k in mine} == mine
+    assert sorted(p.name for p in folder.iterdir() if p.name.startswith(".")) == [MANIFEST, ".gustfmu.lock"]
+
+
+def test_the_user_file_under_a_result_name_is_refused_before_the_work(tmp_path):
+    folder = tmp_path / "d"
+    folder.mkdir()
+    (folder / "report.md").write_text("the user's report")
+    ran = []
+    with pytest.raises(OutputError, match=r"report.md: exists and was not written by gustfmu"):
+        with result_folder(folder, "job", expected=("report.md",)):
+            ran.append(1)
+    assert not ran and (folder / "report.md").read_text() == "the user's report"
+    # a name found only at the end: nothing is replaced, the user's file kept
+    with pytest.raises(OutputError, match=r"report.md: exists and was not written by gustfmu"):
+        with result_folder(folder, "job") as staging:
+            _write(staging, {"a.txt": "1", "report.md": "2"})
+    assert (folder / "report.md").read_text() == "the user's report" and not (folder / "a.txt").exists()
+
+
+@pytest.mark.parametrize("marker", [".git", ".hg", ".svn"])
+def test_the_top_of_a_checkout_is_refused(tmp_path, marker):
+    (tmp_path / marker).mkdir()
+    (tmp_path / "README.md").write_text("x")
+    with pytest.raises(OutputError, match=rf"is the top of a checkout \({marker}\)"):
+        with result_folder(tmp_path, "job"):
+            pass
+    assert sorted(p.name for p in tmp_path.iterdir()) == sorted([marker, "README.md"])
+
+
+def test_a_second_command_in_the_same_folder_is_refused(tmp_path):
+    with claimed_folder(tmp_path, "sweep", ["results.csv"]):
+        with pytest.raises(OutputError, match=r"gustfmu sweep \(pid \d+\) is writing there"):
+            with result_folder(tmp_path, "loads"):
+                pass
+    with result_folder(tmp_path, "loads") as staging:  # free again
+        _write(staging, {"loads.json": "{}"})
+    assert json.loads((tmp_path / MANIFEST).read_text())["files"] == {"loads.json": "loads", "results.csv": "sweep"}
+
+
+def test_a_failed_rename_puts_every_earlier_file_back(tmp_path, monkeypatch):
+    import gustfmu.output_files as of
+
+    with result_folder(tmp_path, "job") as staging:
+        _write(staging, {"a.txt": "a1", "b.txt": "b1", "c.txt": "c1"})
+    before = _tree(tmp_path)
+    real, calls = os.rename, []
+
+    def rename(src, dst):
+        calls.append(dst)
+        if len(calls) == 4:  # a.txt retired and replaced, b.txt retired, then the new b.txt fails
+            raise OSError(28, "No space left on device")
+        real(src, dst)
+
+    monkeypatch.setattr(of.os, "rename", rename)
+    with pytest.raises(OutputError, match="could not be put in place .No space left on device.; the earlier ones"):
+        with result_folder(tmp_path, "job") as staging:
+            _write(staging, {"a.txt": "a2", "b.txt": "b2"})
+    assert _tree(tmp_path) == before
+
+
+def test_a_mount_point_is_a_result_folder_like_any_other(tmp_path):
+    if os.geteuid() != 0:
+        pytest.skip("mounting a tmpfs needs root")
+    folder = tmp_path / "mnt"
+    folder.mkdir()
+    if subprocess.run(["mount", "-t", "tmpfs", "-o", "size=4m", "tmpfs", str(folder)]).returncode:
+        pytest.skip("this machine does not let us mount a tmpfs")
+    try:
+        mine = _user_files(folder)
+        for text in ("1", "2"):
+            with result_folder(folder, "job") as staging:
+                _write(staging, {"report.md": text})
+        tree = _tree(folder)
+        assert tree["report.md"] == b"2" and {k: tree[k] for k in mine} == mine
+        assert not [p for p in folder.iterdir() if p.name.startswith(".gustfmu-staging")]
+    finally:
+        subprocess.run(["umount", str(folder)], check=True)
+
+
+@pytest.mark.parametrize("argv", [
+    ["paper", "--out", "{d}"],
+    ["loads", "--out", "{d}"],
+    ["gla", "--controller", "{ctrl}", "--out", "{d}"],
+    ["worst-case", "--fmu", "{fmu}", "--input", "w_G", "--output", "h", "--out", "{d}"],
+    ["cross-check", "-o", "{d}"],
+])
+def test_every_folder_command_refuses_a_checkout_before_any_work(tmp_path, capsys, argv):
+    """The pattern over every command that writes a folder; a new one joins by adding a row."""
+    d = tmp_path / "repo"
+    (d / ".git").mkdir(parents=True)
+    (d / "README.md").write_text("x")
+    ctrl = tmp_path / "ctrl.json"
+    ctrl.write_text(json.dumps({"inputs": ["h"], "outputs": ["beta_c"], "A": [], "B": [], "C": [], "D": [[0.0]]}))
+    fake_fmu = tmp_path / "x.fmu"
+    fake_fmu.write_bytes(b"not run")
+    argv = [a.format(d=d, ctrl=ctrl, fmu=fake_fmu) for a in argv]
+    assert main(argv) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "is the top of a checkout (.git)" in err, err
+    assert sorted(p.name for p in d.iterdir()) == [".git", "README.md"]
+
+
+def test_the_paper_command_keeps_the_user_files_and_old_results_on_failure(tmp_path, monkeypatch):
+    import gustfmu.paper
+
+    out = tmp_path / "d"
+    mine = _user_files(out)
+
+    def fake_run(staging, final, *args):
+        write_output(staging / "report.md", "report")
+        write_output(staging / "results.json", '{"checks": []}')
+        return {"checks": []}
+
+    monkeypatch.setattr(gustfmu.paper, "_run_paper_in", fake_run)
+    assert main(["paper", "--out", str(out)]) == 0
+    before = _tree(out)
+    assert {k: before[k] for k in mine} == mine and before["report.md"] == b"report"
+
+    def failing_run(staging, final, *args):
+        write_output(staging / "report.md", "half")
+        raise KeyboardInterrupt
+
+    monkeypatch.setattr(gustfmu.paper, "_run_paper_in", failing_run)
+    with pytest.raises(KeyboardInterrupt):
+        gustfmu.paper.run_paper(out)
+    assert _tree(out) == before
+
+
+def test_a_second_sweep_into_a_folder_in_use_is_refused(tmp_path, capsys):
+    cases = tmp_path / "cases.csv"
+    cases.write_text("omega_beta\n60\n")
+    out = tmp_path / "out"
+    with claimed_folder(out, "sweep", ["results.csv"]):  # the first sweep, still running
+        assert main(["sweep", str(cases), "--out", str(out), "--fmu", "native"]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "gustfmu sweep (pid" in err and "is writing there" in err, err
+
+
+def test_an_interrupt_during_the_renames_waits_for_them(tmp_path, monkeypatch):
+    """SIGINT in the middle of putting the files in place: the new set is whole, then the interrupt."""
+    import signal
+
+    import gustfmu.output_files as of
+
+    real, calls = os.rename, []
+
+    def rename(src, dst):
+        calls.append(dst)
+        if len(calls) == 2:
+            signal.raise_signal(signal.SIGINT)
+        real(src, dst)
+
+    monkeypatch.setattr(of.os, "rename", rename)
+    with pytest.raises(KeyboardInterrupt):
+        with result_folder(tmp_path, "job") as staging:
+            _write(staging, {"a.txt": "a", "b.txt": "b", "c.txt": "c"})
+    tree = _tree(tmp_path)
+    assert (tree["a.txt"], tree["b.txt"], tree["c.txt"]) == (b"a", b"b", b"c")
+    assert json.loads(tree[MANIFEST])["files"] == {"a.txt": "job", "b.txt": "job", "c.txt": "job"}

@@ -16,7 +16,8 @@ import threading
 import warnings
 from pathlib import Path
 from collections.abc import Sequence
-from typing import Any, NoReturn
+from contextlib import nullcontext
+from typing import Any, ContextManager, NoReturn
 
 import numpy as np
 from scipy import optimize
@@ -413,6 +414,15 @@ def _cmd_export_native(args: argparse.Namespace) -> int:
     return 0
 
 
+def _result_folder(out: str | None, command: str, expected: Sequence[str] = ()) -> ContextManager[Path | None]:
+    """``--out``'s result folder (:func:`gustfmu.output_files.result_folder`), claimed before the work; None without it."""
+    if not out:
+        return nullcontext(None)
+    from .output_files import result_folder
+
+    return result_folder(out, command, expected)
+
+
 def _cmd_loads(args: argparse.Namespace) -> int:
     from .fmu_run import FmuSession
     from .loads import LOAD_OUTPUTS, run_loads
@@ -429,14 +439,16 @@ def _cmd_loads(args: argparse.Namespace) -> int:
     def say(message: str) -> None:
         print(f"gustfmu loads: {message}", file=sys.stderr, flush=True)
 
-    with FmuSession(_fmu_path(args, point.params, point.options), outputs=LOAD_OUTPUTS) as session:
-        result = run_loads(point, session, np.linspace(low, high, args.H_points), args.step, progress=say)
-    out = result.to_json()
-    if args.out:
-        from .loads_report import write_loads
+    with _result_folder(args.out, "loads", ("loads.json", "loads.md")) as folder:
+        with FmuSession(_fmu_path(args, point.params, point.options), outputs=LOAD_OUTPUTS) as session:
+            result = run_loads(point, session, np.linspace(low, high, args.H_points), args.step, progress=say)
+        if folder is not None:
+            from .loads_report import write_loads
 
-        written = write_loads(result, args.out)
+            written = write_loads(result, folder)
+    if folder is not None:
         say(f"wrote {', '.join(p.name for p in written)} in {args.out}")
+    out = result.to_json()
     if args.json:
         print(json.dumps(out))
     else:
@@ -506,19 +518,16 @@ def _cmd_gla(args: argparse.Namespace) -> int:
     def say(message: str) -> None:
         print(f"gustfmu gla: {message}", file=sys.stderr, flush=True)
 
-    out = Path(args.out) if args.out else None
-    if out is not None:
-        from .output_files import ensure_folder
+    with _result_folder(args.out, "gla", ("gla.json", "gla.md")) as folder:
+        result = run_gla(point, controller, _fmu_path(args, point.params, point.options), folder, args.dt,
+                         args.energy_fraction, args.H_points, not args.no_libcosim,
+                         f"from {Path(args.controller).name}", say)
+        if folder is not None:
+            from .gla_report import write_gla
 
-        ensure_folder(out)
-    result = run_gla(point, controller, _fmu_path(args, point.params, point.options), out, args.dt,
-                     args.energy_fraction, args.H_points, not args.no_libcosim,
-                     f"from {Path(args.controller).name}", say)
-    if out is not None:
-        from .gla_report import write_gla
-
-        written = write_gla(result, out)
-        say(f"wrote {', '.join(p.name for p in written)} in {out}")
+            written = write_gla(result, folder)
+    if folder is not None:
+        say(f"wrote {', '.join(p.name for p in written)} in {args.out}")
     doc = result.to_json()
     if args.json:
         print(json.dumps(doc))
@@ -563,17 +572,18 @@ def _cmd_worst_case(args: argparse.Namespace) -> int:
     def say(message: str) -> None:
         print(f"gustfmu worst-case: {message}", file=sys.stderr, flush=True)
 
-    result = worst_case(fmu, args.input, outputs, settings, args.U, args.dt, args.duration, args.amplitude,
-                        args.energy_fraction, args.search, search_options, say)
-    if args.out:
-        from .output_files import ensure_folder, write_output
+    with _result_folder(args.out, "worst-case", ("worst_case.json",)) as folder:
+        result = worst_case(fmu, args.input, outputs, settings, args.U, args.dt, args.duration, args.amplitude,
+                            args.energy_fraction, args.search, search_options, say)
+        if folder is not None:
+            from .output_files import write_output
 
-        folder = ensure_folder(args.out)
-        for y, o in result.outputs.items():
-            rows = "\n".join(f"{k * result.dt!r},{e!r},{w!r}" for k, (e, w) in enumerate(zip(o.excitation, o.gust)))
-            write_output(folder / f"gust_{y}.csv", f"time,excitation,{args.input}\n{rows}\n")
-        write_output(folder / "worst_case.json", json.dumps(result.to_json(), indent=1))
-        say(f"wrote worst_case.json and gust_<output>.csv in {folder}")
+            for y, o in result.outputs.items():
+                rows = "\n".join(f"{k * result.dt!r},{e!r},{w!r}" for k, (e, w) in enumerate(zip(o.excitation, o.gust)))
+                write_output(folder / f"gust_{y}.csv", f"time,excitation,{args.input}\n{rows}\n")
+            write_output(folder / "worst_case.json", json.dumps(result.to_json(), indent=1))
+    if folder is not None:
+        say(f"wrote worst_case.json and gust_<output>.csv in {args.out}")
     doc = result.to_json()
     if args.json:
         print(json.dumps(doc))
@@ -605,9 +615,10 @@ def _cmd_sweep(args: argparse.Namespace) -> int:
 def _cmd_cross_check(args: argparse.Namespace) -> int:
     from .cross_check import write_cross_check_tree
 
-    entries = write_cross_check_tree(args.out)
+    with _result_folder(args.out, "cross-check") as folder:
+        entries = write_cross_check_tree(folder)
     for entry in entries:
-        print(f"{entry.folder}")
+        print(f"{Path(args.out) / entry.folder.relative_to(folder)}")
     print(f"wrote {len(entries)} cross-check entries under {Path(args.out) / 'fmus'}")
     return 0
 

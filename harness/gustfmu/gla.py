@@ -324,7 +324,7 @@ def run_gla(
             cosim["fmpy_vs_exact"] = _relative_deviation(fmpy_run, exact)
             ssp = write_ssp(folder / "gla.ssp", components, dt, gust.size * dt)
             if out is not None:
-                files = {"controller_fmu": str(controller_fmu), "ssp": str(ssp)}
+                files = {"controller_fmu": controller_fmu.name, "ssp": ssp.name}
             if libcosim:
                 section_names = [n for n in loop.output_names if n != COMMAND]
                 lib = cosimulate_libcosim(ssp, {"w_G": ("section", gust)}, dt,

@@ -9,18 +9,47 @@
 * Every failure (an output under a regular file, a read-only filesystem, no permission)
   is an :class:`OutputError` of one line that names the path; the command line turns it
   into exit status 2.
+
+Folders of results (``paper``, ``loads``, ``gla``, ``worst-case``, ``cross-check``:
+:func:`result_folder`; ``sweep``: :func:`claimed_folder`) follow one rule: the command
+replaces only the files it wrote there before, the new set or the old one, never a mix,
+and nothing else in the folder is touched.
+
+* The folder's manifest, ``.gustfmu-manifest.json``, lists every file a gustfmu command
+  wrote there and which command wrote it. A file that it does not list is the user's: it
+  is never replaced, moved or removed. A command whose result would land on one is
+  refused in one line (before any work where the name is known then, else before any
+  file is replaced).
+* The new result set is written into a staging folder inside the folder itself (so that
+  every rename stays on one filesystem, a mount point included), then renamed into place
+  file by file, each keeping the mode of the file it replaces; the command's earlier
+  files that the new set does not hold are removed. SIGINT and SIGTERM wait while the
+  renames run (milliseconds), and a rename that fails puts every earlier file back. A
+  run that fails or is interrupted before that leaves the folder as it was.
+* One command at a time: the folder is locked (``.gustfmu.lock``, ``flock``) while a
+  command stages or writes in it; a second one is refused in one line.
+* The top of a version-controlled checkout (a folder holding ``.git``, ``.hg`` or
+  ``.svn``), the home folder and the filesystem's root are refused: results go into a
+  folder of their own.
 """
 
 from __future__ import annotations
 
+import errno
+import fcntl
+import json
 import os
+import shutil
+import signal
 import stat
 import tempfile
-from collections.abc import Iterator
+import threading
+from collections.abc import Iterable, Iterator
 from contextlib import contextmanager
 from pathlib import Path
 
-__all__ = ["OutputError", "umask", "output_target", "staged_output", "write_output", "ensure_folder"]
+__all__ = ["OutputError", "umask", "output_target", "staged_output", "write_output", "ensure_folder",
+           "MANIFEST", "result_folder", "claimed_folder"]
 
 
 class OutputError(ValueError):
@@ -126,3 +155,251 @@ def write_output(path: str | Path, data: str | bytes) -> Path:
         else:
             staged.write_bytes(data)
     return Path(path)
+
+
+#: The folder manifest's name: ``{"format": 1, "files": {relative path: command}}``.
+MANIFEST = ".gustfmu-manifest.json"
+_LOCK = ".gustfmu.lock"
+_STAGING = ".gustfmu-staging-"
+_CHECKOUT_MARKERS = (".git", ".hg", ".svn")
+
+
+class _Claim:
+    """A folder claimed by one command: locked, its manifest read, the folders refused that must be.
+
+    Parameters
+    ----------
+    folder : path
+        Created if missing; a symlink to a folder is followed.
+    command : str
+        The command that writes there (``"paper"``, ``"loads"``, ...), recorded in the manifest.
+    expected : iterable of str
+        Relative paths the command will write, known before the work: one held by a file
+        that the manifest does not list is refused now.
+    """
+
+    def __init__(self, folder: str | Path, command: str, expected: Iterable[str]) -> None:
+        self.given = Path(folder)
+        self.command = command
+        real = Path(os.path.realpath(self.given))
+        if real.exists() and not real.is_dir():
+            raise OutputError(f"{folder}: is not a folder")
+        if real == Path(real.anchor) or real == Path(os.path.realpath(Path.home())):
+            raise OutputError(f"{folder}: is {'the filesystem root' if real == Path(real.anchor) else 'the home folder'}; "
+                              f"give the results a folder of their own, e.g. {self.given / (command + '-results')}")
+        for marker in _CHECKOUT_MARKERS:
+            if os.path.lexists(real / marker):
+                raise OutputError(f"{folder}: is the top of a checkout ({marker}); give the results a folder of their "
+                                  f"own, e.g. {self.given / (command + '-results')}")
+        self.folder = ensure_folder(real)
+        self._lock = self._acquire()
+        try:
+            self.files = self._read_manifest()
+            for name in expected:
+                self.refuse_foreign(name)
+        except BaseException:
+            self.release()
+            raise
+
+    def _acquire(self) -> int:
+        path = self.folder / _LOCK
+        try:
+            fd = os.open(path, os.O_RDWR | os.O_CREAT | os.O_NOFOLLOW, 0o666 & ~umask())
+        except OSError as exc:
+            raise OutputError(f"{self.given}: cannot be written ({exc.strerror})") from None
+        try:
+            fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
+        except OSError as exc:
+            holder = os.pread(fd, 200, 0).decode(errors="replace").strip() or "another command"
+            os.close(fd)
+            if exc.errno in (errno.EAGAIN, errno.EACCES):
+                raise OutputError(f"{self.given}: {holder} is writing there; wait for it to finish or give another "
+                                  "folder") from None
+            raise OutputError(f"{self.given}: cannot be locked ({exc.strerror})") from None
+        os.ftruncate(fd, 0)
+        os.pwrite(fd, f"gustfmu {self.command} (pid {os.getpid()})\n".encode(), 0)
+        return fd
+
+    def release(self) -> None:
+        """Unlock the folder (the lock file stays: removing it would race the next command)."""
+        if self._lock >= 0:
+            os.close(self._lock)
+            self._lock = -1
+
+    def _read_manifest(self) -> dict[str, str]:
+        path = self.folder / MANIFEST
+        if not path.is_file():
+            return {}
+        try:
+            files = json.loads(path.read_text())["files"]
+            if isinstance(files, dict) and all(isinstance(k, str) and isinstance(v, str) for k, v in files.items()):
+                return files
+        except (ValueError, KeyError, TypeError, OSError):
+            pass
+        raise OutputError(f"{self.given / MANIFEST}: is not gustfmu's manifest of the folder; remove it or give "
+                          "another folder")
+
+    def refuse_foreign(self, relative: str) -> None:
+        """Refuse if ``relative`` holds anything the manifest does not list (the user's file)."""
+        target = self.folder / relative
+        if relative not in self.files and os.path.lexists(target):
+            raise OutputError(f"{self.given / relative}: exists and was not written by gustfmu there; it is kept: "
+                              "move it away or give another folder")
+        if os.path.lexists(target) and not (target.is_file() and not target.is_symlink()):
+            raise OutputError(f"{self.given / relative}: is not a regular file; it is not replaced")
+
+    def write_manifest(self) -> None:
+        write_output(self.folder / MANIFEST, json.dumps({"format": 1, "files": dict(sorted(self.files.items()))},
+                                                        indent=1) + "\n")
+
+
+@contextmanager
+def _signals_deferred() -> Iterator[None]:
+    """SIGINT and SIGTERM that come while the block runs are noted, then raised again after it.
+
+    Python runs signal handlers in the main thread whichever thread the kernel picks, so
+    swapping the handlers holds a signal back where a thread's signal mask would not.
+    """
+    if threading.current_thread() is not threading.main_thread():
+        yield
+        return
+    caught: list[int] = []
+    kept = {s: signal.signal(s, lambda signum, frame: caught.append(signum)) for s in (signal.SIGINT, signal.SIGTERM)}
+    try:
+        yield
+    finally:
+        for s, handler in kept.items():
+            signal.signal(s, handler)
+        if caught:
+            signal.raise_signal(caught[0])
+
+
+def _files_under(root: Path) -> list[str]:
+    return sorted(str(p.relative_to(root)) for p in root.rglob("*") if p.is_file() or p.is_symlink())
+
+
+def _commit(claim: _Claim, staging: Path) -> None:
+    """Rename the staged files into place and retire the command's earlier ones (module notes)."""
+    new = _files_under(staging)
+    for relative in new:
+        claim.refuse_foreign(relative)
+    old = [r for r, c in claim.files.items() if c == claim.command and r not in new]
+    retired = staging.with_name(staging.name + "-old")
+    done: list[tuple[str, bool]] = []  # (relative, whether an earlier file was retired)
+    with _signals_deferred():
+        try:
+            for relative in new:
+                target = claim.folder / relative
+                had = os.path.lexists(target)
+                if had:
+                    os.chmod(staging / relative, stat.S_IMODE(os.stat(target).st_mode))  # an earlier file's mode kept
+                    (retired / relative).parent.mkdir(parents=True, exist_ok=True)
+                    os.rename(target, retired / relative)
+                done.append((relative, had))
+                target.parent.mkdir(parents=True, exist_ok=True)
+                os.rename(staging / relative, target)
+            for relative in old:
+                if os.path.lexists(claim.folder / relative):
+                    (retired / relative).parent.mkdir(parents=True, exist_ok=True)
+                    os.rename(claim.folder / relative, retired / relative)
+                    done.append((relative, True))
+            claim.files = {**{r: c for r, c in claim.files.items() if r not in old}, **dict.fromkeys(new, claim.command)}
+            claim.write_manifest()
+        except (OSError, OutputError) as exc:
+            for relative, had in reversed(done):  # every earlier file back where it was
+                target = claim.folder / relative
+                if relative in new and os.path.lexists(target):
+                    os.replace(target, staging / relative)
+                if had:
+                    os.replace(retired / relative, target)
+            reason = exc.strerror if isinstance(exc, OSError) and exc.strerror else exc
+            raise OutputError(f"{claim.given}: the results could not be put in place ({reason}); "
+                              "the earlier ones are kept") from None
+    for relative in old:  # folders that held only the retired files
+        parent = (claim.folder / relative).parent
+        while parent != claim.folder and parent.is_dir() and not any(parent.iterdir()):
+            parent.rmdir()
+            parent = parent.parent
+    shutil.rmtree(retired, ignore_errors=True)
+
+
+@contextmanager
+def result_folder(folder: str | Path, command: str, expected: Iterable[str] = (),
+                  carry: Iterable[str] = ()) -> Iterator[Path]:
+    """Yield a staging folder whose files replace ``command``'s earlier results in ``folder`` (module notes).
+
+    Parameters
+    ----------
+    folder : path
+        The results' folder (created; a symlink to a folder is followed).
+    command : str
+        The command writing it.
+    expected : iterable of str
+        Files the command writes, refused at once if the user's file holds the name.
+    carry : iterable of str
+        The command's earlier files (or folders of them) to start from, such as a cache of
+        built FMUs: hard-linked (copied where links cannot be made) into the staging folder.
+
+    Raises
+    ------
+    OutputError
+        A refused folder or name, a folder another command writes, or results that cannot
+        be put in place (the earlier ones kept).
+
+    Examples
+    --------
+    >>> import tempfile
+    >>> with tempfile.TemporaryDirectory() as d:
+    ...     with result_folder(d, "doc") as staging:
+    ...         _ = write_output(staging / "a.txt", "1")
+    ...     sorted(p.name for p in Path(d).iterdir())
+    ['.gustfmu-manifest.json', '.gustfmu.lock', 'a.txt']
+    """
+    claim = _Claim(folder, command, expected)
+    try:
+        for stale in claim.folder.glob(_STAGING + "*"):  # a killed run's, under the lock nobody else stages
+            shutil.rmtree(stale, ignore_errors=True)
+        try:
+            staging = Path(tempfile.mkdtemp(prefix=_STAGING, dir=claim.folder))
+        except OSError as exc:
+            raise OutputError(f"{folder}: cannot write there ({exc.strerror})") from None
+        try:
+            for name in carry:
+                _carry(claim, name, staging)
+            yield staging
+            _commit(claim, staging)
+        finally:
+            shutil.rmtree(staging, ignore_errors=True)
+    finally:
+        claim.release()
+
+
+def _carry(claim: _Claim, name: str, staging: Path) -> None:
+    """Link the command's earlier file(s) at ``name`` into ``staging`` (only those the manifest lists)."""
+    for relative, command in claim.files.items():
+        if command == claim.command and (relative == name or relative.startswith(name.rstrip("/") + "/")):
+            source = claim.folder / relative
+            if source.is_file() and not source.is_symlink():
+                (staging / relative).parent.mkdir(parents=True, exist_ok=True)
+                try:
+                    os.link(source, staging / relative)
+                except OSError:
+                    shutil.copy2(source, staging / relative)
+
+
+@contextmanager
+def claimed_folder(folder: str | Path, command: str, names: Iterable[str]) -> Iterator[Path]:
+    """Yield ``folder`` locked for ``command``, which writes ``names`` there in place, file by file.
+
+    For outputs that grow while the command runs (a sweep's ``results.csv``): each file is
+    written whole and atomically (:func:`write_output`), the user's files are refused as in
+    :func:`result_folder`, and the manifest lists ``names`` as the command's.
+    """
+    names = list(names)
+    claim = _Claim(folder, command, names)
+    try:
+        claim.files.update(dict.fromkeys(names, command))
+        claim.write_manifest()
+        yield claim.folder
+    finally:
+        claim.release()

@@ -13,11 +13,7 @@ the self-checks, which the command line turns into its exit status.
 from __future__ import annotations
 
 import json
-import os
-import shutil
-import stat
 import sys
-import tempfile
 import time
 from collections.abc import Callable
 from pathlib import Path
@@ -33,7 +29,7 @@ from gustfmu_physics.vonkarman import von_karman_psd
 
 from .engine import as_finished, dask_client, submit, worker_session
 from .fmu_build import ensure_fmu
-from .output_files import OutputError, ensure_folder, umask, write_output
+from .output_files import result_folder, write_output
 from .matched_filter import sigma_frequency, sigma_impulse
 from .study import N_GRID, GustStudy, StudyConfig, bracket_around_peak, dof_energies
 
@@ -254,38 +250,15 @@ def run_paper(
 
     Notes
     -----
-    The run works in a staging folder beside ``out`` (the FMU build and the native
-    exports of an earlier run carried over) and replaces ``out`` only when it has
-    finished: an error or an interrupt leaves the earlier results as they were, never a
-    mix of old and new.
+    ``out`` is a result folder (:func:`gustfmu.output_files.result_folder`): the run works
+    in a staging folder inside it, starting from the FMU build and the native exports of
+    an earlier run, and its files replace the earlier run's only when it has finished. An
+    error or an interrupt leaves the earlier results as they were, never a mix of old and
+    new, and files that the job did not write there are never touched.
     """
-    final = Path(os.path.realpath(out))  # a symlink to a folder: its target is replaced, the link stays
-    if final.exists() and not final.is_dir():
-        raise OutputError(f"{out}: is not a folder")
-    ensure_folder(final.parent)
-    staging = Path(tempfile.mkdtemp(prefix=f".{final.name}.staging-", dir=final.parent))
-    # mkdtemp makes 0700: the results keep the old folder's mode, or get the umask's
-    os.chmod(staging, stat.S_IMODE(final.stat().st_mode) if final.exists() else 0o777 & ~umask())
-    try:
-        if (final / "GustSection.fmu").is_file():
-            shutil.copy2(final / "GustSection.fmu", staging / "GustSection.fmu")
-        if (final / "native").is_dir():
-            shutil.copytree(final / "native", staging / "native")
-        document = _run_paper_in(staging, final, conventions, jobs, fmu, params, gust, progress, scheduler)
-        if final.exists():
-            retired = Path(tempfile.mkdtemp(prefix=f".{final.name}.old-", dir=final.parent))
-            os.rename(final, retired / final.name)
-            try:
-                os.rename(staging, final)
-            except OSError:
-                os.rename(retired / final.name, final)  # the earlier results back in place
-                raise
-            shutil.rmtree(retired, ignore_errors=True)
-        else:
-            os.rename(staging, final)
-        return document
-    finally:
-        shutil.rmtree(staging, ignore_errors=True)
+    with result_folder(out, "paper", expected=("report.md", "results.json"),
+                       carry=("GustSection.fmu", "native")) as staging:
+        return _run_paper_in(staging, Path(out), conventions, jobs, fmu, params, gust, progress, scheduler)
 
 
 def _run_paper_in(

@@ -38,7 +38,7 @@ from gustfmu_physics.regulations import H_RANGE
 from .configuration import ALL_PARAMETER_NAMES, apply_settings, parse_number
 from .engine import as_finished, check_engine, dashboard_address, dask_client, submit, worker_session
 from .loads import LOAD_OUTPUTS, LOADS_DEFAULTS, LoadsResult, flight_point, run_loads
-from .output_files import ensure_folder, write_output
+from .output_files import claimed_folder, ensure_folder, write_output
 
 __all__ = [
     "FLIGHT_COLUMNS",
@@ -382,7 +382,7 @@ def run_sweep(
     stream : file, optional
         The progress bar's stream (default stderr).
     """
-    from .sweep_report import write_envelope
+    from .sweep_report import envelope_files, write_envelope
 
     say = say or (lambda line: print(f"gustfmu sweep: {line}", file=sys.stderr, flush=True))
     cases = read_cases(cases_path)
@@ -391,38 +391,40 @@ def run_sweep(
     if not (math.isfinite(step) and step > 0):
         raise ValueError(f"`step` = {step!r} must be finite and > 0")
     check_engine(scheduler, workers)
-    results = SweepResults(out, list(cases[0].inputs))
-    todo = [c for c in cases if c.key not in results.rows]
-    if len(todo) < len(cases):
-        say(f"{len(cases) - len(todo)} of {len(cases)} cases are in {Path(out) / 'results.csv'} already: skipped")
-    progress = SweepProgress(len(cases), len(cases) - len(todo), stream)
-    ran = failed = 0
-    if todo:
-        if str(fmu) == "native":
-            from .native_export import native_binary
+    inputs = list(cases[0].inputs)
+    with claimed_folder(out, "sweep", ["results.csv", "results.parquet", *envelope_files(inputs)]):
+        results = SweepResults(out, inputs)
+        todo = [c for c in cases if c.key not in results.rows]
+        if len(todo) < len(cases):
+            say(f"{len(cases) - len(todo)} of {len(cases)} cases are in {Path(out) / 'results.csv'} already: skipped")
+        progress = SweepProgress(len(cases), len(cases) - len(todo), stream)
+        ran = failed = 0
+        if todo:
+            if str(fmu) == "native":
+                from .native_export import native_binary
 
-            native_binary()  # compiled here once, not by every worker at the same time
-        folder = None if native_folder is None else str(native_folder)
-        try:
-            with dask_client(scheduler, workers) as client:
-                link = dashboard_address(client)
-                say(f"{len(todo)} cases on {len(client.scheduler_info()['workers'])} Dask workers"
-                    + (f"; dashboard {link}" if link else ""))
-                futures = submit(client, run_case, [(c.inputs, str(fmu), H_points, step, folder) for c in todo])
-                for index, future in as_finished(futures):
-                    row = _finished(future)
-                    results.add(todo[index], row)
-                    ran += 1
-                    failed += row["status"] == "error"
-                    progress.update(row["status"] == "error")
-                    results.flush(at_most_every=1.0)
-        finally:
-            if ran:
-                results.flush()
-    done = {c.key for c in cases}
-    files = [results.folder / "results.csv", results.folder / "results.parquet"]
-    files += write_envelope([row for key, row in results.rows.items() if key in done], list(cases[0].inputs), results.folder)
-    return SweepSummary(len(cases), len(cases) - len(todo), ran, failed, files)
+                native_binary()  # compiled here once, not by every worker at the same time
+            folder = None if native_folder is None else str(native_folder)
+            try:
+                with dask_client(scheduler, workers) as client:
+                    link = dashboard_address(client)
+                    say(f"{len(todo)} cases on {len(client.scheduler_info()['workers'])} Dask workers"
+                        + (f"; dashboard {link}" if link else ""))
+                    futures = submit(client, run_case, [(c.inputs, str(fmu), H_points, step, folder) for c in todo])
+                    for index, future in as_finished(futures):
+                        row = _finished(future)
+                        results.add(todo[index], row)
+                        ran += 1
+                        failed += row["status"] == "error"
+                        progress.update(row["status"] == "error")
+                        results.flush(at_most_every=1.0)
+            finally:
+                if ran:
+                    results.flush()
+        done = {c.key for c in cases}
+        files = [results.folder / "results.csv", results.folder / "results.parquet"]
+        files += write_envelope([row for key, row in results.rows.items() if key in done], list(cases[0].inputs), results.folder)
+        return SweepSummary(len(cases), len(cases) - len(todo), ran, failed, files)
 
 
 def _finished(future: Any) -> dict[str, Any]:

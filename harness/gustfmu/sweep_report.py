@@ -23,7 +23,8 @@ from .loads import LOAD_OUTPUTS
 from .loads_report import UNITS
 from .output_files import write_output
 
-__all__ = ["PLANE", "LoadMaximum", "SweepEnvelope", "sweep_envelope", "envelope_markdown", "write_envelope"]
+__all__ = ["PLANE", "LoadMaximum", "SweepEnvelope", "sweep_envelope", "envelope_markdown", "envelope_files",
+           "write_envelope"]
 
 #: The correlated-load plane of the envelope.
 PLANE = ("lift", "M_alpha")
@@ -114,16 +115,20 @@ def envelope_markdown(env: SweepEnvelope, figure_names: list[str]) -> str:
     return "\n".join(lines)
 
 
+def envelope_files(inputs: list[str]) -> list[str]:
+    """The names :func:`write_envelope` may write for a sweep of ``inputs``: ``envelope.md`` and the figures."""
+    return ["envelope.md", *(f"envelope_{name}.png" for name in inputs), f"envelope_{PLANE[0]}_{PLANE[1]}.png"]
+
+
 def write_envelope(rows: list[dict[str, Any]], inputs: list[str], folder: str | Path) -> list[Path]:
     """Write ``envelope.md`` and the figures (each load's maxima against each input, the
     lift-M_alpha plane) into ``folder``; returns the paths."""
     folder = Path(folder)
     env = sweep_envelope(rows, inputs)
+    names = envelope_files(env.inputs)
     paths = []
     if env.ok:
-        for name in env.inputs:
-            paths.append(figures.save(figures.plot_sweep_maxima(env.ok, name, LOAD_OUTPUTS, UNITS),
-                                      folder / f"envelope_{name}.png"))
-        paths.append(figures.save(figures.plot_load_envelope(env.points, env.hull, PLANE, UNITS),
-                                  folder / f"envelope_{PLANE[0]}_{PLANE[1]}.png"))
-    return [write_output(folder / "envelope.md", envelope_markdown(env, [p.name for p in paths])), *paths]
+        for name, file in zip(env.inputs, names[1:]):
+            paths.append(figures.save(figures.plot_sweep_maxima(env.ok, name, LOAD_OUTPUTS, UNITS), folder / file))
+        paths.append(figures.save(figures.plot_load_envelope(env.points, env.hull, PLANE, UNITS), folder / names[-1]))
+    return [write_output(folder / names[0], envelope_markdown(env, [p.name for p in paths])), *paths]
