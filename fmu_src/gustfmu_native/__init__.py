@@ -4,6 +4,8 @@ As in the Reference FMUs, the model's mathematics is apart from the FMI plumbing
 
 * ``lti_core.h`` / ``lti_core.c``: a generic linear system with held inputs, advanced
   exactly (linear algebra, the matrix exponential, the model file). No physics, no FMI.
+* ``live_instances.h`` / ``live_instances.c``: the set of live instances, so that a second
+  ``fmi2FreeInstance``/``fmi3FreeInstance`` of one instance is ignored.
 * ``fmi2_glue.c``, ``fmi3_glue.c``: the FMI 2.0 and FMI 3.0 co-simulation functions over
   that core, side by side.
 
@@ -14,7 +16,7 @@ from pathlib import Path
 
 _HERE = Path(__file__).parent
 
-#: The generic core: header and source.
-CORE_SOURCES = (_HERE / "lti_core.h", _HERE / "lti_core.c")
+#: The generic core: headers and sources.
+CORE_SOURCES = (_HERE / "lti_core.h", _HERE / "lti_core.c", _HERE / "live_instances.h", _HERE / "live_instances.c")
 #: The FMI glue of each FMI version, by version.
 GLUE_SOURCES = {2: _HERE / "fmi2_glue.c", 3: _HERE / "fmi3_glue.c"}

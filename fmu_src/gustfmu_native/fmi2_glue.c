@@ -23,6 +23,7 @@
 #include <string.h>
 
 #include "fmi2Functions.h"
+#include "live_instances.h"
 #include "lti_core.h"
 
 #define MESSAGE_SIZE 2048
@@ -133,6 +134,11 @@ fmi2Component fmi2Instantiate(fmi2String instanceName, fmi2Type fmuType, fmi2Str
         free_instance(inst);
         return NULL;
     }
+    if (live_add(inst) != 0) {
+        log_message(inst, fmi2Error, "logStatusError", "out of memory");
+        free_instance(inst);
+        return NULL;
+    }
     inst->mode = INSTANTIATED;
     log_message(inst, fmi2OK, "logAll", "instantiated: %d states, %d inputs, %d outputs", inst->sys.model.n,
                 inst->sys.model.m, inst->sys.model.p + inst->sys.model.nq);
@@ -140,8 +146,8 @@ fmi2Component fmi2Instantiate(fmi2String instanceName, fmi2Type fmuType, fmi2Str
 }
 
 void fmi2FreeInstance(fmi2Component c)
-{
-    if (c != NULL) free_instance((Instance *)c);
+{   /* a second free, or a pointer that is no live instance, is ignored (live_instances.h) */
+    if (c != NULL && live_remove(c)) free_instance((Instance *)c);
 }
 
 fmi2Status fmi2SetupExperiment(fmi2Component c, fmi2Boolean toleranceDefined, fmi2Real tolerance,
@@ -391,8 +397,9 @@ fmi2Status fmi2DoStep(fmi2Component c, fmi2Real currentCommunicationPoint, fmi2R
         return fmi2Discard;
     }
     if (lti_step(&inst->sys, h) != 0) {
-        log_message(inst, fmi2Error, "logStatusError", "the matrix exponential for step %g failed", h);
-        return fmi2Error;
+        log_message(inst, fmi2Discard, "logStatusDiscard", "communication step size %g at t = %g s is too long: its "
+                    "state transition is not finite; step discarded, state kept", h, currentCommunicationPoint);
+        return fmi2Discard;
     }
     inst->time = currentCommunicationPoint + h;
     return fmi2OK;

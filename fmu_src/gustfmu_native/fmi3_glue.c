@@ -18,6 +18,7 @@
 #include <string.h>
 
 #include "fmi3Functions.h"
+#include "live_instances.h"
 #include "lti_core.h"
 
 #define MESSAGE_SIZE 2048
@@ -97,6 +98,12 @@ fmi3Instance fmi3InstantiateCoSimulation(fmi3String instanceName, fmi3String ins
         free(inst);
         return NULL;
     }
+    if (live_add(inst) != 0) {
+        log_message(inst, fmi3Error, "logStatusError", "out of memory");
+        lti_free(&inst->sys);
+        free(inst);
+        return NULL;
+    }
     inst->mode = INSTANTIATED;
     return inst;
 }
@@ -124,7 +131,7 @@ fmi3Instance fmi3InstantiateScheduledExecution(fmi3String instanceName, fmi3Stri
 void fmi3FreeInstance(fmi3Instance instance)
 {
     Instance *inst = (Instance *)instance;
-    if (inst == NULL) return;
+    if (inst == NULL || !live_remove(inst)) return; /* a second free is ignored (live_instances.h) */
     lti_free(&inst->sys);
     free(inst);
 }
@@ -566,8 +573,9 @@ fmi3Status fmi3DoStep(fmi3Instance instance, fmi3Float64 currentCommunicationPoi
         return fmi3Discard;
     }
     if (lti_step(&inst->sys, h) != 0) {
-        log_message(inst, fmi3Error, "logStatusError", "the matrix exponential for step %g failed", h);
-        return fmi3Error;
+        log_message(inst, fmi3Discard, "logStatusDiscard", "communication step size %g at t = %g s is too long: its "
+                    "state transition is not finite; step discarded, state kept", h, currentCommunicationPoint);
+        return fmi3Discard;
     }
     inst->time = currentCommunicationPoint + h;
     *lastSuccessfulTime = inst->time;

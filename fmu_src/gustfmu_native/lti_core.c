@@ -76,6 +76,7 @@ static int expm(int n, const double *A, double *E, double *work)
         for (i = 0; i < n; i++) col += fabs(A[i * n + j]);
         if (col > norm) norm = col;
     }
+    if (!isfinite(norm)) return -1;      /* A h overflowed: a step far too long */
     if (norm > 0.5) s = (int)ceil(log2(norm / 0.5));
     scale = ldexp(1.0, -s);
     for (i = 0; i < nn; i++) X[i] = A[i] * scale;
@@ -112,6 +113,7 @@ static const double *step_matrix(LtiSystem *sys, double h)
     }
     slot = &sys->cache[sys->cache_next];
     sys->cache_next = (sys->cache_next + 1) % LTI_CACHE_SIZE;
+    slot->h = 0.0; /* free until it holds a finite matrix for h */
     aug = sys->work + 4 * a * a;
     E = aug + a * a;
     for (col = 0; col < m; col++) {
@@ -127,6 +129,8 @@ static const double *step_matrix(LtiSystem *sys, double h)
             slot->M[i * w + n + col] = E[i * a + n];
         }
     }
+    for (i = 0; i < n * w; i++)
+        if (!isfinite(slot->M[i])) return NULL; /* so long a step that the exponential overflows */
     slot->h = h;
     return slot->M;
 }

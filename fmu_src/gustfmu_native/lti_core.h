@@ -60,7 +60,8 @@ const char *lti_load(LtiSystem *sys, const char *path, lti_allocate allocate, lt
 void lti_free(LtiSystem *sys);
 /* Back to rest: x = 0, u = the inputs' start values. */
 void lti_reset(LtiSystem *sys);
-/* Advance the state over a step h with the inputs held; 0 on success, -1 if the exponential failed. */
+/* Advance the state over a step h with the inputs held; 0 on success, -1 (state kept) if the
+   step's transition is not finite: a step so long that the exponential overflows. */
 int lti_step(LtiSystem *sys, double h);
 /* Linear output i and quadratic output i of the current state and inputs. */
 double lti_output(const LtiSystem *sys, int i);

@@ -28,6 +28,8 @@ is a use-after-free; so no exception leaves this module's callbacks):
   that message;
 * a non-finite input: the step returns fmi2Discard, logs the input, its value and the
   time, and keeps the state, so a later step with valid inputs continues from it;
+* a step size that is not positive and finite, or so long that its state transition is
+  not finite (1e300 s): the same, fmi2Discard and the state kept;
 * an airspeed at or above the flutter speed: a warning at initialisation.
 
 Freeplay: ``beta_freeplay > 0`` makes the hinge spring a dead zone
@@ -434,6 +436,10 @@ class SectionSlave(Fmi2Slave):
             self.log(f"communication step size {step_size:g} at t = {current_time:g} s must be > 0", Fmi2Status.discard)
             return False
         M = self._stepper.step_matrix(step_size)
+        if not np.isfinite(M).all():  # a step so long that the exponential overflows (1e300 s)
+            self.log(f"communication step size {step_size:g} at t = {current_time:g} s is too long: its state "
+                     "transition is not finite; step discarded, state kept", Fmi2Status.discard)
+            return False
         n = self._n
         self._M = np.ascontiguousarray(M[:, : n + 1])
         self._M_inputs = [M[:, j].copy() for j in range(n + 1, n + self._m)]

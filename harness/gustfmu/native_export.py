@@ -237,7 +237,8 @@ def _documentation(interface: FmuInterface, identifier: str, summary: str, froze
     sections = {
         "FROZEN configuration": f"<p>{frozen_text} {html.escape(summary)}</p>",
         "The C code": f"""<p>A generic core, <code>lti_core.c</code> (a linear system with held inputs, advanced
-exactly with a [6/6] Pade matrix exponential; no physics, no FMI), and the FMI {fmi_version}.0 glue
+exactly with a [6/6] Pade matrix exponential; no physics, no FMI), <code>live_instances.c</code> (the live
+instances, so that a second free of one is ignored), and the FMI {fmi_version}.0 glue
 <code>{gustfmu_native.GLUE_SOURCES[fmi_version].name}</code> beside it. The state space of the configuration above
 was computed by the gustfmu physics package at export and is stored in <code>resources/lti_model.txt</code>.</p>""",
         "Building on another platform": f"""<p><code>cc -std=c99 -shared -fPIC -O2 -Isources {c_files}
