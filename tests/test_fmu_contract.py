@@ -7,6 +7,7 @@ feedthrough, state handling, and the answer to a non-finite input or a bad step 
 
 from __future__ import annotations
 
+import re
 import subprocess
 import sys
 import zipfile
@@ -18,6 +19,7 @@ from fmpy import read_model_description
 from fmpy.validation import validate_fmu
 
 from gustfmu.fmu_run import FmuSession, FmuSimulationError, simulate_fmu_checked
+from gustfmu_contract.interface import MAX_STEP_SIZE
 from gustfmu_contract.section import section_interface
 from gustfmu_physics.lti import HeldInputStepper, held_input_matrices
 from gustfmu_physics.model import build_model
@@ -250,16 +252,27 @@ def test_non_finite_input_is_discarded_and_state_kept(backend_session, name, bad
     assert np.array_equal(np.array([row[0] for row in before + after]), reference["h"][1:])
 
 
-@pytest.mark.parametrize("step", [0.0, -1e-3, np.nan, np.inf])
+@pytest.mark.parametrize("step", [0.0, -1e-3, np.nan, np.inf, MAX_STEP_SIZE * (1 + 1e-15), 1e300])
 def test_bad_step_size_is_refused_and_state_kept(backend_session, step):
     inputs = _inputs(200, seed=14)
     reference = backend_session.simulate(inputs, DT)
     backend_session.initialize()
     before = _run(backend_session, {n: v[:50] for n, v in inputs.items()})
-    with pytest.raises(FmuSimulationError, match=f"communication step size {step:g} at t = 0.05 s must be > 0"):
+    message = f"communication step size {step:g} at t = 0.05 s must be > 0 and at most {MAX_STEP_SIZE:g} s"
+    with pytest.raises(FmuSimulationError, match=re.escape(message)):
         backend_session.step(50 * DT, step, {n: float(v[50]) for n, v in inputs.items()})
     after = _run(backend_session, {n: v[50:] for n, v in inputs.items()}, start=50)
     assert np.array_equal(np.array([row[0] for row in before + after]), reference["h"][1:])
+
+
+def test_the_longest_step_is_taken(backend_session, paper_params):
+    """A step of MAX_STEP_SIZE is the stable section's steady state for the held inputs, in every back-end."""
+    backend_session.initialize()
+    backend_session.step(0.0, MAX_STEP_SIZE, {"w_G": 1.0, "beta_c": 0.0})
+    outputs = dict(zip(ALL_OUTPUTS, backend_session.outputs()))
+    x = -np.linalg.solve(MODEL.A, MODEL.B[:, 0])
+    steady = dict(zip(MODEL.output_names, MODEL.C @ x + MODEL.D[:, 0]))
+    assert rel([outputs[n] for n in ("h", "alpha", "beta")], np.array([steady[n] for n in ("h", "alpha", "beta")])) <= 1e-9
 
 
 # ------------------------------------------------------------- host mistakes
@@ -311,24 +324,58 @@ def test_host_mistakes_are_errors_the_host_survives(backend_session):
 MEMORY_GROWTH_CAP_MB = {"pythonfmu": 2.0, "native": 1.0, "native-fmi3": 1.0}
 
 
-def test_memory_per_instance_stays_flat(backend, fmi_host, tmp_path):
-    """1001 cycles of instantiate, 10 steps, terminate and free in the C host, which has no Python
-    garbage of its own to blur the measurement."""
+def _run_c_host(backend, fmi_host: Path, folder: Path, *arguments: str) -> subprocess.CompletedProcess:
+    """The C host ``tests/scripts/fmi_host.c`` on the back-end's FMU, unzipped into ``folder``, with all
+    outputs; the pythonfmu FMU gets this interpreter's libpython preloaded."""
     from tests.second_hosts import ecos_environment
 
     name, fmu = backend
     md = read_model_description(str(fmu))
-    unzipped = tmp_path / "fmu"
+    unzipped = folder / "fmu"
     zipfile.ZipFile(fmu).extractall(unzipped)
-    folder = "linux64" if md.fmiVersion == "2.0" else "x86_64-linux"
-    library = unzipped / "binaries" / folder / f"{md.coSimulation.modelIdentifier}.so"
+    platform = "linux64" if md.fmiVersion == "2.0" else "x86_64-linux"
+    library = unzipped / "binaries" / platform / f"{md.coSimulation.modelIdentifier}.so"
     resources = f"file://{unzipped}/resources" if md.fmiVersion == "2.0" else f"{unzipped}/resources/"
+    first = CONTRACT.value_reference(ALL_OUTPUTS[0])
+    return subprocess.run([str(fmi_host), md.fmiVersion[0], str(library), resources, md.guid, str(first),
+                           str(len(ALL_OUTPUTS)), *arguments], capture_output=True, text=True, timeout=600,
+                          env=ecos_environment() if name == "pythonfmu" else None)
+
+
+#: Host mistakes: calls FMI forbids, made by the C host (``fmi_host --mistake NAME``), and what every
+#: back-end answers. Before: pythonfmu's binary aborted (std::logic_error) or segfaulted on the
+#: instantiations, accepted the wrong GUID, segfaulted on the NULL state, answered the 1e300 s step
+#: with OK and a NaN state (so did the native FMUs), and both FMUs crashed on the second free.
+#: A new case is a row here and a branch in fmi_host.c.
+HOST_MISTAKES = {
+    "null-resources": "instance: NULL",
+    "empty-resources": "instance: NULL",
+    "missing-resources": "instance: NULL",
+    "http-resources": "instance: NULL",
+    "null-name": "instance: NULL",
+    "wrong-token": "instance: NULL",  # the GUID (FMI 2.0) or the instantiation token (FMI 3.0)
+    "free-null-state": "instance: live\nfree NULL state: 0 0",  # ignored, as FMI says: OK
+    "huge-step": "instance: live\nstep 1e300: 2, state kept: yes",  # discarded, then the next step is OK
+    "double-free": "instance: live\nfreed twice",
+}
+
+
+@pytest.mark.parametrize("mistake", HOST_MISTAKES)
+def test_host_mistakes_in_a_c_host_are_refused_and_survived(backend, fmi_host, tmp_path, mistake):
+    proc = _run_c_host(backend, fmi_host, tmp_path, "--mistake", mistake)
+    assert proc.returncode == 0, (proc.returncode, proc.stderr[-2000:])
+    assert proc.stdout.strip() == HOST_MISTAKES[mistake], proc.stderr[-2000:]
+    if HOST_MISTAKES[mistake] == "instance: NULL":  # refused with an error message
+        assert "[3 logStatusError]" in proc.stderr, proc.stderr[-2000:]
+
+
+def test_memory_per_instance_stays_flat(backend, fmi_host, tmp_path):
+    """1001 cycles of instantiate, 10 steps, terminate and free in the C host, which has no Python
+    garbage of its own to blur the measurement."""
+    name = backend[0]
     table = tmp_path / "inputs.csv"
     table.write_text("".join(f"{DT},{w},{b}\n" for w, b in zip(*_inputs(10, seed=16).values())))
-    first = CONTRACT.value_reference(ALL_OUTPUTS[0])
-    proc = subprocess.run([str(fmi_host), md.fmiVersion[0], str(library), resources, md.guid, str(first),
-                           str(len(ALL_OUTPUTS)), str(table), "1001"], capture_output=True, text=True, timeout=600,
-                          env=ecos_environment() if name == "pythonfmu" else None)
+    proc = _run_c_host(backend, fmi_host, tmp_path, str(table), "1001")
     assert proc.returncode == 0, proc.stderr[-2000:]
     once, last = (float(v) for v in proc.stderr.strip().splitlines()[-1].removeprefix("resident MB:").split())
     assert last - once <= MEMORY_GROWTH_CAP_MB[name], (once, last)

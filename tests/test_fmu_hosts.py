@@ -15,7 +15,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from gustfmu.pythonfmu_patch import UNPATCHED_SHA256
+from gustfmu.pythonfmu_patch import INNER_LIBRARY, UNPATCHED_SHA256
 from tests.second_hosts import OUTPUTS, simulate_ecos_cli, simulate_libcosim
 
 SCRIPT = Path(__file__).parent / "scripts" / "plain_fmpy_user.py"
@@ -54,7 +54,7 @@ def test_ecos_native_host_agrees_with_fmpy(built_fmu, fmu_session, tmp_path):
 
 
 def _unpatched_copy(fmu: Path, out: Path) -> Path:
-    """The same FMU with pythonfmu's stock binary (the control for the exit-time checks)."""
+    """The same FMU with pythonfmu's stock binary behind the guard (the control for the exit-time checks)."""
     import pythonfmu
 
     stock = (Path(pythonfmu.__file__).parent / "resources/binaries/linux64/libpythonfmu-export.so").read_bytes()
@@ -63,7 +63,7 @@ def _unpatched_copy(fmu: Path, out: Path) -> Path:
     assert hashlib.sha256(stock).hexdigest() == UNPATCHED_SHA256
     with zipfile.ZipFile(fmu) as zin, zipfile.ZipFile(out, "w", zipfile.ZIP_DEFLATED) as zout:
         for item in zin.infolist():
-            data = stock if item.filename == "binaries/linux64/GustSection.so" else zin.read(item.filename)
+            data = stock if item.filename == f"binaries/linux64/{INNER_LIBRARY}" else zin.read(item.filename)
             zout.writestr(item.filename, data)
     return out
 

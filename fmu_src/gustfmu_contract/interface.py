@@ -12,7 +12,13 @@ import dataclasses
 from dataclasses import dataclass
 from typing import Literal
 
-__all__ = ["UNIT_DEFINITIONS", "Variable", "DefaultExperiment", "FmuInterface"]
+__all__ = ["MAX_STEP_SIZE", "UNIT_DEFINITIONS", "Variable", "DefaultExperiment", "FmuInterface"]
+
+#: The longest communication step every FMU of the contract takes [s] (11.6 days). A longer one, or
+#: one that is not positive, is discarded with the state kept. (Beyond about 1e30 s the section's
+#: matrix exponential overflows in scipy; the native core, which computes it in C, defines the same
+#: bound as ``LTI_MAX_STEP`` in ``gustfmu_native/lti_core.h``.)
+MAX_STEP_SIZE = 1e6
 
 #: FMI units: name -> exponents of the SI base units (kg, m, s, rad).
 UNIT_DEFINITIONS: dict[str, dict[str, int]] = {

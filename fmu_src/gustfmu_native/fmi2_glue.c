@@ -116,6 +116,11 @@ fmi2Component fmi2Instantiate(fmi2String instanceName, fmi2Type fmuType, fmi2Str
     inst->logging = loggingOn;
     inst->name = functions->allocateMemory(strlen(instanceName ? instanceName : "") + 1, 1);
     if (inst->name) strcpy(inst->name, instanceName ? instanceName : "");
+    if (instanceName == NULL) {
+        log_message(inst, fmi2Error, "logStatusError", "fmi2Instantiate: the instance name is NULL");
+        free_instance(inst);
+        return NULL;
+    }
     if (fmuType != fmi2CoSimulation) {
         log_message(inst, fmi2Error, "logStatusError", "only co-simulation is supported");
         free_instance(inst);
@@ -391,9 +396,9 @@ fmi2Status fmi2DoStep(fmi2Component c, fmi2Real currentCommunicationPoint, fmi2R
                     inst->sys.model.input_names[bad], inst->sys.u[bad], currentCommunicationPoint);
         return fmi2Discard;
     }
-    if (!(h > 0.0) || !isfinite(h)) {
-        log_message(inst, fmi2Discard, "logStatusDiscard", "communication step size %g at t = %g s must be > 0", h,
-                    currentCommunicationPoint);
+    if (!(h > 0.0 && h <= LTI_MAX_STEP)) { /* NaN too */
+        log_message(inst, fmi2Discard, "logStatusDiscard", "communication step size %g at t = %g s must be > 0 and "
+                    "at most %g s", h, currentCommunicationPoint, LTI_MAX_STEP);
         return fmi2Discard;
     }
     if (lti_step(&inst->sys, h) != 0) {

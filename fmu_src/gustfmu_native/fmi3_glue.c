@@ -68,13 +68,18 @@ fmi3Instance fmi3InstantiateCoSimulation(fmi3String instanceName, fmi3String ins
     char path[4096];
     const char *problem;
     size_t len;
-    (void)instanceName; (void)visible; (void)earlyReturnAllowed; (void)requiredIntermediateVariables;
+    (void)visible; (void)earlyReturnAllowed; (void)requiredIntermediateVariables;
     (void)nRequiredIntermediateVariables; (void)intermediateUpdate;
     inst = calloc(1, sizeof(Instance));
     if (inst == NULL) return NULL;
     inst->environment = instanceEnvironment;
     inst->logger = logMessage;
     inst->logging = loggingOn;
+    if (instanceName == NULL) {
+        log_message(inst, fmi3Error, "logStatusError", "fmi3InstantiateCoSimulation: the instance name is NULL");
+        free(inst);
+        return NULL;
+    }
     if (eventModeUsed) {
         log_message(inst, fmi3Error, "logStatusError", "event mode is not supported (the FMU has no events)");
         free(inst);
@@ -567,9 +572,9 @@ fmi3Status fmi3DoStep(fmi3Instance instance, fmi3Float64 currentCommunicationPoi
                     inst->sys.model.input_names[bad], inst->sys.u[bad], currentCommunicationPoint);
         return fmi3Discard;
     }
-    if (!(h > 0.0) || !isfinite(h)) {
-        log_message(inst, fmi3Discard, "logStatusDiscard", "communication step size %g at t = %g s must be > 0", h,
-                    currentCommunicationPoint);
+    if (!(h > 0.0 && h <= LTI_MAX_STEP)) { /* NaN too */
+        log_message(inst, fmi3Discard, "logStatusDiscard", "communication step size %g at t = %g s must be > 0 and "
+                    "at most %g s", h, currentCommunicationPoint, LTI_MAX_STEP);
         return fmi3Discard;
     }
     if (lti_step(&inst->sys, h) != 0) {

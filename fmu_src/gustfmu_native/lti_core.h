@@ -60,6 +60,8 @@ const char *lti_load(LtiSystem *sys, const char *path, lti_allocate allocate, lt
 void lti_free(LtiSystem *sys);
 /* Back to rest: x = 0, u = the inputs' start values. */
 void lti_reset(LtiSystem *sys);
+/* The longest step the FMI glue lets the core take [s]: gustfmu_contract.interface.MAX_STEP_SIZE. */
+#define LTI_MAX_STEP 1e6
 /* Advance the state over a step h with the inputs held; 0 on success, -1 (state kept) if the
    step's transition is not finite: a step so long that the exponential overflows. */
 int lti_step(LtiSystem *sys, double h);

@@ -28,8 +28,9 @@ is a use-after-free; so no exception leaves this module's callbacks):
   that message;
 * a non-finite input: the step returns fmi2Discard, logs the input, its value and the
   time, and keeps the state, so a later step with valid inputs continues from it;
-* a step size that is not positive and finite, or so long that its state transition is
-  not finite (1e300 s): the same, fmi2Discard and the state kept;
+* a step size that is not in ``(0, MAX_STEP_SIZE]`` (1e6 s, :mod:`gustfmu_contract.interface`),
+  or whose state transition is not finite (an unstable section over a long step): the
+  same, fmi2Discard and the state kept;
 * an airspeed at or above the flutter speed: a warning at initialisation.
 
 Freeplay: ``beta_freeplay > 0`` makes the hinge spring a dead zone
@@ -54,7 +55,7 @@ from pythonfmu import Boolean, Fmi2Causality, Fmi2Initial, Fmi2Slave, Fmi2Variab
 from pythonfmu.enums import Fmi2Status
 
 from gustfmu_contract import fmi2
-from gustfmu_contract.interface import Variable
+from gustfmu_contract.interface import MAX_STEP_SIZE, Variable
 from gustfmu_contract.section import OPTION_INFO, model_options, section_interface
 from gustfmu_physics.flutter import stability_warning
 from gustfmu_physics.freeplay import FreeplayStepper
@@ -432,11 +433,12 @@ class SectionSlave(Fmi2Slave):
             self.log(f"input {bad} at t = {current_time:.17g} s is not finite: step discarded, state kept",
                      Fmi2Status.discard)
             return False
-        if not (step_size > 0.0 and math.isfinite(step_size)):
-            self.log(f"communication step size {step_size:g} at t = {current_time:g} s must be > 0", Fmi2Status.discard)
+        if not 0.0 < step_size <= MAX_STEP_SIZE:  # NaN too
+            self.log(f"communication step size {step_size:g} at t = {current_time:g} s must be > 0 and at most "
+                     f"{MAX_STEP_SIZE:g} s", Fmi2Status.discard)
             return False
         M = self._stepper.step_matrix(step_size)
-        if not np.isfinite(M).all():  # a step so long that the exponential overflows (1e300 s)
+        if not np.isfinite(M).all():  # an unstable section's exponential overflowing within the bound
             self.log(f"communication step size {step_size:g} at t = {current_time:g} s is too long: its state "
                      "transition is not finite; step discarded, state kept", Fmi2Status.discard)
             return False

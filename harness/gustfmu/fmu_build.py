@@ -8,7 +8,8 @@ The FMU bundles the physics package :mod:`gustfmu_physics` and the contract
   layout (``documentation/GustSection_in.csv``, ``_ref.csv``, ``_ref.opt``, computed by
   the physics package's own exact stepping; ``gustfmu cross-check`` lays them out);
 * replaces pythonfmu 0.7.0's linux64 binary by a patched copy that does not corrupt the
-  heap at process exit (:mod:`gustfmu.pythonfmu_patch`);
+  heap at process exit, behind a guard that refuses the host mistakes the binary crashes
+  on (:mod:`gustfmu.pythonfmu_patch`; the guard is compiled with ``cc``);
 * stamps the FMU with a hash of everything it is built from, so :func:`ensure_fmu`
   rebuilds it when it is missing or stale.
 
@@ -23,6 +24,7 @@ import tempfile
 import zipfile
 from importlib import metadata
 from pathlib import Path
+from xml.etree import ElementTree
 
 import gustfmu_contract
 import gustfmu_physics
@@ -53,6 +55,7 @@ def _source_files() -> list[tuple[str, Path]]:
     files.append((f"{MODEL_IDENTIFIER}.py", gustfmu_slave.SLAVE_SCRIPT))
     files.append(("build/fmu_build.py", Path(__file__)))
     files.append(("build/pythonfmu_patch.py", Path(pythonfmu_patch.__file__)))
+    files += [(f"build/{p.name}", p) for p in pythonfmu_patch.GUARD_SOURCES]
     return files
 
 
@@ -124,12 +127,16 @@ def build_fmu(out: str | Path = DEFAULT_FMU) -> Path:
             canSerializeFMUstate=True,
         )
         stamp = {"source_digest": source_digest(), "pythonfmu": metadata.version("pythonfmu")}
+        linux = f"binaries/linux64/{MODEL_IDENTIFIER}.so"
         with zipfile.ZipFile(built) as zin, zipfile.ZipFile(staged, "w", zipfile.ZIP_DEFLATED) as zout:
+            guid = ElementTree.fromstring(zin.read("modelDescription.xml")).get("guid")
             for item in zin.infolist():
-                data = zin.read(item.filename)
-                if item.filename == f"binaries/linux64/{MODEL_IDENTIFIER}.so":
-                    data = pythonfmu_patch.patch_exit_destructor(data)
-                zout.writestr(item.filename, data)
+                if item.filename == linux:
+                    binaries = pythonfmu_patch.guarded_linux_binaries(zin.read(linux), guid, MODEL_IDENTIFIER)
+                    for name, data in binaries.items():
+                        zout.writestr(f"binaries/linux64/{name}", data)
+                else:
+                    zout.writestr(item.filename, zin.read(item.filename))
             zout.writestr(STAMP, json.dumps(stamp, indent=1))
     return out
 

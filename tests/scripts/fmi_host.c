@@ -12,6 +12,11 @@
  * Prints the outputs N_OUTPUTS value references from FIRST_OUTPUT_VR on, one line per
  * communication point from t = 0, with %.17g, in the first cycle; exits non-zero when a
  * call fails.
+ *
+ * Or: fmi_host VERSION LIBRARY RESOURCES TOKEN FIRST_OUTPUT_VR N_OUTPUTS --mistake NAME
+ * makes one host mistake that FMI forbids (the table HOST_MISTAKES of
+ * tests/test_fmu_contract.py) and prints what the FMU answered: "instance: NULL" or
+ * "instance: live", then the case's own line. Exits 0 when the host survived.
  */
 #include <stdarg.h>
 #include <stdio.h>
@@ -133,6 +138,107 @@ static int run3(void *lib, char **argv, FILE *in, const unsigned *vr_out, int co
     return 0;
 }
 
+static int is(const char *a, const char *b) { return strcmp(a, b) == 0; }
+
+/* The instantiation arguments of a mistake: the resources, the instance name, the GUID or token. */
+static void mistaken_arguments(const char *mistake, int version, const char **resources, const char **name,
+                               const char **token)
+{
+    if (is(mistake, "null-resources")) *resources = NULL;
+    else if (is(mistake, "empty-resources")) *resources = "";
+    else if (is(mistake, "missing-resources")) *resources = version == 2 ? "file:///nonexistent/resources" : "/nonexistent/resources/";
+    else if (is(mistake, "http-resources")) *resources = "http://localhost/resources/";
+    else if (is(mistake, "null-name")) *name = NULL;
+    else if (is(mistake, "wrong-token")) *token = "{00000000-0000-0000-0000-000000000000}";
+}
+
+/* One host mistake on an FMI 2.0 FMU, after a valid instantiation where the mistake is not in it. */
+static int mistake2(void *lib, char **argv, const unsigned *vr_out, int count, const char *mistake)
+{
+    fmi2CallbackFunctions cb = {log2_message, calloc, free, NULL, NULL};
+    const char *resources = argv[3], *name = "host", *token = argv[4];
+    fmi2Component c;
+    fmi2FMUstate none = NULL;
+    double u[2] = {1.0, 0.0}, before[MAX_OUTPUTS], after[MAX_OUTPUTS];
+    unsigned vr_in[2] = {0, 1};
+    int status;
+    FIND(fmi2InstantiateTYPE, fmi2Instantiate) FIND(fmi2SetupExperimentTYPE, fmi2SetupExperiment)
+    FIND(fmi2EnterInitializationModeTYPE, fmi2EnterInitializationMode)
+    FIND(fmi2ExitInitializationModeTYPE, fmi2ExitInitializationMode) FIND(fmi2SetRealTYPE, fmi2SetReal)
+    FIND(fmi2GetRealTYPE, fmi2GetReal) FIND(fmi2DoStepTYPE, fmi2DoStep) FIND(fmi2TerminateTYPE, fmi2Terminate)
+    FIND(fmi2FreeInstanceTYPE, fmi2FreeInstance) FIND(fmi2FreeFMUstateTYPE, fmi2FreeFMUstate)
+    mistaken_arguments(mistake, 2, &resources, &name, &token);
+    c = fmi2Instantiate(name, fmi2CoSimulation, token, resources, &cb, fmi2False, fmi2False);
+    printf("instance: %s\n", c ? "live" : "NULL");
+    if (!c) return 0;
+    CHECK(fmi2SetupExperiment(c, fmi2False, 0.0, 0.0, fmi2False, 0.0))
+    CHECK(fmi2EnterInitializationMode(c))
+    CHECK(fmi2ExitInitializationMode(c))
+    if (is(mistake, "free-null-state")) {
+        status = fmi2FreeFMUstate(c, NULL);
+        printf("free NULL state: %d %d\n", status, fmi2FreeFMUstate(c, &none));
+    } else if (is(mistake, "huge-step")) {
+        CHECK(fmi2SetReal(c, vr_in, 2, u))
+        CHECK(fmi2DoStep(c, 0.0, 1e-3, fmi2True))
+        CHECK(fmi2GetReal(c, vr_out, (size_t)count, before))
+        status = fmi2DoStep(c, 1e-3, 1e300, fmi2True);
+        CHECK(fmi2GetReal(c, vr_out, (size_t)count, after))
+        printf("step 1e300: %d, state kept: %s\n", status, memcmp(before, after, sizeof(double) * count) ? "no" : "yes");
+        CHECK(fmi2DoStep(c, 1e-3, 1e-3, fmi2True))  /* and stepping goes on */
+    }
+    CHECK(fmi2Terminate(c))
+    fmi2FreeInstance(c);
+    if (is(mistake, "double-free")) {
+        fmi2FreeInstance(c);
+        printf("freed twice\n");
+    }
+    return 0;
+}
+
+/* One host mistake on an FMI 3.0 FMU, as mistake2. */
+static int mistake3(void *lib, char **argv, const unsigned *vr_out, int count, const char *mistake)
+{
+    const char *resources = argv[3], *name = "host", *token = argv[4];
+    fmi3Instance c;
+    fmi3FMUState none = NULL;
+    fmi3Boolean event, terminate, early;
+    fmi3Float64 last;
+    double u[2] = {1.0, 0.0}, before[MAX_OUTPUTS], after[MAX_OUTPUTS];
+    unsigned vr_in[2] = {0, 1};
+    int status;
+    FIND(fmi3InstantiateCoSimulationTYPE, fmi3InstantiateCoSimulation)
+    FIND(fmi3EnterInitializationModeTYPE, fmi3EnterInitializationMode)
+    FIND(fmi3ExitInitializationModeTYPE, fmi3ExitInitializationMode) FIND(fmi3SetFloat64TYPE, fmi3SetFloat64)
+    FIND(fmi3GetFloat64TYPE, fmi3GetFloat64) FIND(fmi3DoStepTYPE, fmi3DoStep) FIND(fmi3TerminateTYPE, fmi3Terminate)
+    FIND(fmi3FreeInstanceTYPE, fmi3FreeInstance) FIND(fmi3FreeFMUStateTYPE, fmi3FreeFMUState)
+    mistaken_arguments(mistake, 3, &resources, &name, &token);
+    c = fmi3InstantiateCoSimulation(name, token, resources, fmi3False, fmi3False, fmi3False, fmi3False, NULL, 0,
+                                    NULL, log3_message, NULL);
+    printf("instance: %s\n", c ? "live" : "NULL");
+    if (!c) return 0;
+    CHECK(fmi3EnterInitializationMode(c, fmi3False, 0.0, 0.0, fmi3False, 0.0))
+    CHECK(fmi3ExitInitializationMode(c))
+    if (is(mistake, "free-null-state")) {
+        status = fmi3FreeFMUState(c, NULL);
+        printf("free NULL state: %d %d\n", status, fmi3FreeFMUState(c, &none));
+    } else if (is(mistake, "huge-step")) {
+        CHECK(fmi3SetFloat64(c, vr_in, 2, u, 2))
+        CHECK(fmi3DoStep(c, 0.0, 1e-3, fmi3True, &event, &terminate, &early, &last))
+        CHECK(fmi3GetFloat64(c, vr_out, (size_t)count, before, (size_t)count))
+        status = fmi3DoStep(c, 1e-3, 1e300, fmi3True, &event, &terminate, &early, &last);
+        CHECK(fmi3GetFloat64(c, vr_out, (size_t)count, after, (size_t)count))
+        printf("step 1e300: %d, state kept: %s\n", status, memcmp(before, after, sizeof(double) * count) ? "no" : "yes");
+        CHECK(fmi3DoStep(c, 1e-3, 1e-3, fmi3True, &event, &terminate, &early, &last))
+    }
+    CHECK(fmi3Terminate(c))
+    fmi3FreeInstance(c);
+    if (is(mistake, "double-free")) {
+        fmi3FreeInstance(c);
+        printf("freed twice\n");
+    }
+    return 0;
+}
+
 int main(int argc, char **argv)
 {
     void *lib;
@@ -140,17 +246,20 @@ int main(int argc, char **argv)
     unsigned vr_out[MAX_OUTPUTS];
     int version, first, count, cycles, k, i, status = 0;
     double first_mb = 0.0;
+    int mistake = argc == 9 && is(argv[7], "--mistake");
     if (argc != 8 && argc != 9) {
-        fprintf(stderr, "usage: fmi_host VERSION LIBRARY RESOURCES TOKEN FIRST_VR N INPUT.csv [CYCLES]\n");
+        fprintf(stderr, "usage: fmi_host VERSION LIBRARY RESOURCES TOKEN FIRST_VR N (INPUT.csv [CYCLES] | --mistake NAME)\n");
         return 1;
     }
     version = atoi(argv[1]);
     first = atoi(argv[5]);
     count = atoi(argv[6]);
-    cycles = argc == 9 ? atoi(argv[8]) : 1;
+    cycles = argc == 9 && !mistake ? atoi(argv[8]) : 1;
     if (count < 1 || count > MAX_OUTPUTS || cycles < 1 || (version != 2 && version != 3)) return 1;
     for (i = 0; i < count; i++) vr_out[i] = (unsigned)(first + i);
     lib = LOAD(argv[2]);
+    if (!lib) { fprintf(stderr, "cannot load %s\n", argv[2]); return 1; }
+    if (mistake) return (version == 2 ? mistake2 : mistake3)(lib, argv, vr_out, count, argv[8]);
     in = fopen(argv[7], "r");
     if (!lib || !in) { fprintf(stderr, "cannot load %s or open %s\n", argv[2], argv[7]); return 1; }
     for (k = 0; k < cycles && !status; k++) {
