@@ -3,16 +3,21 @@ initialisation. What every back-end shares is in the contract suite (test_fmu_co
 
 from __future__ import annotations
 
+import hashlib
 import re
+import subprocess
 import zipfile
+from pathlib import Path
 
 import numpy as np
 import pytest
+from fmpy import read_model_description
 from scipy import signal
 
 from tests.helpers import rel, random_sections
 from gustfmu.fmu_build import build_fmu, built_digest, ensure_fmu, source_digest
 from gustfmu.fmu_run import FmuSession, FmuSimulationError, simulate_fmu_checked
+from gustfmu.pythonfmu_patch import INNER_LIBRARY, PATCHED_SHA256
 from gustfmu_physics.lti import HeldInputStepper
 from gustfmu_physics.model import build_model
 from gustfmu_physics.parameters import ModelOptions, SectionParameters
@@ -45,6 +50,22 @@ def test_fmu_bundles_the_physics_and_the_contract(built_fmu):
     assert {f"documentation/GustSection_{s}" for s in ("in.csv", "ref.csv", "ref.opt")} <= set(names)
     page = zipfile.ZipFile(built_fmu).read("documentation/index.html").decode()
     assert "beta - beta_c" in page and "win64" in page and "LD_PRELOAD" in page
+
+
+def test_the_linux_binary_is_a_guard_in_front_of_the_patched_pythonfmu_library(built_fmu, tmp_path):
+    """The guard exports every FMI function pythonfmu's library does; the library beside it is the
+    patched one. (What the guard refuses: the host-mistake table of test_fmu_contract.py.)"""
+    with zipfile.ZipFile(built_fmu) as z:
+        paths = [Path(z.extract(f"binaries/linux64/{name}", tmp_path)) for name in ("GustSection.so", INNER_LIBRARY)]
+    assert hashlib.sha256(paths[1].read_bytes()).hexdigest() == PATCHED_SHA256
+
+    def exported(path: Path) -> set[str]:
+        table = subprocess.run(["nm", "-D", "--defined-only", str(path)], capture_output=True, text=True, check=True)
+        return {line.split()[-1] for line in table.stdout.splitlines() if " T fmi2" in line}
+
+    assert exported(paths[0]) == exported(paths[1]) and len(exported(paths[1])) == 34
+    guid = read_model_description(str(built_fmu)).guid
+    assert guid.encode() in paths[0].read_bytes()
 
 
 def test_build_is_repeatable_and_stale_builds_are_rebuilt(built_fmu, tmp_path):
@@ -190,7 +211,6 @@ def test_slave_does_not_load_scipys_uarray(built_fmu, tmp_path):
     """The slave's imports leave out scipy.optimize (and with it scipy's _uarray extension,
     whose teardown corrupts the heap when a native host finalises the embedded Python:
     the ecos host crashed at exit in 6 of 10 runs before)."""
-    import subprocess
     import sys
 
     zipfile.ZipFile(built_fmu).extractall(tmp_path)
@@ -224,9 +244,7 @@ def test_zero_command_steps_the_gust_only_system_bit_for_bit(fmu_session, paper_
 def test_host_mistakes_then_free_do_not_crash_the_host(built_fmu, fmu_session):
     """Setting an output, an unknown value reference or a fixed parameter was fmi2Fatal, and the
     free after it crashed the host in 2 runs of 6: now six runs in a row exit 0."""
-    import subprocess
     import sys
-    from pathlib import Path
 
     fmu_session.initialize()
     fmu_session.step(0.0, DT, {"w_G": 1.0})

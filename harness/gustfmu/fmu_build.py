@@ -84,15 +84,20 @@ numpy and scipy, and must be started with</p>
 <pre>LD_PRELOAD=/path/to/libpython3.11.so.1.0 PATH=/path/to/venv/bin:$PATH host ...</pre>
 <p>(the embedded interpreter finds its home through <code>python3</code> on <code>PATH</code>;
 <code>PYTHONHOME</code>/<code>PYTHONPATH</code> work too). Without it: <code>undefined symbol:
-_Py_NoneStruct</code> or a silent crash. The FMU's linux64 binary is pythonfmu 0.7.0's with a
-one-instruction patch that stops a heap corruption at process exit. For hosts without Python, use the
-native FMU (<code>gustfmu export-native</code>).</p>""",
+_Py_NoneStruct</code> or a silent crash. The FMU's linux64 binary is pythonfmu 0.7.0's
+(<code>libpythonfmu-export.so</code>) with a one-instruction patch that stops a heap corruption at process
+exit, behind a small guard library (<code>GustSection.so</code>) that refuses, with an error message, the
+host mistakes pythonfmu's binary crashes on: a NULL instance name, a resource location that is not the
+<code>file:</code> URI of this FMU's resources folder, a wrong GUID, <code>fmi2FreeFMUstate</code> of a NULL
+state (ignored) and a second <code>fmi2FreeInstance</code> (ignored). Without Python's symbols in the process
+its <code>fmi2Instantiate</code> names the cause and returns NULL. For hosts without Python, use the native
+FMU (<code>gustfmu export-native</code>).</p>""",
 }
 
 _PLATFORMS = ("linux64 (tested): Python 3.11 with numpy and scipy in the host's process (see above). win64: "
               "pythonfmu's stock binary, which needs a Python 3.11 with numpy and scipy installed on the Windows "
               "host and found on its PATH; it is not tested here (nothing here runs it), and the exit-time patch "
-              "is for linux64 only. Prefer the native FMU on hosts without Python.")
+              "and the guard are for linux64 only. Prefer the native FMU on hosts without Python.")
 
 
 def _write_documentation(folder: Path) -> None:
