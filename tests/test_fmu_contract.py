@@ -7,6 +7,7 @@ feedthrough, state handling, and the answer to a non-finite input or a bad step 
 
 from __future__ import annotations
 
+import os
 import re
 import subprocess
 import sys
@@ -324,12 +325,15 @@ def test_host_mistakes_are_errors_the_host_survives(backend_session):
 MEMORY_GROWTH_CAP_MB = {"pythonfmu": 2.0, "native": 1.0, "native-fmi3": 1.0}
 
 
-def _run_c_host(backend, fmi_host: Path, folder: Path, *arguments: str) -> subprocess.CompletedProcess:
+def _run_c_host(backend, fmi_host: Path, folder: Path, *arguments: str,
+                env: dict[str, str] | None = None) -> subprocess.CompletedProcess:
     """The C host ``tests/scripts/fmi_host.c`` on the back-end's FMU, unzipped into ``folder``, with all
-    outputs; the pythonfmu FMU gets this interpreter's libpython preloaded."""
+    outputs; the pythonfmu FMU gets this interpreter's libpython preloaded unless ``env`` is given."""
     from tests.second_hosts import ecos_environment
 
     name, fmu = backend
+    if env is None and name == "pythonfmu":
+        env = ecos_environment()
     md = read_model_description(str(fmu))
     unzipped = folder / "fmu"
     zipfile.ZipFile(fmu).extractall(unzipped)
@@ -338,8 +342,7 @@ def _run_c_host(backend, fmi_host: Path, folder: Path, *arguments: str) -> subpr
     resources = f"file://{unzipped}/resources" if md.fmiVersion == "2.0" else f"{unzipped}/resources/"
     first = CONTRACT.value_reference(ALL_OUTPUTS[0])
     return subprocess.run([str(fmi_host), md.fmiVersion[0], str(library), resources, md.guid, str(first),
-                           str(len(ALL_OUTPUTS)), *arguments], capture_output=True, text=True, timeout=600,
-                          env=ecos_environment() if name == "pythonfmu" else None)
+                           str(len(ALL_OUTPUTS)), *arguments], capture_output=True, text=True, timeout=600, env=env)
 
 
 #: Host mistakes: calls FMI forbids, made by the C host (``fmi_host --mistake NAME``), and what every
@@ -367,6 +370,15 @@ def test_host_mistakes_in_a_c_host_are_refused_and_survived(backend, fmi_host, t
     assert proc.stdout.strip() == HOST_MISTAKES[mistake], proc.stderr[-2000:]
     if HOST_MISTAKES[mistake] == "instance: NULL":  # refused with an error message
         assert "[3 logStatusError]" in proc.stderr, proc.stderr[-2000:]
+
+
+def test_a_host_without_python_is_told_why(built_fmu, fmi_host, tmp_path):
+    """Without libpython in the process the pythonfmu FMU cannot run; the guard says so (the stock
+    binary failed to load or crashed silently). The mistake named is never reached."""
+    env = {k: v for k, v in os.environ.items() if k != "LD_PRELOAD"}
+    proc = _run_c_host(("pythonfmu", built_fmu), fmi_host, tmp_path, "--mistake", "double-free", env=env)
+    assert proc.returncode == 0 and proc.stdout.strip() == "instance: NULL", proc.stderr[-2000:]
+    assert "undefined symbol: _Py" in proc.stderr and "LD_PRELOAD of libpython3.11" in proc.stderr
 
 
 def test_memory_per_instance_stays_flat(backend, fmi_host, tmp_path):
