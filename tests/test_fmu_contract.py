@@ -347,8 +347,9 @@ def _run_c_host(backend, fmi_host: Path, folder: Path, *arguments: str,
 
 #: Host mistakes: calls FMI forbids, made by the C host (``fmi_host --mistake NAME``), and what every
 #: back-end answers. Before: pythonfmu's binary aborted (std::logic_error) or segfaulted on the
-#: instantiations, accepted the wrong GUID, segfaulted on the NULL state, answered the 1e300 s step
-#: with OK and a NaN state (so did the native FMUs), and both FMUs crashed on the second free.
+#: instantiations, accepted the wrong GUID, segfaulted on the NULL state, the pythonfmu FMU answered
+#: the 1e300 s step with OK and a NaN state (the native ones with their steady state: now both refuse
+#: steps above MAX_STEP_SIZE), and every FMU crashed on the second free.
 #: A new case is a row here and a branch in fmi_host.c.
 HOST_MISTAKES = {
     "null-resources": "instance: NULL",

@@ -13,7 +13,7 @@ from fmpy import read_model_description
 from fmpy.validation import validate_fmu
 
 from tests.helpers import ALL_OUTPUTS, SCRIPTS, rel
-from gustfmu.fmu_run import FmuSession
+from gustfmu.fmu_run import FmuSession, FmuSimulationError
 from gustfmu.native_export import export_native
 from gustfmu_contract.section import fmu_start_values
 from gustfmu_physics.parameters import ModelOptions, SectionParameters
@@ -102,6 +102,23 @@ def test_flutter_warning_is_baked_in(cache, tmp_path):
     with FmuSession(path) as s:
         result = s.simulate({"w_G": np.zeros(2)}, DT, {})
     assert any(m.status == "warning" and "flutter speed 36.5886 m/s" in m.message for m in result.messages)
+
+
+def test_an_overflowing_step_is_discarded_by_both_fmus(cache, tmp_path, fmu_session):
+    """Above the flutter speed (U = 40 m/s) a long step within the bound overflows: both FMUs
+    discard it with the same message and keep the state; a shorter one still steps."""
+    native = export_native(SectionParameters(U=40.0), ModelOptions(), tmp_path / "fast.fmu", cache)
+    with FmuSession(native) as other:
+        for session, start in ((other, {}), (fmu_session, {"U": 40.0})):
+            session.initialize(start)
+            session.step(0.0, DT, {"w_G": 1.0})
+            kept = session.outputs()
+            with pytest.raises(FmuSimulationError, match="communication step size 1e[+]06 at t = 0.001 s is too long: "
+                                                         "its state transition is not finite"):
+                session.step(DT, 1e6, {"w_G": 1.0})
+            assert session.outputs() == kept
+            session.step(DT, 100.0, {"w_G": 1.0})
+            assert np.isfinite(session.outputs()).all()
 
 
 def test_valgrind_native_host_has_no_errors_or_leaks(native, tmp_path):
