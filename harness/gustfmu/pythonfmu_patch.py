@@ -90,6 +90,8 @@ def _compile_guard(guid: str) -> bytes:
     ------
     RuntimeError
         If the C compiler ``cc`` is missing or fails.
+    ValueError
+        If ``guid`` holds characters that do not belong in a GUID (it becomes a C string literal).
     """
     if shutil.which("cc") is None:
         raise RuntimeError("the pythonfmu FMU's linux64 guard needs the C compiler cc (Debian package gcc); "
@@ -115,7 +117,8 @@ def guarded_linux_binaries(binary: bytes, guid: str, model_identifier: str) -> d
     Raises
     ------
     ValueError
-        If ``binary`` is not pythonfmu 0.7.0's linux64 library (:func:`patch_exit_destructor`).
+        If ``binary`` is not pythonfmu 0.7.0's linux64 library (:func:`patch_exit_destructor`), or
+        ``guid`` is not a GUID.
     RuntimeError
         If the guard cannot be compiled.
     """
