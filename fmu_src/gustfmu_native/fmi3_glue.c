@@ -18,6 +18,7 @@
 #include <string.h>
 
 #include "fmi3Functions.h"
+#include "live_instances.h"
 #include "lti_core.h"
 
 #define MESSAGE_SIZE 2048
@@ -67,13 +68,18 @@ fmi3Instance fmi3InstantiateCoSimulation(fmi3String instanceName, fmi3String ins
     char path[4096];
     const char *problem;
     size_t len;
-    (void)instanceName; (void)visible; (void)earlyReturnAllowed; (void)requiredIntermediateVariables;
+    (void)visible; (void)earlyReturnAllowed; (void)requiredIntermediateVariables;
     (void)nRequiredIntermediateVariables; (void)intermediateUpdate;
     inst = calloc(1, sizeof(Instance));
     if (inst == NULL) return NULL;
     inst->environment = instanceEnvironment;
     inst->logger = logMessage;
     inst->logging = loggingOn;
+    if (instanceName == NULL) {
+        log_message(inst, fmi3Error, "logStatusError", "fmi3InstantiateCoSimulation: the instance name is NULL");
+        free(inst);
+        return NULL;
+    }
     if (eventModeUsed) {
         log_message(inst, fmi3Error, "logStatusError", "event mode is not supported (the FMU has no events)");
         free(inst);
@@ -93,6 +99,12 @@ fmi3Instance fmi3InstantiateCoSimulation(fmi3String instanceName, fmi3String ins
     if (instantiationToken == NULL || strcmp(instantiationToken, inst->sys.model.token) != 0) {
         log_message(inst, fmi3Error, "logStatusError", "instantiation token %s does not match the model file's %s",
                     instantiationToken ? instantiationToken : "(null)", inst->sys.model.token);
+        lti_free(&inst->sys);
+        free(inst);
+        return NULL;
+    }
+    if (live_add(inst) != 0) {
+        log_message(inst, fmi3Error, "logStatusError", "out of memory");
         lti_free(&inst->sys);
         free(inst);
         return NULL;
@@ -124,7 +136,7 @@ fmi3Instance fmi3InstantiateScheduledExecution(fmi3String instanceName, fmi3Stri
 void fmi3FreeInstance(fmi3Instance instance)
 {
     Instance *inst = (Instance *)instance;
-    if (inst == NULL) return;
+    if (inst == NULL || !live_remove(inst)) return; /* a second free is ignored (live_instances.h) */
     lti_free(&inst->sys);
     free(inst);
 }
@@ -560,14 +572,15 @@ fmi3Status fmi3DoStep(fmi3Instance instance, fmi3Float64 currentCommunicationPoi
                     inst->sys.model.input_names[bad], inst->sys.u[bad], currentCommunicationPoint);
         return fmi3Discard;
     }
-    if (!(h > 0.0) || !isfinite(h)) {
-        log_message(inst, fmi3Discard, "logStatusDiscard", "communication step size %g at t = %g s must be > 0", h,
-                    currentCommunicationPoint);
+    if (!(h > 0.0 && h <= LTI_MAX_STEP)) { /* NaN too */
+        log_message(inst, fmi3Discard, "logStatusDiscard", "communication step size %g at t = %g s must be > 0 and "
+                    "at most %g s", h, currentCommunicationPoint, LTI_MAX_STEP);
         return fmi3Discard;
     }
     if (lti_step(&inst->sys, h) != 0) {
-        log_message(inst, fmi3Error, "logStatusError", "the matrix exponential for step %g failed", h);
-        return fmi3Error;
+        log_message(inst, fmi3Discard, "logStatusDiscard", "communication step size %g at t = %g s is too long: its "
+                    "state transition is not finite; step discarded, state kept", h, currentCommunicationPoint);
+        return fmi3Discard;
     }
     inst->time = currentCommunicationPoint + h;
     *lastSuccessfulTime = inst->time;

@@ -8,7 +8,8 @@ The FMU bundles the physics package :mod:`gustfmu_physics` and the contract
   layout (``documentation/GustSection_in.csv``, ``_ref.csv``, ``_ref.opt``, computed by
   the physics package's own exact stepping; ``gustfmu cross-check`` lays them out);
 * replaces pythonfmu 0.7.0's linux64 binary by a patched copy that does not corrupt the
-  heap at process exit (:mod:`gustfmu.pythonfmu_patch`);
+  heap at process exit, behind a guard that refuses the host mistakes the binary crashes
+  on (:mod:`gustfmu.pythonfmu_patch`; the guard is compiled with ``cc``);
 * stamps the FMU with a hash of everything it is built from, so :func:`ensure_fmu`
   rebuilds it when it is missing or stale.
 
@@ -23,6 +24,7 @@ import tempfile
 import zipfile
 from importlib import metadata
 from pathlib import Path
+from xml.etree import ElementTree
 
 import gustfmu_contract
 import gustfmu_physics
@@ -53,6 +55,7 @@ def _source_files() -> list[tuple[str, Path]]:
     files.append((f"{MODEL_IDENTIFIER}.py", gustfmu_slave.SLAVE_SCRIPT))
     files.append(("build/fmu_build.py", Path(__file__)))
     files.append(("build/pythonfmu_patch.py", Path(pythonfmu_patch.__file__)))
+    files += [(f"build/{p.name}", p) for p in pythonfmu_patch.GUARD_SOURCES]
     return files
 
 
@@ -81,15 +84,20 @@ numpy and scipy, and must be started with</p>
 <pre>LD_PRELOAD=/path/to/libpython3.11.so.1.0 PATH=/path/to/venv/bin:$PATH host ...</pre>
 <p>(the embedded interpreter finds its home through <code>python3</code> on <code>PATH</code>;
 <code>PYTHONHOME</code>/<code>PYTHONPATH</code> work too). Without it: <code>undefined symbol:
-_Py_NoneStruct</code> or a silent crash. The FMU's linux64 binary is pythonfmu 0.7.0's with a
-one-instruction patch that stops a heap corruption at process exit. For hosts without Python, use the
-native FMU (<code>gustfmu export-native</code>).</p>""",
+_Py_NoneStruct</code> or a silent crash. The FMU's linux64 binary is pythonfmu 0.7.0's
+(<code>libpythonfmu-export.so</code>) with a one-instruction patch that stops a heap corruption at process
+exit, behind a small guard library (<code>GustSection.so</code>) that refuses, with an error message, the
+host mistakes pythonfmu's binary crashes on: a NULL instance name, a resource location that is not the
+<code>file:</code> URI of this FMU's resources folder, a wrong GUID, <code>fmi2FreeFMUstate</code> of a NULL
+state (ignored) and a second <code>fmi2FreeInstance</code> (ignored). Without Python's symbols in the process
+its <code>fmi2Instantiate</code> names the cause and returns NULL. For hosts without Python, use the native
+FMU (<code>gustfmu export-native</code>).</p>""",
 }
 
 _PLATFORMS = ("linux64 (tested): Python 3.11 with numpy and scipy in the host's process (see above). win64: "
               "pythonfmu's stock binary, which needs a Python 3.11 with numpy and scipy installed on the Windows "
               "host and found on its PATH; it is not tested here (nothing here runs it), and the exit-time patch "
-              "is for linux64 only. Prefer the native FMU on hosts without Python.")
+              "and the guard are for linux64 only. Prefer the native FMU on hosts without Python.")
 
 
 def _write_documentation(folder: Path) -> None:
@@ -124,12 +132,16 @@ def build_fmu(out: str | Path = DEFAULT_FMU) -> Path:
             canSerializeFMUstate=True,
         )
         stamp = {"source_digest": source_digest(), "pythonfmu": metadata.version("pythonfmu")}
+        linux = f"binaries/linux64/{MODEL_IDENTIFIER}.so"
         with zipfile.ZipFile(built) as zin, zipfile.ZipFile(staged, "w", zipfile.ZIP_DEFLATED) as zout:
+            guid = ElementTree.fromstring(zin.read("modelDescription.xml")).get("guid")
             for item in zin.infolist():
-                data = zin.read(item.filename)
-                if item.filename == f"binaries/linux64/{MODEL_IDENTIFIER}.so":
-                    data = pythonfmu_patch.patch_exit_destructor(data)
-                zout.writestr(item.filename, data)
+                if item.filename == linux:
+                    binaries = pythonfmu_patch.guarded_linux_binaries(zin.read(linux), guid, MODEL_IDENTIFIER)
+                    for name, data in binaries.items():
+                        zout.writestr(f"binaries/linux64/{name}", data)
+                else:
+                    zout.writestr(item.filename, zin.read(item.filename))
             zout.writestr(STAMP, json.dumps(stamp, indent=1))
     return out
 
