@@ -117,6 +117,14 @@ def _flutter_json(result: FlutterResult) -> dict[str, Any]:
     }
 
 
+def _plot_path(path: str) -> str:
+    """``--plot FILE``: its folder must exist (a figure never creates folders of its own)."""
+    folder = Path(path).parent
+    if not folder.is_dir():
+        raise UsageError(f"--plot {path!r}: the folder {str(folder)!r} does not exist")
+    return path
+
+
 def _cmd_flutter(args: argparse.Namespace) -> int:
     params, _ = apply_settings(parse_settings(args.set))
     options = ModelOptions(dof=args.dof)
@@ -142,7 +150,8 @@ def _cmd_flutter(args: argparse.Namespace) -> int:
             from .figures import plot_flutter_sweep, save
 
             two_dof = find_flutter(params, ModelOptions(dof=2), **search)
-            save(plot_flutter_sweep(name, values, results, two_dof.flutter_speed), args.plot)
+            save(plot_flutter_sweep(name, values, results, two_dof.flutter_speed), _plot_path(args.plot))
+            print(f"gustfmu: wrote {args.plot}", file=sys.stderr)
         if args.json:
             print(json.dumps(out))
         else:
@@ -165,7 +174,9 @@ def _cmd_flutter(args: argparse.Namespace) -> int:
 
         top = result.flutter_speed * 1.25 if result.flutter_speed else args.U_stop
         U = np.linspace(args.U_start, top, 400)
-        save(plot_modal_branches(modal_branches(params, U, options), result), args.plot)
+        save(plot_modal_branches(modal_branches(params, U, options), result,
+                                 f"{args.dof}-DOF, omega_beta = {params.omega_beta:g} rad/s"), _plot_path(args.plot))
+        print(f"gustfmu: wrote {args.plot}", file=sys.stderr)
     if args.json:
         print(json.dumps(out))
     else:
@@ -222,15 +233,22 @@ def _cmd_frequency_response(args: argparse.Namespace) -> int:
             lambda w, j=j: abs(convention.frequency_responses(params, gust, np.array([w]), options)[1][0, j]),
             omega, np.abs(GH[:, j])) for j, name in enumerate(names)}
     if args.plot:
+        from gustfmu_physics.model import OUTPUT_INFO
+
         from .figures import gust_response_curves, plot_frequency_response, save
 
-        if args.input == "w_G":
-            title = f"Frequency responses, {convention.name} convention (paper Fig. 4)"
-            save(plot_frequency_response(omega, gust_response_curves(H_q, GH), params.omega_h, title), args.plot)
-        else:
-            curves = {f"|{n} / beta_c|": H[n] for n in names}
-            save(plot_frequency_response(omega, curves, params.omega_h, "Response to the control-surface command beta_c",
-                                         "magnitude [m/rad, rad/rad]"), args.plot)
+        per = "m/s" if args.input == "w_G" else "rad"
+        loads = [n for n in ("h_ddot", "lift", "M_alpha", "M_beta") if n in H]
+        curves = (gust_response_curves(H_q, GH) if args.input == "w_G"
+                  else {f"|{n}| [{OUTPUT_INFO[n][0]} per rad]": H[n] for n in names})
+        curves.update({f"|{n}| [{OUTPUT_INFO[n][0]} per {per}]": H[n] for n in loads})
+        phase = {n: np.degrees(np.angle(H[n])) for n in (*names, *loads)}
+        title = (f"Frequency responses, {convention.name} convention (paper Fig. 4)" if args.input == "w_G"
+                 else "Response to the control-surface command beta_c")
+        ylabel = None if args.input == "w_G" else "magnitude per rad of beta_c (units in the legend)"
+        save(plot_frequency_response(omega, curves, params.omega_h, title, phase=phase,
+                                     **({} if ylabel is None else {"ylabel": ylabel})), _plot_path(args.plot))
+        print(f"gustfmu: wrote {args.plot}", file=sys.stderr)
     if args.json:
         print(json.dumps(out))
     else:

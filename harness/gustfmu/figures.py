@@ -60,23 +60,33 @@ def plot_flutter_sweep(
     return fig
 
 
-def plot_modal_branches(branches: ModalBranches, flutter: FlutterResult | None = None) -> plt.Figure:
-    """Fig. 3b: frequencies and damping ratios of the structural modes against airspeed."""
+def plot_modal_branches(branches: ModalBranches, flutter: FlutterResult | None = None,
+                        detail: str = "") -> plt.Figure:
+    """Fig. 3b: frequencies and damping ratios of the structural modes against airspeed.
+
+    Each mode is labelled by its frequency at the lowest airspeed; ``detail`` (such as
+    ``"omega_beta = 60 rad/s"``) goes into the title.
+    """
     fig, (ax_f, ax_z) = plt.subplots(2, 1, figsize=(6.4, 6.4), sharex=True)
     for j in range(branches.frequency.shape[1]):
-        ax_f.plot(branches.U, branches.frequency[:, j], ".", ms=2)
-        ax_z.plot(branches.U, branches.damping_ratio[:, j], ".", ms=2)
+        known = branches.frequency[np.isfinite(branches.frequency[:, j]), j]
+        label = f"mode {j + 1}" + (f" ({known[0]:.3g} rad/s at U = {branches.U[0]:.3g} m/s)" if known.size else "")
+        ax_f.plot(branches.U, branches.frequency[:, j], ".", ms=2, color=f"C{j}", label=label)
+        ax_z.plot(branches.U, branches.damping_ratio[:, j], ".", ms=2, color=f"C{j}")
     ax_z.axhline(0.0, color="k", lw=0.8)
     ax_z.set_yscale("symlog", linthresh=1e-3)  # lightly damped modes cross zero near zero
     if flutter is not None and flutter.flutter_speed is not None:
         for ax in (ax_f, ax_z):
             ax.axvline(flutter.flutter_speed, color="r", ls="--", lw=0.8)
-        ax_f.annotate(f"U_F = {flutter.flutter_speed:.2f} m/s", (flutter.flutter_speed, ax_f.get_ylim()[1]),
-                      xytext=(4, -12), textcoords="offset points", color="r")
+        # left of the line at the foot of the damping panel: inside the axes, off the branches
+        ax_z.annotate(f"U_F = {flutter.flutter_speed:.2f} m/s", (flutter.flutter_speed, 0.0),
+                      xycoords=("data", "axes fraction"), xytext=(-4, 6), textcoords="offset points",
+                      ha="right", va="bottom", color="r")
     ax_f.set_ylabel("frequency [rad/s]")
     ax_z.set_ylabel("damping ratio [-] (linear below 1e-3)")
     ax_z.set_xlabel("airspeed U [m/s]")
-    ax_f.set_title("Modes against airspeed (paper Fig. 3b)")
+    ax_f.set_title("Modes against airspeed (paper Fig. 3b)" + (f", {detail}" if detail else ""), fontsize=9)
+    ax_f.legend(fontsize=7, loc="lower left", markerscale=4)
     for ax in (ax_f, ax_z):
         ax.grid(True, alpha=0.3)
     fig.tight_layout()
@@ -89,45 +99,72 @@ def gust_response_curves(H: np.ndarray, GH: np.ndarray) -> dict[str, np.ndarray]
     return {f"|G H_{n}|": GH[:, j] for j, n in enumerate(names)} | {f"|H_{n}|": H[:, j] for j, n in enumerate(names)}
 
 
+#: Fig. 4's y label: the curves' units (eqs 41 and 42), per unit gust velocity and per unit excitation.
+GUST_RESPONSE_UNITS = "|H|: h in m, alpha and beta in rad, per m/s of w_G;  |G H|: per unit x"
+
+
 def plot_frequency_response(
     omega: np.ndarray, curves: dict[str, np.ndarray], omega_h: float | None = None, title: str = "",
-    ylabel: str = "magnitude",
+    ylabel: str = GUST_RESPONSE_UNITS, phase: dict[str, np.ndarray] | None = None,
 ) -> plt.Figure:
-    """Magnitudes of frequency responses against ``omega``, log-log (Fig. 4: :func:`gust_response_curves`)."""
-    fig, ax = plt.subplots(figsize=(6.4, 4.2))
+    """Magnitudes of frequency responses against ``omega``, log-log (Fig. 4: :func:`gust_response_curves`).
+
+    The legend stands outside the axes, so that it hides no peak. With ``phase`` (label ->
+    degrees) a second panel shows the phases.
+    """
+    rows = 2 if phase else 1
+    fig, axes = plt.subplots(rows, 1, figsize=(8.4, 4.2 * rows), sharex=True, squeeze=False)
+    ax = axes[0][0]
     for label, values in curves.items():
         ax.loglog(omega, np.abs(values), label=label)
     if omega_h is not None:
         ax.axvline(omega_h, color="gray", ls=":", label="omega_h")
-    ax.set_xlabel("omega [rad/s]")
-    ax.set_ylabel(ylabel)
+    ax.set_ylabel(ylabel, fontsize=8)
     ax.set_title(title or "Frequency responses (paper Fig. 4)")
-    ax.grid(True, which="both", alpha=0.3)
-    ax.legend()
+    ax.legend(fontsize=7, loc="upper left", bbox_to_anchor=(1.01, 1.0))
+    if phase:
+        for label, values in phase.items():
+            axes[1][0].semilogx(omega, values, label=label)
+        axes[1][0].set_ylabel("phase [deg]")
+        axes[1][0].legend(fontsize=7, loc="upper left", bbox_to_anchor=(1.01, 1.0))
+    for row in axes:
+        row[0].grid(True, which="both", alpha=0.3)
+    axes[-1][0].set_xlabel("omega [rad/s]")
     fig.tight_layout()
     return fig
 
 
-def plot_one_minus_cosine_profile(time: np.ndarray, gust: np.ndarray, n: float, unit: str) -> plt.Figure:
+def plot_one_minus_cosine_profile(time: np.ndarray, gust: np.ndarray, n: float, unit: str,
+                                  convention: str = "") -> plt.Figure:
     """Fig. 5: the tuned one-minus-cosine gust profile."""
     fig, ax = plt.subplots(figsize=(6.4, 3.6))
     ax.plot(time, gust)
     ax.set_xlabel(f"time [{unit}]")
     ax.set_ylabel("w_G [m/s]")
-    ax.set_title(f"One-minus-cosine gust, n = {n:.3f} chords (paper Fig. 5)")
+    ax.set_title(f"One-minus-cosine gust, n = {n:.3f} chords (paper Fig. 5){_under(convention)}")
     ax.grid(True, alpha=0.3)
     fig.tight_layout()
     return fig
 
 
-def plot_gradient_sweep(n: np.ndarray, peaks: np.ndarray, tuned_n: float, tuned_peak: float, response: str) -> plt.Figure:
-    """Fig. 6: peak response to the equal-energy 1-cos gust against its gradient distance."""
+def _under(convention: str) -> str:
+    """A title's suffix naming the convention (the paper's or the consistent reading)."""
+    return f", {convention} convention" if convention else ""
+
+
+def plot_gradient_sweep(n: np.ndarray, peaks: np.ndarray, tuned_n: float, tuned_peak: float, response: str,
+                        convention: str = "") -> plt.Figure:
+    """Fig. 6: peak response to the equal-energy 1-cos gust against its gradient distance.
+
+    ``response`` names the output with its unit, such as ``"h [m]"``.
+    """
     fig, ax = plt.subplots(figsize=(6.4, 4.0))
     ax.plot(n, peaks, "o-", ms=3)
     ax.plot([tuned_n], [tuned_peak], "r*", ms=12, label=f"tuned n = {tuned_n:.3f}")
     ax.set_xlabel("gust gradient distance n [chords]")
-    ax.set_ylabel(f"max |{response}|")
-    ax.set_title("One-minus-cosine response against gradient distance (paper Fig. 6)")
+    name, _, unit = response.partition(" ")
+    ax.set_ylabel(f"max |{name}| {unit}".strip())
+    ax.set_title(f"One-minus-cosine response against gradient distance (paper Fig. 6){_under(convention)}", fontsize=9)
     ax.grid(True, alpha=0.3)
     ax.legend()
     fig.tight_layout()
@@ -145,26 +182,55 @@ def plot_gust_responses(
     tau0: float,
     unit: str,
     response: str,
+    convention: str = "",
 ) -> plt.Figure:
-    """Fig. 7: matched excitation, critical gust, 1-cos gust and the responses."""
-    fig, (ax_g, ax_r) = plt.subplots(2, 1, figsize=(6.4, 6.4), sharex=True)
+    """Fig. 7: matched excitation, critical gust, 1-cos gust and the responses.
+
+    The 1-cos gust is shifted so that its peak response falls at ``tau0``. Where that gust
+    is short against the record (the consistent convention's 0.17 s in 75 s), a third
+    panel shows the responses and both gusts around ``tau0``, four gust lengths each side.
+    """
+    shift = tau0 - cos_time[np.argmax(np.abs(cos_response))]
+    active = cos_time[np.abs(cos_gust) > 1e-9 * np.max(np.abs(cos_gust))]
+    length = float(active[-1] - active[0]) if active.size > 1 else 0.0
+    zoom = 0.0 < 8.0 * length < 0.5 * (mft_time[-1] - mft_time[0])
+    fig, axes = plt.subplots(3 if zoom else 2, 1, figsize=(6.4, 8.8 if zoom else 6.4))
+    ax_g, ax_r = axes[0], axes[1]
+    ax_r.sharex(ax_g)
     ax_g.plot(mft_time, w_g, label="critical gust profile w_g [m/s]")
     ax_g.plot(mft_time, x, label="matched excitation x")
-    ax_g.plot(cos_time + tau0 - cos_time[np.argmax(np.abs(cos_response))], cos_gust, label="tuned 1-cos gust [m/s] (shifted)")
+    ax_g.plot(cos_time + shift, cos_gust, label="tuned 1-cos gust [m/s] (shifted)")
     ax_r.plot(mft_time, mft_response, label="MFT response")
-    ax_r.plot(cos_time + tau0 - cos_time[np.argmax(np.abs(cos_response))], cos_response, label="1-cos response (shifted)")
+    ax_r.plot(cos_time + shift, cos_response, label="1-cos response (shifted)")
     ax_r.axvline(tau0, color="gray", ls=":")
     ax_r.set_xlabel(f"time [{unit}]")
     ax_r.set_ylabel(response)
-    ax_g.set_title("Gust profiles and responses (paper Fig. 7)")
-    for ax in (ax_g, ax_r):
+    ax_g.set_title(f"Gust profiles and responses (paper Fig. 7){_under(convention)}", fontsize=9)
+    if zoom:
+        ax_z = axes[2]
+        window = (tau0 - 4.0 * length, tau0 + 4.0 * length)
+        inside = (mft_time >= window[0]) & (mft_time <= window[1])
+        ax_z.plot(mft_time[inside], mft_response[inside], label="MFT response")
+        ax_z.plot(cos_time + shift, cos_response, label="1-cos response (shifted)")
+        ax_z.set_xlim(window)
+        ax_z.axvline(tau0, color="gray", ls=":")
+        ax_z.set_ylabel(response)
+        ax_z.set_xlabel(f"time [{unit}], around tau0 = {tau0:g}")
+        gusts = ax_z.twinx()
+        gusts.plot(mft_time[inside], w_g[inside], color="C0", ls="--", lw=0.8, alpha=0.6, label="critical gust w_g")
+        gusts.plot(cos_time + shift, cos_gust, color="C2", ls="--", lw=0.8, alpha=0.8, label="1-cos gust")
+        gusts.set_ylabel("w_G [m/s]", fontsize=8)
+        gusts.legend(fontsize=7, loc="lower right")
+        ax_z.set_title(f"Zoom: {8.0 * length:.3g} {unit} around the peak", fontsize=9)
+    for ax in axes:
         ax.grid(True, alpha=0.3)
-        ax.legend(fontsize=8)
+        ax.legend(fontsize=7, loc="upper left")
     fig.tight_layout()
     return fig
 
 
-def plot_energies(omega_beta: np.ndarray, mft: dict[str, np.ndarray], cos: dict[str, np.ndarray]) -> plt.Figure:
+def plot_energies(omega_beta: np.ndarray, mft: dict[str, np.ndarray], cos: dict[str, np.ndarray],
+                  convention: str = "") -> plt.Figure:
     """Fig. 8: strain energies at the time of maximum response against omega_beta."""
     fig, ax = plt.subplots(figsize=(6.4, 4.4))
     for (name, values), color in zip(mft.items(), ("C0", "C1", "C2")):
@@ -173,7 +239,7 @@ def plot_energies(omega_beta: np.ndarray, mft: dict[str, np.ndarray], cos: dict[
     ax.set_yscale("log")
     ax.set_xlabel("omega_beta [rad/s]")
     ax.set_ylabel("energy at maximum response [J/m]")
-    ax.set_title("Energy of maximum response (paper Fig. 8)")
+    ax.set_title(f"Energy of maximum response (paper Fig. 8){_under(convention)}")
     ax.grid(True, which="both", alpha=0.3)
     ax.legend(fontsize=8, ncol=2)
     fig.tight_layout()
@@ -198,7 +264,8 @@ def plot_discrete_gust_sweep(discrete: DiscreteGustLoads, outputs: Sequence[str]
     return fig
 
 
-def plot_sweep_maxima(rows: Sequence[dict], swept: str, outputs: Sequence[str], units: dict[str, str]) -> plt.Figure:
+def plot_sweep_maxima(rows: Sequence[dict], swept: str, outputs: Sequence[str], units: dict[str, str],
+                      swept_unit: str = "") -> plt.Figure:
     """Each load's maxima over a sweep's cases (the design value ``U_sigma A_bar`` and the
     discrete gusts' maximum) against the swept input ``swept``, one panel per load."""
     x = np.array([r[swept] for r in rows], dtype=float)
@@ -211,7 +278,7 @@ def plot_sweep_maxima(rows: Sequence[dict], swept: str, outputs: Sequence[str], 
     axes = np.atleast_1d(axes)
     axes[0].legend(fontsize=7)
     axes[0].set_title(f"Load maxima over the cases against {swept}")
-    axes[-1].set_xlabel(swept)
+    axes[-1].set_xlabel(f"{swept} [{swept_unit}]" if swept_unit else swept)
     fig.tight_layout()
     return fig
 
@@ -248,6 +315,9 @@ def plot_correlated_loads(result: LoadsResult, y: str, z: str, units: dict[str, 
     fig, ax = plt.subplots(figsize=(5.6, 5.0))
     ax.plot(a_y * np.cos(theta), a_z * (rho * np.cos(theta) + np.sqrt(max(1 - rho * rho, 0.0)) * np.sin(theta)),
             color="k", lw=1.2, label=f"U_sigma A_bar ellipse (rho = {rho:.4f})")
+    if abs(rho) > 0.999:  # say why the ellipse looks like a line
+        ax.text(0.02, 0.02, f"rho = {rho:.4f}: {y} and {z} are almost fully correlated,\nso the ellipse is nearly a line",
+                transform=ax.transAxes, fontsize=7, va="bottom")
     scale = c.U_sigma
     for name, marker in ((y, "s"), (z, "^")):
         m = result.mft[name]

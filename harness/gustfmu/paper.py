@@ -155,6 +155,24 @@ def _flutter_free_above(params: SectionParameters, values: np.ndarray, speeds: l
     return float(optimize.brentq(excess, values[i], values[i + 1], xtol=1e-6))
 
 
+def _lowest_flutter(params: SectionParameters, values: np.ndarray, speeds: list[float | None]) -> tuple[float, float] | None:
+    """``(omega_beta, U_F)`` of the lowest flutter speed: the sweep's lowest point, refined by
+    bounded Brent between its neighbours (the 5 rad/s grid alone would decide it). None
+    when nothing in the sweep flutters."""
+    finite = [(v, i) for i, v in enumerate(speeds) if v is not None]
+    if not finite:
+        return None
+    i = min(finite)[1]
+
+    def speed(w: float) -> float:
+        r = find_flutter(params.replace(omega_beta=w))
+        return r.flutter_speed if r.flutter_speed is not None else np.inf
+
+    lo, hi = values[max(i - 1, 0)], values[min(i + 1, len(values) - 1)]
+    best = optimize.minimize_scalar(speed, bounds=(lo, hi), method="bounded", options={"xatol": 1e-3})
+    return (float(best.x), float(best.fun)) if best.fun <= speeds[i] else (float(values[i]), float(speeds[i]))
+
+
 def _flutter_results(params: SectionParameters) -> tuple[dict[str, Any], tuple[Any, ...]]:
     """Flutter (convention independent): the results for JSON, and the objects for the figures."""
     two = find_flutter(params, ModelOptions(dof=2))
@@ -163,13 +181,14 @@ def _flutter_results(params: SectionParameters) -> tuple[dict[str, Any], tuple[A
     values = SWEEP["flutter_omega_beta"]
     sweep = flutter_sweep(params, "omega_beta", values)
     speeds = [r.flutter_speed for r in sweep]
-    finite = [(v, w) for v, w in zip(speeds, values) if v is not None]
+    lowest = _lowest_flutter(params, values, speeds)
     results = {
         "two_dof": {"flutter_speed": two.flutter_speed, "flutter_frequency": two.flutter_frequency},
         "two_dof_exact_theodorsen": {"flutter_speed": exact.flutter_speed, "flutter_frequency": exact.flutter_frequency},
         "three_dof": {"flutter_speed": three.flutter_speed, "flutter_frequency": three.flutter_frequency},
         "sweep": {"omega_beta": values.tolist(), "flutter_speed": speeds},
-        "lowest_flutter_omega_beta": float(min(finite)[1]) if finite else None,
+        "lowest_flutter_omega_beta": None if lowest is None else lowest[0],
+        "lowest_flutter_speed": None if lowest is None else lowest[1],
         "flutter_free_above_omega_beta": _flutter_free_above(params, values, speeds),
     }
     return results, (values, sweep, two, three)
@@ -320,7 +339,8 @@ def _run_paper_in(
         say(f"flutter: 2-DOF {two.describe()}; 3-DOF at omega_beta = {params.omega_beta:g}: {three.describe()}")
         figures.save(figures.plot_flutter_sweep("omega_beta", values, sweep, two.flutter_speed), out / "fig3a_flutter_speed.png")
         U = np.linspace(0.5, 1.25 * three.flutter_speed if three.flutter_speed else 400.0, 300)
-        figures.save(figures.plot_modal_branches(modal_branches(params, U), three), out / "fig3b_modes.png")
+        figures.save(figures.plot_modal_branches(modal_branches(params, U), three,
+                                                 f"omega_beta = {params.omega_beta:g} rad/s"), out / "fig3b_modes.png")
         omega = np.geomspace(1.0, 300.0, 1500)
         for name in conventions:
             c = get_convention(name)
@@ -351,7 +371,7 @@ def _run_paper_in(
             {"omega_beta": sweep_w, "mft_energy": mft_e, "cos_energy": cos_e, "n_tuned": [r["n_tuned"] for r in rows]}
         )
         res["energy_ratio_h"] = res["mft"]["energy"]["h"] / res["one_minus_cosine"]["energy"]["h"]
-        figures.save(figures.plot_energies(sweep_w, mft_e, cos_e), out / f"fig8_{name}.png")
+        figures.save(figures.plot_energies(sweep_w, mft_e, cos_e, name), out / f"fig8_{name}.png")
 
     document = {
         "parameters": params.as_dict(),
@@ -375,9 +395,13 @@ def _detail_figures(out: Path, name: str, res: dict[str, Any]) -> None:
     unit = get_convention(name).time_unit
     s = res.pop("series")  # time series for the figures, not for results.json
     c = res["one_minus_cosine"]
-    figures.save(figures.plot_one_minus_cosine_profile(s["cos_time"], s["cos_gust"], c["n_tuned"], unit), out / f"fig5_{name}.png")
-    figures.save(figures.plot_gradient_sweep(SWEEP["n"], np.array(c["n_sweep"]["peak"]), c["n_tuned"], c["peak"], "h"), out / f"fig6_{name}.png")
-    figures.save(figures.plot_gust_responses(s["mft_time"], s["x"], s["w_g"], s["mft_response"], s["cos_time"], s["cos_gust"], s["cos_response"], res["mft"]["tau0"], unit, "h [m]"), out / f"fig7_{name}.png")
+    figures.save(figures.plot_one_minus_cosine_profile(s["cos_time"], s["cos_gust"], c["n_tuned"], unit, name),
+                 out / f"fig5_{name}.png")
+    figures.save(figures.plot_gradient_sweep(SWEEP["n"], np.array(c["n_sweep"]["peak"]), c["n_tuned"], c["peak"],
+                                             "h [m]", name), out / f"fig6_{name}.png")
+    figures.save(figures.plot_gust_responses(s["mft_time"], s["x"], s["w_g"], s["mft_response"], s["cos_time"],
+                                             s["cos_gust"], s["cos_response"], res["mft"]["tau0"], unit, "h [m]", name),
+                 out / f"fig7_{name}.png")
 
 
 def _fmt(value: Any, spec: str = ".4g") -> str:
@@ -402,7 +426,9 @@ def _report(doc: dict[str, Any]) -> str:
 
     same = lambda v: [v] * len(names)  # noqa: E731 (flutter does not depend on the convention)
     row("2-DOF flutter speed [m/s]", _fmt(pub["flutter_speed_2dof"]), same(f"{f['two_dof']['flutter_speed']:.2f} (exact C(k): {f['two_dof_exact_theodorsen']['flutter_speed']:.2f})"))
-    row("omega_beta of the lowest flutter speed [rad/s]", _fmt(pub["lowest_flutter_omega_beta"]), same(_fmt(f["lowest_flutter_omega_beta"])))
+    row("omega_beta of the lowest flutter speed [rad/s]", _fmt(pub["lowest_flutter_omega_beta"]),
+        same(f"{_fmt(f['lowest_flutter_omega_beta'], '.2f')} (U_F {_fmt(f['lowest_flutter_speed'], '.2f')} m/s; refined "
+             "between the 5 rad/s grid's points)"))
     U, wb = doc["parameters"]["U"], doc["parameters"]["omega_beta"]
     row(f"flutter-free at U = {U:g} m/s above omega_beta [rad/s]", _fmt(pub["flutter_free_above_omega_beta"]), same(_fmt(f["flutter_free_above_omega_beta"], ".2f")))
     row(f"MFT peak = K at omega_beta = {wb:g} [m]", _fmt(pub["mft_peak"]), [f"{conv[n]['mft']['peak']:.5g} (K {conv[n]['mft']['K']:.5g}, sigma_hy {conv[n]['mft']['sigma_hy']['lyapunov']:.5g})" for n in names])

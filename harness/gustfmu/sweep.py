@@ -42,6 +42,7 @@ from .output_files import claimed_folder, ensure_folder, write_output
 
 __all__ = [
     "FLIGHT_COLUMNS",
+    "FLIGHT_UNITS",
     "RESULT_PREFIXES",
     "Case",
     "case_key",
@@ -55,7 +56,9 @@ __all__ = [
 ]
 
 #: The flight columns of a case matrix besides the parameters (``Fg`` or the three that give it).
-FLIGHT_COLUMNS: tuple[str, ...] = ("altitude", "Fg", "Zmo", "R1", "R2")
+#: The flight columns and their units (the --set names' are in the parameter tables).
+FLIGHT_UNITS: dict[str, str] = {"altitude": "m", "Fg": "1", "Zmo": "m", "R1": "1", "R2": "1"}
+FLIGHT_COLUMNS: tuple[str, ...] = tuple(FLIGHT_UNITS)
 _PROFILE = ("Zmo", "R1", "R2")
 #: The per-output result columns, ``<prefix>_<output>``.
 RESULT_PREFIXES: tuple[str, ...] = ("A_bar", "design", "discrete_max", "discrete_H", "mft_peak")

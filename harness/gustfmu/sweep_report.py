@@ -19,9 +19,15 @@ import numpy as np
 from scipy.spatial import ConvexHull, QhullError
 
 from . import figures
+from gustfmu_physics.parameters import GUST_PARAMETER_INFO, PARAMETER_INFO
+
 from .loads import LOAD_OUTPUTS
 from .loads_report import UNITS
 from .output_files import write_output
+from .sweep import FLIGHT_UNITS
+
+#: The unit of every input column a sweep may have.
+INPUT_UNITS: dict[str, str] = {**{n: u for n, (u, _) in (PARAMETER_INFO | GUST_PARAMETER_INFO).items()}, **FLIGHT_UNITS}
 
 __all__ = ["PLANE", "LoadMaximum", "SweepEnvelope", "sweep_envelope", "envelope_markdown", "envelope_files",
            "write_envelope"]
@@ -129,6 +135,8 @@ def write_envelope(rows: list[dict[str, Any]], inputs: list[str], folder: str | 
     paths = []
     if env.ok:
         for name, file in zip(env.inputs, names[1:]):
-            paths.append(figures.save(figures.plot_sweep_maxima(env.ok, name, LOAD_OUTPUTS, UNITS), folder / file))
+            if len({r[name] for r in env.ok}) > 1:  # a constant column has nothing to plot against
+                paths.append(figures.save(figures.plot_sweep_maxima(env.ok, name, LOAD_OUTPUTS, UNITS,
+                                                                    INPUT_UNITS.get(name, "")), folder / file))
         paths.append(figures.save(figures.plot_load_envelope(env.points, env.hull, PLANE, UNITS), folder / names[-1]))
     return [write_output(folder / names[0], envelope_markdown(env, [p.name for p in paths])), *paths]
