@@ -17,6 +17,7 @@ from gustfmu_physics.discrete_gust import one_minus_cosine
 from gustfmu_physics.lti import HeldInputStepper
 from gustfmu_physics.model import INPUT_INFO, OUTPUT_INFO, SectionModel
 from gustfmu_physics.parameters import (
+    CLOSED_BELOW,
     DERIVED_DEFAULTS,
     PARAMETER_INFO,
     PARAMETER_RANGES,
@@ -84,8 +85,11 @@ def fmu_start_values(params: SectionParameters, options: ModelOptions) -> dict[s
 
 
 def _inclusive(name: str) -> tuple[float | None, float | None]:
-    """FMI's min/max are inclusive, the physical ranges open: the nearest doubles inside."""
+    """FMI's min/max are inclusive, the physical ranges open (but below for :data:`CLOSED_BELOW`):
+    the nearest doubles inside."""
     low, high = PARAMETER_RANGES[name]
+    if name in CLOSED_BELOW:
+        return low, math.nextafter(high, -math.inf) if math.isfinite(high) else None
     return (math.nextafter(low, math.inf) if math.isfinite(low) else None,
             math.nextafter(high, -math.inf) if math.isfinite(high) else None)
 

@@ -16,8 +16,8 @@ beta equation, so each of the three regimes is an affine linear system:
 ``b_f`` is the state derivative of a unit force on beta (``M^-1 e_beta`` in the rate
 rows), ``c_d, d_u`` the deflection's rows (:meth:`SectionModel.spring_deflections`).
 The outputs follow: ``h_ddot`` gains the force's acceleration, and the aerodynamic
-loads ``M_s q_ddot + K_s q - F_act`` are the inertia plus the spring's actual moment,
-so they gain ``M_s M^-1 e_beta f_c - e_beta f_c``; ``E_beta = K_beta dz(d)^2 / 2``.
+loads ``M_s q_ddot + D_s q_dot + K_s q - F_act`` are the inertia, the structural
+damping and the spring's actual moment, so they gain ``M_s M^-1 e_beta f_c - e_beta f_c``; ``E_beta = K_beta dz(d)^2 / 2``.
 
 :class:`FreeplayStepper` advances this piecewise-linear system over a step with the
 inputs held, without fixed-step error: inside each regime the solution is the exact

@@ -58,7 +58,7 @@ def appendix_matrix(
     """
     p = np.atleast_1d(np.asarray(p, dtype=complex))
     C = WAGNER_JONES.duhamel_transfer(p) if C is None else np.broadcast_to(np.asarray(C, complex), p.shape)
-    b, e, a, m, rho, U = params.b, params.e, params.a, params.m, params.rho, params.U
+    b, e, a, rho, U = params.b, params.e, params.a, params.rho, params.U
     T = theodorsen_coefficients(a, e)
     pi = np.pi
     q = U * U / (b * b)  # the structural inertia terms: d^2/dt^2 = (U/b)^2 d^2/dtau^2
@@ -67,7 +67,10 @@ def appendix_matrix(
     rbu2 = rho * b * U * U
     rb2u2 = rho * b * b * U * U
     out = np.empty(p.shape + (3, 3), dtype=complex)
-    out[..., 0, 0] = m * q * p2 + m * params.omega_h**2 + pi * rho * U * U * (p2 + 2.0 * C * p)
+    m_T = params.m_T
+    D_s = np.diag(params.structural_damping_matrix()) * U / b  # d/dt = (U/b) d/dtau
+    out[..., 0, 0] = (m_T * q * p2 + D_s[0] * p + m_T * params.omega_h**2
+                      + pi * rho * U * U * (p2 + 2.0 * C * p))
     out[..., 0, 1] = (
         params.S_alpha * q * p2 + pi * rbu2 * (p + 2.0 * C) + pi * rbu2 * ((1.0 - 2.0 * e) * C * p - e * p2)
     )
@@ -76,6 +79,7 @@ def appendix_matrix(
     out[..., 1, 0] = params.S_alpha * q * p2 - pi * rbu2 * ((1.0 + 2.0 * e) * C * p + e * p2)
     out[..., 1, 1] = (
         params.I_alpha * q * p2
+        + D_s[1] * p
         + params.I_alpha * params.omega_alpha**2
         + pi * rb2u2 * ((0.5 - e) * p - (1.0 + 2.0 * e) * C)
         + pi * rb2u2 * ((0.125 + e * e) * p2 - (0.5 - 2.0 * e * e) * C * p)
@@ -96,6 +100,7 @@ def appendix_matrix(
     # where eq (21) with eq (22) gives T11 (module notes).
     out[..., 2, 2] = (
         params.I_beta * q * p2
+        + D_s[2] * p
         + params.I_beta * params.omega_beta**2
         + rb2u2 / pi * (T.T5 - T.T4 * T.T10)
         + rb2u2 / pi * (T.T10 * T.T12 * C - 0.5 * T.T4 * T.T11 * p)

@@ -21,9 +21,12 @@ Sign conventions (used everywhere in the project)
 
 Equations
 ---------
-Equations of motion (18) with the structural mass and stiffness ``M_s``, ``K_s`` of
-:class:`~gustfmu_physics.parameters.SectionParameters`, and the aerodynamic loads of
-eqs (19)-(21) written as
+Equations of motion (18), ``M_s q'' + D_s q' + K_s q = F``, with the structural mass,
+damping and stiffness ``M_s``, ``D_s``, ``K_s`` of
+:class:`~gustfmu_physics.parameters.SectionParameters` (``D_s`` is the viscous damping
+of the uncoupled modes, ``2 zeta omega`` times each degree of freedom's generalised
+mass, zero in the paper; the plunge mass ``m_T`` is ``m`` in the paper), and the
+aerodynamic loads of eqs (19)-(21) written as
 
 .. math::
 
@@ -49,8 +52,8 @@ Outputs
 ``h, alpha, beta``; the rates ``h_dot, alpha_dot, beta_dot``; ``h_ddot``, the plunge
 acceleration of the elastic axis, positive down (an accelerometer there); and the
 aerodynamic generalised forces ``lift, M_alpha, M_beta`` (motion plus gust):
-``F_aero = M_s q_ddot + K_s q - F_act`` with ``F_act = (0, 0, K_beta beta_c)``, since
-the actuator's torque is not aerodynamic. The strain energies
+``F_aero = M_s q_ddot + D_s q_dot + K_s q - F_act`` with ``F_act = (0, 0, K_beta beta_c)``,
+since the actuator's torque and the structural damping are not aerodynamic. The strain energies
 ``K_i d_i^2 / 2`` of the springs, with the deflections ``d = (h, alpha, beta - beta_c)``,
 are quadratic outputs (:meth:`SectionModel.strain_energies`).
 
@@ -96,7 +99,7 @@ OUTPUT_INFO: dict[str, tuple[str, str]] = {
     "M_alpha": ("N.m/m", "aerodynamic moment about the elastic axis (motion plus gust), positive nose up"),
     "M_beta": ("N.m/m", "aerodynamic hinge moment (motion plus gust; not the actuator's torque), "
                         "positive trailing edge down"),
-    "E_h": ("J/m", "plunge strain energy m omega_h^2 h^2 / 2"),
+    "E_h": ("J/m", "plunge strain energy m_T omega_h^2 h^2 / 2"),
     "E_alpha": ("J/m", "pitch strain energy I_alpha omega_alpha^2 alpha^2 / 2"),
     "E_beta": ("J/m", "strain energy of the hinge spring I_beta omega_beta^2 (beta - beta_c)^2 / 2"),
 }
@@ -246,7 +249,7 @@ class SectionModel(StateSpace):
     def spring_deflections(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """``(k, C_d, D_d)``: the springs' stiffnesses and deflections ``d = C_d x + D_d u``.
 
-        ``k = (m omega_h^2, I_alpha omega_alpha^2, I_beta omega_beta^2)`` (eq 18) and
+        ``k = (m_T omega_h^2, I_alpha omega_alpha^2, I_beta omega_beta^2)`` (eq 18) and
         ``d = (h, alpha, beta - beta_c)``: the hinge spring acts on ``beta - beta_c``.
         """
         n = self.n_dof
@@ -312,7 +315,8 @@ def build_model(
     dof = slice(0, n)
     M = (params.structural_mass_matrix() + aero.M_a)[dof, dof]
     K = (params.structural_stiffness_matrix() + aero.K_a)[dof, dof]
-    D_mat = aero.D_a[dof, dof]
+    D_s = params.structural_damping_matrix()[dof, dof]
+    D_mat = aero.D_a[dof, dof] + D_s
     s_C, g_K, g_W = aero.s_C[dof], aero.g_K[dof], aero.g_W[dof]
     c_q, c_qdot = aero.c_q[dof], aero.c_qdot[dof]
     rbu = params.rho * params.b * params.U
@@ -367,11 +371,13 @@ def build_model(
         B[ig, iu_w] = lag_B
 
     # Outputs: displacements, rates, the plunge acceleration, and the aerodynamic loads
-    # F_aero = M_s qddot + K_s q - F_act (eq 18; the actuator's torque is not aerodynamic).
+    # F_aero = M_s qddot + D_s qdot + K_s q - F_act (eq 18; the actuator's torque and the
+    # structural damping are not aerodynamic).
     M_s = params.structural_mass_matrix()[dof, dof]
     K_s = params.structural_stiffness_matrix()[dof, dof]
     C_loads = M_s @ A[iv, :]
     C_loads[:, iq] += K_s
+    C_loads[:, iv] += D_s
     D_loads = M_s @ B[iv, :] - F_act
     C = np.vstack([np.eye(2 * n, ns), A[n : n + 1, :], C_loads])
     D = np.vstack([np.zeros((2 * n, len(inputs))), B[n : n + 1, :], D_loads])

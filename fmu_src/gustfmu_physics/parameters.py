@@ -13,8 +13,27 @@ paper         Theodorsen (NACA 496)       meaning
 
 The defaults are the paper's values (section "Flutter Characteristics" and
 "Matched-Filter-Theory Approach"). ``I_alpha``, ``I_beta`` and ``S_beta`` default to
-``b**2 m / 3``, ``b**2 m / 48`` and ``b m / 16``; they follow ``b`` and ``m`` unless
-they are given explicitly, also through :meth:`SectionParameters.replace`.
+``b**2 m / 3``, ``b**2 m / 48`` and ``b m / 16``, the plunge mass ``m_T`` to ``m``; they
+follow ``b`` and ``m`` unless they are given explicitly, also through
+:meth:`SectionParameters.replace`.
+
+Two additions to the paper's section, both neutral at their defaults (the paper's
+matrices bit for bit):
+
+* ``m_T``, the plunge mass: the inertia of ``h`` in eq (18a), which in a wind-tunnel
+  model includes the supports that plunge with the section but do not pitch (Conner et
+  al. 1997). It replaces ``m`` in the mass matrix's ``(h, h)`` entry and in the plunge
+  spring ``K_h = m_T omega_h^2``; the static moments ``S_alpha``, ``S_beta`` and the
+  derived defaults stay those of the section's own mass ``m``.
+* ``zeta_h``, ``zeta_alpha``, ``zeta_beta``: viscous structural damping on the
+  uncoupled modes. Each is a dashpot on its own degree of freedom, ``2 zeta omega``
+  times that degree of freedom's generalised mass: the structural damping matrix is
+  ``D_s = diag(2 zeta_h omega_h m_T, 2 zeta_alpha omega_alpha I_alpha,
+  2 zeta_beta omega_beta I_beta)`` (:meth:`SectionParameters.structural_damping_matrix`),
+  and eq (18) becomes ``M_s q'' + D_s q' + K_s q = F``. An uncoupled mode in vacuo (the
+  other degrees of freedom held) then decays as ``exp(-zeta omega t)``. The hinge's
+  dashpot acts on ``beta_dot``, the flap's rate relative to the section (``beta_c`` is
+  held over each step, so the actuator adds no rate term).
 """
 
 from __future__ import annotations
@@ -34,6 +53,7 @@ __all__ = [
     "GUST_PARAMETER_INFO",
     "PARAMETER_RANGES",
     "DERIVED_DEFAULTS",
+    "CLOSED_BELOW",
 ]
 
 #: Unit and description of every section/flow parameter, in the dataclass's order.
@@ -46,11 +66,16 @@ PARAMETER_INFO: dict[str, tuple[str, str]] = {
     "I_beta": ("kg.m", "control-surface moment of inertia about the hinge, per unit span"),
     "S_alpha": ("kg", "static moment of the section about the elastic axis (positive: c.g. aft)"),
     "S_beta": ("kg", "static moment of the control surface about the hinge (positive: c.g. aft)"),
-    "omega_h": ("rad/s", "uncoupled plunge natural frequency sqrt(K_h/m)"),
+    "omega_h": ("rad/s", "uncoupled plunge natural frequency sqrt(K_h/m_T)"),
     "omega_alpha": ("rad/s", "uncoupled pitch natural frequency sqrt(K_alpha/I_alpha)"),
     "omega_beta": ("rad/s", "uncoupled control-surface natural frequency sqrt(K_beta/I_beta)"),
     "rho": ("kg/m3", "air density"),
     "U": ("m/s", "airspeed"),
+    "m_T": ("kg/m", "plunge mass per unit span: the section with its supports, the inertia of h in eq (18a)"),
+    "zeta_h": ("1", "viscous damping ratio of the uncoupled plunge mode: damping 2 zeta_h omega_h m_T"),
+    "zeta_alpha": ("1", "viscous damping ratio of the uncoupled pitch mode: damping 2 zeta_alpha omega_alpha I_alpha"),
+    "zeta_beta": ("1", "viscous damping ratio of the uncoupled control-surface mode: damping "
+                       "2 zeta_beta omega_beta I_beta"),
 }
 
 #: Unit and description of the gust parameters.
@@ -60,7 +85,7 @@ GUST_PARAMETER_INFO: dict[str, tuple[str, str]] = {
 }
 
 _POSITIVE = (0.0, math.inf)
-#: Allowed open interval ``(low, high)`` of each parameter.
+#: Allowed interval ``(low, high)`` of each parameter: open, but for the names in :data:`CLOSED_BELOW`.
 PARAMETER_RANGES: dict[str, tuple[float, float]] = {
     "b": _POSITIVE,
     "e": (-1.0, 1.0),
@@ -75,12 +100,19 @@ PARAMETER_RANGES: dict[str, tuple[float, float]] = {
     "omega_beta": _POSITIVE,
     "rho": _POSITIVE,
     "U": _POSITIVE,
+    "m_T": _POSITIVE,
+    "zeta_h": (0.0, math.inf),
+    "zeta_alpha": (0.0, math.inf),
+    "zeta_beta": (0.0, math.inf),
     "L": _POSITIVE,
     "sigma_g": _POSITIVE,
 }
 
+#: The parameters whose range includes its lower end (the damping ratios may be 0).
+CLOSED_BELOW: frozenset[str] = frozenset({"zeta_h", "zeta_alpha", "zeta_beta"})
+
 #: The parameters whose defaults follow ``b`` and ``m`` unless they are given: the rule.
-DERIVED_DEFAULTS: dict[str, str] = {"I_alpha": "b^2 m / 3", "I_beta": "b^2 m / 48", "S_beta": "b m / 16"}
+DERIVED_DEFAULTS: dict[str, str] = {"I_alpha": "b^2 m / 3", "I_beta": "b^2 m / 48", "S_beta": "b m / 16", "m_T": "m"}
 
 
 def _check_range(name: str, value: Any) -> float:
@@ -90,9 +122,10 @@ def _check_range(name: str, value: Any) -> float:
         x = float(value)
     except (TypeError, ValueError):
         raise ValueError(f"`{name}` must be a real number, got {value!r}") from None
-    if not (math.isfinite(x) and low < x < high):
+    closed = name in CLOSED_BELOW
+    if not (math.isfinite(x) and (low <= x if closed else low < x) and x < high):
         if math.isinf(high):
-            allowed = f"finite and > {low:g}" if not math.isinf(low) else "finite"
+            allowed = f"finite and {'>=' if closed else '>'} {low:g}" if not math.isinf(low) else "finite"
         else:
             allowed = f"in ({low:g}, {high:g})"
         raise ValueError(f"`{name}` = {value!r} is out of range: it must be {allowed}")
@@ -126,6 +159,10 @@ class SectionParameters:
         Air density [kg/m^3].
     U : float
         Airspeed [m/s].
+    m_T : float, optional
+        Plunge mass per unit span [kg/m], the inertia of ``h`` (module notes). Default ``m``.
+    zeta_h, zeta_alpha, zeta_beta : float
+        Viscous damping ratios of the uncoupled modes, >= 0 (module notes). Default 0.
 
     Raises
     ------
@@ -155,6 +192,10 @@ class SectionParameters:
     omega_beta: float = 60.0
     rho: float = 1.2256
     U: float = 28.6
+    m_T: float | None = None
+    zeta_h: float = 0.0
+    zeta_alpha: float = 0.0
+    zeta_beta: float = 0.0
     _derived: frozenset[str] = field(init=False, repr=False, compare=False)
 
     def __post_init__(self) -> None:
@@ -165,6 +206,7 @@ class SectionParameters:
             "I_alpha": self.b**2 * self.m / 3.0,
             "I_beta": self.b**2 * self.m / 48.0,
             "S_beta": self.b * self.m / 16.0,
+            "m_T": self.m,
         }
         derived = set()
         for name in DERIVED_DEFAULTS:
@@ -179,7 +221,7 @@ class SectionParameters:
             raise ValueError(
                 "the structural mass matrix of eq (18) is not positive definite: "
                 f"`S_alpha` = {self.S_alpha!r} and `S_beta` = {self.S_beta!r} are too large for "
-                f"`m` = {self.m!r}, `I_alpha` = {self.I_alpha!r}, `I_beta` = {self.I_beta!r} "
+                f"`m_T` = {self.m_T!r}, `I_alpha` = {self.I_alpha!r}, `I_beta` = {self.I_beta!r} "
                 f"(hinge offset b(a-e) = {self.b * (self.a - self.e):g} m)"
             )
 
@@ -192,7 +234,7 @@ class SectionParameters:
     def replace(self, **changes: float) -> SectionParameters:
         """Return a copy with ``changes`` applied.
 
-        Derived defaults (``I_alpha``, ``I_beta``, ``S_beta``) that were not given
+        Derived defaults (``I_alpha``, ``I_beta``, ``S_beta``, ``m_T``) that were not given
         explicitly are derived again from the new ``b`` and ``m``.
 
         Raises
@@ -223,23 +265,34 @@ class SectionParameters:
         return self.I_beta + self.b * (self.a - self.e) * self.S_beta
 
     def structural_mass_matrix(self) -> np.ndarray:
-        """Structural mass matrix of eq (18) for q = (h, alpha, beta)."""
+        """Structural mass matrix of eq (18) for q = (h, alpha, beta), with the plunge mass ``m_T``."""
         c = self.static_coupling
         return np.array(
             [
-                [self.m, self.S_alpha, self.S_beta],
+                [self.m_T, self.S_alpha, self.S_beta],
                 [self.S_alpha, self.I_alpha, c],
                 [self.S_beta, c, self.I_beta],
             ]
         )
 
     def structural_stiffness_matrix(self) -> np.ndarray:
-        """Structural stiffness matrix of eq (18): diag(m w_h^2, I_a w_a^2, I_b w_b^2)."""
+        """Structural stiffness matrix of eq (18): diag(m_T w_h^2, I_a w_a^2, I_b w_b^2)."""
         return np.diag(
             [
-                self.m * self.omega_h**2,
+                self.m_T * self.omega_h**2,
                 self.I_alpha * self.omega_alpha**2,
                 self.I_beta * self.omega_beta**2,
+            ]
+        )
+
+    def structural_damping_matrix(self) -> np.ndarray:
+        """Viscous structural damping on the uncoupled modes (module notes):
+        diag(2 zeta_h w_h m_T, 2 zeta_a w_a I_a, 2 zeta_b w_b I_b)."""
+        return np.diag(
+            [
+                2.0 * self.zeta_h * self.omega_h * self.m_T,
+                2.0 * self.zeta_alpha * self.omega_alpha * self.I_alpha,
+                2.0 * self.zeta_beta * self.omega_beta * self.I_beta,
             ]
         )
 

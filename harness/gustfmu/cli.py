@@ -36,7 +36,7 @@ from gustfmu_physics.parameters import ModelOptions, SectionParameters
 from gustfmu_physics.conventions import CONVENTIONS, get_convention
 from gustfmu_contract.section import fmu_start_values, model_options
 
-from .configuration import apply_settings, parse_number, parse_settings, parse_sweep
+from .configuration import CASES, apply_settings, parse_number, parse_settings, parse_sweep
 from .fmu_run import FmuSimulationError
 
 __all__ = ["main"]
@@ -53,6 +53,9 @@ class _Parser(argparse.ArgumentParser):
 
 def _add_set(p: argparse.ArgumentParser, text: str = "override a parameter (repeatable), e.g. --set omega_beta=50") -> None:
     p.add_argument("--set", metavar="NAME=VALUE", action="append", default=[], help=text)
+    p.add_argument("--case", choices=tuple(CASES), default=None,
+                   help="a named configuration, --set applied on top (conner1997: Conner et al. 1997; its freeplay "
+                        "applies where the command models freeplay)")
 
 
 _FMU_HELP = ("FMU to use (default $GUSTFMU_FMU or ~/.cache/gustfmu/GustSection.fmu, built if missing or stale; "
@@ -79,7 +82,7 @@ def _flight_point(args: argparse.Namespace):
     """The flight point of --set and the flight-point options."""
     from .loads import flight_point
 
-    settings = parse_settings(args.set)
+    settings = parse_settings(args.set, case=args.case)
     apply_settings(settings)  # validates the names and values
     return flight_point(settings, args.altitude, args.Fg, args.Zmo, args.R1, args.R2, args.at_VD, _options(args))
 
@@ -117,7 +120,7 @@ def _flutter_json(result: FlutterResult) -> dict[str, Any]:
 
 
 def _cmd_flutter(args: argparse.Namespace) -> int:
-    params, _ = apply_settings(parse_settings(args.set))
+    params, _ = apply_settings(parse_settings(args.set, case=args.case))
     options = ModelOptions(dof=args.dof)
     search = {"U_start": args.U_start, "U_stop": args.U_stop, "U_step": args.U_step}
     if args.sweep:
@@ -187,7 +190,7 @@ def _local_peaks(magnitude, omega: np.ndarray, values: np.ndarray) -> list[list[
 def _cmd_frequency_response(args: argparse.Namespace) -> int:
     from gustfmu_physics.frequency import frequency_response
 
-    params, gust = apply_settings(parse_settings(args.set))
+    params, gust = apply_settings(parse_settings(args.set, case=args.case))
     convention = get_convention(args.convention)
     options = convention.model_options(dof=args.dof)
     if not args.omega_max > args.omega_min:
@@ -279,7 +282,7 @@ def _study(args: argparse.Namespace):
     from .paper import fmu_outputs
     from .study import GustStudy, StudyConfig
 
-    params, gust = apply_settings(parse_settings(args.set))
+    params, gust = apply_settings(parse_settings(args.set, case=args.case))
     config = StudyConfig(params, gust, args.convention, args.response, not args.no_hinge_gust_moment, args.step)
     session = FmuSession(_fmu_path(args, params, config.convention.model_options(hinge_gust_moment=config.hinge_gust_moment)),
                          outputs=fmu_outputs)
@@ -371,7 +374,7 @@ def _cmd_simulate(args: argparse.Namespace) -> int:
     from .fmu_run import FmuSession
     from .gust_csv import read_gust_csv, write_response_csv
 
-    params, _ = apply_settings(parse_settings(args.set))
+    params, _ = apply_settings(parse_settings(args.set, case=args.case))
     time, inputs = read_gust_csv(args.gust)
     start = fmu_start_values(params, _options(args))
     with FmuSession(_fmu_path(args, params, _options(args)), outputs=("h", "alpha", "beta")) as session:
@@ -388,7 +391,7 @@ def _cmd_paper(args: argparse.Namespace) -> int:
         raise UsageError(f"--jobs {args.jobs!r} must be >= 1")
     if args.jobs is not None and args.scheduler:
         raise UsageError("--jobs goes with the local cluster; the cluster of --scheduler has its own workers")
-    params, gust = apply_settings(parse_settings(args.set))
+    params, gust = apply_settings(parse_settings(args.set, case=args.case))
     results = run_paper(args.out, conventions_from_option(args.convention), args.jobs, args.fmu, params, gust,
                         scheduler=args.scheduler)
     failed = [c for c in results["checks"] if not c["passed"]]
@@ -401,7 +404,7 @@ def _cmd_paper(args: argparse.Namespace) -> int:
 def _cmd_export_native(args: argparse.Namespace) -> int:
     from .native_export import export_native
 
-    params, _ = apply_settings(parse_settings(args.set))
+    params, _ = apply_settings(parse_settings(args.set, case=args.case))
     _warn_if_unstable(params, _options(args))
     platforms = ("linux",) if args.no_windows else ("linux", "windows")
     try:
@@ -546,7 +549,7 @@ def _cmd_gla(args: argparse.Namespace) -> int:
 def _cmd_worst_case(args: argparse.Namespace) -> int:
     from .worst_case import worst_case
 
-    settings = parse_settings(args.set, known_names=False)
+    settings = parse_settings(args.set, known_names=False, case=args.case)
     outputs = [o.strip() for o in args.output.split(",") if o.strip()]
     if not outputs:
         raise UsageError("--output needs at least one output name")
