@@ -42,10 +42,23 @@ from scipy import linalg
 from .lti import held_input_matrices
 from .model import SectionModel
 
-__all__ = ["FREEPLAY_DEFAULTS", "FreeplayStepper"]
+__all__ = ["FREEPLAY_DEFAULTS", "hinge_force_column", "FreeplayStepper"]
 
 #: Sub-samples of a step that the switching function is checked at; the most switches in one step.
 FREEPLAY_DEFAULTS: dict[str, int] = {"subdivisions": 8, "max_switches": 64}
+
+
+def hinge_force_column(model: SectionModel) -> np.ndarray:
+    """``b_f``: the state derivative of a unit generalised force on beta (``M^-1 e_beta`` in the rate rows).
+
+    With the hinge spring's stiffness ``k`` and deflection row ``c_d`` (:meth:`SectionModel.spring_deflections`),
+    ``A + (1 - kappa) k b_f c_d`` is the section whose hinge spring is ``kappa k``.
+    """
+    if model.n_dof != 3 or "beta_c" not in model.input_names:
+        raise ValueError("freeplay needs the 3-DOF section with the input beta_c")
+    b_f = np.zeros(model.n_states)
+    b_f[3:6] = np.linalg.solve(model.M, np.eye(3)[2])
+    return b_f
 
 
 @dataclass(frozen=True)
@@ -76,8 +89,7 @@ class FreeplayStepper:
     """
 
     def __init__(self, model: SectionModel, delta: float) -> None:
-        if model.n_dof != 3 or "beta_c" not in model.input_names:
-            raise ValueError("freeplay needs the 3-DOF section with the input beta_c")
+        b_f = hinge_force_column(model)
         if not (np.isfinite(delta) and delta > 0.0):
             raise ValueError(f"`beta_freeplay` = {delta!r} must be finite and > 0 [rad] (0 is the linear section)")
         self.model, self.delta = model, float(delta)
@@ -85,9 +97,7 @@ class FreeplayStepper:
         self.k = float(k[2])
         self.c, self.du = C_d[2], D_d[2]
         n, m = model.n_states, model.n_inputs
-        unit = np.linalg.solve(model.M, np.eye(3)[2])  # accelerations of a unit force on beta
-        b_f = np.zeros(n)
-        b_f[3:6] = unit
+        unit = b_f[3:6]  # accelerations of a unit force on beta
         e_y = np.zeros(model.n_outputs)
         e_y[model.output_names.index("h_ddot")] = unit[0]
         loads = [model.output_names.index(n) for n in ("lift", "M_alpha", "M_beta")]

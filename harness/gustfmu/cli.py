@@ -38,6 +38,7 @@ from gustfmu_contract.section import fmu_start_values, model_options
 
 from .configuration import CASES, apply_settings, parse_number, parse_settings, parse_sweep
 from .fmu_run import FmuSimulationError
+from .lco import LCO_DEFAULTS
 
 __all__ = ["main"]
 
@@ -546,6 +547,57 @@ def _cmd_gla(args: argparse.Namespace) -> int:
     return 0
 
 
+def _cmd_lco(args: argparse.Namespace) -> int:
+    from .configuration import FREEPLAY_NAME
+    from .lco import lco_sweep
+
+    settings = parse_settings(args.set, case=args.case, freeplay=True)
+    delta = settings.pop(FREEPLAY_NAME, None)
+    if delta is None:
+        raise UsageError(f"lco needs the freeplay half-width: --set {FREEPLAY_NAME}=RAD, or --case with freeplay")
+    params, _ = apply_settings(settings)
+    _, speeds = parse_sweep(f"U={args.U}")
+    initial = parse_settings(args.initial, known_names=False)
+    fmu = _fmu_path(args, params, ModelOptions())
+
+    def say(message: str) -> None:
+        print(f"gustfmu lco: {message}", file=sys.stderr, flush=True)
+
+    marching = {"dt": args.dt, "window": args.window, "time_limit": args.time_limit}
+    result = lco_sweep(fmu, params, delta, speeds.tolist(), args.direction, initial or None, args.case, marching, say)
+    doc = result.to_json()
+    if args.out:
+        from . import figures
+        from .output_files import ensure_folder, write_output
+
+        folder = ensure_folder(args.out)
+        write_output(folder / "lco.json", json.dumps(doc, indent=1))
+        figures.save(figures.plot_bifurcation(result), folder / "bifurcation.png")
+        for kind in dict.fromkeys(p.kind for p in result.points):
+            point = next(p for p in result.points if p.kind == kind)
+            figures.save(figures.plot_lco_history(point, delta), folder / f"history_{kind}.png")
+            figures.save(figures.plot_lco_phase_plane(point, delta), folder / f"phase_{kind}.png")
+        say(f"wrote lco.json, bifurcation.png and a time history and phase plane per regime in {folder}")
+    if args.json:
+        print(json.dumps(doc))
+        return 0
+    flutter = f"{result.flutter_speed:.4g} m/s" if result.flutter_speed is not None else "none below 400 m/s"
+    print(f"freeplay half-width delta {delta:.6g} rad ({np.degrees(delta):.4g} deg), linear flutter speed {flutter}; "
+          f"{result.runs} airspeeds, {result.steps} FMU steps in {result.seconds:.1f} s")
+    print(f"  {'U':>6s} {'sweep':5s} {'kind':15s} {'beta/delta':>10s} {'f [Hz]':>8s} {'mean beta/delta':>15s}")
+    for p in result.points:
+        f = f"{p.frequency:8.4g}" if p.frequency is not None else f"{'-':>8s}"
+        print(f"  {p.U:6.4g} {p.direction:5s} {p.kind:15s} {p.amplitude['beta'] / delta:10.4g} {f} "
+              f"{p.mean['beta'] / delta:15.3g}")
+    for way, U in doc["onset"].items():
+        print(f"  onset ({way}): {'none' if U is None else f'{U:g} m/s'}")
+    stable = [p for p in result.describing_function if p.stable]
+    if stable:
+        print(f"  describing function: stable limit cycles from U = {min(p.U for p in stable):.4g} m/s, "
+              f"beta/delta {min(p.beta_over_delta for p in stable):.4g} to {max(p.beta_over_delta for p in stable):.4g}")
+    return 0
+
+
 def _cmd_worst_case(args: argparse.Namespace) -> int:
     from .worst_case import worst_case
 
@@ -739,6 +791,26 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--out", default=None, help="folder for gla.json, gla.md, the figures, the controller FMU and gla.ssp")
     p.add_argument("--fmu", default=None, help=_FMU_HELP)
     p.set_defaults(func=_cmd_gla)
+
+    p = sub.add_parser("lco", help="limit cycles of the flap with freeplay: bifurcation diagram through the FMU, "
+                                    "beside the describing function")
+    _add_set(p, "override a parameter (repeatable); beta_freeplay=RAD is the freeplay half-width")
+    p.add_argument("--U", required=True, metavar="START:STOP:STEP", help="airspeeds [m/s] (STOP included)")
+    p.add_argument("--direction", choices=("up", "down", "both"), default="both",
+                   help="sweep up, down, or up then down (default %(default)s)")
+    p.add_argument("--initial", metavar="NAME=VALUE", action="append", default=[],
+                   help="initial state at the first airspeed (h, alpha, beta, h_dot, alpha_dot, beta_dot; SI; "
+                        "repeatable; default beta = 2 beta_freeplay)")
+    p.add_argument("--dt", type=_positive, default=LCO_DEFAULTS["dt"], help="communication step [s] (default %(default)s)")
+    p.add_argument("--window", type=_positive, default=LCO_DEFAULTS["window"],
+                   help="settling window [s] (default %(default)s)")
+    p.add_argument("--time-limit", type=_positive, default=LCO_DEFAULTS["time_limit"],
+                   help="simulated time at most per airspeed [s] (default %(default)s)")
+    p.add_argument("--json", action="store_true", help="print one JSON object")
+    p.add_argument("--out", default=None, help="folder for lco.json, bifurcation.png, time histories and phase planes")
+    p.add_argument("--fmu", default=None, help="the freeplay (pythonfmu) section FMU (default $GUSTFMU_FMU or "
+                   "~/.cache/gustfmu/GustSection.fmu, built if missing or stale)")
+    p.set_defaults(func=_cmd_lco)
 
     p = sub.add_parser("worst-case", help="worst-case gust of any FMU with a gust input: black-box MFT, or a search")
     p.add_argument("--fmu", required=True, help="any FMI 2.0 or 3.0 co-simulation FMU")

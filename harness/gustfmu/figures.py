@@ -13,6 +13,7 @@ import numpy as np  # noqa: E402
 
 from gustfmu_physics.flutter import FlutterResult, ModalBranches  # noqa: E402
 
+from .lco import LcoPoint, LcoResult  # noqa: E402
 from .loads import DiscreteGustLoads, LoadsResult  # noqa: E402
 from .output_files import staged_output  # noqa: E402
 
@@ -29,6 +30,9 @@ __all__ = [
     "plot_correlated_loads",
     "plot_gla_histories",
     "plot_gla_bars",
+    "plot_bifurcation",
+    "plot_lco_history",
+    "plot_lco_phase_plane",
 ]
 
 
@@ -296,5 +300,71 @@ def plot_gla_bars(values: dict[str, dict[str, dict[str, float]]], loads: Sequenc
         ax.set_title(quantity, fontsize=9)
         ax.grid(True, axis="y", alpha=0.3)
     axes[0][0].legend(fontsize=7, loc="lower left")
+    fig.tight_layout()
+    return fig
+
+
+def plot_bifurcation(result: LcoResult) -> plt.Figure:
+    """``beta / delta`` against airspeed: the up and down sweeps through the FMU, the describing function's
+    branches (stable solid, unstable dashed) and the linear flutter speed."""
+    fig, ax = plt.subplots(figsize=(7.0, 4.6))
+    stable = [p for p in result.describing_function if p.stable]
+    unstable = [p for p in result.describing_function if not p.stable]
+    if stable:
+        ax.plot([p.U for p in stable], [p.beta_over_delta for p in stable], ".", color="C0", ms=3,
+                label="describing function, stable")
+    if unstable:
+        ax.plot([p.U for p in unstable], [p.beta_over_delta for p in unstable], "x", color="C0", ms=3, alpha=0.6,
+                label="describing function, unstable")
+    for direction, marker, color in (("up", "^", "C1"), ("down", "v", "C2")):
+        points = [p for p in result.points if p.direction == direction]
+        if points:
+            ax.plot([p.U for p in points], [p.amplitude["beta"] / result.delta for p in points], marker + "-",
+                    color=color, ms=6, lw=0.8, label=f"time marching, sweep {direction}")
+            for p in points:
+                if p.kind not in ("decay", "lco_symmetric"):
+                    ax.annotate(p.kind.replace("lco_", ""), (p.U, p.amplitude["beta"] / result.delta), fontsize=6,
+                                xytext=(3, 3), textcoords="offset points", color=color)
+    if result.flutter_speed is not None:
+        ax.axvline(result.flutter_speed, color="gray", ls=":", label=f"linear flutter {result.flutter_speed:.4g} m/s")
+    values = [p.amplitude["beta"] / result.delta for p in result.points if np.isfinite(p.amplitude["beta"])]
+    values += [p.beta_over_delta for p in result.describing_function]
+    ax.set_ylim(0.0, min(max(values + [1.0]) * 1.1, 10.0))
+    ax.set_xlabel("airspeed U [m/s]")
+    ax.set_ylabel("beta amplitude / freeplay half-width delta")
+    ax.set_title(f"Control-surface freeplay: limit cycles (delta = {np.degrees(result.delta):.3g} deg)")
+    ax.grid(True, alpha=0.3)
+    ax.legend(fontsize=7)
+    fig.tight_layout()
+    return fig
+
+
+def plot_lco_history(point: LcoPoint, delta: float) -> plt.Figure:
+    """The last window of one airspeed's motion: ``beta / delta``, ``alpha`` and ``h``."""
+    fig, axes = plt.subplots(3, 1, figsize=(6.4, 6.0), sharex=True)
+    t = point.history["time"]
+    for ax, (name, scale, label) in zip(axes, (("beta", 1.0 / delta, "beta / delta"),
+                                               ("alpha", 180.0 / np.pi, "alpha [deg]"), ("h", 1e3, "h [mm]"))):
+        ax.plot(t, point.history[name] * scale, lw=0.8)
+        ax.set_ylabel(label)
+        ax.grid(True, alpha=0.3)
+    axes[0].axhline(1.0, color="gray", ls=":")
+    axes[0].axhline(-1.0, color="gray", ls=":")
+    axes[0].set_title(f"{point.kind} at U = {point.U:g} m/s ({point.direction}): the last window")
+    axes[-1].set_xlabel("time in the window [s]")
+    fig.tight_layout()
+    return fig
+
+
+def plot_lco_phase_plane(point: LcoPoint, delta: float) -> plt.Figure:
+    """The phase plane ``(beta / delta, beta_dot)`` of one airspeed's last window, with the band's edges."""
+    fig, ax = plt.subplots(figsize=(5.6, 4.6))
+    ax.plot(point.history["beta"] / delta, point.history["beta_dot"], lw=0.8)
+    for edge in (-1.0, 1.0):
+        ax.axvline(edge, color="gray", ls=":")
+    ax.set_xlabel("beta / delta")
+    ax.set_ylabel("beta_dot [rad/s]")
+    ax.set_title(f"{point.kind} at U = {point.U:g} m/s ({point.direction})")
+    ax.grid(True, alpha=0.3)
     fig.tight_layout()
     return fig

@@ -297,6 +297,25 @@ class FmuSession:
         FmuResult
             N + 1 communication points from t = 0.
         """
+        run = self._prepare(inputs, dt, 0.0)
+        self.initialize(start_values)
+        result = self._run(*run)
+        self._fmu.terminate()
+        return result
+
+    def advance(self, inputs: Mapping[str, np.ndarray], dt: float | np.ndarray, start_time: float = 0.0) -> FmuResult:
+        """Continue from the current state (after :meth:`initialize`, or :meth:`set_state`), as :meth:`simulate`.
+
+        Returns
+        -------
+        FmuResult
+            N + 1 communication points from ``start_time``, the first the current one.
+        """
+        return self._run(*self._prepare(inputs, dt, start_time))
+
+    def _prepare(self, inputs: Mapping[str, np.ndarray], dt: float | np.ndarray,
+                 start_time: float) -> tuple[list[int], np.ndarray, np.ndarray, np.ndarray]:
+        """The checked ``(input references, held rows, times, steps)`` of a run."""
         if not inputs:
             raise ValueError(f"`inputs` is empty: give the history of at least one of {', '.join(self.input_names)}")
         refs = self._input_references(inputs)
@@ -316,11 +335,13 @@ class FmuSession:
             time = np.concatenate([[0.0], np.cumsum(steps)])
         if not np.all(np.isfinite(steps) & (steps > 0)):
             raise ValueError("every communication step `dt` must be finite and > 0")
-        self.initialize(start_values)
-        out = np.empty((count + 1, len(self._vr_outputs)))
+        return refs, u, start_time + time, steps
+
+    def _run(self, refs: list[int], u: np.ndarray, time: np.ndarray, steps: np.ndarray) -> FmuResult:
+        """Step from the current state and record the outputs at every communication point."""
+        out = np.empty((u.shape[0] + 1, len(self._vr_outputs)))
         out[0] = self.outputs()
         (self._run_fmi2 if self.fmi_version == 2 else self._run_fmi3)(refs, u, time, steps, out)
-        self._fmu.terminate()
         return FmuResult(time, dict(zip(self.output_names, out.T)), list(self.messages))
 
     def _run_fmi2(self, refs: list[int], u: np.ndarray, time: np.ndarray, steps: np.ndarray, out: np.ndarray) -> None:
