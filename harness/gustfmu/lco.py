@@ -21,8 +21,8 @@ by less than ``tolerance`` (0.1 %) over two successive windows, and a decay when
 by more than that over three successive windows while ``beta`` stayed inside the freeplay band
 (there the section is linear, so a shrinking motion keeps shrinking), or the section is at rest.
 The next airspeed continues from a decayed motion's last state, not from rest, so that an
-airspeed where rest is unstable shows its limit cycle in the up sweep. After ``time_limit`` seconds, or an amplitude beyond ``1e3 delta``
-(a divergence), the motion is ``not_settled``.
+airspeed where rest is unstable shows its limit cycle in the up sweep. After ``time_limit``
+seconds, or a growing amplitude beyond ``1e3 delta`` (a divergence), the motion is ``not_settled``.
 
 Cost. Each airspeed takes at most ``time_limit / dt`` FMU steps; the sweep at most that times the
 airspeeds (both directions: twice), stated on the progress stream before it starts.
