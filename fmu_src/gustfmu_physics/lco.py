@@ -19,11 +19,14 @@ the deflection is ``beta``) and its frequency the pair's. ``delta`` is the freep
 Everything scales with ``delta`` (the system is piecewise linear and homogeneous with zero-mean input):
 ``beta / delta`` against ``U`` is independent of ``delta``.
 
+Branches. Each oscillatory mode of ``A(kappa)`` (the complex pairs, numbered by frequency, 0 the
+lowest) gives a branch where its real part crosses zero; a crossing where the frequency order of two
+modes changes (a jump of the sorted real parts, not a root) is discarded.
+
 Stability (the usual criterion of the describing-function method): a cycle is stable when a slightly
-larger amplitude damps the motion and a slightly smaller one excites it, i.e. when the largest real part
-falls as ``kappa`` (which rises with the amplitude) rises. Where the largest real part is negative at
-``kappa = 1`` and positive at ``kappa -> 0`` (the free flap flutters, the linear section does not) the
-cycle on that crossing is stable.
+larger amplitude damps the motion and a slightly smaller one excites it, i.e. when its mode's real
+part falls as ``kappa`` (which rises with the amplitude) rises, and every other eigenvalue of
+``A(kappa)`` is damped.
 
 Only symmetric (zero-mean) single-harmonic cycles are predicted: asymmetric and period-n motions, which
 time marching finds, are outside the method.
@@ -42,7 +45,7 @@ from .parameters import ModelOptions, SectionParameters
 __all__ = ["DF_DEFAULTS", "dead_zone_gain", "amplitude_ratio", "DescribingFunctionPoint", "describing_function"]
 
 #: Grid of the stiffness ratio ``kappa`` (roots are bracketed on it and refined by Brent's method).
-DF_DEFAULTS: dict[str, float] = {"kappa_points": 400, "kappa_min": 1e-4, "kappa_max": 1.0 - 1e-6}
+DF_DEFAULTS: dict[str, float] = {"kappa_points": 200, "kappa_min": 1e-4, "kappa_max": 1.0 - 1e-6}
 
 
 def dead_zone_gain(r: np.ndarray | float) -> np.ndarray:
@@ -90,7 +93,7 @@ class DescribingFunctionPoint:
     stable : bool
         By the describing-function criterion (module notes).
     branch : int
-        The crossing's rank in ``kappa`` at this airspeed (0: the smallest amplitude).
+        The mode whose real part crosses zero, by frequency (0: the lowest; module notes).
     """
 
     U: float
@@ -122,7 +125,7 @@ def describing_function(
 ) -> list[DescribingFunctionPoint]:
     """Every harmonic-balance limit cycle at each airspeed of ``U`` (module notes).
 
-    At each airspeed the largest real part of ``A(kappa)``'s eigenvalues is sampled on a grid of
+    At each airspeed the real part of every oscillatory mode of ``A(kappa)`` is sampled on a grid of
     ``kappa`` (geometric near 0, where the amplitude approaches ``delta``), and each sign change is
     refined by Brent's method.
 
@@ -147,22 +150,35 @@ def describing_function(
     lo, hi = DF_DEFAULTS["kappa_min"], DF_DEFAULTS["kappa_max"]
     grid = np.unique(np.concatenate([np.geomspace(lo, 0.05, kappa_points // 4),
                                      np.linspace(0.05, hi, kappa_points - kappa_points // 4)]))
+    dof = 3
     points: list[DescribingFunctionPoint] = []
     for speed in np.asarray(U, dtype=float):
         A1, dA = _family(params.replace(U=float(speed)), options)
 
-        def margin(kappa: float, A1: np.ndarray = A1, dA: np.ndarray = dA) -> float:
-            return float(np.max(np.linalg.eigvals(A1 + (kappa - 1.0) * dA).real))
-
-        values = np.array([margin(kappa) for kappa in grid])
-        crossings = np.flatnonzero(np.sign(values[:-1]) * np.sign(values[1:]) < 0)
-        for branch, j in enumerate(crossings):
-            kappa = optimize.brentq(margin, grid[j], grid[j + 1], xtol=1e-14, rtol=1e-12)
+        def modes(kappa: float, A1: np.ndarray = A1, dA: np.ndarray = dA) -> tuple[np.ndarray, np.ndarray]:
+            """The oscillatory eigenvalues by frequency (NaN where fewer), and all eigenvalues."""
             eig = np.linalg.eigvals(A1 + (kappa - 1.0) * dA)
-            critical = eig[np.argmax(eig.real)]
-            points.append(DescribingFunctionPoint(
-                U=float(speed), beta_over_delta=amplitude_ratio(kappa), kappa=float(kappa),
-                frequency=float(abs(critical.imag)) / (2.0 * np.pi),
-                stable=bool(values[j] > 0.0 > values[j + 1]), branch=branch,
-            ))
+            pairs = np.sort_complex(eig[eig.imag > 1e-9 * np.abs(eig).max()] * -1j) * 1j  # by frequency
+            out = np.full(dof, np.nan + 0j)
+            out[: min(dof, pairs.size)] = pairs[:dof]
+            return out, eig
+
+        real = np.array([modes(kappa)[0].real for kappa in grid])
+        found: list[DescribingFunctionPoint] = []
+        for mode in range(dof):
+            values = real[:, mode]
+            for j in np.flatnonzero(np.sign(values[:-1]) * np.sign(values[1:]) < 0):
+                kappa = optimize.brentq(lambda k, i=mode: float(modes(k)[0][i].real), grid[j], grid[j + 1],
+                                        xtol=1e-14, rtol=1e-12)
+                pair, eig = modes(kappa)
+                if not abs(pair[mode].real) <= 1e-6 * abs(pair[mode]):
+                    continue  # the frequency order changed here: a jump, not a root
+                others = np.delete(eig, [np.argmin(np.abs(eig - pair[mode])),
+                                         np.argmin(np.abs(eig - np.conj(pair[mode])))])  # less the pair itself
+                found.append(DescribingFunctionPoint(
+                    U=float(speed), beta_over_delta=amplitude_ratio(kappa), kappa=float(kappa),
+                    frequency=float(pair[mode].imag) / (2.0 * np.pi),
+                    stable=bool(values[j] > 0.0 > values[j + 1] and np.all(others.real < 0.0)), branch=mode,
+                ))
+        points += sorted(found, key=lambda p: p.kappa)
     return points

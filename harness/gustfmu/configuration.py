@@ -55,21 +55,23 @@ class NamedCase:
     beta_freeplay: float
 
 
-#: Conner et al. (1997), K_h = 2818.8 N/m^2, K_alpha = 37.34 N, K_beta = 3.9 N: the springs, converted below
-#: to this package's uncoupled frequencies, each with the inertia its degree of freedom has in eq (18).
+#: Conner et al. (1997), as public code citing it gives them: the springs K_h [N/m^2], K_alpha, K_beta [N],
+#: converted below to this package's uncoupled frequencies, each with the inertia its degree of freedom has in
+#: eq (18), and the inertias [kg/m, kg m].
 _CONNER_SPRINGS = {"K_h": 2818.8, "K_alpha": 37.34, "K_beta": 3.9}
 _CONNER_MASSES = {"m_T": 3.39298, "I_alpha": 0.01347, "I_beta": 0.0003264}
 
 CONNER1997 = NamedCase(
     "conner1997",
-    "The typical section with control-surface freeplay of Conner, Tang, Dowell & Virgin, \"Nonlinear behavior of a "
-    "typical airfoil section with control surface freeplay\", J. Fluids Struct. 11 (1997), the benchmark of every freeplay study (linear flutter speed 23.9 m/s). The paper's own table "
-    "was not reachable here: the values are those that public code naming Conner et al. as its source uses (as "
-    "given in gustfmu's issue 20), not checked against the paper. Conner's elastic axis a = -0.5 is this package's "
-    "`e`, his hinge line c = 0.5 this package's `a` (both in half-chords aft of mid-chord). The springs K_h, "
-    "K_alpha, K_beta are converted to omega_h = sqrt(K_h / m_T) (the plunge spring carries the plunge mass "
-    "m_T, section with supports), omega_alpha = sqrt(K_alpha / I_alpha), omega_beta = sqrt(K_beta / I_beta).",
-    {
+    "The typical section with control-surface freeplay of Conner, Tang, Dowell & Virgin, \"Nonlinear behavior "
+    "of a typical airfoil section with control surface freeplay\", J. Fluids Struct. 11 (1997), the benchmark of "
+    "every freeplay study (linear flutter speed 23.9 m/s). The paper's own table was not reachable here: the "
+    "values are those of public code that names Conner et al. as its source (as quoted in gustfmu's issue 20), "
+    "not checked against the paper. Conner's elastic axis a = -0.5 is this package's `e`, his hinge line "
+    "c = 0.5 this package's `a` (both in half-chords aft of mid-chord). The springs K_h, K_alpha, K_beta are "
+    "converted to omega_h = sqrt(K_h / m_T) (the plunge spring carries the plunge mass m_T, the section with "
+    "its supports), omega_alpha = sqrt(K_alpha / I_alpha) and omega_beta = sqrt(K_beta / I_beta).",
+    {  # every value: Conner et al. (1997) as public code citing it gives it (the description)
         "b": 0.127,  # half-chord [m]
         "e": -0.5,  # elastic axis (Conner's a)
         "a": 0.5,  # hinge line (Conner's c)
@@ -82,7 +84,7 @@ CONNER1997 = NamedCase(
         "omega_h": math.sqrt(_CONNER_SPRINGS["K_h"] / _CONNER_MASSES["m_T"]),  # 28.82 rad/s
         "omega_alpha": math.sqrt(_CONNER_SPRINGS["K_alpha"] / _CONNER_MASSES["I_alpha"]),  # 52.65 rad/s
         "omega_beta": math.sqrt(_CONNER_SPRINGS["K_beta"] / _CONNER_MASSES["I_beta"]),  # 109.3 rad/s
-        "zeta_h": 0.0113,
+        "zeta_h": 0.0113,  # damping ratios of the uncoupled modes
         "zeta_alpha": 0.01626,
         "zeta_beta": 0.0115,
         "rho": 1.225,  # [kg/m^3]

@@ -52,7 +52,7 @@ __all__ = ["LCO_DEFAULTS", "LcoKind", "LcoPoint", "LcoResult", "classify", "lco_
 #: Defaults of the marching: communication step and window [s], time limit per airspeed [s],
 #: the relative settling tolerance, the describing function's airspeeds per sweep point.
 LCO_DEFAULTS: dict[str, float] = {"dt": 2e-3, "window": 2.0, "time_limit": 60.0, "tolerance": 1e-3,
-                                  "df_refinement": 4}
+                                  "df_refinement": 2}
 
 LcoKind = Literal["decay", "lco_symmetric", "lco_asymmetric", "lco_period_n", "not_settled"]
 Direction = Literal["up", "down"]
@@ -381,6 +381,7 @@ def lco_sweep(
 
     flutter = find_flutter(params)
     df_speeds = np.linspace(min(speeds), max(speeds), max(int(options["df_refinement"]) * len(speeds), 2))
+    say(f"describing function at {df_speeds.size} airspeeds")
     prediction = describing_function(params, df_speeds)
 
     start = time.perf_counter()
