@@ -306,35 +306,37 @@ def plot_gla_bars(values: dict[str, dict[str, dict[str, float]]], loads: Sequenc
 
 def plot_bifurcation(result: LcoResult) -> plt.Figure:
     """``beta / delta`` against airspeed: the up and down sweeps through the FMU, the describing function's
-    branches (stable solid, unstable dashed) and the linear flutter speed."""
+    branches (stable dots, unstable crosses) and the linear flutter speed. Motions beyond the top of the
+    axes (divergence) are drawn on its edge; labels mark the kinds other than decay and symmetric cycles."""
     fig, ax = plt.subplots(figsize=(7.0, 4.6))
-    stable = [p for p in result.describing_function if p.stable]
-    unstable = [p for p in result.describing_function if not p.stable]
-    if stable:
-        ax.plot([p.U for p in stable], [p.beta_over_delta for p in stable], ".", color="C0", ms=3,
-                label="describing function, stable")
-    if unstable:
-        ax.plot([p.U for p in unstable], [p.beta_over_delta for p in unstable], "x", color="C0", ms=3, alpha=0.6,
-                label="describing function, unstable")
-    for direction, marker, color in (("up", "^", "C1"), ("down", "v", "C2")):
+    lco = [p.amplitude["beta"] / result.delta for p in result.points if p.kind.startswith("lco")]
+    df_stable = [p.beta_over_delta for p in result.describing_function if p.stable and p.beta_over_delta < 5.0]
+    top = 1.3 * max(lco + df_stable + [1.0])
+    for stable, marker, text in ((True, ".", "stable"), (False, "x", "unstable")):
+        branch = [p for p in result.describing_function if p.stable == stable]
+        if branch:
+            ax.plot([p.U for p in branch], [p.beta_over_delta for p in branch], marker, color="C0", ms=3,
+                    alpha=1.0 if stable else 0.5, label=f"describing function, {text}")
+    labels = {"lco_asymmetric": "asym", "lco_period_n": "P{n}", "not_settled": "n.s."}
+    for direction, marker, color, offset in (("up", "^", "C1", -9), ("down", "v", "C2", 4)):
         points = [p for p in result.points if p.direction == direction]
         if points:
-            ax.plot([p.U for p in points], [p.amplitude["beta"] / result.delta for p in points], marker + "-",
-                    color=color, ms=6, lw=0.8, label=f"time marching, sweep {direction}")
-            for p in points:
-                if p.kind not in ("decay", "lco_symmetric"):
-                    ax.annotate(p.kind.replace("lco_", ""), (p.U, p.amplitude["beta"] / result.delta), fontsize=6,
-                                xytext=(3, 3), textcoords="offset points", color=color)
+            ratio = np.array([p.amplitude["beta"] / result.delta for p in points])
+            shown = np.where(np.isfinite(ratio), np.minimum(ratio, top * 0.98), top * 0.98)
+            ax.plot([p.U for p in points], shown, marker + "-", color=color, ms=6, lw=0.8,
+                    label=f"time marching, sweep {direction}")
+            for p, y in zip(points, shown):
+                if p.kind in labels:
+                    ax.annotate(labels[p.kind].format(n=p.period), (p.U, y), fontsize=6, ha="center",
+                                xytext=(0, offset), textcoords="offset points", color=color)
     if result.flutter_speed is not None:
         ax.axvline(result.flutter_speed, color="gray", ls=":", label=f"linear flutter {result.flutter_speed:.4g} m/s")
-    values = [p.amplitude["beta"] / result.delta for p in result.points if np.isfinite(p.amplitude["beta"])]
-    values += [p.beta_over_delta for p in result.describing_function]
-    ax.set_ylim(0.0, min(max(values + [1.0]) * 1.1, 10.0))
+    ax.set_ylim(0.0, top)
     ax.set_xlabel("airspeed U [m/s]")
     ax.set_ylabel("beta amplitude / freeplay half-width delta")
     ax.set_title(f"Control-surface freeplay: limit cycles (delta = {np.degrees(result.delta):.3g} deg)")
     ax.grid(True, alpha=0.3)
-    ax.legend(fontsize=7)
+    ax.legend(fontsize=7, loc="lower right")
     fig.tight_layout()
     return fig
 
