@@ -43,6 +43,10 @@ def appendix_matrix(
 ) -> np.ndarray:
     """The 3x3 matrix ``A(p)`` of eq (39) (Appendix, "Matrix A"), corrected.
 
+    Beyond the paper: the plunge mass ``m_T`` in ``a11`` and the structural damping
+    ``D_s`` (:meth:`~gustfmu_physics.parameters.SectionParameters.structural_damping_matrix`,
+    ``(U/b) D_s p`` on the diagonal); at their defaults the paper's entries.
+
     Parameters
     ----------
     p : array_like of complex, shape (n,)

@@ -30,6 +30,11 @@ is a use-after-free; so no exception leaves this module's callbacks):
   time, and keeps the state, so a later step with valid inputs continues from it;
 * an airspeed at or above the flutter speed: a warning at initialisation.
 
+FMU state: get/set FMU state saves the parameters, the point ``[x; u; y]``, the inputs and the
+freeplay regime; serialised, it is JSON. ``gustfmu.lco`` relies on that to continue a limit
+cycle at another airspeed: it changes the saved ``U`` and restores the state, which rebuilds
+the model and keeps ``x``.
+
 Freeplay: ``beta_freeplay > 0`` makes the hinge spring a dead zone
 (:class:`gustfmu_physics.freeplay.FreeplayStepper`, piecewise-linear and integrated
 exactly, with each switch located inside the step); every step then takes that path

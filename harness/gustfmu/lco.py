@@ -206,7 +206,8 @@ def classify(t: np.ndarray, window: Mapping[str, np.ndarray], delta: float,
     The mean is taken over whole cycles (between the first and the last upward crossing of
     ``beta``'s mid-value). A motion whose ``beta`` peaks repeat every ``n`` > 1 peaks (to 1 % of the
     amplitude) is ``lco_period_n``; one whose ``beta`` mean is more than 1 % of its amplitude away
-    from zero ``lco_asymmetric``; peaks that repeat with no period up to 8 are ``not_settled``.
+    from zero ``lco_asymmetric``; one whose peaks do not repeat with a period up to 8, or that
+    crosses its mid-value fewer than twice, ``not_settled``.
 
     Returns
     -------
