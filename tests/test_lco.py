@@ -51,6 +51,27 @@ def test_dead_zone_describing_function():
     assert amplitude_ratio(float(dead_zone_gain(0.25))) == pytest.approx(4.0, rel=1e-12)
 
 
+@pytest.mark.parametrize("shape, kind, period", [
+    (lambda w, t: np.sin(w * t), "lco_symmetric", 1),
+    (lambda w, t: 0.2 + np.sin(w * t), "lco_asymmetric", 1),
+    (lambda w, t: np.sin(w * t) + 0.3 * np.sin(0.5 * w * t), "lco_period_n", 2),
+    (lambda w, t: np.sin(w * t) + 0.3 * np.sin(np.sqrt(2.0) * w * t), "not_settled", 0),
+])
+def test_classify_a_window(shape, kind, period):
+    """Synthetic windows: the kinds, the half peak-to-peak amplitude and the frequency of the fast oscillation."""
+    t = np.arange(0.0, 4.0, 1e-3)
+    omega = 2.0 * np.pi * 5.0
+    beta = 0.01 * shape(omega, t)
+    found, amplitude, mean, frequency, n = classify(t, {"h": 1e-3 * beta, "alpha": 0.1 * beta, "beta": beta}, 0.01)
+    assert (found, n) == (kind, period)
+    assert amplitude["beta"] == pytest.approx(0.5 * (beta.max() - beta.min()), rel=1e-4)
+    if kind == "lco_symmetric":
+        assert amplitude["beta"] == pytest.approx(0.01, rel=1e-6) and frequency == pytest.approx(5.0, rel=1e-3)
+        assert abs(mean["beta"]) < 1e-6
+    if kind == "lco_asymmetric":
+        assert mean["beta"] == pytest.approx(0.002, rel=1e-3)
+
+
 def test_homogeneity_in_the_freeplay():
     """Zero input: the piecewise-linear system scales with delta, so beta/delta and the frequency are the same
     for delta and 0.3 delta from the same scaled initial state."""

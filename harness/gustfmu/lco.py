@@ -101,10 +101,14 @@ class LcoPoint:
     history: dict[str, np.ndarray] = field(repr=False, compare=False)
 
     def to_json(self, delta: float) -> dict:
-        """The point as JSON (SI units), with ``beta_over_delta``."""
-        return {"U": self.U, "direction": self.direction, "kind": self.kind, "amplitude": dict(self.amplitude),
-                "frequency": self.frequency, "mean": dict(self.mean), "period": self.period,
-                "beta_over_delta": self.amplitude["beta"] / delta, "time": self.time, "steps": self.steps}
+        """The point as JSON (SI units), with ``beta_over_delta``; a non-finite value (a divergence) is null."""
+        def number(value: float | None) -> float | None:
+            return value if value is not None and math.isfinite(value) else None
+
+        return {"U": self.U, "direction": self.direction, "kind": self.kind,
+                "amplitude": {k: number(v) for k, v in self.amplitude.items()}, "frequency": number(self.frequency),
+                "mean": {k: number(v) for k, v in self.mean.items()}, "period": self.period,
+                "beta_over_delta": number(self.amplitude["beta"] / delta), "time": self.time, "steps": self.steps}
 
 
 @dataclass(frozen=True)
