@@ -50,7 +50,8 @@ from .fmu_run import FmuSession, FmuSimulationError, check_run_length
 __all__ = ["LCO_DEFAULTS", "LcoKind", "LcoPoint", "LcoResult", "classify", "lco_sweep"]
 
 #: Defaults of the marching: communication step and window [s], time limit per airspeed [s],
-#: the relative settling tolerance, the describing function's airspeeds per sweep point.
+#: the relative settling tolerance; the describing function is computed at the sweep's airspeeds
+#: and at ``df_refinement`` times as many evenly between them.
 LCO_DEFAULTS: dict[str, float] = {"dt": 2e-3, "window": 2.0, "time_limit": 60.0, "tolerance": 1e-3,
                                   "df_refinement": 2}
 
@@ -385,7 +386,8 @@ def lco_sweep(
         f"dt {options['dt']:g} s, time limit {options['time_limit']:g} s each)")
 
     flutter = find_flutter(params)
-    df_speeds = np.linspace(min(speeds), max(speeds), max(int(options["df_refinement"]) * len(speeds), 2))
+    df_speeds = np.union1d(speeds, np.linspace(min(speeds), max(speeds),
+                                               max(int(options["df_refinement"]) * len(speeds), 2)))
     say(f"describing function at {df_speeds.size} airspeeds")
     prediction = describing_function(params, df_speeds)
 
