@@ -164,7 +164,7 @@ def test_cli_lco_json(built_fmu, capsys, tmp_path):
     doc = json.loads(capsys.readouterr().out)
     assert doc["case"] == "conner1997" and doc["delta"] == pytest.approx(math.radians(2.12))
     assert doc["points"][0]["kind"] == "lco_symmetric"
-    assert {p.name for p in (tmp_path / "lco").iterdir()} == {
+    assert {p.name for p in (tmp_path / "lco").iterdir() if not p.name.startswith(".gustfmu")} == {
         "lco.json", "bifurcation.png", "history_lco_symmetric.png", "phase_lco_symmetric.png"}
 
 

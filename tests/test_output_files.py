@@ -263,6 +263,7 @@ def test_a_mount_point_is_a_result_folder_like_any_other(tmp_path):
     ["gla", "--controller", "{ctrl}", "--out", "{d}"],
     ["worst-case", "--fmu", "{fmu}", "--input", "w_G", "--output", "h", "--out", "{d}"],
     ["cross-check", "-o", "{d}"],
+    ["lco", "--case", "conner1997", "--U", "5:6:1", "--out", "{d}"],
 ])
 def test_every_folder_command_refuses_a_checkout_before_any_work(tmp_path, capsys, argv):
     """The pattern over every command that writes a folder; a new one joins by adding a row."""

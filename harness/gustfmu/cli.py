@@ -585,26 +585,21 @@ def _cmd_lco(args: argparse.Namespace) -> int:
     params, _ = apply_settings(settings)
     _, speeds = parse_sweep(f"U={args.U}")
     initial = parse_settings(args.initial, known_names=False)
-    fmu = _fmu_path(args, params, ModelOptions())
 
     def say(message: str) -> None:
         print(f"gustfmu lco: {message}", file=sys.stderr, flush=True)
 
     marching = {"dt": args.dt, "window": args.window, "time_limit": args.time_limit}
-    result = lco_sweep(fmu, params, delta, speeds.tolist(), args.direction, initial or None, args.case, marching, say)
-    doc = result.to_json()
-    if args.out:
-        from . import figures
-        from .output_files import ensure_folder, write_output
+    with _result_folder(args.out, "lco", ("lco.json", "bifurcation.png")) as folder:
+        result = lco_sweep(_fmu_path(args, params, ModelOptions()), params, delta, speeds.tolist(), args.direction,
+                           initial or None, args.case, marching, say)
+        if folder is not None:
+            from .lco_report import write_lco
 
-        folder = ensure_folder(args.out)
-        write_output(folder / "lco.json", json.dumps(doc, indent=1))
-        figures.save(figures.plot_bifurcation(result), folder / "bifurcation.png")
-        for kind in dict.fromkeys(p.kind for p in result.points):
-            point = next(p for p in result.points if p.kind == kind)
-            figures.save(figures.plot_lco_history(point, delta), folder / f"history_{kind}.png")
-            figures.save(figures.plot_lco_phase_plane(point, delta), folder / f"phase_{kind}.png")
-        say(f"wrote lco.json, bifurcation.png and a time history and phase plane per regime in {folder}")
+            written = write_lco(result, folder)
+    if folder is not None:
+        say(f"wrote {', '.join(p.name for p in written)} in {args.out}")
+    doc = result.to_json()
     if args.json:
         print(json.dumps(doc))
         return 0
