@@ -149,3 +149,32 @@ def test_design_and_export_commands(tmp_path, capsys):
     assert validate_fmu(str(tmp_path / "c.fmu")) == [] and c.n_states == 15
     assert main(["design-gla", "-o", str(tmp_path / "d.json"), "--weight", "lift=-1"]) == 2
     assert "--weight 'lift=-1'" in capsys.readouterr().err
+
+
+def test_an_unstable_loop_carries_no_reductions(tmp_path, capsys, native_fmu):
+    """beta_c = -0.02 beta_dot: stable in continuous time, unstable as sampled at 5 ms (the Jacobi
+    master's one-step delay; spectral radius 1.05). Its A_bar exists, but no reduction may show."""
+    rate = StateSpace(np.zeros((0, 0)), np.zeros((0, 1)), np.zeros((1, 0)), np.array([[-0.02]]), ("beta_dot",),
+                      ("beta_c",))
+    ctrl = write_controller(tmp_path / "rate.json", rate)
+    assert main(["gla", "--controller", str(ctrl), "--fmu", str(native_fmu), "--set", "rho=1.2256", "--json",
+                 "--H-points", "2"]) == 0
+    doc = json.loads(capsys.readouterr().out)
+    assert doc["closed"]["stable"] is False and "spectral radius" in doc["closed"]["unstable_mode"]
+    assert doc["reduction_percent"] is None and "closed loop is unstable" in doc["reduction_note"]
+    assert doc["closed"]["A_bar"] is None and doc["closed"]["discrete_max"] is None
+    assert doc["open"]["A_bar"]["lift"] > 0  # the open loop's results stand
+
+
+def test_the_flap_is_checked_against_its_actuator(tmp_path, capsys, native_fmu, designed):
+    ctrl = write_controller(tmp_path / "c.json", designed)
+    argv = ["gla", "--controller", str(ctrl), "--fmu", str(native_fmu), "--set", "rho=1.2256", "--json", "--H-points", "3",
+            "--energy-fraction", "0.99", "--no-libcosim"]
+    assert main([*argv, "--beta-limit", "1e-4", "--beta-rate-limit", "1e3"]) == 0
+    captured = capsys.readouterr()
+    doc = json.loads(captured.out)
+    a = doc["actuator"]["closed"]
+    assert a["beta"]["largest"] == doc["closed"]["beta_max"] > 1e-4 and a["beta"]["exceeded"] is True
+    assert 0 < a["beta_rate"]["largest"] < 1e3 and a["beta_rate"]["exceeded"] is False
+    assert "beyond the limit 0.0001 rad (--beta-limit)" in captured.err and len(doc["warnings"]) == 1
+    assert main([*argv, "--beta-limit", "0"]) == 2

@@ -32,6 +32,7 @@ from gustfmu_physics.flutter import (
     flutter_sweep,
     modal_branches,
 )
+from gustfmu_physics.gla import ACTUATOR_LIMITS
 from gustfmu_physics.parameters import PARAMETER_INFO as SECTION_NAMES
 from gustfmu_physics.parameters import ModelOptions, SectionParameters
 from gustfmu_physics.conventions import CONVENTIONS, get_convention
@@ -543,13 +544,15 @@ def _cmd_gla(args: argparse.Namespace) -> int:
     with _result_folder(args.out, "gla", ("gla.json", "gla.md")) as folder:
         result = run_gla(point, controller, _fmu_path(args, point.params, point.options), folder, args.dt,
                          args.energy_fraction, args.H_points, not args.no_libcosim,
-                         f"from {Path(args.controller).name}", say)
+                         f"from {Path(args.controller).name}", say, args.beta_limit, args.beta_rate_limit)
         if folder is not None:
             from .gla_report import write_gla
 
             written = write_gla(result, folder)
     if folder is not None:
         say(f"wrote {', '.join(p.name for p in written)} in {args.out}")
+    for warning in result.warnings:
+        print(f"gustfmu: warning: {warning}", file=sys.stderr)
     doc = result.to_json()
     if args.json:
         print(json.dumps(doc))
@@ -559,15 +562,16 @@ def _cmd_gla(args: argparse.Namespace) -> int:
         return "none found" if v is None else f"{v:.5g} m/s"
     print(f"gust-load alleviation at U = {point.params.U:g} m/s, altitude {point.altitude:g} m, dt {result.dt:g} s")
     print(f"  flutter speed: open {speed(o.flutter_speed)}, closed {speed(c.flutter_speed)}")
-    if not c.stable:
-        print(f"  the closed loop is UNSTABLE: {c.unstable_mode}")
+    if result.reduction_note is not None:
+        print(f"  UNSTABLE: {result.reduction_note}")
         return 1
     print(f"  {'load':8s} {'A_bar open':>12s} {'closed':>12s} {'-%':>6s} {'discrete open':>14s} {'closed':>12s} {'-%':>6s}")
     red = result.reduction_percent
     for y in LOADS:
         print(f"  {y:8s} {o.A_bar[y]:12.5g} {c.A_bar[y]:12.5g} {red['A_bar'][y]:6.1f} "
               f"{o.discrete_max[y]:14.5g} {c.discrete_max[y]:12.5g} {red['discrete_max'][y]:6.1f}")
-    print(f"  largest beta_c {c.beta_c_max:.4g} rad, beta {c.beta_max:.4g} rad (open loop beta {o.beta_max:.4g} rad)")
+    print(f"  largest beta_c {c.beta_c_max:.4g} rad, beta {c.beta_max:.4g} rad (limit {result.beta_limit:.4g}), "
+          f"beta rate {c.beta_rate_max:.4g} rad/s (limit {result.beta_rate_limit:.4g}); open loop beta {o.beta_max:.4g} rad")
     dev = result.cosim
     print("  co-simulation, largest relative deviations: " + ", ".join(
         f"{k} {v:.2g}" for k, v in dev.items() if v is not None))
@@ -812,6 +816,10 @@ def build_parser() -> argparse.ArgumentParser:
                    "(default %(default)s)")
     p.add_argument("--H-points", type=int, default=20, help="gust gradient distances on the grid (default %(default)s)")
     p.add_argument("--no-libcosim", action="store_true", help="skip the libcosim run of the SSP file")
+    p.add_argument("--beta-limit", type=_positive, default=ACTUATOR_LIMITS["beta_limit"],
+                   help="the flap actuator's deflection limit [rad] (default %(default).4g, 10 deg)")
+    p.add_argument("--beta-rate-limit", type=_positive, default=ACTUATOR_LIMITS["beta_rate_limit"],
+                   help="the flap actuator's rate limit [rad/s] (default %(default).4g, 60 deg/s)")
     p.add_argument("--out", default=None, help="folder for gla.json, gla.md, the figures, the controller FMU and gla.ssp")
     p.add_argument("--fmu", default=None, help=_FMU_HELP)
     p.set_defaults(func=_cmd_gla)

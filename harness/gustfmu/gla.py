@@ -17,7 +17,12 @@ and for the closed loop (:mod:`gustfmu_physics.gla`):
   the design gust velocity (the response is linear: the gust of the other sign gives
   ``-y``), by the exact sampled-data loops, and the largest ``beta_c`` and ``beta``
   they call for (the actuator's limits);
-* the reductions in per cent, closed against open.
+* the reductions in per cent, closed against open; ``null`` with the reason where either
+  loop is unstable (an unstable loop carries only its instability, never a number that
+  looks like a result);
+* the control surface against its actuator's limits: the largest ``|beta|`` and
+  ``|d beta / dt|`` over the discrete gusts beside ``beta_limit`` and ``beta_rate_limit``
+  (:data:`GLA_RUN_DEFAULTS`), with a warning where the closed loop asks for more.
 
 The closed loop runs in two masters: the fmpy Jacobi master and OSP libcosim from the
 SSP file (:mod:`gustfmu.cosim`); their deviations from the exact sampled-data loop and
@@ -40,7 +45,7 @@ import numpy as np
 from gustfmu_contract.section import fmu_start_values
 from gustfmu_physics.discrete_mft import energy_horizon, matched_excitation, sampled_sigma
 from gustfmu_physics.flutter import find_flutter
-from gustfmu_physics.gla import COMMAND, closed_loop, jacobi_loop
+from gustfmu_physics.gla import ACTUATOR_LIMITS, COMMAND, closed_loop, jacobi_loop
 from gustfmu_physics.lti import DiscreteStateSpace, StateSpace, held_discretisation
 from gustfmu_physics.model import build_model
 from gustfmu_physics.parameters import GustParameters
@@ -56,9 +61,10 @@ from .native_export import CONTROLLER_IDENTIFIER, export_controller
 __all__ = ["GLA_RUN_DEFAULTS", "LOADS", "LoopResult", "GlaResult", "run_gla", "GlaSelfCheckError"]
 
 #: Defaults: the communication step [s], the captured energy of each MFT excitation,
-#: the H grid, and the self-check tolerance of the MFT peaks.
+#: the H grid, the self-check tolerance of the MFT peaks, and the actuator's limits
+#: (:data:`gustfmu_physics.gla.ACTUATOR_LIMITS`).
 GLA_RUN_DEFAULTS: dict[str, float] = {"dt": 5e-3, "energy_fraction": 0.999, "H_points": 20, "mft_rtol": 1e-9,
-                                      "max_steps": 200_000}
+                                      "max_steps": 200_000, **ACTUATOR_LIMITS}
 #: The loads whose discrete-gust maxima and reductions are reported.
 LOADS: tuple[str, ...] = ("lift", "M_alpha", "M_beta")
 #: The gust whose time histories and co-simulation deviations are reported.
@@ -93,6 +99,8 @@ class LoopResult:
         ``max |y|`` over the CS-25.341(a) gusts of the loads and its ``H`` [m].
     beta_c_max, beta_max : float
         Largest ``|beta_c|`` and ``|beta|`` over those gusts [rad].
+    beta_rate_max : float
+        Largest ``|d beta / dt|`` over those gusts [rad/s].
     histories : dict
         ``"mft"`` and ``"discrete"``: time histories of the gusts of :data:`FIGURE_OUTPUT`.
     """
@@ -109,14 +117,18 @@ class LoopResult:
     discrete_H: dict[str, float] = field(default_factory=dict)
     beta_c_max: float | None = None
     beta_max: float | None = None
+    beta_rate_max: float | None = None
     histories: dict[str, dict[str, np.ndarray]] = field(default_factory=dict, repr=False)
 
     def to_json(self) -> dict[str, Any]:
-        """The JSON form (without the histories)."""
+        """The JSON form (without the histories); what an unstable loop did not compute is ``null``."""
+        computed = {"A_bar": self.A_bar, "mft_K": self.mft_K, "mft_peak": self.mft_peak, "mft_t_peak": self.mft_t_peak,
+                    "discrete_max": self.discrete_max, "discrete_H": self.discrete_H}
+        if not self.stable:  # an unstable loop has no response: its instability is the result
+            computed = dict.fromkeys(computed)
         return {"stable": self.stable, "unstable_mode": self.unstable_mode, "flutter_speed": self.flutter_speed,
-                "flutter": self.flutter, "A_bar": self.A_bar, "mft_K": self.mft_K, "mft_peak": self.mft_peak,
-                "mft_t_peak": self.mft_t_peak, "discrete_max": self.discrete_max, "discrete_H": self.discrete_H,
-                "beta_c_max": self.beta_c_max, "beta_max": self.beta_max}
+                "flutter": self.flutter, **computed, "beta_c_max": self.beta_c_max, "beta_max": self.beta_max,
+                "beta_rate_max": self.beta_rate_max}
 
 
 @dataclass
@@ -131,20 +143,55 @@ class GlaResult:
     controller: dict[str, Any]
     convergence: list[dict[str, Any]]
     files: dict[str, str]
+    beta_limit: float = GLA_RUN_DEFAULTS["beta_limit"]
+    beta_rate_limit: float = GLA_RUN_DEFAULTS["beta_rate_limit"]
 
     @property
-    def reduction_percent(self) -> dict[str, dict[str, float]]:
-        """``100 (1 - closed / open)`` of ``A_bar`` and the discrete maxima of the loads."""
+    def reduction_note(self) -> str | None:
+        """Why there are no reductions (an unstable loop), or None."""
+        unstable = [f"the {name} loop is unstable ({loop.unstable_mode})"
+                    for name, loop in (("open", self.open), ("closed", self.closed)) if not loop.stable]
+        return "; ".join(unstable) + ": no reductions" if unstable else None
+
+    @property
+    def reduction_percent(self) -> dict[str, dict[str, float]] | None:
+        """``100 (1 - closed / open)`` of ``A_bar`` and the discrete maxima of the loads; None
+        where either loop is unstable (:attr:`reduction_note`)."""
+        if self.reduction_note is not None:
+            return None
         out: dict[str, dict[str, float]] = {}
         for key in ("A_bar", "discrete_max", "mft_peak"):
             o, c = getattr(self.open, key), getattr(self.closed, key)
             out[key] = {y: 100.0 * (1.0 - c[y] / o[y]) for y in LOADS if y in o and y in c}
         return out
 
+    @property
+    def actuator(self) -> dict[str, dict[str, Any]]:
+        """The flap's largest deflection and rate over the discrete gusts beside the limits, per loop."""
+        def entry(largest: float | None, limit: float) -> dict[str, Any]:
+            return {"largest": largest, "limit": limit, "exceeded": None if largest is None else bool(largest > limit)}
+
+        return {name: {"beta": entry(loop.beta_max, self.beta_limit),
+                       "beta_rate": entry(loop.beta_rate_max, self.beta_rate_limit)}
+                for name, loop in (("open", self.open), ("closed", self.closed))}
+
+    @property
+    def warnings(self) -> list[str]:
+        """What a user must be told: the closed loop asks more of the flap than its actuator gives."""
+        said = []
+        for what, unit in (("beta", "rad"), ("beta_rate", "rad/s")):
+            a = self.actuator["closed"][what]
+            if a["exceeded"]:
+                said.append(f"the closed loop's largest |{what}| over the discrete gusts is {a['largest']:.4g} {unit}, "
+                            f"beyond the limit {a['limit']:.4g} {unit} (--{what.replace('_', '-')}-limit): the linear "
+                            "results assume an actuator that can follow")
+        return said
+
     def to_json(self) -> dict[str, Any]:
         """``{"open", "closed", "cosim", "controller", "reduction_percent", "convergence", ...}``."""
         return {"open": self.open.to_json(), "closed": self.closed.to_json(), "cosim": self.cosim,
                 "controller": self.controller, "reduction_percent": self.reduction_percent,
+                "reduction_note": self.reduction_note, "actuator": self.actuator, "warnings": self.warnings,
                 "convergence": self.convergence, "dt": self.dt, "altitude": self.point.altitude,
                 "F_g": self.point.F_g, "U_sigma": self.point.U_sigma, "parameters": self.point.params.as_dict(),
                 "files": self.files}
@@ -217,7 +264,7 @@ def _loop_result(point: FlightPoint, controller: StateSpace | None, dt: float, f
 
     settle = settling_time(continuous)
     best: dict[str, tuple[float, float, dict[str, np.ndarray]]] = {}
-    beta_c = beta = 0.0
+    beta_c = beta = beta_rate = 0.0
     for H in np.linspace(*H_RANGE, int(H_points)):
         gust = discrete_gust_history(point, float(H), 1.0, dt, settle)
         o = loop.simulate(gust)
@@ -227,11 +274,12 @@ def _loop_result(point: FlightPoint, controller: StateSpace | None, dt: float, f
             if y not in best or value > best[y][0]:
                 best[y] = (value, float(H), {"time": np.arange(1, gust.size + 1) * dt, "w_G": gust, **histories})
         beta = max(beta, float(np.max(np.abs(histories["beta"]))))
+        beta_rate = max(beta_rate, float(np.max(np.abs(histories["beta_dot"]))))
         beta_c = max(beta_c, float(np.max(np.abs(histories[COMMAND])))) if COMMAND in histories else 0.0
     result.discrete_max = {y: v[0] for y, v in best.items()}
     result.discrete_H = {y: v[1] for y, v in best.items()}
     result.histories["discrete"] = best[FIGURE_OUTPUT][2]
-    result.beta_c_max, result.beta_max = beta_c, beta
+    result.beta_c_max, result.beta_max, result.beta_rate_max = beta_c, beta, beta_rate
     progress(f"{label} loop: {int(H_points)} discrete gusts")
     return result, loop
 
@@ -265,6 +313,8 @@ def run_gla(
     libcosim: bool = True,
     controller_summary: str = "",
     progress: Progress = _quiet,
+    beta_limit: float = GLA_RUN_DEFAULTS["beta_limit"],
+    beta_rate_limit: float = GLA_RUN_DEFAULTS["beta_rate_limit"],
 ) -> GlaResult:
     """Open loop against closed loop at ``point`` (module notes).
 
@@ -287,6 +337,10 @@ def run_gla(
         Also run the closed loop in OSP libcosim from the SSP file.
     controller_summary : str
         Where the controller comes from (for its FMU's documentation).
+    progress : callable
+        Receives one line per finished step.
+    beta_limit, beta_rate_limit : float
+        The actuator's deflection [rad] and rate [rad/s] limits the results are checked against.
 
     Raises
     ------
@@ -295,6 +349,9 @@ def run_gla(
     """
     if not (np.isfinite(dt) and 0.0 < dt <= 0.05):
         raise ValueError(f"`dt` = {dt!r} must be in (0, 0.05] s")
+    for name, value in (("beta_limit", beta_limit), ("beta_rate_limit", beta_rate_limit)):
+        if not (np.isfinite(value) and value > 0.0):
+            raise ValueError(f"`{name}` = {value!r} must be finite and > 0")
     max_steps = int(GLA_RUN_DEFAULTS["max_steps"])
     start = fmu_start_values(point.params, point.options)
     with tempfile.TemporaryDirectory(prefix="gustfmu_gla_") as tmp:
@@ -336,4 +393,4 @@ def run_gla(
             convergence = _convergence(point, controller, loop, energy_fraction, closed.A_bar, max_steps)
     info = {"inputs": list(controller.input_names), "outputs": list(controller.output_names),
             "states": controller.n_states, "summary": controller_summary}
-    return GlaResult(point, dt, opened, closed, cosim, info, convergence, files)
+    return GlaResult(point, dt, opened, closed, cosim, info, convergence, files, beta_limit, beta_rate_limit)

@@ -34,8 +34,9 @@ def gla_markdown(result: GlaResult) -> str:
              f"{'; ' + result.controller['summary'] if result.controller['summary'] else ''}.", "",
              f"Flutter speed: open loop {_speed(o.flutter_speed)}, closed loop {_speed(c.flutter_speed)} "
              "(the controller fixed while U varies).", ""]
-    if not c.stable:
-        lines += [f"**The closed loop is unstable at this flight point**: {c.unstable_mode}. Nothing was simulated.", ""]
+    if result.reduction_note is not None:
+        lines += [f"**Unstable at this flight point**: {result.reduction_note}. The unstable loop was not "
+                  "simulated.", ""]
         return "\n".join(lines)
     red = result.reduction_percent
     lines += ["| output | A_bar open | A_bar closed | MFT peak open | MFT peak closed |", "|---|---|---|---|---|"]
@@ -50,8 +51,15 @@ def gla_markdown(result: GlaResult) -> str:
         lines.append(f"| {y} | {o.discrete_max[y]:.6g} | {c.discrete_max[y]:.6g} | {o.discrete_H[y]:.2f} | "
                      f"{c.discrete_H[y]:.2f} | {red['A_bar'][y]:.2f} | {red['discrete_max'][y]:.2f} | "
                      f"{red['mft_peak'][y]:.2f} |")
+    a = result.actuator["closed"]
     lines += ["", f"Discrete gusts: CS-25.341(a) at the design gust velocity. Largest beta_c {c.beta_c_max:.5g} rad, "
               f"beta {c.beta_max:.5g} rad (open loop beta {o.beta_max:.5g} rad).", "",
+              "| the flap, closed loop | largest | actuator limit | exceeded |", "|---|---|---|---|",
+              f"| deflection [rad] | {a['beta']['largest']:.5g} | {a['beta']['limit']:.5g} | "
+              f"{'**yes**' if a['beta']['exceeded'] else 'no'} |",
+              f"| rate [rad/s] | {a['beta_rate']['largest']:.5g} | {a['beta_rate']['limit']:.5g} | "
+              f"{'**yes**' if a['beta_rate']['exceeded'] else 'no'} |", "",
+              *(f"Warning: {w}." for w in result.warnings), "",
               "## Co-simulation", "",
               "Largest relative deviation over all outputs, for the MFT gust of M_alpha: " + ", ".join(
                   f"{k} {v:.3g}" for k, v in result.cosim.items() if v is not None) + ".", "",
@@ -71,7 +79,7 @@ def write_gla(result: GlaResult, out: str | Path) -> list[Path]:
     paths = [write_output(out / "gla.json", json.dumps(result.to_json(), indent=1)),
              write_output(out / "gla.md", gla_markdown(result))]
     o, c = result.open, result.closed
-    if not c.stable:
+    if result.reduction_note is not None:  # an unstable loop has no histories
         return paths
     for kind, title in (("mft", f"MFT worst case of {FIGURE_OUTPUT} (unit RMS turbulence)"),
                         ("discrete", f"CS-25.341(a) gust critical for {FIGURE_OUTPUT}")):
