@@ -75,7 +75,7 @@ def test_bad_arguments_exit_2_with_one_line(capsys, argv, message):
 def test_console_script_runs_without_traceback():
     proc = subprocess.run([sys.executable, "-m", "gustfmu.cli", "flutter", "--set", "rho=-1"], capture_output=True, text=True)
     assert proc.returncode == 2
-    assert proc.stderr.strip() == "gustfmu: error: `rho` = -1.0 is out of range: it must be finite and > 0"
+    assert proc.stderr.strip() == "gustfmu: error: `rho` = -1.0 is out of range: it must be in (0, 2000)"
 
 
 def test_exact_theodorsen_where_two_modes_nearly_coincide(capsys):
@@ -134,7 +134,7 @@ def test_unstable_airspeeds_warn_on_stderr(capsys, tmp_path):
     [
         (["flutter", "--sweep", "omega_beta=1:inf:1"], "sweep of `omega_beta`: STOP = inf must be finite"),
         (["flutter", "--set", "U=1_0"], "`U`: '1_0' is not a number"),
-        (["flutter", "--set", "U=inf"], "`U` = inf is out of range: it must be finite and > 0"),
+        (["flutter", "--set", "U=inf"], "`U` = inf is out of range: it must be in (0, 1000)"),
     ],
 )
 def test_numbers_are_read_strictly(capsys, argv, message):

@@ -90,7 +90,7 @@ def test_simulate_bad_files(tmp_path, capsys, built_fmu, content, message):
     [
         (["simulate", "--gust", "MISSING.csv", "--out", "o.csv"], "MISSING.csv: cannot read the gust file"),
         (["mft", "--set", "speed=3"], "unknown parameter 'speed'; valid names: b, e, a, m"),
-        (["mft", "--set", "rho=0"], "`rho` = 0.0 is out of range: it must be finite and > 0"),
+        (["mft", "--set", "rho=0"], "`rho` = 0.0 is out of range: it must be in (0, 2000)"),
         (["mft", "--tau0", "-4"], "--tau0 -4.0 must be a finite number > 0"),
         (["mft", "--response", "theta"], "argument --response: invalid choice: 'theta'"),
         (["one-minus-cosine", "--H", "20"], "--H and --peak-velocity go together"),

@@ -142,7 +142,7 @@ def test_instances_are_independent(fmu_session, built_fmu):
 @pytest.mark.parametrize(
     "start, fragment",
     [
-        ({"U": -3.0}, "`U` = -3.0 is out of range: it must be finite and > 0"),
+        ({"U": -3.0}, "`U` = -3.0 is out of range: it must be in (0, 1000)"),
         ({"a": 1.0}, "`a` = 1.0 is out of range: it must be in (-1, 1)"),
         ({"rho": float("nan")}, "`rho` = nan is out of range"),
         ({"S_alpha": 40.0}, "mass matrix of eq (18) is not positive definite"),

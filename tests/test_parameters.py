@@ -29,16 +29,16 @@ def test_derived_defaults_follow_b_and_m_unless_explicit(paper_params):
 @pytest.mark.parametrize(
     "name, value, fragment",
     [
-        ("b", 0.0, "`b` = 0.0 is out of range: it must be finite and > 0"),
-        ("m", -1.0, "`m` = -1.0 is out of range: it must be finite and > 0"),
+        ("b", 0.0, "`b` = 0.0 is out of range: it must be in (0, 100)"),
+        ("m", -1.0, "`m` = -1.0 is out of range: it must be in (0, 1e+06)"),
         ("U", math.nan, "`U` = nan is out of range"),
         ("rho", math.inf, "`rho` = inf is out of range"),
-        ("omega_beta", 0.0, "`omega_beta` = 0.0 is out of range: it must be finite and > 0"),
+        ("omega_beta", 0.0, "`omega_beta` = 0.0 is out of range: it must be in (0, 10000)"),
         ("I_alpha", -2.0, "`I_alpha` = -2.0 is out of range"),
         ("a", 1.0, "`a` = 1.0 is out of range: it must be in (-1, 1)"),
         ("a", -1.2, "`a` = -1.2 is out of range: it must be in (-1, 1)"),
         ("e", 1.5, "`e` = 1.5 is out of range: it must be in (-1, 1)"),
-        ("S_beta", math.nan, "`S_beta` = nan is out of range: it must be finite"),
+        ("S_beta", math.nan, "`S_beta` = nan is out of range: it must be in (-1e+09, 1e+09)"),
     ],
 )
 def test_bad_values_name_parameter_value_and_range(name, value, fragment):

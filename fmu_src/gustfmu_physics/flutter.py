@@ -29,7 +29,7 @@ from scipy import linalg
 from .frequency import appendix_matrix
 from .lti import StateSpace
 from .model import build_model
-from .parameters import ModelOptions, SectionParameters
+from .parameters import ANALYSIS_LIMITS, ModelOptions, SectionParameters, check_limit
 from .theodorsen import theodorsen_function
 
 __all__ = [
@@ -147,12 +147,18 @@ def _search_grid(U_start: float, U_stop: float, U_step: float) -> np.ndarray:
 
 
 def _validate_range(U_start: float, U_stop: float, U_step: float) -> None:
+    """The search's range and grid, within :data:`~.parameters.ANALYSIS_LIMITS` (one-line ValueError)."""
     if not (np.isfinite(U_start) and U_start > 0):
         raise ValueError(f"`U_start` = {U_start!r} must be finite and > 0")
-    if not (np.isfinite(U_stop) and U_stop > U_start):
-        raise ValueError(f"`U_stop` = {U_stop!r} must be finite and > U_start = {U_start!r}")
+    check_limit("flutter_U_stop", U_stop, "U_stop")
+    if not U_stop > U_start:
+        raise ValueError(f"`U_stop` = {U_stop!r} must be > U_start = {U_start!r}")
     if not (np.isfinite(U_step) and U_step > 0):
         raise ValueError(f"`U_step` = {U_step!r} must be finite and > 0")
+    points = (U_stop - U_start) / U_step
+    if points > ANALYSIS_LIMITS["flutter_grid_points"][1]:
+        raise ValueError(f"`U_step` = {U_step!r} makes {points:.3g} search steps from U_start = {U_start!r} to "
+                         f"U_stop = {U_stop!r}; at most {ANALYSIS_LIMITS['flutter_grid_points'][1]:g} are allowed")
 
 
 def find_flutter(

@@ -33,6 +33,8 @@ __all__ = [
     "PARAMETER_INFO",
     "GUST_PARAMETER_INFO",
     "PARAMETER_RANGES",
+    "ANALYSIS_LIMITS",
+    "check_limit",
     "DERIVED_DEFAULTS",
 ]
 
@@ -59,25 +61,75 @@ GUST_PARAMETER_INFO: dict[str, tuple[str, str]] = {
     "sigma_g": ("m/s", "RMS gust velocity"),
 }
 
-_POSITIVE = (0.0, math.inf)
-#: Allowed open interval ``(low, high)`` of each parameter.
+#: Allowed open interval ``(low, high)`` of each parameter. The upper limits are far beyond any
+#: airfoil section (a half-chord of 100 m, Mach 3, a 1.6 kHz mode) and keep every product the
+#: model forms (``m omega^2``, ``rho U^2 b^2``) finite, and every analysis's size affordable
+#: (the flutter search runs to at least ``U``).
 PARAMETER_RANGES: dict[str, tuple[float, float]] = {
-    "b": _POSITIVE,
+    "b": (0.0, 100.0),
     "e": (-1.0, 1.0),
     "a": (-1.0, 1.0),
-    "m": _POSITIVE,
-    "I_alpha": _POSITIVE,
-    "I_beta": _POSITIVE,
-    "S_alpha": (-math.inf, math.inf),
-    "S_beta": (-math.inf, math.inf),
-    "omega_h": _POSITIVE,
-    "omega_alpha": _POSITIVE,
-    "omega_beta": _POSITIVE,
-    "rho": _POSITIVE,
-    "U": _POSITIVE,
-    "L": _POSITIVE,
-    "sigma_g": _POSITIVE,
+    "m": (0.0, 1e6),
+    "I_alpha": (0.0, 1e12),
+    "I_beta": (0.0, 1e12),
+    "S_alpha": (-1e9, 1e9),
+    "S_beta": (-1e9, 1e9),
+    "omega_h": (0.0, 1e4),
+    "omega_alpha": (0.0, 1e4),
+    "omega_beta": (0.0, 1e4),
+    "rho": (0.0, 2000.0),
+    "U": (0.0, 1000.0),
+    "L": (0.0, 1e5),
+    "sigma_g": (0.0, 100.0),
 }
+
+#: The bounds of the analyses' sizes and options, inclusive ``(low, high)``, with what each
+#: bounds and why: every argument that sets one is refused outside it before any work
+#: (:func:`check_limit`). The README lists them.
+ANALYSIS_LIMITS: dict[str, tuple[float, float, str]] = {
+    "communication_steps": (1, 2_000_000, "steps of one FMU run (about a minute of pythonfmu steps, 200 MB of "
+                                          "outputs): a gust file's rows - 1, worst-case --duration / --dt, "
+                                          "--record-length / --dt"),
+    "flutter_U_stop": (0.0, PARAMETER_RANGES["U"][1], "flutter --U-stop [m/s]: the range of U"),
+    "flutter_grid_points": (1, 100_000, "flutter search grid, (--U-stop - --U-start) / --U-step: about 5 s"),
+    "flutter_sweep_points": (1, 1000, "flutter --sweep points: about 0.1 s each"),
+    "H_points": (2, 1000, "--H-points of loads, gla and sweep: two FMU runs each"),
+    "frequency_points": (2, 20_000, "frequency-response --points"),
+    "controller_states": (0, 4096, "states of a controller file: the native C core's limit (lti_core.c)"),
+    "worst_case_dt": (1e-6, 10.0, "worst-case --dt [s]"),
+    "records": (1, 1000, "worst-case --records of the ssb search"),
+    "lqr_weight": (0.0, 1e9, "design-gla --weight W (outputs normalised by their open-loop A_bar; beta_c in 1/rad^2)"),
+    "sensor_noise": (1e-9, 1e3, "design-gla --sensor-noise, a fraction of each sensor's A_bar"),
+    "gradient_chords": (0.01, 1000.0, "one-minus-cosine --n, the gradient distance in chords"),
+    "gust_velocity": (-100.0, 100.0, "one-minus-cosine --peak-velocity [m/s]"),
+    "fmu_expansion": (0.0, 100.0, "an FMU's unpacked size / its file's size (a zip bomb; 100 MiB always allowed)"),
+}
+
+
+def check_limit(name: str, value: float, argument: str | None = None) -> float:
+    """``value`` if it lies within ``ANALYSIS_LIMITS[name]``, else a one-line ValueError.
+
+    ``argument`` is what the user gave (for example ``"--H-points"``; default ``name``); the
+    message names it, the value and the allowed range.
+
+    Examples
+    --------
+    >>> check_limit("H_points", 20, "--H-points")
+    20
+    >>> check_limit("H_points", 10**7, "--H-points")
+    Traceback (most recent call last):
+    ...
+    ValueError: `--H-points` = 10000000 is out of range: it must be in [2, 1000] (--H-points of loads, gla and sweep: two FMU runs each)
+    """
+    low, high, what = ANALYSIS_LIMITS[name]
+    try:
+        inside = low <= value <= high
+    except TypeError:
+        inside = False
+    if not inside:  # NaN compares False too
+        raise ValueError(f"`{argument or name}` = {value!r} is out of range: it must be in [{low:g}, {high:g}] ({what})")
+    return value
+
 
 #: The parameters whose defaults follow ``b`` and ``m`` unless they are given: the rule.
 DERIVED_DEFAULTS: dict[str, str] = {"I_alpha": "b^2 m / 3", "I_beta": "b^2 m / 48", "S_beta": "b m / 16"}
@@ -91,11 +143,7 @@ def _check_range(name: str, value: Any) -> float:
     except (TypeError, ValueError):
         raise ValueError(f"`{name}` must be a real number, got {value!r}") from None
     if not (math.isfinite(x) and low < x < high):
-        if math.isinf(high):
-            allowed = f"finite and > {low:g}" if not math.isinf(low) else "finite"
-        else:
-            allowed = f"in ({low:g}, {high:g})"
-        raise ValueError(f"`{name}` = {value!r} is out of range: it must be {allowed}")
+        raise ValueError(f"`{name}` = {value!r} is out of range: it must be in ({low:g}, {high:g})")
     return x
 
 

@@ -32,7 +32,7 @@ from gustfmu_physics.flutter import (
     modal_branches,
 )
 from gustfmu_physics.parameters import PARAMETER_INFO as SECTION_NAMES
-from gustfmu_physics.parameters import ModelOptions, SectionParameters
+from gustfmu_physics.parameters import ModelOptions, SectionParameters, check_limit
 from gustfmu_physics.conventions import CONVENTIONS, get_convention
 from gustfmu_contract.section import fmu_start_values, model_options
 
@@ -192,8 +192,7 @@ def _cmd_frequency_response(args: argparse.Namespace) -> int:
     options = convention.model_options(dof=args.dof)
     if not args.omega_max > args.omega_min:
         raise UsageError(f"--omega-max {args.omega_max!r} must be > --omega-min {args.omega_min!r}")
-    if args.points < 2:
-        raise UsageError(f"--points {args.points!r} must be >= 2")
+    check_limit("frequency_points", args.points, "--points")
     if args.input == "beta_c" and args.dof == 2:
         raise UsageError("--input beta_c needs the control surface: it does not go with --dof 2")
     _warn_if_unstable(params, options)
@@ -334,8 +333,10 @@ def _cmd_one_minus_cosine(args: argparse.Namespace) -> int:
         raise UsageError("--H and --peak-velocity go together (a plain 1-cos gust of that peak velocity and gradient distance)")
     if plain and args.n is not None:
         raise UsageError("--n does not go with --H (the gradient distance of the plain gust is H = 2 b n)")
-    if args.n is not None and not (np.isfinite(args.n) and args.n > 0):
-        raise UsageError(f"--n {args.n!r} must be a finite number > 0")
+    if args.n is not None:
+        check_limit("gradient_chords", args.n, "--n")
+    if args.peak_velocity is not None:
+        check_limit("gust_velocity", args.peak_velocity, "--peak-velocity")
     study, session = _study(args)
     try:
         # the keys are the same in every mode; null where one does not apply
@@ -418,8 +419,7 @@ def _cmd_loads(args: argparse.Namespace) -> int:
     from .loads import LOAD_OUTPUTS, run_loads
     from gustfmu_physics.regulations import H_RANGE
 
-    if args.H_points < 2:
-        raise UsageError(f"--H-points {args.H_points!r} must be >= 2")
+    check_limit("H_points", args.H_points, "--H-points")
     low, high = (args.H_min, args.H_max)
     if not (H_RANGE[0] <= low < high <= H_RANGE[1]):
         raise UsageError(f"the H grid [{low:g}, {high:g}] m must lie within CS-25.341(a)(3)'s "
@@ -456,10 +456,10 @@ def _weights(items: list[str]) -> dict[str, float]:
     weights = dict(GLA_DEFAULTS["weights"])  # type: ignore[arg-type]
     for item in items:
         name, sep, text = item.partition("=")
-        value = parse_number(f"--weight {name.strip()}", text) if sep else -1.0
-        if not (np.isfinite(value) and value >= 0):
-            raise UsageError(f"--weight {item!r} must be NAME=W with W a finite number >= 0")
-        weights[name.strip()] = value
+        if not sep:
+            raise UsageError(f"--weight {item!r} must be NAME=W")
+        weights[name.strip()] = check_limit("lqr_weight", parse_number(f"--weight {name.strip()}", text),
+                                            f"--weight {name.strip()}")
     return weights
 
 
@@ -468,6 +468,7 @@ def _cmd_design_gla(args: argparse.Namespace) -> int:
 
     from .controller_file import write_controller
 
+    check_limit("sensor_noise", args.sensor_noise, "--sensor-noise")
     point = _flight_point(args)
     sensors = [s.strip() for s in args.sensors.split(",") if s.strip()]
     design = design_lqg(point.params, point.options, sensors, _weights(args.weight), args.sensor_noise)
@@ -500,6 +501,7 @@ def _cmd_gla(args: argparse.Namespace) -> int:
     from .controller_file import read_controller
     from .gla import LOADS, run_gla
 
+    check_limit("H_points", args.H_points, "--H-points")
     controller = read_controller(args.controller)
     point = _flight_point(args)
 
@@ -550,9 +552,7 @@ def _cmd_worst_case(args: argparse.Namespace) -> int:
     outputs = [o.strip() for o in args.output.split(",") if o.strip()]
     if not outputs:
         raise UsageError("--output needs at least one output name")
-    fmu = Path(args.fmu)
-    if not fmu.is_file():
-        raise UsageError(f"--fmu {args.fmu!r} is not a file")
+    fmu = Path(args.fmu)  # checked by the analysis (gustfmu.fmu_file), before any FMU run
     search_options: dict[str, Any] = {}
     if args.search == "ssb":
         search_options = {"records": args.records, "record_length": args.record_length, "intensity": args.intensity,
@@ -592,6 +592,7 @@ def _cmd_sweep(args: argparse.Namespace) -> int:
     from .sweep import read_cases, run_sweep
 
     read_cases(args.cases)  # a bad matrix is refused before the FMU is built
+    check_limit("H_points", args.H_points, "--H-points")
     native = args.fmu == "native"
     cache = Path(os.environ.get("XDG_CACHE_HOME") or Path.home() / ".cache") / "gustfmu" / "native-fmus"
     fmu = "native" if native else _fmu_path(args, SectionParameters(), ModelOptions())

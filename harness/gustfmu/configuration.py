@@ -11,6 +11,7 @@ from gustfmu_physics.parameters import (
     PARAMETER_INFO,
     GustParameters,
     SectionParameters,
+    check_limit,
 )
 
 __all__ = ["ALL_PARAMETER_NAMES", "parse_number", "parse_settings", "apply_settings", "parse_sweep"]
@@ -99,7 +100,6 @@ def parse_sweep(text: str) -> tuple[str, np.ndarray]:
         raise ValueError(f"sweep of `{name}`: STEP = {step!r} must be finite and > 0")
     if not stop >= start:
         raise ValueError(f"sweep of `{name}`: STOP = {stop!r} must be >= START = {start!r}")
-    count = int(np.floor((stop - start) / step + 1e-9)) + 1
-    if count > 100_000:
-        raise ValueError(f"sweep of `{name}` has {count} points; at most 100000 are allowed")
+    points = float(np.floor((stop - start) / step + 1e-9) + 1)
+    count = int(check_limit("flutter_sweep_points", points, f"--sweep {text}: the number of points"))
     return name, start + step * np.arange(count)

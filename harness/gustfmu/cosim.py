@@ -32,10 +32,10 @@ from pathlib import Path
 from xml.etree.ElementTree import Element, SubElement
 
 import numpy as np
-from fmpy import read_model_description
 
 from gustfmu_contract.fmi2 import to_bytes
 
+from .fmu_file import read_fmu_description
 from .fmu_run import FmuSession, FmuSimulationError, check_run_length
 from .output_files import staged_output
 
@@ -60,7 +60,7 @@ class CosimResult:
 
 
 def _ports(fmu: Path) -> tuple[list[tuple[str, str]], list[str], list[str]]:
-    md = read_model_description(str(fmu))
+    md = read_fmu_description(fmu)
     real = ("Real", "Float64")
     inputs = [(v.name, v.unit or "") for v in md.modelVariables if v.causality == "input" and v.type in real]
     outputs = [v.name for v in md.modelVariables if v.causality == "output" and v.type in real]

@@ -33,6 +33,7 @@ from gustfmu_contract.section import section_interface
 from gustfmu_physics.model import build_model
 
 from . import pythonfmu_patch
+from .input_files import open_input
 from .output_files import staged_output
 
 __all__ = ["MODEL_IDENTIFIER", "DEFAULT_FMU", "BUNDLED_PACKAGES", "source_digest", "build_fmu", "ensure_fmu"]
@@ -156,6 +157,7 @@ def ensure_fmu(fmu: str | Path = DEFAULT_FMU) -> Path:
     """
     fmu = Path(fmu)
     if fmu.exists():
+        open_input(fmu, "the FMU").close()  # a FIFO or a device: refused, not read (a read would block)
         digest = built_digest(fmu)
         if digest == source_digest():
             return fmu

@@ -22,7 +22,7 @@ from collections.abc import Iterable
 from typing import Any
 
 import numpy as np
-from fmpy import calloc, extract, free, read_model_description, simulate_fmu
+from fmpy import calloc, free, simulate_fmu
 from fmpy.fmi1 import FMICallException
 from fmpy.fmi2 import (
     FMU2Slave,
@@ -38,15 +38,19 @@ from fmpy.fmi2 import (
 )
 from fmpy.fmi3 import FMU3Slave
 
+from gustfmu_physics.parameters import ANALYSIS_LIMITS
+
+from .fmu_file import FmuFileError, extract_fmu, read_fmu_description
+
 __all__ = [
     "MAX_COMMUNICATION_STEPS", "check_run_length", "LogMessage", "FmuSimulationError", "FmuWarning", "FmuResult",
     "FmuSession", "simulate_fmu_checked",
 ]
 
-#: The longest FMU run any analysis starts: 2 million communication steps (about a minute of
-#: pythonfmu steps, and some 200 MB of recorded outputs). Longer work is refused before
+#: The longest FMU run any analysis starts (``ANALYSIS_LIMITS["communication_steps"]``: about a
+#: minute of pythonfmu steps, and some 200 MB of recorded outputs). Longer work is refused before
 #: anything is allocated.
-MAX_COMMUNICATION_STEPS = 2_000_000
+MAX_COMMUNICATION_STEPS = int(ANALYSIS_LIMITS["communication_steps"][1])
 
 
 def check_run_length(duration: float, step: float, arguments: str) -> int:
@@ -143,7 +147,7 @@ class FmuSession:
 
     def __init__(self, fmu: str | Path, outputs: tuple[str, ...] = ("h", "alpha", "beta")) -> None:
         self.path = Path(fmu)
-        self.model_description = read_model_description(str(self.path))
+        self.model_description = read_fmu_description(self.path)
         self.variables = {v.name: v for v in self.model_description.modelVariables}
         unknown = [name for name in outputs if name not in self.variables]
         if unknown:
@@ -154,25 +158,30 @@ class FmuSession:
         self.input_starts = {v.name: float(v.start or 0.0) for v in inputs}
         self._tmp = tempfile.mkdtemp(prefix="gustfmu_")  # plain ASCII path (non-ASCII crashes instantiate)
         try:  # a bad FMU (not a zip, no binary, a failed instantiation) leaves no unzipped folder
-            self._unzipdir = extract(str(self.path), unzipdir=self._tmp)
+            self._unzipdir = str(extract_fmu(self.path, self._tmp, self.model_description))
             self.messages: list[LogMessage] = []
             cs = self.model_description.coSimulation
             self.fmi_version = int(self.model_description.fmiVersion[0])
-            if self.fmi_version == 2:
-                self._callbacks = fmi2CallbackFunctions()
-                self._callbacks.logger = fmi2CallbackLoggerTYPE(_make_logger(self.messages))
-                self._callbacks.allocateMemory = fmi2CallbackAllocateMemoryTYPE(calloc)
-                self._callbacks.freeMemory = fmi2CallbackFreeMemoryTYPE(free)
-                self._fmu = FMU2Slave(guid=self.model_description.guid, unzipDirectory=self._unzipdir,
-                                      modelIdentifier=cs.modelIdentifier, instanceName="gustfmu")
-                self._fmu.instantiate(callbacks=self._callbacks, loggingOn=True)
-                self._get_real, self._set_real = self._fmu.getReal, self._fmu.setReal
-            else:
-                self._fmu = FMU3Slave(guid=self.model_description.guid, unzipDirectory=self._unzipdir,
-                                      modelIdentifier=cs.modelIdentifier, instanceName="gustfmu")
-                self._fmu.instantiate(loggingOn=True, logMessage=lambda _env, status, category, message:
-                                      _record(self.messages, status, category, message))
-                self._get_real, self._set_real = self._fmu.getFloat64, self._fmu.setFloat64
+            try:  # fmpy raises a bare Exception for a binary it cannot load or an instantiation that fails
+                if self.fmi_version == 2:
+                    self._callbacks = fmi2CallbackFunctions()
+                    self._callbacks.logger = fmi2CallbackLoggerTYPE(_make_logger(self.messages))
+                    self._callbacks.allocateMemory = fmi2CallbackAllocateMemoryTYPE(calloc)
+                    self._callbacks.freeMemory = fmi2CallbackFreeMemoryTYPE(free)
+                    self._fmu = FMU2Slave(guid=self.model_description.guid, unzipDirectory=self._unzipdir,
+                                          modelIdentifier=cs.modelIdentifier, instanceName="gustfmu")
+                    self._fmu.instantiate(callbacks=self._callbacks, loggingOn=True)
+                    self._get_real, self._set_real = self._fmu.getReal, self._fmu.setReal
+                else:
+                    self._fmu = FMU3Slave(guid=self.model_description.guid, unzipDirectory=self._unzipdir,
+                                          modelIdentifier=cs.modelIdentifier, instanceName="gustfmu")
+                    self._fmu.instantiate(loggingOn=True, logMessage=lambda _env, status, category, message:
+                                          _record(self.messages, status, category, message))
+                    self._get_real, self._set_real = self._fmu.getFloat64, self._fmu.setFloat64
+            except Exception as exc:
+                reasons = [(str(exc).splitlines() or [type(exc).__name__])[0]]
+                reasons += [m.message for m in self.messages if m.status in ("error", "fatal")]
+                raise FmuFileError(f"{self.path}: the FMU cannot be loaded or instantiated ({'; '.join(reasons)})") from None
         except BaseException:
             shutil.rmtree(self._tmp, ignore_errors=True)
             raise
@@ -210,8 +219,9 @@ class FmuSession:
         """A saved FMU state from :meth:`serialize_state`'s bytes (free it with :meth:`free_state`)."""
         return self._fmu.deSerializeFMUstate(blob) if self.fmi_version == 2 else self._fmu.deserializeFMUState(blob)
 
-    def _apply(self, start_values: dict[str, Any]) -> None:
-        """Set parameters; a parameter frozen into the FMU (a constant) must equal its value."""
+    def check_start_values(self, start_values: dict[str, Any]) -> None:
+        """Refuse in one ValueError a name that is not a parameter, a value outside the variable's
+        ``min``/``max``, or a change of a parameter frozen into the FMU (a constant)."""
         for name, value in start_values.items():
             var = self.variables.get(name)
             if var is not None and var.variability == "constant":
@@ -226,6 +236,20 @@ class FmuSession:
             if var is None or var.causality != "parameter":
                 valid = [v.name for v in self.model_description.modelVariables if v.causality == "parameter"]
                 raise ValueError(f"unknown parameter {name!r}; valid names: {', '.join(valid)}")
+            if var.type != "Boolean":
+                low, high = (float(var.min) if var.min is not None else -math.inf,
+                             float(var.max) if var.max is not None else math.inf)
+                if not low <= float(value) <= high:
+                    raise ValueError(f"`{name}` = {value!r} is out of range: {self.path.name} allows "
+                                     f"[{low:.6g}, {high:.6g}]")
+
+    def _apply(self, start_values: dict[str, Any]) -> None:
+        """Set parameters, checked (:meth:`check_start_values`); a frozen one is not set."""
+        self.check_start_values(start_values)
+        for name, value in start_values.items():
+            var = self.variables[name]
+            if var.variability == "constant":
+                continue
             if var.type == "Boolean":
                 self._fmu.setBoolean([var.valueReference], [bool(value)])
             else:

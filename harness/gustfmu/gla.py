@@ -43,7 +43,7 @@ from gustfmu_physics.flutter import find_flutter
 from gustfmu_physics.gla import COMMAND, closed_loop, jacobi_loop
 from gustfmu_physics.lti import DiscreteStateSpace, StateSpace, held_discretisation
 from gustfmu_physics.model import build_model
-from gustfmu_physics.parameters import GustParameters
+from gustfmu_physics.parameters import GustParameters, check_limit
 from gustfmu_physics.regulations import H_RANGE, TURBULENCE_SCALE
 from gustfmu_physics.turbulence import turbulence_covariance
 from gustfmu_physics.vonkarman import sampled_prefilter
@@ -295,6 +295,7 @@ def run_gla(
     """
     if not (np.isfinite(dt) and 0.0 < dt <= 0.05):
         raise ValueError(f"`dt` = {dt!r} must be in (0, 0.05] s")
+    check_limit("H_points", H_points, "--H-points")
     max_steps = int(GLA_RUN_DEFAULTS["max_steps"])
     start = fmu_start_values(point.params, point.options)
     with tempfile.TemporaryDirectory(prefix="gustfmu_gla_") as tmp:

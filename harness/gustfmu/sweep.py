@@ -32,7 +32,7 @@ from typing import Any, TextIO
 import numpy as np
 
 from gustfmu_physics.flutter import find_flutter, stability_warning
-from gustfmu_physics.parameters import ModelOptions
+from gustfmu_physics.parameters import ModelOptions, check_limit
 from gustfmu_physics.regulations import H_RANGE
 
 from .configuration import ALL_PARAMETER_NAMES, apply_settings, parse_number
@@ -386,8 +386,7 @@ def run_sweep(
 
     say = say or (lambda line: print(f"gustfmu sweep: {line}", file=sys.stderr, flush=True))
     cases = read_cases(cases_path)
-    if H_points < 2:
-        raise ValueError(f"`H_points` = {H_points!r} must be >= 2")
+    check_limit("H_points", H_points, "--H-points")
     if not (math.isfinite(step) and step > 0):
         raise ValueError(f"`step` = {step!r} must be finite and > 0")
     check_engine(scheduler, workers)

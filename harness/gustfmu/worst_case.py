@@ -48,14 +48,15 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
-from fmpy import read_model_description
 from scipy import signal
 
 from gustfmu_physics.discrete_mft import energy_horizon, matched_excitation
 from gustfmu_physics.lti import DiscreteStateSpace
+from gustfmu_physics.parameters import check_limit
 from gustfmu_physics.vonkarman import sampled_prefilter
 
-from .fmu_run import MAX_COMMUNICATION_STEPS, FmuSession
+from .fmu_file import read_fmu_description
+from .fmu_run import MAX_COMMUNICATION_STEPS, FmuSession, check_run_length
 
 __all__ = ["WORST_CASE_DEFAULTS", "NonlinearFmuError", "OutputWorstCase", "WorstCaseResult", "SearchResult",
            "BlackBox", "worst_case", "mfb_search", "ssb_search"]
@@ -92,7 +93,7 @@ class BlackBox:
 
     def __init__(self, fmu: str | Path, input: str, outputs: Sequence[str], start_values: dict[str, float]) -> None:
         self.fmu = Path(fmu)
-        md = read_model_description(str(self.fmu))
+        md = read_fmu_description(self.fmu, "--fmu")
         variables = {v.name: v for v in md.modelVariables}
         real = ("Real", "Float64")
         inputs = [v.name for v in md.modelVariables if v.causality == "input" and v.type in real]
@@ -108,6 +109,7 @@ class BlackBox:
         self.runs = 0
         self.steps = 0
         self._session = FmuSession(self.fmu, outputs=self.outputs)
+        self._session.check_start_values(self.start_values)
 
     def run(self, u: np.ndarray, dt: float) -> np.ndarray:
         """Outputs ``o_k`` at the end of each step (shape (N, outputs)) for ``u_k`` held over step ``k``."""
@@ -275,12 +277,21 @@ def worst_case(
     for name, value in (("--dt", dt), ("--duration", duration)):
         if value is not None and not (np.isfinite(value) and value > 0):
             raise ValueError(f"`{name}` = {value!r} must be finite and > 0 [s]")
+    if dt is not None:
+        check_limit("worst_case_dt", dt, "--dt")
+    probe, length = d["dt_start"] if dt is None else dt, d["duration_start"] if duration is None else duration
+    if length / probe < 2:
+        raise ValueError(f"`--duration` = {length!r} s must cover at least two steps of {probe:g} s (--dt)")
+    check_run_length(length, probe, "--duration or --dt")
+    if search == "ssb":
+        options = search_options or {}
+        check_limit("records", options.get("records", 10), "--records")
+        check_run_length(options.get("record_length", 60.0), probe, "--record-length or --dt")
     checks: dict[str, Any] = {"tolerances": {"linearity": d["linearity_rtol"], "peak_vs_K": d["peak_rtol"],
                                              "step": d["step_rtol"], "tail": d["tail"]}}
     with BlackBox(fmu, input, outputs, start_values or {}) as box:
         U = _airspeed(box, U)
         # 1. the length, at a coarse step
-        probe = d["dt_start"] if dt is None else dt
         if duration is None:
             duration = d["duration_start"]
             for _ in range(int(d["max_doublings"])):
@@ -390,9 +401,10 @@ def ssb_search(box: BlackBox, result: WorstCaseResult, prefilter: DiscreteStateS
     """Stochastic simulation: ``records`` seeded von Karman records of RMS ``intensity`` [m/s] and
     ``record_length`` [s]; per output the largest peak, the ``percentile`` of ``|y|``, the RMS and
     the peak-to-RMS ratio, beside the linear ``intensity * sigma``."""
-    if records < 1 or not (np.isfinite(record_length) and record_length > 0) or not (intensity > 0):
-        raise ValueError(f"`records` = {records!r} (>= 1), `record_length` = {record_length!r} s and "
-                         f"`intensity` = {intensity!r} m/s (> 0) are needed")
+    check_limit("records", records, "--records")
+    if not (np.isfinite(record_length) and record_length > 0) or not (intensity > 0):
+        raise ValueError(f"`record_length` = {record_length!r} s and `intensity` = {intensity!r} m/s must be > 0")
+    check_run_length(record_length, result.dt, "--record-length or --dt")
     count = int(round(record_length / result.dt))
     rng = np.random.default_rng(seed)
     runs = []
