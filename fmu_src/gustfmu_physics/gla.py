@@ -276,9 +276,11 @@ def design_lqg(
     sensors = tuple(sensors)
     if not sensors or len(set(sensors)) != len(sensors):
         raise ValueError(f"`sensors` = {list(sensors)} must name at least one output, each once")
-    for name in (*sensors, *weights):
-        if name != COMMAND and name not in section.output_names:
-            raise ValueError(f"{name!r} is not an output of the section; valid: {', '.join(section.output_names)}")
+    for kind, names, extra in (("sensor", sensors, ()), ("weight", weights, (COMMAND,))):
+        for name in names:
+            if name not in (*section.output_names, *extra):
+                raise ValueError(f"{kind} {name!r} is not an output of the section; valid: "
+                                 f"{', '.join((*section.output_names, *extra))}")
     R = _check_positive(f"weights[{COMMAND!r}]", weights.get(COMMAND, GLA_DEFAULTS["weights"][COMMAND]), False)  # type: ignore[index]
     performance = {n: _check_positive(f"weights[{n!r}]", w, True) for n, w in weights.items() if n != COMMAND}
     performance = {n: w for n, w in performance.items() if w > 0.0}
@@ -303,10 +305,14 @@ def design_lqg(
     C_z, D_z = rows(list(performance))
     W = np.diag([w / A_bar[n] ** 2 for n, w in performance.items()])
     Q = C_z.T @ W @ C_z
-    gain, _, _ = control.lqr(A, B_u, 0.5 * (Q + Q.T), R + D_z.T @ W @ D_z, C_z.T @ W @ D_z)
     C_y, D_y = rows(sensors)
     V = np.diag([(nu * A_bar[s]) ** 2 for s in sensors])
-    estimator, _, _ = control.lqe(A, B_n, C_y, np.eye(1), V)
+    try:  # python-control's Riccati solvers: a TypeError (ControlArgument) or ValueError for bad matrices
+        gain, _, _ = control.lqr(A, B_u, 0.5 * (Q + Q.T), R + D_z.T @ W @ D_z, C_z.T @ W @ D_z)
+        estimator, _, _ = control.lqe(A, B_n, C_y, np.eye(1), V)
+    except (TypeError, ValueError, ArithmeticError, np.linalg.LinAlgError) as exc:
+        raise ValueError(f"the LQG design has no solution at U = {params.U:g} m/s with weights {weights} and sensor "
+                         f"noise {nu:g}: {(str(exc).splitlines() or [type(exc).__name__])[0]}") from None
     gain, estimator = np.asarray(gain, float), np.asarray(estimator, float)
     A_c = A - B_u @ gain - estimator @ (C_y - D_y @ gain)
     # A diagonal similarity x = T x' balances A_c (its rows and columns span ten decades: the

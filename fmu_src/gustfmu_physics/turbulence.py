@@ -100,7 +100,8 @@ def turbulence_response(
     Raises
     ------
     ValueError
-        If the section is unstable (no stationary response exists).
+        If the section is unstable (no stationary response exists), or the covariance
+        cannot be computed (an airspeed so low that the prefilter is ill-conditioned).
 
     Examples
     --------
@@ -116,6 +117,10 @@ def turbulence_response(
     P = _state_covariance(system)
     C = system.C  # D = 0: the prefilter has no feedthrough
     covariance = C @ P @ C.T
+    if not (np.all(np.isfinite(covariance)) and np.all(np.diag(covariance) >= 0.0)):
+        raise ValueError(f"the turbulence response cannot be computed at U = {params.U:g} m/s: the Lyapunov "
+                         "equation is too ill-conditioned there (the prefilter's time constant L / U is "
+                         f"{L / params.U:.3g} s)")
     A_bar = np.sqrt(np.diag(covariance))
     CA, CB = C @ system.A, (C @ system.B)[:, 0]
     rate = np.sqrt(np.maximum(np.einsum("ij,jk,ik->i", CA, P, CA), 0.0))

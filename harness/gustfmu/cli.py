@@ -500,6 +500,7 @@ def _cmd_export_controller(args: argparse.Namespace) -> int:
 def _cmd_gla(args: argparse.Namespace) -> int:
     from .controller_file import read_controller
     from .gla import LOADS, run_gla
+    from .gla_report import cell
 
     check_limit("H_points", args.H_points, "--H-points")
     controller = read_controller(args.controller)
@@ -533,12 +534,15 @@ def _cmd_gla(args: argparse.Namespace) -> int:
     if not c.stable:
         print(f"  the closed loop is UNSTABLE: {c.unstable_mode}")
         return 1
+    if not o.stable:
+        print(f"  the open loop is UNSTABLE: {o.unstable_mode}; the closed loop alone:")
     print(f"  {'load':8s} {'A_bar open':>12s} {'closed':>12s} {'-%':>6s} {'discrete open':>14s} {'closed':>12s} {'-%':>6s}")
     red = result.reduction_percent
     for y in LOADS:
-        print(f"  {y:8s} {o.A_bar[y]:12.5g} {c.A_bar[y]:12.5g} {red['A_bar'][y]:6.1f} "
-              f"{o.discrete_max[y]:14.5g} {c.discrete_max[y]:12.5g} {red['discrete_max'][y]:6.1f}")
-    print(f"  largest beta_c {c.beta_c_max:.4g} rad, beta {c.beta_max:.4g} rad (open loop beta {o.beta_max:.4g} rad)")
+        print(f"  {y:8s} {cell(o.A_bar, y, '12.5g')} {c.A_bar[y]:12.5g} {cell(red['A_bar'], y, '6.1f')} "
+              f"{cell(o.discrete_max, y, '14.5g')} {c.discrete_max[y]:12.5g} {cell(red['discrete_max'], y, '6.1f')}")
+    open_beta = f"{o.beta_max:.4g} rad" if o.stable else "unstable"
+    print(f"  largest beta_c {c.beta_c_max:.4g} rad, beta {c.beta_max:.4g} rad (open loop beta {open_beta})")
     dev = result.cosim
     print("  co-simulation, largest relative deviations: " + ", ".join(
         f"{k} {v:.2g}" for k, v in dev.items() if v is not None))

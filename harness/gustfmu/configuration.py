@@ -101,5 +101,5 @@ def parse_sweep(text: str) -> tuple[str, np.ndarray]:
     if not stop >= start:
         raise ValueError(f"sweep of `{name}`: STOP = {stop!r} must be >= START = {start!r}")
     points = float(np.floor((stop - start) / step + 1e-9) + 1)
-    count = int(check_limit("flutter_sweep_points", points, f"--sweep {text}: the number of points"))
+    count = int(check_limit("flutter_sweep_points", points, "--sweep points"))
     return name, start + step * np.arange(count)

@@ -24,7 +24,9 @@ import numpy as np
 from gustfmu_physics.gla import COMMAND
 from gustfmu_physics.lti import StateSpace
 from gustfmu_physics.model import OUTPUT_INFO, build_model
+from gustfmu_physics.parameters import check_limit
 
+from .input_files import InputFileError, open_input
 from .output_files import write_output
 
 __all__ = ["ControllerFileError", "controller_from_json", "read_controller", "controller_to_json", "write_controller"]
@@ -98,6 +100,10 @@ def controller_from_json(data: Any, where: str = "controller") -> StateSpace:
     n = 0 if A == [] else (len(A) if isinstance(A, list) else -1)
     if n < 0:
         raise ControllerFileError(f"{where}: `A` must be a square list of rows, or [] for a static gain")
+    try:
+        check_limit("controller_states", n, "states")
+    except ValueError as exc:
+        raise ControllerFileError(f"{where}: {exc}") from None
     m = len(inputs)
     matrices = [_matrix(data, key, shape, where) for key, shape in
                 (("A", (n, n)), ("B", (n, m)), ("C", (1, n)), ("D", (1, m)))]
@@ -108,7 +114,10 @@ def read_controller(path: str | Path) -> StateSpace:
     """Read a controller file (module notes); every defect is one :class:`ControllerFileError` line."""
     path = Path(path)
     try:
-        text = path.read_text(encoding="utf-8-sig")
+        with open_input(path, "the controller file") as handle:
+            text = handle.read().decode("utf-8-sig")
+    except InputFileError as exc:
+        raise ControllerFileError(str(exc)) from None
     except OSError as exc:
         raise ControllerFileError(f"{path}: cannot be read ({exc.strerror or exc})") from None
     except UnicodeDecodeError:
@@ -117,6 +126,8 @@ def read_controller(path: str | Path) -> StateSpace:
         data = json.loads(text)
     except json.JSONDecodeError as exc:
         raise ControllerFileError(f"{path}: not valid JSON ({exc.msg} at line {exc.lineno}, column {exc.colno})") from None
+    except RecursionError:
+        raise ControllerFileError(f"{path}: the JSON is nested too deeply to be a controller file") from None
     return controller_from_json(data, str(path))
 
 

@@ -14,10 +14,19 @@ from .gla import FIGURE_OUTPUT, LOADS, GlaResult
 from .loads_report import UNITS
 from .output_files import ensure_folder, write_output
 
-__all__ = ["gla_markdown", "write_gla"]
+__all__ = ["cell", "gla_markdown", "write_gla"]
 
 _HISTORY_OUTPUTS = ("h", "alpha", "beta", "lift", "M_alpha", "M_beta")
 _UNITS = {**UNITS, "w_G": "m/s", "beta_c": "rad"}
+
+
+def cell(values: dict[str, float], key: str, spec: str) -> str:
+    """``values[key]`` formatted by ``spec``, or ``-`` of the same width where it is missing (an
+    unstable loop has no values)."""
+    if key in values:
+        return format(values[key], spec)
+    width = "".join(c for c in spec.split(".")[0] if c.isdigit())
+    return format("-", f">{width}s" if width else "s")
 
 
 def _speed(value: float | None) -> str:
@@ -37,21 +46,27 @@ def gla_markdown(result: GlaResult) -> str:
     if not c.stable:
         lines += [f"**The closed loop is unstable at this flight point**: {c.unstable_mode}. Nothing was simulated.", ""]
         return "\n".join(lines)
+    if not o.stable:
+        lines += [f"**The open loop is unstable at this flight point**: {o.unstable_mode}. Only the closed loop "
+                  "was simulated.", ""]
     red = result.reduction_percent
     lines += ["| output | A_bar open | A_bar closed | MFT peak open | MFT peak closed |", "|---|---|---|---|---|"]
-    for y in o.A_bar:
-        lines.append(f"| {y} | {o.A_bar[y]:.6g} | {c.A_bar[y]:.6g} | {o.mft_peak[y]:.6g} | {c.mft_peak[y]:.6g} |")
+    for y in c.A_bar:
+        if y != "beta_c":
+            lines.append(f"| {y} | {cell(o.A_bar, y, '.6g')} | {c.A_bar[y]:.6g} | {cell(o.mft_peak, y, '.6g')} | "
+                         f"{c.mft_peak[y]:.6g} |")
     lines.append(f"| beta_c | - | {c.A_bar['beta_c']:.6g} | - | {c.mft_peak['beta_c']:.6g} |")
     lines += ["", "A_bar and MFT peaks per unit RMS gust velocity (von Karman, L = 762 m); the MFT peaks through "
               "co-simulation equal the sampled-data loops' K to 1e-9.", "",
               "| load | discrete max open | closed | H open [m] | H closed [m] | A_bar -% | discrete -% | MFT -% |",
               "|---|---|---|---|---|---|---|---|"]
     for y in LOADS:
-        lines.append(f"| {y} | {o.discrete_max[y]:.6g} | {c.discrete_max[y]:.6g} | {o.discrete_H[y]:.2f} | "
-                     f"{c.discrete_H[y]:.2f} | {red['A_bar'][y]:.2f} | {red['discrete_max'][y]:.2f} | "
-                     f"{red['mft_peak'][y]:.2f} |")
+        lines.append(f"| {y} | {cell(o.discrete_max, y, '.6g')} | {c.discrete_max[y]:.6g} | "
+                     f"{cell(o.discrete_H, y, '.2f')} | {c.discrete_H[y]:.2f} | {cell(red['A_bar'], y, '.2f')} | "
+                     f"{cell(red['discrete_max'], y, '.2f')} | {cell(red['mft_peak'], y, '.2f')} |")
+    open_beta = f"{o.beta_max:.5g} rad" if o.stable else "unstable"
     lines += ["", f"Discrete gusts: CS-25.341(a) at the design gust velocity. Largest beta_c {c.beta_c_max:.5g} rad, "
-              f"beta {c.beta_max:.5g} rad (open loop beta {o.beta_max:.5g} rad).", "",
+              f"beta {c.beta_max:.5g} rad (open loop beta {open_beta}).", "",
               "## Co-simulation", "",
               "Largest relative deviation over all outputs, for the MFT gust of M_alpha: " + ", ".join(
                   f"{k} {v:.3g}" for k, v in result.cosim.items() if v is not None) + ".", "",
@@ -71,7 +86,7 @@ def write_gla(result: GlaResult, out: str | Path) -> list[Path]:
     paths = [write_output(out / "gla.json", json.dumps(result.to_json(), indent=1)),
              write_output(out / "gla.md", gla_markdown(result))]
     o, c = result.open, result.closed
-    if not c.stable:
+    if not (c.stable and o.stable):  # the figures set open beside closed
         return paths
     for kind, title in (("mft", f"MFT worst case of {FIGURE_OUTPUT} (unit RMS turbulence)"),
                         ("discrete", f"CS-25.341(a) gust critical for {FIGURE_OUTPUT}")):

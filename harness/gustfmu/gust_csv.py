@@ -1,8 +1,11 @@
 """Gust histories in and responses out, as CSV files (``gustfmu simulate``).
 
-Input: a header line with at least the columns ``time`` [s] and ``w_G`` [m/s], and
-optionally ``beta_c`` [rad] (the commanded control-surface angle), then one row per
-sample. Times must increase strictly; every value must be a finite number. Each input
+Input: a header line with the columns ``time`` [s] and ``w_G`` [m/s], and optionally
+``beta_c`` [rad] (the commanded control-surface angle), each once and no others, then one
+row per sample with a field for every column (at most 2,000,000 steps,
+``ANALYSIS_LIMITS["communication_steps"]``). Times must increase strictly; every value
+must be a finite number, written as Python's ``float`` reads it without digit separators
+(``1_0`` is not a number). Each input
 sample ``[k]`` is held from ``time[k]`` to ``time[k + 1]`` (the FMU's input hold), so
 the last sample's inputs are not used. A UTF-8 byte-order mark is accepted.
 
@@ -14,11 +17,16 @@ nothing is written half; symlinks written through, devices refused, modes kept).
 from __future__ import annotations
 
 import csv
+import io
 import math
 from pathlib import Path
 
 import numpy as np
 
+from gustfmu_physics.parameters import ANALYSIS_LIMITS
+
+from .configuration import parse_number
+from .input_files import open_input
 from .output_files import staged_output
 
 __all__ = ["GustFileError", "read_gust_csv", "write_response_csv"]
@@ -37,8 +45,10 @@ def read_gust_csv(path: str | Path) -> tuple[np.ndarray, dict[str, np.ndarray]]:
     Raises
     ------
     GustFileError
-        Missing file or columns, a value that is not a finite number, time not
-        increasing, fewer than two samples.
+        Missing, unknown or repeated columns, a row of another length than the header,
+        a value that is not a finite number (digit separators as in ``1_0`` are not), time
+        not increasing, fewer than two samples or more than
+        ``ANALYSIS_LIMITS["communication_steps"]`` steps; a path that is not a regular file.
 
     Examples
     --------
@@ -50,40 +60,54 @@ def read_gust_csv(path: str | Path) -> tuple[np.ndarray, dict[str, np.ndarray]]:
     ([0.0, 0.001], {'w_G': [0.0, 1.5], 'beta_c': [0.01, 0.0]})
     """
     path = Path(path)
-    try:
-        handle = path.open(newline="", encoding="utf-8-sig")
-    except OSError as exc:
-        raise GustFileError(f"{path}: cannot read the gust file ({exc.strerror})") from None
-    with handle:
+    steps = int(ANALYSIS_LIMITS["communication_steps"][1])
+    with io.TextIOWrapper(open_input(path, "the gust file"), encoding="utf-8-sig", newline="") as handle:
         reader = csv.reader(handle)
         try:
             header = [h.strip() for h in next(reader)]
+            missing = [c for c in REQUIRED if c not in header]
+            if missing:
+                raise GustFileError(f"{path}, line 1: missing column(s) {', '.join(missing)}; the header is {','.join(header)}")
+            unknown = [c for c in header if c not in REQUIRED + OPTIONAL]
+            if unknown:
+                raise GustFileError(f"{path}, line 1: unknown column(s) {', '.join(map(repr, unknown))}; the columns are "
+                                    f"{', '.join(REQUIRED + OPTIONAL)}")
+            repeated = sorted({c for c in header if header.count(c) > 1})
+            if repeated:
+                raise GustFileError(f"{path}, line 1: column(s) {', '.join(repeated)} given twice")
+            names = REQUIRED + tuple(c for c in OPTIONAL if c in header)
+            cols = [header.index(c) for c in names]
+            rows: list[list[float]] = []
+            for row in reader:
+                line = reader.line_num
+                if not row or all(not cell.strip() for cell in row):
+                    continue
+                if len(row) != len(header):
+                    raise GustFileError(f"{path}, line {line}: {len(row)} field(s), the header has {len(header)}")
+                if len(rows) > steps:
+                    raise GustFileError(f"{path}, line {line}: more than {steps} steps ({steps + 1} samples); "
+                                        "split the history")
+                values = []
+                for name, col in zip(names, cols):
+                    text = row[col].strip()
+                    try:
+                        value = parse_number(name, text)
+                    except ValueError:
+                        raise GustFileError(f"{path}, line {line}: {name} = {text!r} is not a number") from None
+                    if not math.isfinite(value):
+                        raise GustFileError(f"{path}, line {line}: {name} = {text} is not finite")
+                    values.append(value)
+                if rows and values[0] <= rows[-1][0]:
+                    raise GustFileError(
+                        f"{path}, line {line}: time {values[0]!r} does not increase (previous {rows[-1][0]!r})"
+                    )
+                rows.append(values)
         except StopIteration:
             raise GustFileError(f"{path}: the file is empty; expected a header with columns time,w_G") from None
-        missing = [c for c in REQUIRED if c not in header]
-        if missing:
-            raise GustFileError(f"{path}, line 1: missing column(s) {', '.join(missing)}; the header is {','.join(header)}")
-        names = REQUIRED + tuple(c for c in OPTIONAL if c in header)
-        cols = [header.index(c) for c in names]
-        rows: list[list[float]] = []
-        for line, row in enumerate(reader, start=2):
-            if not row or all(not cell.strip() for cell in row):
-                continue
-            values = []
-            for name, col in zip(names, cols):
-                text = row[col].strip() if col < len(row) else ""
-                try:
-                    value = float(text)
-                except ValueError:
-                    raise GustFileError(f"{path}, line {line}: {name} = {text!r} is not a number") from None
-                if not math.isfinite(value):
-                    raise GustFileError(f"{path}, line {line}: {name} = {text} is not finite")
-                values.append(value)
-            if rows and values[0] <= rows[-1][0]:
-                raise GustFileError(
-                    f"{path}, line {line}: time {values[0]!r} does not increase (previous {rows[-1][0]!r})"
-                )
-            rows.append(values)
+        except csv.Error as exc:  # a field beyond the csv module's limit (128 kB), a NUL byte
+            raise GustFileError(f"{path}, line {reader.line_num}: {exc}") from None
+        except UnicodeDecodeError:
+            raise GustFileError(f"{path}: is not UTF-8 text") from None
     if len(rows) < 2:
         raise GustFileError(f"{path}: at least two samples are needed, found {len(rows)}")
     table = np.array(rows)

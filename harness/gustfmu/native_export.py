@@ -46,7 +46,7 @@ from gustfmu_contract.section import fmu_start_values, section_interface
 from gustfmu_physics.flutter import stability_warning
 from gustfmu_physics.lti import StateSpace
 from gustfmu_physics.model import build_model
-from gustfmu_physics.parameters import ModelOptions, SectionParameters
+from gustfmu_physics.parameters import ModelOptions, SectionParameters, check_limit
 
 from .output_files import staged_output
 
@@ -383,6 +383,7 @@ def export_controller(
     Path
     """
     _check_target(fmi_version, platforms)
+    check_limit("controller_states", controller.n_states, "states")  # the C core refuses more at instantiation
     interface = controller_interface(controller, CONTROLLER_IDENTIFIER)
     digest = hashlib.sha256(repr([controller.input_names, *(np.asarray(m).tobytes() for m in
                                   (controller.A, controller.B, controller.C, controller.D))]).encode()).hexdigest()[:16]
