@@ -20,6 +20,7 @@ from typing import Any, NoReturn
 
 import numpy as np
 from scipy import optimize
+from fmpy.fmi1 import FMICallException
 from scipy.signal import argrelmax
 
 from gustfmu_physics.flutter import (
@@ -817,7 +818,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     except (UsageError, ValueError) as exc:
         print(f"gustfmu: error: {exc}", file=sys.stderr)
         return 2
-    except FmuSimulationError as exc:
+    except (FmuSimulationError, FMICallException) as exc:  # fmpy's: an FMI call the FMU answered with an error
         print(f"gustfmu: the FMU failed: {exc}", file=sys.stderr)
         return 1
     except KeyboardInterrupt:

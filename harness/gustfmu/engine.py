@@ -35,6 +35,7 @@ import shutil
 import signal
 import tempfile
 import threading
+import warnings
 from collections import OrderedDict
 from collections.abc import Callable, Iterator, Sequence
 from contextlib import ExitStack, contextmanager
@@ -146,6 +147,10 @@ def dask_client(scheduler: str | None = None, workers: int | None = None) -> Ite
     try:
         stack.enter_context(dask.config.set({"temporary-directory": temp_root}))  # the scheduler's scratch space
         if scheduler is None:
+            cores = len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else os.cpu_count() or 1
+            if workers is not None and workers > cores:
+                warnings.warn(f"`workers` = {workers} is more than the {cores} cores this process may use: the "
+                              "workers share them, and each case runs slower by as much", stacklevel=3)
             # no workers yet: the cluster object exists before any worker process does, so that
             # an interrupt while they start finds it to close (else Dask closes it at exit,
             # after the temp folder is gone, and leaves its lock files there)

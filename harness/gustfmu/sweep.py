@@ -38,6 +38,7 @@ from gustfmu_physics.regulations import H_RANGE
 from .configuration import ALL_PARAMETER_NAMES, apply_settings, parse_number
 from .engine import as_finished, check_engine, dashboard_address, dask_client, submit, worker_session
 from .loads import LOAD_OUTPUTS, LOADS_DEFAULTS, LoadsResult, flight_point, run_loads
+from .input_files import open_input
 from .output_files import ensure_folder, write_output
 
 __all__ = [
@@ -136,11 +137,15 @@ def read_cases(path: str | Path) -> list[Case]:
         the same inputs, or no rows.
     """
     try:
-        text = Path(path).read_text(encoding="utf-8-sig")
+        with open_input(path, "the case file") as handle:  # a FIFO is refused, not read
+            text = handle.read().decode("utf-8-sig")
     except (OSError, UnicodeDecodeError) as exc:
         raise ValueError(f"{path}: cannot read the case file ({getattr(exc, 'strerror', None) or exc})") from None
-    rows = [(line, fields) for line, fields in enumerate(csv.reader(io.StringIO(text)), start=1)
-            if any(f.strip() for f in fields)]
+    reader = csv.reader(io.StringIO(text))
+    try:
+        rows = [(line, fields) for line, fields in enumerate(reader, start=1) if any(f.strip() for f in fields)]
+    except csv.Error as exc:  # a field beyond the csv module's limit (128 kB), a NUL byte
+        raise ValueError(f"{path}, line {reader.line_num}: {exc}") from None
     if not rows:
         raise ValueError(f"{path}: the file is empty")
     header = [name.strip() for name in rows[0][1]]
