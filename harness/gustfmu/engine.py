@@ -150,7 +150,7 @@ def dask_client(scheduler: str | None = None, workers: int | None = None) -> Ite
             cores = len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else os.cpu_count() or 1
             if workers is not None and workers > cores:
                 warnings.warn(f"`workers` = {workers} is more than the {cores} cores this process may use: the "
-                              "workers share them, and each case runs slower by as much", stacklevel=3)
+                              "workers share them: the run is no faster, and each case slower", stacklevel=3)
             # no workers yet: the cluster object exists before any worker process does, so that
             # an interrupt while they start finds it to close (else Dask closes it at exit,
             # after the temp folder is gone, and leaves its lock files there)
