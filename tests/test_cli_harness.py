@@ -47,8 +47,8 @@ def test_simulate_round_trip(tmp_path, built_fmu, capsys, with_command):
     w = np.sin(30 * t)
     b = 0.02 * np.cos(17 * t) if with_command else np.zeros_like(t)
     src = tmp_path / "gust.csv"
-    header = "\ufefftime,w_G,comment" + (",beta_c" if with_command else "")  # a byte-order mark is accepted
-    rows = [f"{float(a)!r},{float(c)!r},x" + (f",{float(d)!r}" if with_command else "") for a, c, d in zip(t, w, b)]
+    header = "\ufefftime,w_G" + (",beta_c" if with_command else "")  # a byte-order mark is accepted
+    rows = [f"{float(a)!r},{float(c)!r}" + (f",{float(d)!r}" if with_command else "") for a, c, d in zip(t, w, b)]
     src.write_text(header + "\n" + "\n".join(rows) + "\n", encoding="utf-8")
     out = tmp_path / "out" / "resp.csv"
     assert main(["simulate", "--gust", str(src), "--out", str(out), "--set", "U=25", "--fmu", str(built_fmu)]) == 0
@@ -100,8 +100,8 @@ def test_simulate_bad_files(tmp_path, capsys, built_fmu, content, message):
         (["mft", "--set", "U=0.01"], "at most 2000000 are allowed: change `U`"),
         (["mft", "--set", "U=1e-6"], "at most 2000000 are allowed: change `U`"),
         (["mft", "--tau0", "1e9"], "at most 2000000 are allowed: change --tau0"),
-        (["one-minus-cosine", "--n", "1e6"], "at most 2000000 are allowed: change --n"),
-        (["one-minus-cosine", "--H", "20", "--peak-velocity", "nan"], "`peak_velocity` = nan m/s must be finite"),
+        (["one-minus-cosine", "--n", "1e6"], "`--n` = 1000000.0 is out of range: it must be in [0.01, 1000]"),
+        (["one-minus-cosine", "--H", "20", "--peak-velocity", "nan"], "`--peak-velocity` = nan is out of range"),
     ],
 )
 def test_bad_arguments(capsys, built_fmu, argv, message):

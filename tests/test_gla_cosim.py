@@ -140,6 +140,19 @@ def test_gla_reports_a_destabilising_controller(tmp_path, capsys, native_fmu):
     assert code == 1 and "UNSTABLE" in out and "eigenvalue" in out
 
 
+def test_gla_above_the_open_loops_flutter_speed_reports_the_closed_loop(tmp_path, capsys, built_fmu, designed):
+    """U = 40 m/s: the section flutters (36.6 m/s), the designed loop does not (49.6 m/s); the text
+    and gla.md give the closed loop's values beside '-' for the open loop's."""
+    ctrl = write_controller(tmp_path / "c.json", designed)
+    code = main(["gla", "--controller", str(ctrl), "--fmu", str(built_fmu), "--set", "U=40", "--H-points", "2",
+                 "--energy-fraction", "0.99", "--no-libcosim", "--out", str(tmp_path / "out")])
+    out = capsys.readouterr().out
+    assert code == 0 and "the open loop is UNSTABLE: eigenvalue" in out
+    lift = next(line.split() for line in out.splitlines() if line.strip().startswith("lift"))
+    assert lift[1] == "-" and float(lift[2]) > 0 and lift[3:5] == ["-", "-"] and float(lift[5]) > 0
+    assert "**The open loop is unstable at this flight point**" in (tmp_path / "out" / "gla.md").read_text()
+
+
 def test_design_and_export_commands(tmp_path, capsys):
     assert main(["design-gla", "-o", str(tmp_path / "c.json"), "--weight", "M_beta=0.5"]) == 0
     c = read_controller(tmp_path / "c.json")
@@ -148,4 +161,4 @@ def test_design_and_export_commands(tmp_path, capsys):
                  "--fmi-version", "3"]) == 0
     assert validate_fmu(str(tmp_path / "c.fmu")) == [] and c.n_states == 15
     assert main(["design-gla", "-o", str(tmp_path / "d.json"), "--weight", "lift=-1"]) == 2
-    assert "--weight 'lift=-1'" in capsys.readouterr().err
+    assert "`--weight lift` = -1.0 is out of range: it must be in [0, 1e+09]" in capsys.readouterr().err

@@ -219,36 +219,41 @@ class FmuSession:
         """A saved FMU state from :meth:`serialize_state`'s bytes (free it with :meth:`free_state`)."""
         return self._fmu.deSerializeFMUstate(blob) if self.fmi_version == 2 else self._fmu.deserializeFMUState(blob)
 
+    def _parameter(self, name: str, value: Any) -> Any:
+        """The variable that ``name`` sets, or None for a constant that already has ``value``; a
+        name that is not a parameter, or another value of a constant, is a one-line ValueError."""
+        var = self.variables.get(name)
+        if var is not None and var.variability == "constant":
+            frozen = (var.start == "true") if var.type == "Boolean" else float(var.start)
+            same = frozen == bool(value) if var.type == "Boolean" else math.isclose(frozen, float(value), rel_tol=1e-12)
+            if not same:
+                raise ValueError(
+                    f"parameter {name!r} is frozen at {frozen!r} in {self.path.name} (requested {value!r}); "
+                    f"export a native FMU with --set {name}={value}"
+                )
+            return None
+        if var is None or var.causality != "parameter":
+            valid = [v.name for v in self.model_description.modelVariables if v.causality == "parameter"]
+            raise ValueError(f"unknown parameter {name!r}; valid names: {', '.join(valid)}")
+        return var
+
     def check_start_values(self, start_values: dict[str, Any]) -> None:
-        """Refuse in one ValueError a name that is not a parameter, a value outside the variable's
-        ``min``/``max``, or a change of a parameter frozen into the FMU (a constant)."""
+        """Refuse, before any run, what :meth:`simulate` would: a name that is not a parameter, a
+        change of a constant; and a value outside the variable's ``min``/``max`` (one ValueError)."""
         for name, value in start_values.items():
-            var = self.variables.get(name)
-            if var is not None and var.variability == "constant":
-                frozen = (var.start == "true") if var.type == "Boolean" else float(var.start)
-                same = frozen == bool(value) if var.type == "Boolean" else math.isclose(frozen, float(value), rel_tol=1e-12)
-                if not same:
-                    raise ValueError(
-                        f"parameter {name!r} is frozen at {frozen!r} in {self.path.name} (requested {value!r}); "
-                        f"export a native FMU with --set {name}={value}"
-                    )
-                continue
-            if var is None or var.causality != "parameter":
-                valid = [v.name for v in self.model_description.modelVariables if v.causality == "parameter"]
-                raise ValueError(f"unknown parameter {name!r}; valid names: {', '.join(valid)}")
-            if var.type != "Boolean":
-                low, high = (float(var.min) if var.min is not None else -math.inf,
-                             float(var.max) if var.max is not None else math.inf)
+            var = self._parameter(name, value)
+            if var is not None and var.type != "Boolean":
+                low = float(var.min) if var.min is not None else -math.inf
+                high = float(var.max) if var.max is not None else math.inf
                 if not low <= float(value) <= high:
                     raise ValueError(f"`{name}` = {value!r} is out of range: {self.path.name} allows "
                                      f"[{low:.6g}, {high:.6g}]")
 
     def _apply(self, start_values: dict[str, Any]) -> None:
-        """Set parameters, checked (:meth:`check_start_values`); a frozen one is not set."""
-        self.check_start_values(start_values)
+        """Set parameters (a constant is not set; the FMU itself checks the ranges at initialisation)."""
         for name, value in start_values.items():
-            var = self.variables[name]
-            if var.variability == "constant":
+            var = self._parameter(name, value)
+            if var is None:
                 continue
             if var.type == "Boolean":
                 self._fmu.setBoolean([var.valueReference], [bool(value)])
