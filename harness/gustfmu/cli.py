@@ -19,8 +19,8 @@ from collections.abc import Sequence
 from typing import Any, NoReturn
 
 import numpy as np
-from scipy import optimize
 from fmpy.fmi1 import FMICallException
+from scipy import optimize
 from scipy.signal import argrelmax
 
 from gustfmu_physics.flutter import (
