@@ -155,7 +155,7 @@ def test_loads_command_json_and_files(tmp_path, capsys, native_fmu):
         (["--Fg", "0.9", "--Zmo", "9000", "--R1", "0.8", "--R2", "0.7"], "give `F_g` or `Z_mo`, `R1`, `R2`, not both"),
         (["--Zmo", "9000"], "`Z_mo`, `R1` and `R2` go together"),
         (["--H-min", "5"], "the H grid [5, 106.68] m must lie within CS-25.341(a)(3)'s [9.144, 106.68] m"),
-        (["--H-points", "1"], "--H-points 1 must be >= 2"),
+        (["--H-points", "1"], "`--H-points` = 1 is out of range: it must be in [2, 1000]"),
         (["--set", "U=40"], "at or above the flutter speed 36.5898 m/s"),  # rho of the ISA
     ],
 )
