@@ -48,7 +48,7 @@ from gustfmu_physics.flutter import find_flutter
 from gustfmu_physics.gla import ACTUATOR_LIMITS, COMMAND, closed_loop, jacobi_loop
 from gustfmu_physics.lti import DiscreteStateSpace, StateSpace, held_discretisation
 from gustfmu_physics.model import build_model
-from gustfmu_physics.parameters import GustParameters
+from gustfmu_physics.parameters import GustParameters, check_limit
 from gustfmu_physics.regulations import H_RANGE, TURBULENCE_SCALE
 from gustfmu_physics.turbulence import turbulence_covariance
 from gustfmu_physics.vonkarman import sampled_prefilter
@@ -349,6 +349,7 @@ def run_gla(
     """
     if not (np.isfinite(dt) and 0.0 < dt <= 0.05):
         raise ValueError(f"`dt` = {dt!r} must be in (0, 0.05] s")
+    check_limit("H_points", H_points, "--H-points")
     for name, value in (("beta_limit", beta_limit), ("beta_rate_limit", beta_rate_limit)):
         if not (np.isfinite(value) and value > 0.0):
             raise ValueError(f"`{name}` = {value!r} must be finite and > 0")
