@@ -189,5 +189,14 @@ def test_the_flap_is_checked_against_its_actuator(tmp_path, capsys, native_fmu, 
     a = doc["actuator"]["closed"]
     assert a["beta"]["largest"] == doc["closed"]["beta_max"] > 1e-4 and a["beta"]["exceeded"] is True
     assert 0 < a["beta_rate"]["largest"] < 1e3 and a["beta_rate"]["exceeded"] is False
-    assert "beyond the limit 0.0001 rad (--beta-limit)" in captured.err and len(doc["warnings"]) == 1
+    assert "beyond the limit 0.0001 rad (--beta-limit)" in captured.err
+    assert len([w for w in doc["warnings"] if "--beta" in w]) == 1
+    # the paper's point: a 17 m/s design gust on a 28.6 m/s section is a 31 deg gust angle
+    validity = doc["open"]["linear_validity"]
+    from gustfmu_physics.regulations import H_RANGE, design_gust_velocity
+
+    U_ds = design_gust_velocity(H_RANGE[1], 0.0, 1.0)  # the longest gust's, the largest
+    assert validity["gust_angle_max"] == pytest.approx(np.arctan(U_ds / 28.6), rel=1e-3)
+    assert np.degrees(validity["gust_angle_max"]) > 30 and validity["warning"] in " ".join(doc["warnings"])
+    assert "beyond the 10 deg of the linear aerodynamics" in captured.err
     assert main([*argv, "--beta-limit", "0"]) == 2

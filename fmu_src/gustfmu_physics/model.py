@@ -76,7 +76,8 @@ from .lti import StateSpace
 from .parameters import ModelOptions, SectionParameters
 from .theodorsen import theodorsen_coefficients
 
-__all__ = ["INPUT_INFO", "OUTPUT_INFO", "ENERGY_NAMES", "AerodynamicOperators", "aerodynamic_operators", "SectionModel", "build_model"]
+__all__ = ["INPUT_INFO", "OUTPUT_INFO", "ENERGY_NAMES", "LINEAR_ANGLE_LIMIT", "linear_validity",
+           "AerodynamicOperators", "aerodynamic_operators", "SectionModel", "build_model"]
 
 #: Unit and description of every input, in the order of :class:`SectionModel`'s inputs.
 INPUT_INFO: dict[str, tuple[str, str]] = {
@@ -106,6 +107,38 @@ OUTPUT_INFO: dict[str, tuple[str, str]] = {
 
 #: The outputs that are quadratic in the state (:meth:`SectionModel.strain_energies`).
 ENERGY_NAMES: tuple[str, ...] = ("E_h", "E_alpha", "E_beta")
+
+#: The angles [rad] up to which the linear (thin-airfoil, attached-flow) aerodynamics of the
+#: model is taken as valid: 10 deg, about where a typical airfoil's lift curve leaves its
+#: linear part. Both the gust's induced angle ``w_G / U`` and the pitch ``alpha`` are held to it.
+LINEAR_ANGLE_LIMIT: float = float(np.radians(10.0))
+
+
+def linear_validity(gust_ratio: float, alpha: float) -> dict[str, object]:
+    """The largest induced gust angle ``arctan(max |w_G| / U)`` and pitch ``max |alpha|`` [rad] of a
+    response against :data:`LINEAR_ANGLE_LIMIT`, and the warning where either exceeds it.
+
+    Parameters
+    ----------
+    gust_ratio : float
+        ``max |w_G| / U`` over the response.
+    alpha : float
+        ``max |alpha|`` [rad].
+
+    Examples
+    --------
+    >>> linear_validity(17.0 / 28.6, 0.01)["warning"][:40]
+    'the largest gust angle w_G/U is 30.7 deg'
+    >>> linear_validity(0.05, 0.01)["warning"] is None
+    True
+    """
+    gust_angle = float(np.arctan(gust_ratio))
+    over = [f"the largest {what} is {np.degrees(value):.3g} deg" for what, value in
+            (("gust angle w_G/U", gust_angle), ("pitch alpha", alpha)) if value > LINEAR_ANGLE_LIMIT]
+    warning = (" and ".join(over) + f", beyond the {np.degrees(LINEAR_ANGLE_LIMIT):g} deg of the linear aerodynamics: "
+               "the loads are a linear extrapolation") if over else None
+    return {"gust_angle_max": float(gust_angle), "alpha_max": float(alpha), "limit": LINEAR_ANGLE_LIMIT,
+            "warning": warning}
 
 
 @dataclass(frozen=True)

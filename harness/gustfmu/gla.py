@@ -22,7 +22,9 @@ and for the closed loop (:mod:`gustfmu_physics.gla`):
   looks like a result);
 * the control surface against its actuator's limits: the largest ``|beta|`` and
   ``|d beta / dt|`` over the discrete gusts beside ``beta_limit`` and ``beta_rate_limit``
-  (:data:`GLA_RUN_DEFAULTS`), with a warning where the closed loop asks for more.
+  (:data:`GLA_RUN_DEFAULTS`), with a warning where the closed loop asks for more;
+* the largest induced gust angle and pitch over the discrete gusts against the linear
+  aerodynamics' limit (:func:`gustfmu_physics.model.linear_validity`), with a warning beyond it.
 
 The closed loop runs in two masters: the fmpy Jacobi master and OSP libcosim from the
 SSP file (:mod:`gustfmu.cosim`); their deviations from the exact sampled-data loop and
@@ -47,7 +49,7 @@ from gustfmu_physics.discrete_mft import energy_horizon, matched_excitation, sam
 from gustfmu_physics.flutter import find_flutter
 from gustfmu_physics.gla import ACTUATOR_LIMITS, COMMAND, closed_loop, jacobi_loop
 from gustfmu_physics.lti import DiscreteStateSpace, StateSpace, held_discretisation
-from gustfmu_physics.model import build_model
+from gustfmu_physics.model import build_model, linear_validity
 from gustfmu_physics.parameters import GustParameters, check_limit
 from gustfmu_physics.regulations import H_RANGE, TURBULENCE_SCALE
 from gustfmu_physics.turbulence import turbulence_covariance
@@ -101,6 +103,9 @@ class LoopResult:
         Largest ``|beta_c|`` and ``|beta|`` over those gusts [rad].
     beta_rate_max : float
         Largest ``|d beta / dt|`` over those gusts [rad/s].
+    linear_validity : dict or None
+        The largest gust angle and pitch over those gusts against the linear aerodynamics'
+        limit (:func:`gustfmu_physics.model.linear_validity`).
     histories : dict
         ``"mft"`` and ``"discrete"``: time histories of the gusts of :data:`FIGURE_OUTPUT`.
     """
@@ -118,6 +123,7 @@ class LoopResult:
     beta_c_max: float | None = None
     beta_max: float | None = None
     beta_rate_max: float | None = None
+    linear_validity: dict[str, Any] | None = None
     histories: dict[str, dict[str, np.ndarray]] = field(default_factory=dict, repr=False)
 
     def to_json(self) -> dict[str, Any]:
@@ -128,7 +134,7 @@ class LoopResult:
             computed = dict.fromkeys(computed)
         return {"stable": self.stable, "unstable_mode": self.unstable_mode, "flutter_speed": self.flutter_speed,
                 "flutter": self.flutter, **computed, "beta_c_max": self.beta_c_max, "beta_max": self.beta_max,
-                "beta_rate_max": self.beta_rate_max}
+                "beta_rate_max": self.beta_rate_max, "linear_validity": self.linear_validity}
 
 
 @dataclass
@@ -177,8 +183,10 @@ class GlaResult:
 
     @property
     def warnings(self) -> list[str]:
-        """What a user must be told: the closed loop asks more of the flap than its actuator gives."""
-        said = []
+        """What a user must be told: the closed loop asks more of the flap than its actuator gives;
+        a loop's discrete gusts reach beyond the linear aerodynamics."""
+        said = [f"{name} loop: {loop.linear_validity['warning']}" for name, loop in (("open", self.open),
+                ("closed", self.closed)) if loop.linear_validity and loop.linear_validity["warning"]]
         for what, unit in (("beta", "rad"), ("beta_rate", "rad/s")):
             a = self.actuator["closed"][what]
             if a["exceeded"]:
@@ -264,7 +272,7 @@ def _loop_result(point: FlightPoint, controller: StateSpace | None, dt: float, f
 
     settle = settling_time(continuous)
     best: dict[str, tuple[float, float, dict[str, np.ndarray]]] = {}
-    beta_c = beta = beta_rate = 0.0
+    beta_c = beta = beta_rate = alpha = gust_ratio = 0.0
     for H in np.linspace(*H_RANGE, int(H_points)):
         gust = discrete_gust_history(point, float(H), 1.0, dt, settle)
         o = loop.simulate(gust)
@@ -275,11 +283,14 @@ def _loop_result(point: FlightPoint, controller: StateSpace | None, dt: float, f
                 best[y] = (value, float(H), {"time": np.arange(1, gust.size + 1) * dt, "w_G": gust, **histories})
         beta = max(beta, float(np.max(np.abs(histories["beta"]))))
         beta_rate = max(beta_rate, float(np.max(np.abs(histories["beta_dot"]))))
+        alpha = max(alpha, float(np.max(np.abs(histories["alpha"]))))
+        gust_ratio = max(gust_ratio, float(np.max(np.abs(gust))) / params.U)
         beta_c = max(beta_c, float(np.max(np.abs(histories[COMMAND])))) if COMMAND in histories else 0.0
     result.discrete_max = {y: v[0] for y, v in best.items()}
     result.discrete_H = {y: v[1] for y, v in best.items()}
     result.histories["discrete"] = best[FIGURE_OUTPUT][2]
     result.beta_c_max, result.beta_max, result.beta_rate_max = beta_c, beta, beta_rate
+    result.linear_validity = linear_validity(gust_ratio, alpha)
     progress(f"{label} loop: {int(H_points)} discrete gusts")
     return result, loop
 
