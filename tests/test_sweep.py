@@ -289,3 +289,23 @@ def test_an_interrupted_sweep_keeps_its_rows_and_a_rerun_finishes_it(tmp_path, b
     with open(tmp_path / "out" / "results.csv", newline="") as f:
         assert sorted(r["case_id"] for r in csv.DictReader(f)) == [str(i) for i in range(1, 9)]
     assert {k: v for k, v in _rows(tmp_path / "out").items() if k in kept} == kept
+
+
+@pytest.mark.parametrize("damage", ["truncated", "not a number"])
+def test_a_damaged_results_file_is_one_line_naming_it(tmp_path, damage):
+    """A results.csv cut off mid-row (a full disk, a kill) or edited by hand: the resume names the
+    file and the line, before anything runs."""
+    from gustfmu.output_files import claimed_folder
+    from gustfmu.sweep import SweepResults, result_columns
+
+    columns = result_columns(["U"])
+    row = ["a", "20", "ok", "", *["1"] * (len(columns) - 4)]
+    if damage == "truncated":
+        row = row[:7]
+    else:
+        row[1] = "fast"
+    with claimed_folder(tmp_path, "sweep", ["results.csv"]):
+        (tmp_path / "results.csv").write_text(",".join(columns) + "\n" + ",".join(row) + "\n")
+    with pytest.raises(ValueError, match=r"results.csv: line 2: .*give another --out") as info:
+        SweepResults(tmp_path, ["U"])
+    assert "\n" not in str(info.value)

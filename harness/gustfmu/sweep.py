@@ -285,8 +285,17 @@ class SweepResults:
                     raise ValueError(f"{path}: holds a sweep of the inputs {', '.join(old) or '-'}, not of "
                                      f"{', '.join(self.inputs)}; give another --out")
                 for record in reader:
-                    row = {c: _parse(c, record[c]) for c in self.columns}
-                    self.rows[case_key({c: row[c] for c in self.inputs})] = row
+                    if None in record or None in record.values():  # a short or long row: cut off, or edited
+                        raise ValueError(f"{path}: line {reader.line_num}: the row does not have the header's "
+                                         f"{len(self.columns)} fields (a truncated file?); mend or remove it, or "
+                                         "give another --out")
+                    try:
+                        row = {c: _parse(c, record[c]) for c in self.columns}
+                        key = case_key({c: row[c] for c in self.inputs})
+                    except (TypeError, ValueError) as exc:
+                        raise ValueError(f"{path}: line {reader.line_num}: {exc}; mend or remove the row, or give "
+                                         "another --out") from None
+                    self.rows[key] = row
 
     def add(self, case: Case, result: dict[str, Any]) -> None:
         """Record a finished case (once: a key already recorded is kept)."""
