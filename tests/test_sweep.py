@@ -289,3 +289,135 @@ def test_an_interrupted_sweep_keeps_its_rows_and_a_rerun_finishes_it(tmp_path, b
     with open(tmp_path / "out" / "results.csv", newline="") as f:
         assert sorted(r["case_id"] for r in csv.DictReader(f)) == [str(i) for i in range(1, 9)]
     assert {k: v for k, v in _rows(tmp_path / "out").items() if k in kept} == kept
+
+
+# ------------------------------------------------------------------ one bad case, a bad scheduler, a big matrix
+def test_every_exception_of_a_case_is_its_error_row(tmp_path, built_fmu):
+    """omega_h = 1e200 overflows inside the analysis (an OverflowError, not a refused input): that
+    case is an error row naming the exception, and the other case of the sweep is analysed."""
+    overflow = run_case({"omega_h": 1e200}, str(built_fmu), 2, 0.1)
+    assert overflow["status"] == "error" and overflow["error"].startswith("OverflowError: "), overflow
+    cases = _write(tmp_path / "cases.csv", "case_id,omega_h\nbad,1e200\ngood,6.283\n")
+    assert main(["sweep", str(cases), "--out", str(tmp_path / "out"), "--workers", "1", "--fmu", str(built_fmu), *FAST]) == 0
+    rows = _rows(tmp_path / "out")
+    assert rows["bad"]["status"] == "error" and rows["bad"]["error"].startswith("OverflowError: ")
+    assert rows["good"]["status"] == "ok" and float(rows["good"]["design_lift"]) > 0
+    assert "| bad | OverflowError: " in (tmp_path / "out" / "envelope.md").read_text()
+
+
+class _Server:
+    """A TCP server on 127.0.0.1 that is not Dask: it accepts and says nothing (``answer`` None),
+    or answers the first bytes it reads with ``answer`` and closes."""
+
+    def __init__(self, answer: bytes | None) -> None:
+        import threading
+
+        self.socket = socket.create_server(("127.0.0.1", 0))
+        self.address = f"tcp://127.0.0.1:{self.socket.getsockname()[1]}"
+        self.answer, self.held = answer, []
+        threading.Thread(target=self._serve, daemon=True).start()
+
+    def _serve(self) -> None:
+        while True:
+            try:
+                conn, _ = self.socket.accept()
+            except OSError:  # closed
+                return
+            if self.answer is None:
+                self.held.append(conn)
+            else:
+                conn.recv(100)
+                conn.sendall(self.answer)
+                conn.close()
+
+    def close(self) -> None:
+        self.socket.close()
+        for conn in self.held:
+            conn.close()
+
+
+@pytest.mark.parametrize(
+    "answer, message",
+    [
+        (None, "no Dask scheduler answers there (no Dask handshake within 1 s)"),  # hung forever before
+        (b"HTTP/1.0 400 Bad Request\r\nContent-Type: text/html\r\n\r\n" + b"<html>bad request</html>" * 20,
+         "what answers there does not speak Dask's protocol (not a Dask scheduler)"),  # an EiB MemoryError before
+    ],
+)
+def test_a_scheduler_address_that_is_not_dask_is_one_line(tmp_path, capsys, monkeypatch, built_fmu, answer, message):
+    from gustfmu.engine import ENGINE_DEFAULTS
+
+    monkeypatch.setitem(ENGINE_DEFAULTS, "connect_timeout", 1.0)
+    server = _Server(answer)
+    try:
+        cases = _write(tmp_path / "cases.csv", "U\n20\n")
+        code = main(["sweep", str(cases), "--out", str(tmp_path / "out"), "--fmu", str(built_fmu), "--scheduler",
+                     server.address])
+    finally:
+        server.close()
+    err = capsys.readouterr().err
+    assert code == 2 and err.count("\n") == 1 and f"`scheduler` = '{server.address}': {message}" in err, err
+    assert not list((tmp_path / "out").glob("results.*"))
+
+
+def _square(x: int) -> int:
+    return x * x
+
+
+def test_tasks_are_submitted_a_few_per_worker_at_a_time():
+    """map_as_finished reads its items lazily: when the first result comes, only tasks_per_worker
+    times the workers (and the one submitted for it) of 100,000 items have been read; every
+    item's result comes back once, under its index."""
+    from distributed import Client, LocalCluster
+
+    from gustfmu.engine import ENGINE_DEFAULTS, map_as_finished
+
+    read = []
+
+    def items(count: int):
+        for i in range(count):
+            read.append(i)
+            yield (i,)
+
+    with LocalCluster(n_workers=2, threads_per_worker=1, processes=False, dashboard_address=None) as cluster, \
+            Client(cluster) as client:
+        bound = int(ENGINE_DEFAULTS["tasks_per_worker"]) * 2
+        finished = map_as_finished(client, _square, items(100_000))
+        index, future = next(finished)
+        assert len(read) <= bound + 1 and future.result() == index * index
+        finished.close()  # the caller stops (an interrupt): nothing more is submitted
+        assert len(read) <= bound + 1
+        read.clear()
+        results = {index: future.result() for index, future in map_as_finished(client, _square, items(50))}
+        assert results == {i: i * i for i in range(50)} and len(read) == 50
+
+
+def test_an_interrupt_of_a_sweep_of_100000_cases_is_prompt(tmp_path, built_fmu):
+    """100,000 cases (each refused at once by its worker: rho < 0): the first rows come as for a
+    small matrix, and SIGINT stops it with exit 130, one line and the finished rows kept, in
+    far less time than the sweep took to start."""
+    cases = _write(tmp_path / "cases.csv", "rho\n" + "\n".join(str(-i) for i in range(1, 100_001)) + "\n")
+    out = tmp_path / "out"
+    started = time.monotonic()
+    proc = subprocess.Popen([sys.executable, "-m", "gustfmu.cli", "sweep", str(cases), "--out", str(out), "--workers",
+                             "1", "--fmu", str(built_fmu), *FAST], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    try:
+        deadline = started + 600
+        while proc.poll() is None and time.monotonic() < deadline and not (out / "results.csv").is_file():
+            time.sleep(0.05)
+        baseline = time.monotonic() - started  # reading the matrix, starting the cluster, the first case
+        assert proc.poll() is None, proc.stderr.read()[-2000:]
+        time.sleep(2)
+        proc.send_signal(signal.SIGINT)
+        interrupted = time.monotonic()
+        _, stderr = proc.communicate(timeout=600)
+        took = time.monotonic() - interrupted
+    finally:
+        if proc.poll() is None:
+            proc.kill()
+            proc.wait()
+    assert proc.returncode == 130 and took < max(10.0, baseline), (took, baseline, stderr[-2000:])
+    assert [line for line in stderr.splitlines() if not line.startswith("sweep [")] == [
+        "gustfmu sweep: 100000 cases on 1 Dask workers", "gustfmu: interrupted"], stderr[-2000:]
+    rows = _rows(out)
+    assert len(rows) >= 1 and all(r["status"] == "error" and "`rho`" in r["error"] for r in rows.values())

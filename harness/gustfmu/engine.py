@@ -28,7 +28,9 @@ worker, :func:`worker_session` keeps the FMU sessions of that process.
 
 from __future__ import annotations
 
+import asyncio
 import atexit
+import itertools
 import logging
 import os
 import shutil
@@ -36,18 +38,20 @@ import signal
 import tempfile
 import threading
 from collections import OrderedDict
-from collections.abc import Callable, Iterator, Sequence
+from collections.abc import Callable, Iterable, Iterator, Sequence
 from contextlib import ExitStack, contextmanager
 from typing import Any
 
 from .fmu_run import FmuSession
 
-__all__ = ["ENGINE_DEFAULTS", "check_engine", "dask_client", "dashboard_address", "submit", "as_finished", "worker_session"]
+__all__ = ["ENGINE_DEFAULTS", "check_engine", "dask_client", "dashboard_address", "submit", "as_finished",
+           "map_as_finished", "exception_line", "worker_session"]
 
 #: Sessions a worker process keeps open (native FMUs are one per configuration; the
-#: least recently used one is closed beyond this), and how long a scheduler address
-#: is tried before giving up [s].
-ENGINE_DEFAULTS: dict[str, float] = {"sessions_per_worker": 4, "connect_timeout": 10.0}
+#: least recently used one is closed beyond this); how long a scheduler address is tried,
+#: its Dask handshake included, before giving up [s]; and the tasks :func:`map_as_finished`
+#: keeps submitted per worker (the others wait in this process, not in the scheduler).
+ENGINE_DEFAULTS: dict[str, float] = {"sessions_per_worker": 4, "connect_timeout": 10.0, "tasks_per_worker": 2}
 
 #: The local workers' settings: no statistical profiler. It samples the task thread every
 #: 10 ms from the worker's event loop, and a pythonfmu FMU hands the GIL over at every FMI
@@ -100,6 +104,57 @@ def _kill_local_workers(cluster: Any) -> None:
                 os.kill(pid, signal.SIGKILL)
             except ProcessLookupError:
                 pass
+
+
+@contextmanager
+def _quiet_logger(name: str) -> Iterator[None]:
+    """Only CRITICAL messages of the logger ``name`` while the block runs."""
+    logger = logging.getLogger(name)
+    level = logger.level
+    logger.setLevel(logging.CRITICAL)
+    try:
+        yield
+    finally:
+        logger.setLevel(level)
+
+
+def exception_line(exc: BaseException) -> str:
+    """The first line of ``exc``'s message, or its type's name if it has none (a one-line report)."""
+    text = str(exc).strip()
+    return text.splitlines()[0] if text else type(exc).__name__
+
+
+def _probe_scheduler(address: str) -> None:
+    """Connect to ``address`` and make Dask's handshake, all within ``connect_timeout``.
+
+    Dask's own connect times out the TCP connection only: a server that accepts and then
+    says nothing (an HTTP server waits for a request) holds the handshake forever, and one
+    that answers in its own protocol is read as a frame of exabytes (a MemoryError).
+
+    Raises
+    ------
+    ValueError
+        One line naming ``address``: nothing answers, or what answers is not Dask.
+    """
+    from distributed.comm import connect
+    from distributed.security import Security
+
+    timeout = ENGINE_DEFAULTS["connect_timeout"]
+
+    async def handshake() -> None:
+        comm = await connect(address, timeout=timeout, **Security().get_connection_args("client"))
+        await comm.close()
+
+    try:
+        asyncio.run(asyncio.wait_for(handshake(), timeout))
+    except (TimeoutError, asyncio.TimeoutError):
+        raise ValueError(f"`scheduler` = {address!r}: no Dask scheduler answers there (no Dask handshake "
+                         f"within {timeout:g} s)") from None
+    except (OSError, ValueError) as exc:  # refused, unreachable, closed by the other end; a bad address
+        raise ValueError(f"`scheduler` = {address!r}: no Dask scheduler answers there ({exception_line(exc)})") from None
+    except Exception:  # its answer is read as a frame of exabytes (a MemoryError), or is no frame at all
+        raise ValueError(f"`scheduler` = {address!r}: what answers there does not speak Dask's protocol "
+                         "(not a Dask scheduler)") from None
 
 
 def check_engine(scheduler: str | None, workers: int | None) -> None:
@@ -158,10 +213,12 @@ def dask_client(scheduler: str | None = None, workers: int | None = None) -> Ite
             disable_gc_diagnosis()
             client = Client(cluster)
         else:
+            _probe_scheduler(scheduler)
             try:
                 client = Client(scheduler, timeout=ENGINE_DEFAULTS["connect_timeout"])
-            except (OSError, TimeoutError) as exc:
-                raise ValueError(f"`scheduler` = {scheduler!r}: no Dask scheduler answers there ({exc})") from None
+            except Exception as exc:  # a Dask server that is not a scheduler (a worker's address)
+                raise ValueError(f"`scheduler` = {scheduler!r}: no Dask scheduler answers there "
+                                 f"({exception_line(exc)})") from None
         try:
             if cluster is not None:
                 count = workers or os.cpu_count() or 1
@@ -170,6 +227,8 @@ def dask_client(scheduler: str | None = None, workers: int | None = None) -> Ite
             yield client
         except BaseException:
             failed = True
+            # the scheduler's complaints about the tasks cut short ("Couldn't gather keys") are not news
+            stack.enter_context(_quiet_logger("distributed"))
             if cluster is not None:
                 _kill_local_workers(cluster)
             raise
@@ -212,3 +271,32 @@ def as_finished(futures: Sequence[Any]) -> Iterator[tuple[int, Any]]:
     index = {future.key: i for i, future in enumerate(futures)}
     for future in as_completed(futures):
         yield index[future.key], future
+
+
+def map_as_finished(client: Any, function: Callable[..., Any], items: Iterable[tuple[Any, ...]]) -> Iterator[tuple[int, Any]]:
+    """``(index, future)`` of ``function(*item)`` for every item, as each finishes, with a bounded
+    number of tasks submitted at a time.
+
+    Only ``tasks_per_worker`` (:data:`ENGINE_DEFAULTS`) times the cluster's workers are
+    submitted at first, and one more as each finishes, in the items' order: the work of
+    submitting is spread over the run, the first results come at once whatever the number
+    of items, and an interrupt cancels a few tasks, not all of them. ``items`` is read
+    lazily. A finished future holds a result or the task's exception.
+    """
+    from distributed import as_completed
+
+    workers = max(1, len(client.scheduler_info()["workers"]))
+    source = enumerate(items)
+    index: dict[str, int] = {}
+    pending = as_completed()
+
+    def submit_next(count: int) -> None:
+        for i, item in itertools.islice(source, count):
+            future = client.submit(function, *item, pure=False)
+            index[future.key] = i
+            pending.add(future)
+
+    submit_next(int(ENGINE_DEFAULTS["tasks_per_worker"] * workers))
+    for future in pending:
+        submit_next(1)  # before the caller handles this one: the workers are never short of work
+        yield index.pop(future.key), future

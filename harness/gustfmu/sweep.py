@@ -6,10 +6,14 @@
   with one line naming the row and the column, before anything runs.
 * **A case** is one task (:func:`run_case`): flutter, then the loads through the FMU, on a
   Dask worker (:mod:`gustfmu.engine`). A case that cannot be analysed (an unstable section,
-  a parameter out of range) is a row with ``status = error`` and the reason.
+  a parameter out of range, any exception of its analysis, a task that killed its workers)
+  is a row with ``status = error`` and the reason; the other cases go on. The cases are
+  submitted a few per worker at a time (:func:`gustfmu.engine.map_as_finished`), so that
+  a matrix of any size starts at once and stops at once on an interrupt.
 * **Results**: :class:`SweepResults` keeps ``DIR/results.csv`` and ``DIR/results.parquet``,
   one row per case (:func:`result_columns`), rewritten through :mod:`gustfmu.output_files`
-  as cases finish (at most once a second, and at the end or on an interrupt).
+  as cases finish (at most once a second, less often when rewriting them takes long, and at
+  the end or on an interrupt).
 * **Resume**: a case's key is made from its inputs (:func:`case_key`); a rerun into the same
   folder runs only the cases whose key has no row yet. A task whose worker dies is run again
   by Dask; only cases in flight are lost when the sweep itself stops.
@@ -20,12 +24,12 @@ from __future__ import annotations
 import csv
 import hashlib
 import io
-import json
 import math
 import sys
 import time
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
+from functools import cached_property
 from pathlib import Path
 from typing import Any, TextIO
 
@@ -36,7 +40,7 @@ from gustfmu_physics.parameters import ModelOptions
 from gustfmu_physics.regulations import H_RANGE
 
 from .configuration import ALL_PARAMETER_NAMES, apply_settings, parse_number
-from .engine import as_finished, check_engine, dashboard_address, dask_client, submit, worker_session
+from .engine import check_engine, dashboard_address, dask_client, exception_line, map_as_finished, worker_session
 from .loads import LOAD_OUTPUTS, LOADS_DEFAULTS, LoadsResult, flight_point, run_loads
 from .output_files import ensure_folder, write_output
 
@@ -73,7 +77,7 @@ class Case:
     case_id: str
     inputs: dict[str, float]
 
-    @property
+    @cached_property
     def key(self) -> str:
         """:func:`case_key` of the inputs."""
         return case_key(self.inputs)
@@ -89,7 +93,7 @@ def case_key(inputs: dict[str, float]) -> str:
     >>> case_key({"U": 20.0}) == case_key({"U": 20.000000001})
     False
     """
-    text = json.dumps(sorted((name, float(value)) for name, value in inputs.items()))
+    text = repr(sorted((name, float(value)) for name, value in inputs.items()))  # repr: the exact value
     return hashlib.sha256(text.encode()).hexdigest()[:16]
 
 
@@ -205,7 +209,9 @@ def run_case(inputs: dict[str, float], fmu: str, H_points: int, step: float, nat
     -------
     dict
         The result columns but the inputs and ``case_id``: ``status`` ``"ok"``, or
-        ``"error"`` with the reason in ``error`` (the loads columns then None).
+        ``"error"`` with the reason in ``error`` (the loads columns then None). Every
+        exception of the analysis is the case's error: the message of a refused input or a
+        failed FMU, or the exception's type and message for anything else.
     """
     from .fmu_run import FmuSimulationError
 
@@ -224,8 +230,14 @@ def run_case(inputs: dict[str, float], fmu: str, H_points: int, step: float, nat
         with worker_session(fmu, LOAD_OUTPUTS) as session:
             row.update(_loads_row(run_loads(point, session, np.linspace(*H_RANGE, H_points), step)))
     except (ValueError, FmuSimulationError) as exc:
-        row.update(status="error", error=str(exc).splitlines()[0])
+        row.update(status="error", error=exception_line(exc))
+    except Exception as exc:  # an analysis that broke (an overflow, a bug): this case's error, not the sweep's
+        row.update(status="error", error=f"{type(exc).__name__}: {exception_line(exc)}")
     return row
+
+
+def _error_row(error: str) -> dict[str, Any]:
+    return {"status": "error", "error": error, "flutter_speed": None, "stable": None}
 
 
 # ------------------------------------------------------------------ the results
@@ -266,7 +278,8 @@ class SweepResults:
         self.inputs = list(inputs)
         self.columns = result_columns(self.inputs)
         self.rows: dict[str, dict[str, Any]] = {}
-        self._flushed = 0.0
+        import pyarrow.parquet  # noqa: F401 (imported here, not in the first flush: its time is no rewriting's cost)
+        self._flushed = self._cost = 0.0
         path = self.folder / "results.csv"
         if path.is_file():
             with open(path, newline="") as f:
@@ -287,8 +300,11 @@ class SweepResults:
             self.rows[case.key] = {c: given.get(c) for c in self.columns}
 
     def flush(self, at_most_every: float = 0.0) -> None:
-        """Write ``results.csv`` and ``results.parquet`` (unless written less than ``at_most_every`` s ago)."""
-        if time.monotonic() - self._flushed < at_most_every:
+        """Write ``results.csv`` and ``results.parquet``, unless written less than ``at_most_every`` s
+        ago, or less than ten times the last writing's time ago (rewriting many rows stays a
+        small part of the run)."""
+        started = time.monotonic()
+        if at_most_every and started - self._flushed < max(at_most_every, 10 * self._cost):
             return
         text = io.StringIO()
         writer = csv.writer(text, lineterminator="\n")
@@ -298,6 +314,7 @@ class SweepResults:
         write_output(self.folder / "results.csv", text.getvalue())
         write_output(self.folder / "results.parquet", self._parquet())
         self._flushed = time.monotonic()
+        self._cost = self._flushed - started
 
     def _parquet(self) -> bytes:
         import pyarrow as pa
@@ -408,8 +425,8 @@ def run_sweep(
                 link = dashboard_address(client)
                 say(f"{len(todo)} cases on {len(client.scheduler_info()['workers'])} Dask workers"
                     + (f"; dashboard {link}" if link else ""))
-                futures = submit(client, run_case, [(c.inputs, str(fmu), H_points, step, folder) for c in todo])
-                for index, future in as_finished(futures):
+                tasks = ((c.inputs, str(fmu), H_points, step, folder) for c in todo)
+                for index, future in map_as_finished(client, run_case, tasks):
                     row = _finished(future)
                     results.add(todo[index], row)
                     ran += 1
@@ -426,7 +443,8 @@ def run_sweep(
 
 
 def _finished(future: Any) -> dict[str, Any]:
-    """A finished task's row; a case that killed its workers (Dask gave up on it) is an error row.
+    """A finished task's row; a case that killed its workers (Dask gave up on it), or whose task
+    failed outside its analysis, is an error row.
 
     Raises
     ------
@@ -440,9 +458,10 @@ def _finished(future: Any) -> dict[str, Any]:
     try:
         return future.result()
     except KilledWorker as exc:
-        return {"status": "error", "error": f"the case's workers died ({exc})".splitlines()[0],
-                "flutter_speed": None, "stable": None}
+        return _error_row(f"the case's workers died ({exception_line(exc)})")
     except CancelledError:
         raise ValueError("Dask cancelled the cases in flight (the scheduler is lost?); the finished cases are "
                          "kept: rerun the sweep to go on") from None
+    except Exception as exc:  # the task itself failed (its arguments or its result could not be moved)
+        return _error_row(f"{type(exc).__name__}: {exception_line(exc)}")
 
