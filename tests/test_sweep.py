@@ -421,3 +421,48 @@ def test_an_interrupt_of_a_sweep_of_100000_cases_is_prompt(tmp_path, built_fmu):
         "gustfmu sweep: 100000 cases on 1 Dask workers", "gustfmu: interrupted"], stderr[-2000:]
     rows = _rows(out)
     assert len(rows) >= 1 and all(r["status"] == "error" and "`rho`" in r["error"] for r in rows.values())
+
+
+# ------------------------------------------------------------------ security
+def test_case_ids_are_escaped_for_csv_and_markdown(tmp_path):
+    """case_id values that a spreadsheet runs as formulas, or that break a Markdown table (a
+    `|`, a line break), are escaped in results.csv and envelope.md, and read back exactly."""
+    from gustfmu.sweep_report import envelope_markdown
+
+    ids = ["=HYPERLINK(\"http://x\")", "+1+1", "@SUM(A1)", "-2+3", "'quoted", "a|b\nc", "-5", "plain"]
+    cases = read_cases(_write(tmp_path / "c.csv", "case_id,U\n" + "".join(
+        '"' + i.replace('"', '""') + f'",{20 + k}\n' for k, i in enumerate(ids))))
+    assert [c.case_id for c in cases] == ids
+    results = SweepResults(tmp_path / "out", ["U"])
+    for case in cases:
+        results.add(case, {"status": "error", "error": f"bad | {case.case_id}", "flutter_speed": None, "stable": None})
+    results.flush()
+    with open(tmp_path / "out" / "results.csv", newline="") as f:
+        cells = [r[0] for r in csv.reader(f)][1:]
+    assert cells == ["'" + i for i in ids[:5]] + ids[5:]  # -5 is a number, not a formula
+    assert [r["case_id"] for r in SweepResults(tmp_path / "out", ["U"]).rows.values()] == ids
+    table = [line for line in envelope_markdown(sweep_envelope(list(results.rows.values()), ["U"]), []).splitlines()
+             if line.startswith("| ")]
+    assert len(table) == 1 + len(ids) and all(line.replace("\\|", "").count("|") == 3 for line in table), table
+    assert "| a\\|b c | bad \\| a\\|b c |" in table
+
+
+def test_the_local_cluster_talks_tls_only():
+    """The local cluster's scheduler is a tls:// address that wants the run's client certificate:
+    a TLS connection without it is refused (another user of the machine cannot reach the
+    workers to run code in them)."""
+    import ssl
+
+    from gustfmu.engine import dask_client
+
+    with dask_client(workers=1) as client:
+        address = client.scheduler.address
+        assert address.startswith("tls://127.0.0.1:") and client.submit(abs, -3).result() == 3
+        port = int(address.rsplit(":", 1)[1])
+        context = ssl.create_default_context()
+        context.check_hostname, context.verify_mode = False, ssl.CERT_NONE  # trusts the server: only the client is tested
+        with socket.create_connection(("127.0.0.1", port), timeout=10) as raw:
+            with pytest.raises((ssl.SSLError, ConnectionError)):
+                with context.wrap_socket(raw) as tls:
+                    tls.sendall(b"\0" * 8)
+                    tls.recv(1)  # TLS 1.3: the server's "certificate required" comes here

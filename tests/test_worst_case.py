@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import csv
 import json
 
 import numpy as np
@@ -9,7 +10,7 @@ import pytest
 
 from gustfmu.cli import main
 from gustfmu.native_export import export_controller, export_native
-from gustfmu.worst_case import NonlinearFmuError, worst_case
+from gustfmu.worst_case import NonlinearFmuError, OutputWorstCase, WorstCaseResult, worst_case, write_worst_case
 from gustfmu_contract.section import fmu_start_values
 from gustfmu_physics.lti import StateSpace, held_discretisation
 from gustfmu_physics.model import build_model
@@ -105,3 +106,21 @@ def test_bad_input_is_named(native_fmu, kwargs, match):
     args = {"input": "w_G", "outputs": ["h"], "dt": 0.01, "duration": 5.0} | kwargs
     with pytest.raises(ValueError, match=match):
         worst_case(native_fmu, args.pop("input"), args.pop("outputs"), **args)
+
+
+def test_output_names_cannot_leave_the_folder_or_make_folders(tmp_path):
+    """An FMU's output names as `../` paths, with `/`, or the same but for a character: each is
+    one file directly in the folder, and nothing is written beside it."""
+    names = ["../../escaped", "a/b", "a.b", "a%2Eb", "der(h)"]
+    gust = np.array([0.0, 0.5, 1.0])
+    outputs = {y: OutputWorstCase(1.0, 2.0, 2.0, 0.1, np.float64(3.0) * gust, gust, gust) for y in names}
+    result = WorstCaseResult(True, 0.01, 1.0, 3, 20.0, outputs, {}, 1, 3)
+    folder = tmp_path / "box" / "out"
+    paths = write_worst_case(result, "w_G", folder)
+    assert len({p.name for p in paths}) == len(names) + 1 and all(p.parent == folder for p in paths)
+    assert sorted(q.name for q in (tmp_path / "box").rglob("*")) == sorted(["out", *(p.name for p in paths)])
+    for path in paths[1:]:
+        with open(path, newline="") as f:
+            rows = list(csv.reader(f))
+        assert rows[0] == ["time", "excitation", "w_G"]
+        assert [[float(v) for v in r] for r in rows[1:]] == [[0.0, 0.0, 0.0], [0.01, 1.5, 0.5], [0.02, 3.0, 1.0]]

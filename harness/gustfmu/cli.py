@@ -544,7 +544,7 @@ def _cmd_gla(args: argparse.Namespace) -> int:
 
 
 def _cmd_worst_case(args: argparse.Namespace) -> int:
-    from .worst_case import worst_case
+    from .worst_case import worst_case, write_worst_case
 
     settings = parse_settings(args.set, known_names=False)
     outputs = [o.strip() for o in args.output.split(",") if o.strip()]
@@ -566,14 +566,8 @@ def _cmd_worst_case(args: argparse.Namespace) -> int:
     result = worst_case(fmu, args.input, outputs, settings, args.U, args.dt, args.duration, args.amplitude,
                         args.energy_fraction, args.search, search_options, say)
     if args.out:
-        from .output_files import ensure_folder, write_output
-
-        folder = ensure_folder(args.out)
-        for y, o in result.outputs.items():
-            rows = "\n".join(f"{k * result.dt!r},{e!r},{w!r}" for k, (e, w) in enumerate(zip(o.excitation, o.gust)))
-            write_output(folder / f"gust_{y}.csv", f"time,excitation,{args.input}\n{rows}\n")
-        write_output(folder / "worst_case.json", json.dumps(result.to_json(), indent=1))
-        say(f"wrote worst_case.json and gust_<output>.csv in {folder}")
+        paths = write_worst_case(result, args.input, args.out)
+        say(f"wrote {', '.join(p.name for p in paths)} in {args.out}")
     doc = result.to_json()
     if args.json:
         print(json.dumps(doc))

@@ -13,6 +13,10 @@ worker, :func:`worker_session` keeps the FMU sessions of that process.
   with OpenBLAS's default of one thread per core took 29 s of wall time and 53 s of CPU,
   with one thread each 18 s and 31 s: their small matrices gained nothing from threads,
   and their spinning threads took the other worker's core.
+* **Nobody else's.** The local cluster talks TLS with a certificate made for the run
+  (``Security.temporary()``, in memory only): another user of the machine cannot connect to
+  its scheduler or workers, which would let them run code there. A cluster given by
+  ``scheduler`` is the user's own; its security is theirs (README).
 * **Nothing left behind.** A local cluster's workers unzip their FMUs into the run's
   own temp folder (``TMPDIR`` of the workers; Dask's scratch space too), removed when
   the client is closed; an
@@ -192,6 +196,7 @@ def dask_client(scheduler: str | None = None, workers: int | None = None) -> Ite
     import dask
     from distributed import Client, LocalCluster
     from distributed.gc import disable_gc_diagnosis
+    from distributed.security import Security
 
     check_engine(scheduler, workers)
     temp_root = tempfile.mkdtemp(prefix="gustfmu_run_")
@@ -204,7 +209,9 @@ def dask_client(scheduler: str | None = None, workers: int | None = None) -> Ite
             # no workers yet: the cluster object exists before any worker process does, so that
             # an interrupt while they start finds it to close (else Dask closes it at exit,
             # after the temp folder is gone, and leaves its lock files there)
-            cluster = LocalCluster(n_workers=0, threads_per_worker=1, processes=True,
+            # TLS with a certificate made for this run: another user of this machine can neither
+            # connect to the scheduler nor to the workers (who can, can run code in them)
+            cluster = LocalCluster(n_workers=0, threads_per_worker=1, processes=True, security=Security.temporary(),
                                    dashboard_address="127.0.0.1:0", env={"TMPDIR": temp_root, **_WORKER_ENV},
                                    silence_logs=logging.ERROR)
             # The scheduler runs in this process and hooks a diagnosis into every garbage

@@ -12,6 +12,7 @@ from pathlib import Path
 from . import figures
 from .gla import FIGURE_OUTPUT, LOADS, GlaResult
 from .loads_report import UNITS
+from .file_text import file_stem
 from .output_files import ensure_folder, write_output
 
 __all__ = ["gla_markdown", "write_gla"]
@@ -76,7 +77,7 @@ def write_gla(result: GlaResult, out: str | Path) -> list[Path]:
     for kind, title in (("mft", f"MFT worst case of {FIGURE_OUTPUT} (unit RMS turbulence)"),
                         ("discrete", f"CS-25.341(a) gust critical for {FIGURE_OUTPUT}")):
         fig = figures.plot_gla_histories(o.histories[kind], c.histories[kind], title, _HISTORY_OUTPUTS, _UNITS)
-        paths.append(figures.save(fig, out / f"gla_{kind}_{FIGURE_OUTPUT}.png"))
+        paths.append(figures.save(fig, out / f"gla_{kind}_{file_stem(FIGURE_OUTPUT)}.png"))
     bars = {"A_bar": {"open": o.A_bar, "closed": c.A_bar}, "discrete max": {"open": o.discrete_max, "closed": c.discrete_max}}
     paths.append(figures.save(figures.plot_gla_bars(bars, LOADS), out / "gla_bars.png"))
     return paths

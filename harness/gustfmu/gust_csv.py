@@ -19,7 +19,7 @@ from pathlib import Path
 
 import numpy as np
 
-from .output_files import staged_output
+from .file_text import write_csv
 
 __all__ = ["GustFileError", "read_gust_csv", "write_response_csv"]
 
@@ -91,11 +91,6 @@ def read_gust_csv(path: str | Path) -> tuple[np.ndarray, dict[str, np.ndarray]]:
 
 
 def write_response_csv(path: str | Path, time: np.ndarray, outputs: dict[str, np.ndarray]) -> Path:
-    """Write ``time`` and ``outputs`` (columns in their order) atomically (:mod:`gustfmu.output_files`)."""
+    """Write ``time`` and ``outputs`` (columns in their order) atomically (:func:`gustfmu.file_text.write_csv`)."""
     names = list(outputs)
-    with staged_output(path) as staged, staged.open("w", newline="") as handle:
-        writer = csv.writer(handle)
-        writer.writerow(["time", *names])
-        for k, t in enumerate(time):
-            writer.writerow([repr(float(t))] + [repr(float(outputs[n][k])) for n in names])
-    return Path(path)
+    return write_csv(path, ["time", *names], ((t, *(outputs[n][k] for n in names)) for k, t in enumerate(time)))

@@ -12,6 +12,7 @@ from gustfmu_physics.model import OUTPUT_INFO
 
 from . import figures
 from .loads import LOAD_OUTPUTS, LoadsResult
+from .file_text import file_stem
 from .output_files import ensure_folder, write_output
 
 __all__ = ["UNITS", "write_loads", "loads_markdown"]
@@ -90,5 +91,5 @@ def write_loads(result: LoadsResult, out: str | Path) -> list[Path]:
     paths.append(figures.save(figures.plot_discrete_gust_sweep(result.discrete, LOAD_OUTPUTS, UNITS),
                               out / "discrete_gusts.png"))
     for a, b in PLANES:
-        paths.append(figures.save(figures.plot_correlated_loads(result, a, b, UNITS), out / f"correlated_{a}_{b}.png"))
+        paths.append(figures.save(figures.plot_correlated_loads(result, a, b, UNITS), out / f"correlated_{file_stem(a)}_{file_stem(b)}.png"))
     return paths

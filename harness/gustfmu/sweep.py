@@ -42,6 +42,7 @@ from gustfmu_physics.regulations import H_RANGE
 from .configuration import ALL_PARAMETER_NAMES, apply_settings, parse_number
 from .engine import check_engine, dashboard_address, dask_client, exception_line, map_as_finished, worker_session
 from .loads import LOAD_OUTPUTS, LOADS_DEFAULTS, LoadsResult, flight_point, run_loads
+from .file_text import csv_text, write_csv
 from .output_files import ensure_folder, write_output
 
 __all__ = [
@@ -241,17 +242,9 @@ def _error_row(error: str) -> dict[str, Any]:
 
 
 # ------------------------------------------------------------------ the results
-def _cell(value: Any) -> str:
-    if value is None:
-        return ""
-    if isinstance(value, bool):
-        return "true" if value else "false"
-    return repr(float(value)) if isinstance(value, (float, int, np.floating)) else str(value)
-
-
 def _parse(column: str, text: str) -> Any:
     if column in _TEXT:
-        return text
+        return csv_text(text)
     if column == "stable":
         return {"true": True, "false": False}.get(text)
     return float(text) if text else None
@@ -306,12 +299,7 @@ class SweepResults:
         started = time.monotonic()
         if at_most_every and started - self._flushed < max(at_most_every, 10 * self._cost):
             return
-        text = io.StringIO()
-        writer = csv.writer(text, lineterminator="\n")
-        writer.writerow(self.columns)
-        for row in self.rows.values():
-            writer.writerow([_cell(row[c]) for c in self.columns])
-        write_output(self.folder / "results.csv", text.getvalue())
+        write_csv(self.folder / "results.csv", self.columns, ([row[c] for c in self.columns] for row in self.rows.values()))
         write_output(self.folder / "results.parquet", self._parquet())
         self._flushed = time.monotonic()
         self._cost = self._flushed - started

@@ -19,6 +19,7 @@ import numpy as np
 from scipy.spatial import ConvexHull, QhullError
 
 from . import figures
+from .file_text import file_stem, markdown_cell
 from .loads import LOAD_OUTPUTS
 from .loads_report import UNITS
 from .output_files import write_output
@@ -106,10 +107,11 @@ def envelope_markdown(env: SweepEnvelope, figure_names: list[str]) -> str:
                   "| load | unit | design U_sigma A_bar | case | discrete max | case |", "|---|---|---|---|---|---|"]
         for y in LOAD_OUTPUTS:
             d, g = env.design[y], env.discrete[y]
-            lines.append(f"| {y} | {UNITS[y]} | {d.value:.6g} | {d.case_id} | {g.value:.6g} | {g.case_id} |")
+            lines.append(f"| {y} | {UNITS[y]} | {d.value:.6g} | {markdown_cell(d.case_id)} | {g.value:.6g} | "
+                         f"{markdown_cell(g.case_id)} |")
     if env.failed:
         lines += ["", "## Failed cases", "", "| case | error |", "|---|---|"]
-        lines += [f"| {r['case_id']} | {str(r['error']).replace('|', '/')} |" for r in env.failed]
+        lines += [f"| {markdown_cell(r['case_id'])} | {markdown_cell(r['error'])} |" for r in env.failed]
     lines += ["", "Figures: " + ", ".join(f"`{n}`" for n in figure_names) + ".", ""]
     return "\n".join(lines)
 
@@ -123,7 +125,7 @@ def write_envelope(rows: list[dict[str, Any]], inputs: list[str], folder: str | 
     if env.ok:
         for name in env.inputs:
             paths.append(figures.save(figures.plot_sweep_maxima(env.ok, name, LOAD_OUTPUTS, UNITS),
-                                      folder / f"envelope_{name}.png"))
+                                      folder / f"envelope_{file_stem(name)}.png"))
         paths.append(figures.save(figures.plot_load_envelope(env.points, env.hull, PLANE, UNITS),
-                                  folder / f"envelope_{PLANE[0]}_{PLANE[1]}.png"))
+                                  folder / f"envelope_{file_stem(PLANE[0])}_{file_stem(PLANE[1])}.png"))
     return [write_output(folder / "envelope.md", envelope_markdown(env, [p.name for p in paths])), *paths]

@@ -42,6 +42,7 @@ Both compare the nonlinear response with the linear prediction at the same energ
 
 from __future__ import annotations
 
+import json
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -55,10 +56,12 @@ from gustfmu_physics.discrete_mft import energy_horizon, matched_excitation
 from gustfmu_physics.lti import DiscreteStateSpace
 from gustfmu_physics.vonkarman import sampled_prefilter
 
+from .file_text import file_stem, write_csv
 from .fmu_run import MAX_COMMUNICATION_STEPS, FmuSession
+from .output_files import ensure_folder, write_output
 
 __all__ = ["WORST_CASE_DEFAULTS", "NonlinearFmuError", "OutputWorstCase", "WorstCaseResult", "SearchResult",
-           "BlackBox", "worst_case", "mfb_search", "ssb_search"]
+           "BlackBox", "worst_case", "mfb_search", "ssb_search", "write_worst_case"]
 
 #: Defaults of the black-box analysis (module notes).
 WORST_CASE_DEFAULTS: dict[str, float] = {
@@ -410,3 +413,18 @@ def ssb_search(box: BlackBox, result: WorstCaseResult, prefilter: DiscreteStateS
                                "linear_rms": intensity * o.sigma, "rms_ratio_to_linear": rms / (intensity * o.sigma),
                                "linear_mft_peak": intensity * o.K, "peak_ratio_to_linear_mft": peak / (intensity * o.K)}
     return SearchResult("ssb", table)
+
+
+def write_worst_case(result: WorstCaseResult, input: str, folder: str | Path) -> list[Path]:
+    """Write ``worst_case.json`` and, per output ``y``, ``gust_<y>.csv`` (columns ``time``, the
+    excitation and the gust ``input``) into ``folder``; returns the paths.
+
+    The output's name enters the file name through :func:`gustfmu.file_text.file_stem`: an
+    FMU's name such as ``../x`` or ``a/b`` stays one file in ``folder``.
+    """
+    folder = ensure_folder(folder)
+    paths = []
+    for y, o in result.outputs.items():
+        rows = ((k * result.dt, e, w) for k, (e, w) in enumerate(zip(o.excitation, o.gust)))
+        paths.append(write_csv(folder / f"gust_{file_stem(y)}.csv", ["time", "excitation", input], rows))
+    return [write_output(folder / "worst_case.json", json.dumps(result.to_json(), indent=1)), *paths]
