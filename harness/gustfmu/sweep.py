@@ -68,6 +68,9 @@ RESULT_PREFIXES: tuple[str, ...] = ("A_bar", "design", "discrete_max", "discrete
 #: correlated-load plane lift-M_alpha (per unit RMS gust velocity), flutter.
 _TAIL = ("U_sigma", "mft_M_alpha_at_lift_peak", "mft_lift_at_M_alpha_peak", "flutter_speed", "stable")
 _TEXT = ("case_id", "status", "error")
+#: Rows of results per second between two rewritings of the results during a sweep: writing
+#: 100,000 rows took 5 s on 2 loaded cores, and are rewritten at most every 20 s.
+_ROWS_PER_SECOND = 5000
 
 
 @dataclass(frozen=True)
@@ -271,8 +274,7 @@ class SweepResults:
         self.inputs = list(inputs)
         self.columns = result_columns(self.inputs)
         self.rows: dict[str, dict[str, Any]] = {}
-        import pyarrow.parquet  # noqa: F401 (imported here, not in the first flush: its time is no rewriting's cost)
-        self._flushed = self._cost = 0.0
+        self._flushed = 0.0
         path = self.folder / "results.csv"
         if path.is_file():
             with open(path, newline="") as f:
@@ -294,15 +296,13 @@ class SweepResults:
 
     def flush(self, at_most_every: float = 0.0) -> None:
         """Write ``results.csv`` and ``results.parquet``, unless written less than ``at_most_every`` s
-        ago, or less than ten times the last writing's time ago (rewriting many rows stays a
-        small part of the run)."""
-        started = time.monotonic()
-        if at_most_every and started - self._flushed < max(at_most_every, 10 * self._cost):
+        ago, or less than one second per :data:`_ROWS_PER_SECOND` rows ago (rewriting many rows
+        stays a small part of the run)."""
+        if at_most_every and time.monotonic() - self._flushed < max(at_most_every, len(self.rows) / _ROWS_PER_SECOND):
             return
         write_csv(self.folder / "results.csv", self.columns, ([row[c] for c in self.columns] for row in self.rows.values()))
         write_output(self.folder / "results.parquet", self._parquet())
         self._flushed = time.monotonic()
-        self._cost = self._flushed - started
 
     def _parquet(self) -> bytes:
         import pyarrow as pa
