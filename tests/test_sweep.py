@@ -229,7 +229,9 @@ def test_cluster_sweep_equals_the_local_run_and_resumes(cluster, local_run, buil
     before = (folder / "cluster" / "results.csv").read_text()
     again = subprocess.run(argv, capture_output=True, text=True, timeout=600)
     assert again.returncode == 0, again.stderr[-3000:]
-    assert "20 of 20 cases are in" in again.stderr and "20 cases: 20 done before, 0 run now" in again.stdout
+    # the failed case (c19 flutters) is run again, and fails again in its place
+    assert "20 of 20 cases are in" in again.stderr and "19 skipped, 1 that failed run again" in again.stderr
+    assert "20 cases: 19 done before, 1 run now, 1 of them failed" in again.stdout
     assert (folder / "cluster" / "results.csv").read_text() == before
 
 
@@ -466,3 +468,18 @@ def test_the_local_cluster_talks_tls_only():
                 with context.wrap_socket(raw) as tls:
                     tls.sendall(b"\0" * 8)
                     tls.recv(1)  # TLS 1.3: the server's "certificate required" comes here
+
+
+def test_a_rerun_retries_the_failed_cases_unless_told_not_to(tmp_path, capsys, built_fmu):
+    """A failed case (U = 40 m/s flutters) is run again by a rerun, its row replaced, not added;
+    with --no-retry-failed it counts as done."""
+    cases = _write(tmp_path / "cases.csv", "case_id,U\nflutters,40\n")
+    argv = ["sweep", str(cases), "--out", str(tmp_path / "out"), "--workers", "1", "--fmu", str(built_fmu), *FAST]
+    assert main(argv) == 0 and "1 cases: 0 done before, 1 run now, 1 of them failed" in capsys.readouterr().out
+    assert main(argv) == 0
+    captured = capsys.readouterr()
+    assert "1 cases: 0 done before, 1 run now, 1 of them failed" in captured.out
+    assert "0 skipped, 1 that failed run again" in captured.err
+    assert list(_rows(tmp_path / "out")) == ["flutters"]
+    assert main([*argv, "--no-retry-failed"]) == 0
+    assert "1 cases: 1 done before, 0 run now" in capsys.readouterr().out

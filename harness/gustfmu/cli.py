@@ -590,7 +590,7 @@ def _cmd_sweep(args: argparse.Namespace) -> int:
     cache = Path(os.environ.get("XDG_CACHE_HOME") or Path.home() / ".cache") / "gustfmu" / "native-fmus"
     fmu = "native" if native else _fmu_path(args, SectionParameters(), ModelOptions())
     summary = run_sweep(args.cases, args.out, fmu, args.scheduler, args.workers, args.H_points, args.step,
-                        cache if native else None)
+                        cache if native else None, args.retry_failed)
     print(f"{summary.cases} cases: {summary.skipped} done before, {summary.ran} run now, {summary.failed} of them "
           f"failed; wrote {', '.join(p.name for p in summary.files)} in {args.out}")
     return 0
@@ -762,6 +762,8 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--H-points", type=int, default=20, help="gust gradient distances on the grid (default %(default)s)")
     p.add_argument("--step", type=_positive, default=1e-3, help="communication step [s] (default %(default)s)")
     p.add_argument("--fmu", default=None, help=_FMU_HELP.replace("of the configuration", "of each case's configuration"))
+    p.add_argument("--retry-failed", action=argparse.BooleanOptionalAction, default=True,
+                   help="run again the cases that failed in an earlier run into --out (default: yes)")
     p.set_defaults(func=_cmd_sweep)
 
     p = sub.add_parser("cross-check", help="write the FMI cross-check tree of every FMU the project makes")

@@ -15,7 +15,8 @@
   as cases finish (at most once a second, less often when rewriting them takes long, and at
   the end or on an interrupt).
 * **Resume**: a case's key is made from its inputs (:func:`case_key`); a rerun into the same
-  folder runs only the cases whose key has no row yet. A task whose worker dies is run again
+  folder runs only the cases whose key has no row yet, and those whose row is an error
+  (unless ``retry_failed`` is off). A task whose worker dies is run again
   by Dask; only cases in flight are lost when the sweep itself stops.
 """
 
@@ -289,8 +290,8 @@ class SweepResults:
                     self.rows[case_key({c: row[c] for c in self.inputs})] = row
 
     def add(self, case: Case, result: dict[str, Any]) -> None:
-        """Record a finished case (once: a key already recorded is kept)."""
-        if case.key not in self.rows:
+        """Record a finished case: once, but for a failed one, which a new finish replaces (a retry)."""
+        if case.key not in self.rows or self.rows[case.key]["status"] == "error":
             given = {"case_id": case.case_id, **case.inputs, **result}
             self.rows[case.key] = {c: given.get(c) for c in self.columns}
 
@@ -365,6 +366,7 @@ def run_sweep(
     H_points: int = int(LOADS_DEFAULTS["H_points"]),
     step: float = LOADS_DEFAULTS["step"],
     native_folder: str | Path | None = None,
+    retry_failed: bool = True,
     say: Callable[[str], None] | None = None,
     stream: TextIO | None = None,
 ) -> SweepSummary:
@@ -382,6 +384,9 @@ def run_sweep(
         See :func:`gustfmu.engine.dask_client`.
     H_points, step
         See :func:`gustfmu.loads.run_loads`.
+    retry_failed : bool
+        Run again the cases that failed in an earlier run into ``out`` (default), or count
+        them as done.
     say : callable, optional
         Receives the messages (default: stderr).
     stream : file, optional
@@ -397,9 +402,12 @@ def run_sweep(
         raise ValueError(f"`step` = {step!r} must be finite and > 0")
     check_engine(scheduler, workers)
     results = SweepResults(out, list(cases[0].inputs))
-    todo = [c for c in cases if c.key not in results.rows]
-    if len(todo) < len(cases):
-        say(f"{len(cases) - len(todo)} of {len(cases)} cases are in {Path(out) / 'results.csv'} already: skipped")
+    failed_before = {k for k, row in results.rows.items() if row["status"] == "error"} if retry_failed else set()
+    todo = [c for c in cases if c.key not in results.rows or c.key in failed_before]
+    retried = sum(c.key in failed_before for c in todo)
+    if len(todo) - retried < len(cases):
+        say(f"{len(cases) - len(todo) + retried} of {len(cases)} cases are in {Path(out) / 'results.csv'} already: "
+            + f"{len(cases) - len(todo)} skipped" + (f", {retried} that failed run again" if retried else ""))
     progress = SweepProgress(len(cases), len(cases) - len(todo), stream)
     ran = failed = 0
     if todo:
