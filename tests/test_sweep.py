@@ -381,7 +381,7 @@ def test_tasks_are_submitted_a_few_per_worker_at_a_time():
             read.append(i)
             yield (i,)
 
-    with LocalCluster(n_workers=2, threads_per_worker=1, processes=False, dashboard_address=None) as cluster, \
+    with LocalCluster(n_workers=2, threads_per_worker=1, processes=False, dashboard_address="127.0.0.1:0") as cluster, \
             Client(cluster) as client:
         bound = int(ENGINE_DEFAULTS["tasks_per_worker"]) * 2
         finished = map_as_finished(client, _square, items(100_000))
