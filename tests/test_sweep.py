@@ -229,7 +229,9 @@ def test_cluster_sweep_equals_the_local_run_and_resumes(cluster, local_run, buil
     before = (folder / "cluster" / "results.csv").read_text()
     again = subprocess.run(argv, capture_output=True, text=True, timeout=600)
     assert again.returncode == 0, again.stderr[-3000:]
-    assert "20 of 20 cases are in" in again.stderr and "20 cases: 20 done before, 0 run now" in again.stdout
+    # the failed case (c19 flutters) is run again, and fails again in its place
+    assert "20 of 20 cases are in" in again.stderr and "19 skipped, 1 that failed run again" in again.stderr
+    assert "20 cases: 19 done before, 1 run now, 1 of them failed" in again.stdout
     assert (folder / "cluster" / "results.csv").read_text() == before
 
 
@@ -309,3 +311,195 @@ def test_a_damaged_results_file_is_one_line_naming_it(tmp_path, damage):
     with pytest.raises(ValueError, match=r"results.csv: line 2: .*give another --out") as info:
         SweepResults(tmp_path, ["U"])
     assert "\n" not in str(info.value)
+
+
+# ------------------------------------------------------------------ one bad case, a bad scheduler, a big matrix
+def test_every_exception_of_a_case_is_its_error_row(tmp_path, built_fmu):
+    """omega_h = 1e200 overflows inside the analysis (an OverflowError, not a refused input): that
+    case is an error row naming the exception, and the other case of the sweep is analysed."""
+    overflow = run_case({"omega_h": 1e200}, str(built_fmu), 2, 0.1)
+    assert overflow["status"] == "error" and overflow["error"].startswith("OverflowError: "), overflow
+    cases = _write(tmp_path / "cases.csv", "case_id,omega_h\nbad,1e200\ngood,6.283\n")
+    assert main(["sweep", str(cases), "--out", str(tmp_path / "out"), "--workers", "1", "--fmu", str(built_fmu), *FAST]) == 0
+    rows = _rows(tmp_path / "out")
+    assert rows["bad"]["status"] == "error" and rows["bad"]["error"].startswith("OverflowError: ")
+    assert rows["good"]["status"] == "ok" and float(rows["good"]["design_lift"]) > 0
+    assert "| bad | OverflowError: " in (tmp_path / "out" / "envelope.md").read_text()
+
+
+class _Server:
+    """A TCP server on 127.0.0.1 that is not Dask: it accepts and says nothing (``answer`` None),
+    or answers the first bytes it reads with ``answer`` and closes."""
+
+    def __init__(self, answer: bytes | None) -> None:
+        import threading
+
+        self.socket = socket.create_server(("127.0.0.1", 0))
+        self.address = f"tcp://127.0.0.1:{self.socket.getsockname()[1]}"
+        self.answer, self.held = answer, []
+        threading.Thread(target=self._serve, daemon=True).start()
+
+    def _serve(self) -> None:
+        while True:
+            try:
+                conn, _ = self.socket.accept()
+            except OSError:  # closed
+                return
+            if self.answer is None:
+                self.held.append(conn)
+            else:
+                conn.recv(100)
+                conn.sendall(self.answer)
+                conn.close()
+
+    def close(self) -> None:
+        self.socket.close()
+        for conn in self.held:
+            conn.close()
+
+
+@pytest.mark.parametrize(
+    "answer, message",
+    [
+        (None, "no Dask scheduler answers there (no Dask handshake within 1 s)"),  # hung forever before
+        (b"HTTP/1.0 400 Bad Request\r\nContent-Type: text/html\r\n\r\n" + b"<html>bad request</html>" * 20,
+         "what answers there does not speak Dask's protocol (not a Dask scheduler)"),  # an EiB MemoryError before
+    ],
+)
+def test_a_scheduler_address_that_is_not_dask_is_one_line(tmp_path, capsys, monkeypatch, built_fmu, answer, message):
+    from gustfmu.engine import ENGINE_DEFAULTS
+
+    monkeypatch.setitem(ENGINE_DEFAULTS, "connect_timeout", 1.0)
+    server = _Server(answer)
+    try:
+        cases = _write(tmp_path / "cases.csv", "U\n20\n")
+        code = main(["sweep", str(cases), "--out", str(tmp_path / "out"), "--fmu", str(built_fmu), "--scheduler",
+                     server.address])
+    finally:
+        server.close()
+    err = capsys.readouterr().err
+    assert code == 2 and err.count("\n") == 1 and f"`scheduler` = '{server.address}': {message}" in err, err
+    assert not list((tmp_path / "out").glob("results.*"))
+
+
+def _square(x: int) -> int:
+    return x * x
+
+
+def test_tasks_are_submitted_a_few_per_worker_at_a_time():
+    """map_as_finished reads its items lazily: when the first result comes, only tasks_per_worker
+    times the workers (and the one submitted for it) of 100,000 items have been read; every
+    item's result comes back once, under its index."""
+    from distributed import Client, LocalCluster
+
+    from gustfmu.engine import ENGINE_DEFAULTS, map_as_finished
+
+    read = []
+
+    def items(count: int):
+        for i in range(count):
+            read.append(i)
+            yield (i,)
+
+    with LocalCluster(n_workers=2, threads_per_worker=1, processes=False, dashboard_address="127.0.0.1:0") as cluster, \
+            Client(cluster) as client:
+        bound = int(ENGINE_DEFAULTS["tasks_per_worker"]) * 2
+        finished = map_as_finished(client, _square, items(100_000))
+        index, future = next(finished)
+        assert len(read) <= bound + 1 and future.result() == index * index
+        finished.close()  # the caller stops (an interrupt): nothing more is submitted
+        assert len(read) <= bound + 1
+        read.clear()
+        results = {index: future.result() for index, future in map_as_finished(client, _square, items(50))}
+        assert results == {i: i * i for i in range(50)} and len(read) == 50
+
+
+def test_an_interrupt_of_a_sweep_of_100000_cases_is_prompt(tmp_path, built_fmu):
+    """100,000 cases (each refused at once by its worker: rho < 0): the first rows come as for a
+    small matrix, and SIGINT stops it with exit 130, one line and the finished rows kept, in
+    far less time than the sweep took to start."""
+    cases = _write(tmp_path / "cases.csv", "rho\n" + "\n".join(str(-i) for i in range(1, 100_001)) + "\n")
+    out = tmp_path / "out"
+    started = time.monotonic()
+    proc = subprocess.Popen([sys.executable, "-m", "gustfmu.cli", "sweep", str(cases), "--out", str(out), "--workers",
+                             "1", "--fmu", str(built_fmu), *FAST], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    try:
+        deadline = started + 600
+        while proc.poll() is None and time.monotonic() < deadline and not (out / "results.csv").is_file():
+            time.sleep(0.05)
+        baseline = time.monotonic() - started  # reading the matrix, starting the cluster, the first case
+        assert proc.poll() is None, proc.stderr.read()[-2000:]
+        time.sleep(2)
+        proc.send_signal(signal.SIGINT)
+        interrupted = time.monotonic()
+        _, stderr = proc.communicate(timeout=600)
+        took = time.monotonic() - interrupted
+    finally:
+        if proc.poll() is None:
+            proc.kill()
+            proc.wait()
+    assert proc.returncode == 130 and took < max(10.0, baseline), (took, baseline, stderr[-2000:])
+    assert [line for line in stderr.splitlines() if not line.startswith("sweep [")] == [
+        "gustfmu sweep: 100000 cases on 1 Dask workers", "gustfmu: interrupted"], stderr[-2000:]
+    rows = _rows(out)
+    assert len(rows) >= 1 and all(r["status"] == "error" and "`rho`" in r["error"] for r in rows.values())
+
+
+# ------------------------------------------------------------------ security
+def test_case_ids_are_escaped_for_csv_and_markdown(tmp_path):
+    """case_id values that a spreadsheet runs as formulas, or that break a Markdown table (a
+    `|`, a line break), are escaped in results.csv and envelope.md, and read back exactly."""
+    from gustfmu.sweep_report import envelope_markdown
+
+    ids = ["=HYPERLINK(\"http://x\")", "+1+1", "@SUM(A1)", "-2+3", "'quoted", "a|b\nc", "-5", "plain"]
+    cases = read_cases(_write(tmp_path / "c.csv", "case_id,U\n" + "".join(
+        '"' + i.replace('"', '""') + f'",{20 + k}\n' for k, i in enumerate(ids))))
+    assert [c.case_id for c in cases] == ids
+    results = SweepResults(tmp_path / "out", ["U"])
+    for case in cases:
+        results.add(case, {"status": "error", "error": f"bad | {case.case_id}", "flutter_speed": None, "stable": None})
+    results.flush()
+    with open(tmp_path / "out" / "results.csv", newline="") as f:
+        cells = [r[0] for r in csv.reader(f)][1:]
+    assert cells == ["'" + i for i in ids[:5]] + ids[5:]  # -5 is a number, not a formula
+    assert [r["case_id"] for r in SweepResults(tmp_path / "out", ["U"]).rows.values()] == ids
+    table = [line for line in envelope_markdown(sweep_envelope(list(results.rows.values()), ["U"]), []).splitlines()
+             if line.startswith("| ")]
+    assert len(table) == 1 + len(ids) and all(line.replace("\\|", "").count("|") == 3 for line in table), table
+    assert "| a\\|b c | bad \\| a\\|b c |" in table
+
+
+def test_the_local_cluster_talks_tls_only():
+    """The local cluster's scheduler is a tls:// address that wants the run's client certificate:
+    a TLS connection without it is refused (another user of the machine cannot reach the
+    workers to run code in them)."""
+    import ssl
+
+    from gustfmu.engine import dask_client
+
+    with dask_client(workers=1) as client:
+        address = client.scheduler.address
+        assert address.startswith("tls://127.0.0.1:") and client.submit(abs, -3).result() == 3
+        port = int(address.rsplit(":", 1)[1])
+        context = ssl.create_default_context()
+        context.check_hostname, context.verify_mode = False, ssl.CERT_NONE  # trusts the server: only the client is tested
+        with socket.create_connection(("127.0.0.1", port), timeout=10) as raw:
+            with pytest.raises((ssl.SSLError, ConnectionError)):
+                with context.wrap_socket(raw) as tls:
+                    tls.sendall(b"\0" * 8)
+                    tls.recv(1)  # TLS 1.3: the server's "certificate required" comes here
+
+
+def test_a_rerun_retries_the_failed_cases_unless_told_not_to(tmp_path, capsys, built_fmu):
+    """A failed case (U = 40 m/s flutters) is run again by a rerun, its row replaced, not added;
+    with --no-retry-failed it counts as done."""
+    cases = _write(tmp_path / "cases.csv", "case_id,U\nflutters,40\n")
+    argv = ["sweep", str(cases), "--out", str(tmp_path / "out"), "--workers", "1", "--fmu", str(built_fmu), *FAST]
+    assert main(argv) == 0 and "1 cases: 0 done before, 1 run now, 1 of them failed" in capsys.readouterr().out
+    assert main(argv) == 0
+    captured = capsys.readouterr()
+    assert "1 cases: 0 done before, 1 run now, 1 of them failed" in captured.out
+    assert "0 skipped, 1 that failed run again" in captured.err
+    assert list(_rows(tmp_path / "out")) == ["flutters"]
+    assert main([*argv, "--no-retry-failed"]) == 0
+    assert "1 cases: 1 done before, 0 run now" in capsys.readouterr().out

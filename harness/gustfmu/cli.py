@@ -632,7 +632,7 @@ def _cmd_lco(args: argparse.Namespace) -> int:
 
 
 def _cmd_worst_case(args: argparse.Namespace) -> int:
-    from .worst_case import worst_case
+    from .worst_case import worst_case, write_worst_case
 
     settings = parse_settings(args.set, known_names=False, case=args.case)
     outputs = [o.strip() for o in args.output.split(",") if o.strip()]
@@ -653,14 +653,9 @@ def _cmd_worst_case(args: argparse.Namespace) -> int:
         result = worst_case(fmu, args.input, outputs, settings, args.U, args.dt, args.duration, args.amplitude,
                             args.energy_fraction, args.search, search_options, say)
         if folder is not None:
-            from .output_files import write_output
-
-            for y, o in result.outputs.items():
-                rows = "\n".join(f"{k * result.dt!r},{e!r},{w!r}" for k, (e, w) in enumerate(zip(o.excitation, o.gust)))
-                write_output(folder / f"gust_{y}.csv", f"time,excitation,{args.input}\n{rows}\n")
-            write_output(folder / "worst_case.json", json.dumps(result.to_json(), indent=1))
+            paths = write_worst_case(result, args.input, folder)
     if folder is not None:
-        say(f"wrote worst_case.json and gust_<output>.csv in {args.out}")
+        say(f"wrote {', '.join(p.name for p in paths)} in {args.out}")
     doc = result.to_json()
     if args.json:
         print(json.dumps(doc))
@@ -684,7 +679,7 @@ def _cmd_sweep(args: argparse.Namespace) -> int:
     cache = Path(os.environ.get("XDG_CACHE_HOME") or Path.home() / ".cache") / "gustfmu" / "native-fmus"
     fmu = "native" if native else _fmu_path(args, SectionParameters(), ModelOptions())
     summary = run_sweep(args.cases, args.out, fmu, args.scheduler, args.workers, args.H_points, args.step,
-                        cache if native else None)
+                        cache if native else None, args.retry_failed)
     print(f"{summary.cases} cases: {summary.skipped} done before, {summary.ran} run now, {summary.failed} of them "
           f"failed; wrote {', '.join(p.name for p in summary.files)} in {args.out}")
     return 0
@@ -881,6 +876,8 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--H-points", type=int, default=20, help="gust gradient distances on the grid (default %(default)s)")
     p.add_argument("--step", type=_positive, default=1e-3, help="communication step [s] (default %(default)s)")
     p.add_argument("--fmu", default=None, help=_FMU_HELP.replace("of the configuration", "of each case's configuration"))
+    p.add_argument("--retry-failed", action=argparse.BooleanOptionalAction, default=True,
+                   help="run again the cases that failed in an earlier run into --out (default: yes)")
     p.set_defaults(func=_cmd_sweep)
 
     p = sub.add_parser("cross-check", help="write the FMI cross-check tree of every FMU the project makes")

@@ -6,12 +6,17 @@
   with one line naming the row and the column, before anything runs.
 * **A case** is one task (:func:`run_case`): flutter, then the loads through the FMU, on a
   Dask worker (:mod:`gustfmu.engine`). A case that cannot be analysed (an unstable section,
-  a parameter out of range) is a row with ``status = error`` and the reason.
+  a parameter out of range, any exception of its analysis, a task that killed its workers)
+  is a row with ``status = error`` and the reason; the other cases go on. The cases are
+  submitted a few per worker at a time (:func:`gustfmu.engine.map_as_finished`), so that
+  a matrix of any size starts at once and stops at once on an interrupt.
 * **Results**: :class:`SweepResults` keeps ``DIR/results.csv`` and ``DIR/results.parquet``,
   one row per case (:func:`result_columns`), rewritten through :mod:`gustfmu.output_files`
-  as cases finish (at most once a second, and at the end or on an interrupt).
+  as cases finish (at most once a second, less often when rewriting them takes long, and at
+  the end or on an interrupt).
 * **Resume**: a case's key is made from its inputs (:func:`case_key`); a rerun into the same
-  folder runs only the cases whose key has no row yet. A task whose worker dies is run again
+  folder runs only the cases whose key has no row yet, and those whose row is an error
+  (unless ``retry_failed`` is off). A task whose worker dies is run again
   by Dask; only cases in flight are lost when the sweep itself stops.
 """
 
@@ -20,12 +25,12 @@ from __future__ import annotations
 import csv
 import hashlib
 import io
-import json
 import math
 import sys
 import time
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
+from functools import cached_property
 from pathlib import Path
 from typing import Any, TextIO
 
@@ -36,8 +41,9 @@ from gustfmu_physics.parameters import ModelOptions, check_limit
 from gustfmu_physics.regulations import H_RANGE
 
 from .configuration import ALL_PARAMETER_NAMES, apply_settings, parse_number
-from .engine import as_finished, check_engine, dashboard_address, dask_client, submit, worker_session
+from .engine import check_engine, dashboard_address, dask_client, exception_line, map_as_finished, worker_session
 from .loads import LOAD_OUTPUTS, LOADS_DEFAULTS, LoadsResult, flight_point, run_loads
+from .file_text import csv_text, write_csv
 from .input_files import open_input
 from .output_files import claimed_folder, ensure_folder, write_output
 
@@ -67,6 +73,9 @@ RESULT_PREFIXES: tuple[str, ...] = ("A_bar", "design", "discrete_max", "discrete
 #: correlated-load plane lift-M_alpha (per unit RMS gust velocity), flutter.
 _TAIL = ("U_sigma", "mft_M_alpha_at_lift_peak", "mft_lift_at_M_alpha_peak", "flutter_speed", "stable")
 _TEXT = ("case_id", "status", "error")
+#: Rows of results per second between two rewritings of the results during a sweep: writing
+#: 100,000 rows took 5 s on 2 loaded cores, and are rewritten at most every 20 s.
+_ROWS_PER_SECOND = 5000
 
 
 @dataclass(frozen=True)
@@ -77,7 +86,7 @@ class Case:
     case_id: str
     inputs: dict[str, float]
 
-    @property
+    @cached_property
     def key(self) -> str:
         """:func:`case_key` of the inputs."""
         return case_key(self.inputs)
@@ -93,7 +102,7 @@ def case_key(inputs: dict[str, float]) -> str:
     >>> case_key({"U": 20.0}) == case_key({"U": 20.000000001})
     False
     """
-    text = json.dumps(sorted((name, float(value)) for name, value in inputs.items()))
+    text = repr(sorted((name, float(value)) for name, value in inputs.items()))  # repr: the exact value
     return hashlib.sha256(text.encode()).hexdigest()[:16]
 
 
@@ -213,7 +222,9 @@ def run_case(inputs: dict[str, float], fmu: str, H_points: int, step: float, nat
     -------
     dict
         The result columns but the inputs and ``case_id``: ``status`` ``"ok"``, or
-        ``"error"`` with the reason in ``error`` (the loads columns then None).
+        ``"error"`` with the reason in ``error`` (the loads columns then None). Every
+        exception of the analysis is the case's error: the message of a refused input or a
+        failed FMU, or the exception's type and message for anything else.
     """
     from .fmu_run import FmuSimulationError
 
@@ -232,22 +243,20 @@ def run_case(inputs: dict[str, float], fmu: str, H_points: int, step: float, nat
         with worker_session(fmu, LOAD_OUTPUTS) as session:
             row.update(_loads_row(run_loads(point, session, np.linspace(*H_RANGE, H_points), step)))
     except (ValueError, FmuSimulationError) as exc:
-        row.update(status="error", error=str(exc).splitlines()[0])
+        row.update(status="error", error=exception_line(exc))
+    except Exception as exc:  # an analysis that broke (an overflow, a bug): this case's error, not the sweep's
+        row.update(status="error", error=f"{type(exc).__name__}: {exception_line(exc)}")
     return row
 
 
+def _error_row(error: str) -> dict[str, Any]:
+    return {"status": "error", "error": error, "flutter_speed": None, "stable": None}
+
+
 # ------------------------------------------------------------------ the results
-def _cell(value: Any) -> str:
-    if value is None:
-        return ""
-    if isinstance(value, bool):
-        return "true" if value else "false"
-    return repr(float(value)) if isinstance(value, (float, int, np.floating)) else str(value)
-
-
 def _parse(column: str, text: str) -> Any:
     if column in _TEXT:
-        return text
+        return csv_text(text)
     if column == "stable":
         return {"true": True, "false": False}.get(text)
     return float(text) if text else None
@@ -298,21 +307,18 @@ class SweepResults:
                     self.rows[key] = row
 
     def add(self, case: Case, result: dict[str, Any]) -> None:
-        """Record a finished case (once: a key already recorded is kept)."""
-        if case.key not in self.rows:
+        """Record a finished case: once, but for a failed one, which a new finish replaces (a retry)."""
+        if case.key not in self.rows or self.rows[case.key]["status"] == "error":
             given = {"case_id": case.case_id, **case.inputs, **result}
             self.rows[case.key] = {c: given.get(c) for c in self.columns}
 
     def flush(self, at_most_every: float = 0.0) -> None:
-        """Write ``results.csv`` and ``results.parquet`` (unless written less than ``at_most_every`` s ago)."""
-        if time.monotonic() - self._flushed < at_most_every:
+        """Write ``results.csv`` and ``results.parquet``, unless written less than ``at_most_every`` s
+        ago, or less than one second per :data:`_ROWS_PER_SECOND` rows ago (rewriting many rows
+        stays a small part of the run)."""
+        if at_most_every and time.monotonic() - self._flushed < max(at_most_every, len(self.rows) / _ROWS_PER_SECOND):
             return
-        text = io.StringIO()
-        writer = csv.writer(text, lineterminator="\n")
-        writer.writerow(self.columns)
-        for row in self.rows.values():
-            writer.writerow([_cell(row[c]) for c in self.columns])
-        write_output(self.folder / "results.csv", text.getvalue())
+        write_csv(self.folder / "results.csv", self.columns, ([row[c] for c in self.columns] for row in self.rows.values()))
         write_output(self.folder / "results.parquet", self._parquet())
         self._flushed = time.monotonic()
 
@@ -377,6 +383,7 @@ def run_sweep(
     H_points: int = int(LOADS_DEFAULTS["H_points"]),
     step: float = LOADS_DEFAULTS["step"],
     native_folder: str | Path | None = None,
+    retry_failed: bool = True,
     say: Callable[[str], None] | None = None,
     stream: TextIO | None = None,
 ) -> SweepSummary:
@@ -394,6 +401,9 @@ def run_sweep(
         See :func:`gustfmu.engine.dask_client`.
     H_points, step
         See :func:`gustfmu.loads.run_loads`.
+    retry_failed : bool
+        Run again the cases that failed in an earlier run into ``out`` (default), or count
+        them as done.
     say : callable, optional
         Receives the messages (default: stderr).
     stream : file, optional
@@ -410,9 +420,12 @@ def run_sweep(
     inputs = list(cases[0].inputs)
     with claimed_folder(out, "sweep", ["results.csv", "results.parquet", *envelope_files(inputs)]):
         results = SweepResults(out, inputs)
-        todo = [c for c in cases if c.key not in results.rows]
-        if len(todo) < len(cases):
-            say(f"{len(cases) - len(todo)} of {len(cases)} cases are in {Path(out) / 'results.csv'} already: skipped")
+        failed_before = {k for k, row in results.rows.items() if row["status"] == "error"} if retry_failed else set()
+        todo = [c for c in cases if c.key not in results.rows or c.key in failed_before]
+        retried = sum(c.key in failed_before for c in todo)
+        if len(todo) - retried < len(cases):
+            say(f"{len(cases) - len(todo) + retried} of {len(cases)} cases are in {Path(out) / 'results.csv'} already: "
+                + f"{len(cases) - len(todo)} skipped" + (f", {retried} that failed run again" if retried else ""))
         progress = SweepProgress(len(cases), len(cases) - len(todo), stream)
         ran = failed = 0
         if todo:
@@ -426,8 +439,8 @@ def run_sweep(
                     link = dashboard_address(client)
                     say(f"{len(todo)} cases on {len(client.scheduler_info()['workers'])} Dask workers"
                         + (f"; dashboard {link}" if link else ""))
-                    futures = submit(client, run_case, [(c.inputs, str(fmu), H_points, step, folder) for c in todo])
-                    for index, future in as_finished(futures):
+                    tasks = ((c.inputs, str(fmu), H_points, step, folder) for c in todo)
+                    for index, future in map_as_finished(client, run_case, tasks):
                         row = _finished(future)
                         results.add(todo[index], row)
                         ran += 1
@@ -444,7 +457,8 @@ def run_sweep(
 
 
 def _finished(future: Any) -> dict[str, Any]:
-    """A finished task's row; a case that killed its workers (Dask gave up on it) is an error row.
+    """A finished task's row; a case that killed its workers (Dask gave up on it), or whose task
+    failed outside its analysis, is an error row.
 
     Raises
     ------
@@ -458,9 +472,10 @@ def _finished(future: Any) -> dict[str, Any]:
     try:
         return future.result()
     except KilledWorker as exc:
-        return {"status": "error", "error": f"the case's workers died ({exc})".splitlines()[0],
-                "flutter_speed": None, "stable": None}
+        return _error_row(f"the case's workers died ({exception_line(exc)})")
     except CancelledError:
         raise ValueError("Dask cancelled the cases in flight (the scheduler is lost?); the finished cases are "
                          "kept: rerun the sweep to go on") from None
+    except Exception as exc:  # the task itself failed (its arguments or its result could not be moved)
+        return _error_row(f"{type(exc).__name__}: {exception_line(exc)}")
 

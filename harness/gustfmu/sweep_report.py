@@ -21,6 +21,7 @@ from scipy.spatial import ConvexHull, QhullError
 from . import figures
 from gustfmu_physics.parameters import GUST_PARAMETER_INFO, PARAMETER_INFO
 
+from .file_text import file_stem, markdown_cell
 from .loads import LOAD_OUTPUTS
 from .loads_report import UNITS
 from .output_files import write_output
@@ -113,17 +114,19 @@ def envelope_markdown(env: SweepEnvelope, figure_names: list[str]) -> str:
                   "| load | unit | design U_sigma A_bar | case | discrete max | case |", "|---|---|---|---|---|---|"]
         for y in LOAD_OUTPUTS:
             d, g = env.design[y], env.discrete[y]
-            lines.append(f"| {y} | {UNITS[y]} | {d.value:.6g} | {d.case_id} | {g.value:.6g} | {g.case_id} |")
+            lines.append(f"| {y} | {UNITS[y]} | {d.value:.6g} | {markdown_cell(d.case_id)} | {g.value:.6g} | "
+                         f"{markdown_cell(g.case_id)} |")
     if env.failed:
         lines += ["", "## Failed cases", "", "| case | error |", "|---|---|"]
-        lines += [f"| {r['case_id']} | {str(r['error']).replace('|', '/')} |" for r in env.failed]
+        lines += [f"| {markdown_cell(r['case_id'])} | {markdown_cell(r['error'])} |" for r in env.failed]
     lines += ["", "Figures: " + ", ".join(f"`{n}`" for n in figure_names) + ".", ""]
     return "\n".join(lines)
 
 
 def envelope_files(inputs: list[str]) -> list[str]:
     """The names :func:`write_envelope` may write for a sweep of ``inputs``: ``envelope.md`` and the figures."""
-    return ["envelope.md", *(f"envelope_{name}.png" for name in inputs), f"envelope_{PLANE[0]}_{PLANE[1]}.png"]
+    return ["envelope.md", *(f"envelope_{file_stem(name)}.png" for name in inputs),
+            f"envelope_{file_stem(PLANE[0])}_{file_stem(PLANE[1])}.png"]
 
 
 def write_envelope(rows: list[dict[str, Any]], inputs: list[str], folder: str | Path) -> list[Path]:
