@@ -6,6 +6,7 @@ from __future__ import annotations
 
 import csv
 import json
+import re
 import math
 import zipfile
 from collections.abc import Callable
@@ -106,6 +107,8 @@ def _check(path: Path) -> None:
         assert len(pq.read_table(path)) == len(pd.read_parquet(path)) > 0
     elif suffix in (".fmu", ".ssp"):
         assert zipfile.ZipFile(path).testzip() is None
+    elif path.name == ".gustfmu.lock":  # the result folder's lock: who wrote there last
+        assert re.fullmatch(r"gustfmu [a-z-]+ \(pid \d+\)\n", path.read_text()), path.read_text()
     else:
         pytest.fail(f"{path}: a file of a kind this test does not read back")
 
