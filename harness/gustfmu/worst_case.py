@@ -49,9 +49,9 @@ from typing import Any
 
 import numpy as np
 from fmpy import read_model_description
-from scipy import signal
 
-from gustfmu_physics.discrete_mft import energy_horizon, matched_excitation
+from gustfmu_physics.discrete_mft import matched_excitation
+from gustfmu_physics.identification import cascade_impulse, cascade_statistics, richardson
 from gustfmu_physics.lti import DiscreteStateSpace
 from gustfmu_physics.vonkarman import sampled_prefilter
 
@@ -178,17 +178,6 @@ class WorstCaseResult:
         return doc
 
 
-def _cascade_impulse(prefilter: DiscreteStateSpace, g: np.ndarray) -> np.ndarray:
-    """Impulse responses of the prefilter then the FMU (columns of ``g``, decayed within its record):
-    their full convolution, with the prefilter's response taken until its energy has gone."""
-    f = prefilter.impulse_response(energy_horizon(prefilter, 0, 1.0 - 1e-10, MAX_COMMUNICATION_STEPS))[:, 0]
-    return signal.fftconvolve(f[:, None], g, axes=0)
-
-
-def _sigma(c: np.ndarray, dt: float) -> np.ndarray:
-    return np.sqrt(np.sum(c * c, axis=0) / dt)
-
-
 def _impulse(box: BlackBox, dt: float, duration: float, amplitude: float) -> np.ndarray:
     u = np.zeros(int(round(duration / dt)))
     u[0] = amplitude
@@ -303,9 +292,9 @@ def worst_case(
             step, previous = probe, None
             while True:
                 g = _impulse(box, step, duration, amplitude)
-                sigma = _sigma(_cascade_impulse(sampled_prefilter(U, step), g), step)
+                sigma = cascade_statistics(cascade_impulse(sampled_prefilter(U, step), g), step).A_bar
                 if previous is not None:
-                    error = float(np.max(np.abs(sigma - previous) / 3.0 / sigma))
+                    error = float(np.max(richardson(previous, sigma)[1]))
                     progress(f"dt {step:g} s: sigma changed by {3 * error:.2e} from dt {2 * step:g} s")
                     if error < d["step_rtol"]:
                         checks["step"] = {"dt": step, "estimated_sigma_error": error}
@@ -336,7 +325,7 @@ def worst_case(
                 f"tolerance {d['linearity_rtol']:g}): the exact MFT needs a linear model; use --search mfb or --search ssb")
         # 4. design and check
         prefilter = sampled_prefilter(U, dt)
-        c = _cascade_impulse(prefilter, g)
+        c = cascade_impulse(prefilter, g)
         results: dict[str, OutputWorstCase] = {}
         peak_checks: dict[str, float] = {}
         for i, y in enumerate(box.outputs):

@@ -1,0 +1,308 @@
+r"""Loads of a linear system from its sampled impulse response: the math of one identification.
+
+A linear system whose input is held over each step of length ``dt`` and whose output is
+read at the end of each step (an FMU in co-simulation) is its sampled impulse response
+``g_j`` (:mod:`gustfmu_physics.discrete_mft`): the response to any held input ``u_k`` is
+the discrete convolution
+
+.. math::
+
+    o_k = \sum_{j=0}^{k} g_{k-j}\, u_j ,
+
+exact for held inputs (:func:`convolve_held`, by FFT). A continuous input ``w(t)`` is
+handed over as its exact step averages ``u_k = (1/dt) \int_{t_k}^{t_{k+1}} w``, the
+held value with the same impulse (:func:`step_averages`, from the exact integral of
+``w``: any gust shape whose integral is known).
+
+**Continuous turbulence, rational prefilter.** Held unit white noise through the
+sampled prefilter then the system is the sampled cascade with impulse response ``c``
+(:func:`cascade_impulse`). Its statistics (:func:`cascade_statistics`) are sums: the
+output covariance ``Sigma = c^T c / dt`` (``A_bar = sqrt(diag)``, the correlations
+``rho``), and ``N0 = sigma_d / (2 pi A_bar)`` (Rice) from the differenced output
+``d_k = (o_k - o_{k-1}) / dt``, whose impulse response is ``(c_k - c_{k-1}) / dt``.
+They converge as ``dt^2`` (as ``dt`` for an output with direct feedthrough, where the held
+input lags the continuous one by half a step); :func:`richardson` estimates the error from
+two steps.
+
+**The exact spectrum.** The sampled output is a continuous filter of ``w`` whose kernel
+is ``g_j / dt`` on ``(j dt, (j+1) dt)`` before the sampling instant (the step average,
+then the hold), with the frequency response
+
+.. math::
+
+    F(\omega) = G_d(\omega)\, e^{-i\omega dt/2}\,\frac{\sin(\omega dt/2)}{\omega dt/2},
+    \qquad G_d(\omega) = \sum_j g_j e^{-i\omega j dt},
+
+so that for a stationary input of two-sided spectrum ``Phi(omega)`` the output covariance
+is ``int Re(F_y conj F_z) Phi d omega`` over the whole axis (:func:`spectral_covariance`):
+the von Karman spectrum itself (eq 35), not a rational fit of it.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from dataclasses import dataclass
+
+import numpy as np
+from scipy import fft, integrate, signal
+
+from .lti import DiscreteStateSpace
+
+__all__ = ["convolve_held", "step_averages", "richardson", "cascade_impulse", "decaying_impulse_response", "CascadeStatistics",
+           "cascade_statistics", "spectral_covariance"]
+
+
+def convolve_held(u: np.ndarray, g: np.ndarray, count: int | None = None) -> np.ndarray:
+    """Outputs ``o_0 .. o_{count-1}`` of impulse responses ``g`` for held inputs ``u`` (module notes).
+
+    Parameters
+    ----------
+    u : array_like, shape (N,) or (N, B)
+        Held inputs (``B`` histories).
+    g : array_like, shape (M,) or (M, p)
+        Sampled impulse responses (``p`` outputs).
+    count : int, optional
+        Samples returned (default ``N + M - 1``, the whole convolution).
+
+    Returns
+    -------
+    ndarray, shape (count,), (count, p), (count, B) or (count, B, p)
+
+    Examples
+    --------
+    >>> convolve_held(np.array([1.0, 1.0]), np.array([0.5, 0.25])).tolist()
+    [0.5, 0.75, 0.25]
+    """
+    u, g = np.asarray(u, dtype=float), np.asarray(g, dtype=float)
+    if u.ndim not in (1, 2) or g.ndim not in (1, 2) or u.shape[0] == 0 or g.shape[0] == 0:
+        raise ValueError(f"`u` {u.shape} and `g` {g.shape} must be non-empty, of shape (N,) or (N, k)")
+    uu = u.reshape(u.shape[0], -1, 1)
+    gg = g.reshape(g.shape[0], 1, -1)
+    out = signal.fftconvolve(uu, gg, axes=0)
+    count = out.shape[0] if count is None else int(count)
+    if count > out.shape[0]:
+        out = np.concatenate([out, np.zeros((count - out.shape[0], *out.shape[1:]))])
+    out = out[:count]
+    shape = (count,) + u.shape[1:] + g.shape[1:]
+    return out.reshape(shape)
+
+
+def step_averages(integral: Callable[[np.ndarray], np.ndarray], count: int, dt: float) -> np.ndarray:
+    """The exact averages of a signal over ``count`` steps of ``dt`` from ``t = 0``, from its integral.
+
+    Parameters
+    ----------
+    integral : callable
+        ``integral(t)`` = ``int_0^t w`` at an array of times.
+
+    Examples
+    --------
+    >>> step_averages(lambda t: t ** 2 / 2, 3, 1.0).tolist()   # w = t
+    [0.5, 1.5, 2.5]
+    """
+    if not (np.isfinite(dt) and dt > 0):
+        raise ValueError(f"`dt` = {dt!r} must be finite and > 0")
+    return np.diff(np.asarray(integral(np.arange(int(count) + 1) * dt), dtype=float)) / dt
+
+
+def richardson(coarse: np.ndarray | float, fine: np.ndarray | float, order: float = 2.0, ratio: float = 2.0
+               ) -> tuple[np.ndarray, np.ndarray]:
+    """Richardson's estimate of a value that converges as ``dt^order``, from steps ``ratio`` apart.
+
+    Returns
+    -------
+    extrapolated, error : ndarray
+        ``fine + (fine - coarse) / (ratio^order - 1)`` and the estimated error of ``fine``
+        relative to it, ``|fine - coarse| / (ratio^order - 1) / |fine|``.
+
+    Examples
+    --------
+    >>> value, error = richardson(1.0 + 4e-2, 1.0 + 1e-2)   # 1 + dt^2 at dt 0.2 and 0.1
+    >>> round(float(value), 12), round(float(error), 6)
+    (1.0, 0.009901)
+    """
+    coarse, fine = np.asarray(coarse, dtype=float), np.asarray(fine, dtype=float)
+    correction = (fine - coarse) / (ratio**order - 1.0)
+    return fine + correction, np.abs(correction) / np.maximum(np.abs(fine), 1e-300)
+
+
+def cascade_impulse(prefilter: DiscreteStateSpace, g: np.ndarray, fraction: float = 1.0 - 1e-10,
+                    limit: int = 10_000_000) -> np.ndarray:
+    """Impulse responses of ``prefilter`` then the system ``g`` (columns, decayed within the record):
+    their full convolution, with the prefilter's response taken until ``fraction`` of its energy."""
+    return convolve_held(decaying_impulse_response(prefilter, fraction, limit), g)
+
+
+def decaying_impulse_response(system: DiscreteStateSpace, fraction: float = 1.0 - 1e-10,
+                              limit: int = 10_000_000) -> np.ndarray:
+    """The impulse response of a stable single-input single-output ``system`` until it holds
+    ``fraction`` of its energy (:func:`~gustfmu_physics.discrete_mft.energy_horizon`), from the
+    eigenvalues of ``F`` at once rather than step by step.
+
+    Examples
+    --------
+    >>> from gustfmu_physics.lti import StateSpace, held_discretisation
+    >>> lag = held_discretisation(StateSpace(-np.eye(1), np.eye(1), np.eye(1), np.zeros((1, 1))), np.log(2.0))
+    >>> decaying_impulse_response(lag, 0.99).round(12).tolist()
+    [0.5, 0.25, 0.125, 0.0625]
+    """
+    lam, V = np.linalg.eig(system.F)
+    radius = float(np.max(np.abs(lam))) if lam.size else 0.0
+    if radius >= 1.0:
+        raise ValueError(f"the sampled system is unstable (spectral radius {radius:.6g} >= 1)")
+    if not 0.0 < fraction < 1.0:
+        raise ValueError(f"`fraction` = {fraction!r} must be in (0, 1)")
+    # the energy beyond step N falls as radius^(2 N): twice that many steps, then the exact horizon
+    energy_horizon_estimate = 2 * int(np.ceil(np.log(1.0 - fraction) / (2 * np.log(max(radius, 1e-300))))) + 16
+    count = min(energy_horizon_estimate, limit + 1)
+    left = system.H[0] @ V
+    right = np.linalg.solve(V, system.G[:, 0])
+    out = np.empty(count)
+    out[0] = system.J[0, 0]
+    block = 65536
+    for start in range(1, count, block):
+        k = np.arange(start, min(start + block, count))
+        out[k] = np.real((lam[None, :] ** (k[:, None] - 1)) @ (left * right))
+    energy = np.cumsum(out * out)
+    N = int(np.searchsorted(energy, fraction * energy[-1]) + 1)
+    if N > limit:
+        raise ValueError(f"the impulse response needs more than {limit} steps of {system.dt:g} s to hold "
+                         f"{fraction:g} of its energy")
+    return out[:N]
+
+
+@dataclass(frozen=True)
+class CascadeStatistics:
+    """Statistics of a sampled cascade driven by held unit white noise (module notes).
+
+    Attributes
+    ----------
+    A_bar : ndarray, shape (p,)
+        RMS of each output.
+    covariance : ndarray, shape (p, p)
+    correlation : ndarray, shape (p, p)
+    N0 : ndarray, shape (p,)
+        Zero crossings with positive slope per second (of the differenced output).
+    """
+
+    A_bar: np.ndarray
+    covariance: np.ndarray
+    correlation: np.ndarray
+    N0: np.ndarray
+
+
+def cascade_statistics(c: np.ndarray, dt: float) -> CascadeStatistics:
+    """``A_bar``, correlations and ``N0`` of the sampled cascade of impulse responses ``c`` (module notes).
+
+    Parameters
+    ----------
+    c : array_like, shape (N,) or (N, p)
+    dt : float
+
+    Examples
+    --------
+    >>> s = cascade_statistics(np.array([[1.0, 2.0], [1.0, 2.0]]), 0.5)
+    >>> s.A_bar.tolist(), float(s.correlation[0, 1])
+    ([2.0, 4.0], 1.0)
+    """
+    c = np.asarray(c, dtype=float)
+    c = c[:, None] if c.ndim == 1 else c
+    covariance = c.T @ c / dt
+    A_bar = np.sqrt(np.diag(covariance))
+    d = np.diff(c, axis=0, prepend=0.0) / dt
+    rate = np.sqrt(np.sum(d * d, axis=0) / dt)
+    return CascadeStatistics(A_bar, covariance, covariance / np.outer(A_bar, A_bar), rate / (2 * np.pi * A_bar))
+
+
+def _hold(omega: np.ndarray, dt: float) -> np.ndarray:
+    """``|F / G_d|^2``: the step average and hold, ``sinc^2(omega dt / 2)``."""
+    return np.sinc(omega * dt / (2 * np.pi)) ** 2
+
+
+def _quadratic(G: np.ndarray, weight: np.ndarray) -> np.ndarray:
+    """``sum_m weight_m Re(conj G_mi G_mj)``."""
+    R, I = np.ascontiguousarray(G.real), np.ascontiguousarray(G.imag)
+    return R.T @ (weight[:, None] * R) + I.T @ (weight[:, None] * I)
+
+
+#: Gregory's end weights of the trapezoidal rule (third order), at an end inside the band.
+_GREGORY = np.array([3 / 8, 7 / 6, 23 / 24])
+
+
+def spectral_covariance(g: np.ndarray, dt: float, spectrum: Callable[[np.ndarray], np.ndarray], corner: float,
+                        periods: int = 8) -> np.ndarray:
+    r"""Output covariance ``int Re(F_y conj F_z) Phi d omega`` over the whole axis (module notes).
+
+    The integrand is even. ``G_d`` is periodic in ``2 pi / dt``; on the FFT grid of spacing
+    ``Delta = 2 pi / (P dt)`` (``P >= 2 N``, which resolves every feature of a record of
+    ``N`` steps) its values are exact. The trapezoidal rule takes ``[omega_1, periods 2 pi / dt]``
+    on that grid (``omega_1 = 128 Delta``) and ``[0, omega_1]``, where the spectrum turns at
+    ``corner``, on a grid 32 times finer (a zoom FFT); Gregory's weights close both at
+    ``omega_1``. Beyond ``periods`` periods the periodic factor ``|G_d|^2 sin^2(omega dt / 2)``
+    is replaced by its mean over a period and the rest, ``Phi / (omega dt / 2)^2``, integrated
+    by quadrature.
+
+    Parameters
+    ----------
+    g : array_like, shape (N,) or (N, p)
+        Sampled impulse responses.
+    dt : float
+    spectrum : callable
+        Two-sided spectrum ``Phi(omega)`` of the input [unit^2 / (rad/s)], ``omega`` >= 0.
+    corner : float
+        The frequency [rad/s] below which the spectrum is flat (von Karman: ``U / (1.339 L)``).
+    periods : int
+        Periods of ``2 pi / dt`` on the grid.
+
+    Returns
+    -------
+    ndarray, shape (p, p)
+
+    Examples
+    --------
+    A unit gain and the Lorentzian ``R(tau) = exp(-|tau|)``: the variance of the step averages,
+    ``2 (dt - 1 + e^{-dt}) / dt^2``.
+
+    >>> lorentz = lambda w: 1.0 / (np.pi * (1.0 + w * w))
+    >>> value = spectral_covariance(np.ones(1), 0.01, lorentz, 1.0)[0, 0]
+    >>> round(float(value / (2 * (0.01 - 1 + np.exp(-0.01)) / 1e-4)), 6)
+    1.0
+    """
+    g = np.asarray(g, dtype=float)
+    g = g[:, None] if g.ndim == 1 else g
+    if not (np.isfinite(dt) and dt > 0) or not (np.isfinite(corner) and corner > 0):
+        raise ValueError(f"`dt` = {dt!r} and `corner` = {corner!r} must be finite and > 0")
+    N = g.shape[0]
+    P = 1 << int(np.ceil(np.log2(max(2 * N, 4096))))
+    spacing = 2 * np.pi / (P * dt)
+    m1, fine = 128, 32
+    omega_1 = m1 * spacing
+    # [0, omega_1]: the fine grid
+    low = np.arange(m1 * fine + 1) * (spacing / fine)
+    G = signal.zoom_fft(g, [0.0, omega_1], m1 * fine + 1, fs=2 * np.pi / dt, endpoint=True, axis=0)
+    weight = np.full(low.size, spacing / fine)
+    weight[0] *= 0.5  # the integrand is even: no correction at 0
+    weight[-3:] *= _GREGORY[::-1]
+    total = _quadratic(G, weight * _hold(low, dt) * np.asarray(spectrum(low), dtype=float))
+    # [omega_1, periods 2 pi / dt]: the FFT grid
+    G = fft.rfft(g, P, axis=0)  # G_d on [0, pi / dt]; the other half of a period is its mirror
+    grid = np.arange(P) * spacing
+    weight = np.zeros(P)
+    for k in range(periods):
+        wk = grid + k * 2 * np.pi / dt
+        term = _hold(wk, dt) * np.asarray(spectrum(np.maximum(wk, omega_1)), dtype=float)
+        if k == 0:
+            term[:m1] = 0.0
+            term[m1:m1 + 3] *= _GREGORY
+        weight += term * spacing
+    weight[1:P // 2] += weight[:P // 2:-1]  # |G_d|^2 at P - m equals that at m
+    total += _quadratic(G, weight[:P // 2 + 1])
+    # beyond: the mean of the periodic factor times the integral of the rest
+    end = periods * 2 * np.pi / dt
+    # in v = 1 / omega: int_end^inf Phi(omega) / (omega dt / 2)^2 d omega = int_0^(1/end) Phi(1/v) (2 / dt)^2 dv
+    rest = (2.0 / dt) ** 2 * integrate.quad(lambda v: float(np.asarray(spectrum(np.array([1.0 / v])))[0])
+                                            if v > 0 else 0.0, 0.0, 1.0 / end, limit=200)[0]
+    mean = np.sin(0.5 * grid[:P // 2 + 1] * dt) ** 2 * (2.0 / P)
+    mean[[0, -1]] *= 0.5
+    total += _quadratic(G, mean) * rest
+    return 2.0 * total

@@ -1,0 +1,149 @@
+"""The math of one identification (gustfmu_physics.identification), on its own: convolution of held
+inputs, step averages, Richardson, the sampled cascade's statistics and the exact-spectrum quadrature."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from scipy import integrate, linalg
+
+from gustfmu_physics.discrete_gust import one_minus_cosine
+from gustfmu_physics.discrete_mft import energy_horizon, sampled_sigma
+from gustfmu_physics.identification import (
+    cascade_impulse,
+    cascade_statistics,
+    convolve_held,
+    decaying_impulse_response,
+    richardson,
+    spectral_covariance,
+    step_averages,
+)
+from gustfmu_physics.lti import StateSpace, held_discretisation
+from gustfmu_physics.parameters import GustParameters
+from gustfmu_physics.turbulence import turbulence_covariance
+from gustfmu_physics.vonkarman import VON_KARMAN_FIT, prefilter_gain, sampled_prefilter, von_karman_prefilter
+
+DT = 0.01
+
+
+def _system() -> StateSpace:
+    """Two outputs of a damped oscillator, one with direct feedthrough."""
+    A = np.array([[0.0, 1.0], [-25.0, -1.0]])
+    return StateSpace(A, np.array([[0.0], [1.0]]), np.array([[1.0, 0.0], [-25.0, -1.0]]), np.array([[0.0], [1.0]]),
+                      ("w",), ("x", "x_ddot"))
+
+
+def test_convolution_of_held_inputs_equals_stepping():
+    sampled = held_discretisation(_system(), DT)
+    g = sampled.impulse_response(2000)
+    rng = np.random.default_rng(1)
+    u = rng.standard_normal((300, 3))
+    o = convolve_held(u, g, 500)
+    assert o.shape == (500, 3, 2)
+    for b in range(3):
+        stepped = sampled.simulate(np.append(u[:, b], np.zeros(200)))
+        assert np.max(np.abs(o[:, b] - stepped)) <= 1e-12 * np.max(np.abs(stepped))
+    assert convolve_held(u[:, 0], g[:, 1]).shape == (300 + 2000 - 1,)
+
+
+def test_step_averages_of_a_gust_from_its_integral():
+    length, amplitude = 0.37, 2.0
+    averages = step_averages(lambda t: one_minus_cosine(t, length, amplitude).integral, 50, DT)
+    for k in (0, 7, 36, 49):
+        exact = integrate.quad(lambda t: one_minus_cosine(np.array([t]), length, amplitude).value[0],
+                               k * DT, (k + 1) * DT)[0] / DT
+        assert averages[k] == pytest.approx(exact, rel=1e-10, abs=1e-14)
+    assert np.sum(averages) * DT == pytest.approx(amplitude * length, rel=1e-12)  # the gust's impulse
+    with pytest.raises(ValueError, match="`dt`"):
+        step_averages(np.cumsum, 3, 0.0)
+
+
+def test_richardson_removes_the_second_order_error():
+    value, error = richardson(np.array([2.0 + 0.3 * 0.02**2]), np.array([2.0 + 0.3 * 0.01**2]))
+    assert value[0] == pytest.approx(2.0, rel=1e-14) and error[0] == pytest.approx(0.3e-4 / 2.0, rel=1e-3)
+
+
+def test_decaying_impulse_response_equals_the_steps():
+    prefilter = sampled_prefilter(28.6, 0.05)
+    f = decaying_impulse_response(prefilter, 0.999)
+    assert f.size == energy_horizon(prefilter, 0, 0.999, 100_000)
+    assert np.max(np.abs(f - prefilter.impulse_response(f.size)[:, 0])) <= 1e-11 * np.max(np.abs(f))  # powers: 1.4e-12
+
+
+def test_cascade_statistics_equal_the_discrete_lyapunov_equation():
+    sampled = held_discretisation(_system(), DT)
+    prefilter = sampled_prefilter(28.6, DT)
+    c = cascade_impulse(prefilter, sampled.impulse_response(4000))
+    stats = cascade_statistics(c, DT)
+    cascade = sampled.series(prefilter)
+    for i in range(2):
+        assert stats.A_bar[i] == pytest.approx(sampled_sigma(cascade, i), rel=1e-9)
+    P = linalg.solve_discrete_lyapunov(cascade.F, cascade.G @ cascade.G.T)
+    covariance = (cascade.H @ P @ cascade.H.T + cascade.J @ cascade.J.T) / DT
+    assert stats.correlation[0, 1] == pytest.approx(covariance[0, 1] / np.sqrt(covariance[0, 0] * covariance[1, 1]),
+                                                    abs=1e-9)
+
+
+def test_A_bar_N0_and_correlation_converge_to_the_continuous_ones():
+    """At two steps, Richardson's estimate of the sampled cascade is within 1e-4 of the continuous
+    (Lyapunov) values where the output has no feedthrough, and N0 within 1e-3. With feedthrough the
+    held input lags the continuous one by half a step: the error is first order (measured -1.6 %
+    at 0.02 s, -0.78 % at 0.01 s)."""
+    system, U = _system(), 28.6
+    continuous = turbulence_covariance(system, U)
+    cascade = system.series(von_karman_prefilter(GustParameters(sigma_g=1.0), U))
+    P = linalg.solve_continuous_lyapunov(cascade.A, -cascade.B @ cascade.B.T)
+    CA = (cascade.C @ cascade.A)[0]
+    N0 = np.sqrt(CA @ P @ CA) / (2 * np.pi * np.sqrt(continuous[0, 0]))
+    stats = [cascade_statistics(cascade_impulse(sampled_prefilter(U, dt), held_discretisation(system, dt)
+                                                .impulse_response(int(20 / dt))), dt) for dt in (2 * DT, DT)]
+    A_bar, _ = richardson(stats[0].A_bar, stats[1].A_bar)
+    exact = np.sqrt(np.diag(continuous))
+    assert A_bar[0] == pytest.approx(exact[0], rel=1e-4)
+    errors = [s.A_bar[1] / exact[1] - 1 for s in stats]
+    assert -0.01 < errors[1] < 0 and errors[0] / errors[1] == pytest.approx(2.0, rel=0.1)
+    assert stats[1].N0[0] == pytest.approx(N0, rel=1e-3)
+
+
+def _lorentz(w: np.ndarray) -> np.ndarray:
+    return 1.0 / (np.pi * (1.0 + w * w))  # R(tau) = exp(-|tau|)
+
+
+@pytest.mark.parametrize("dt", [0.01, 0.3])
+def test_spectral_covariance_of_step_averages_is_exact(dt):
+    """``R(tau) = exp(-|tau|)``: the step averages have the variance ``2 (x - 1 + e^-x) / x^2`` and
+    adjacent ones the covariance ``(1 - e^-x)^2 / x^2`` (``x = dt``); ``g = (1, 1/2)`` combines them."""
+    x = dt
+    var, adjacent = 2 * (x - 1 + np.exp(-x)) / x**2, (1 - np.exp(-x)) ** 2 / x**2
+    g = np.array([[1.0, 1.0], [0.0, 0.5]])
+    cov = spectral_covariance(g, dt, _lorentz, 1.0)
+    assert cov[0, 0] == pytest.approx(var, rel=1e-7)
+    assert cov[1, 1] == pytest.approx(1.25 * var + adjacent, rel=1e-7)
+    assert cov[0, 1] == pytest.approx(var + 0.5 * adjacent, rel=1e-7)
+
+
+def test_spectral_covariance_of_a_rational_spectrum_tends_to_the_lyapunov_one():
+    """The prefilter's own spectrum ``|G(i w)|^2 / 2 pi`` through the held system: Richardson's estimate
+    from two steps equals the continuous variance to 1e-4 without feedthrough, and within 2 % with it."""
+    system, U = _system(), 28.6
+    T, K = 762.0 / U, prefilter_gain(GustParameters(sigma_g=1.0), U)
+
+    def spectrum(w: np.ndarray) -> np.ndarray:
+        s = 1j * np.asarray(w) * T
+        G = K * np.prod([1 + c * s for c in VON_KARMAN_FIT["num"]], axis=0) / np.prod(
+            [1 + c * s for c in VON_KARMAN_FIT["den"]], axis=0)
+        return np.abs(G) ** 2 / (2 * np.pi)
+
+    covs = [spectral_covariance(held_discretisation(system, dt).impulse_response(int(20 / dt)), dt, spectrum,
+                                U / (2.083 * 762)) for dt in (2 * DT, DT)]
+    value, _ = richardson(covs[0], covs[1])
+    continuous = turbulence_covariance(system, U)
+    assert value[0, 0] == pytest.approx(continuous[0, 0], rel=1e-4)
+    assert covs[1] == pytest.approx(continuous, rel=2e-2)  # the variance of x_ddot: -1.4 %
+
+
+def test_bad_shapes_are_refused():
+    with pytest.raises(ValueError, match="non-empty"):
+        convolve_held(np.zeros(0), np.ones(3))
+    with pytest.raises(ValueError, match="`corner`"):
+        spectral_covariance(np.ones(3), DT, _lorentz, 0.0)
