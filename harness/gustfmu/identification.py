@@ -1,0 +1,382 @@
+r"""One identification of any FMU: its sampled impulse responses to the gust input, linearity checked first.
+
+The FMU is a black box (:class:`BlackBox`): a co-simulation FMU (FMI 2.0 or 3.0) with a
+Real input, held over each communication step as every co-simulation master holds it.
+For a linear FMU a pulse of height ``a`` over the first step gives the exact sampled
+impulse response ``g_k = o_k / a`` of every output, and with it the response to any
+held input (:mod:`gustfmu_physics.identification`). :func:`identify` measures it, in
+this order:
+
+1. **Linearity**, on short records (:data:`IDENTIFICATION_DEFAULTS` ``linearity_record``
+   seconds at the starting step): scaling, ``r(2 u) = 2 r(u)``, then superposition,
+   ``r(u + p) = r(u) + r(p)``, for a seeded band-limited random gust ``u`` of RMS ``a``
+   and the pulse ``p``, each to ``linearity_rtol`` of the largest response. A nonlinear
+   FMU is refused here, within seconds, in one line naming what to do instead
+   (:class:`NonlinearFmuError`); a search for nonlinear FMUs may go on.
+2. **Length.** At the starting step (or the given one, if coarser) the impulse response is measured over a doubling
+   duration until the energy beyond it, estimated as the square of its last half's share
+   (an exponential decay loses as much again), is below ``tail``.
+3. **Step.** Without a given step it is halved until ``A_bar`` of every output (the
+   sampled cascade of the ``consistent`` von Karman prefilter of the airspeed and the
+   FMU) agrees with the previous step's to ``step_rtol`` after Richardson's estimate of
+   its error: the step follows the response. With a given step the response is also
+   measured at twice that step, for the same estimate.
+4. **Feedthrough.** ``g_0`` of an output without direct feedthrough vanishes with the step
+   (as ``dt`` or faster); with feedthrough it tends to ``D``: an output whose ``g_0``
+   shrinks by less than a factor 1.5 from twice the step has feedthrough, and ``N0``
+   (Rice) is then infinite.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass, field
+from functools import cached_property
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+from fmpy import read_model_description
+from scipy import fft
+
+from gustfmu_physics.identification import (
+    CascadeStatistics,
+    cascade_statistics,
+    convolve_held,
+    decaying_impulse_response,
+    richardson,
+    spectral_covariance,
+)
+from gustfmu_physics.parameters import GustParameters
+from gustfmu_physics.regulations import TURBULENCE_SCALE
+from gustfmu_physics.vonkarman import sampled_prefilter, von_karman_psd
+
+from .fmu_run import MAX_COMMUNICATION_STEPS, FmuSession
+
+__all__ = ["IDENTIFICATION_DEFAULTS", "NonlinearFmuError", "BlackBox", "Identification", "airspeed", "probe_gust",
+           "check_linearity", "identify"]
+
+#: Defaults of the identification (module notes).
+IDENTIFICATION_DEFAULTS: dict[str, float] = {
+    "dt_start": 0.01, "duration_start": 20.0, "tail": 1e-9, "step_rtol": 5e-4, "dt_min": 1e-4,
+    "linearity_rtol": 1e-9, "linearity_record": 1.0, "amplitude": 1.0, "max_doublings": 8,
+}
+
+Progress = Callable[[str], None]
+
+
+def _quiet(_: str) -> None:
+    pass
+
+
+class NonlinearFmuError(ValueError):
+    """The FMU fails the linearity check: superposition does not hold."""
+
+
+class BlackBox:
+    """An FMU seen only through one Real input and some Real outputs, held over each step.
+
+    Parameters
+    ----------
+    fmu : path
+    input : str
+    outputs : sequence of str
+    start_values : dict
+        Parameters set before each run.
+    session : FmuSession, optional
+        An open session of ``fmu`` recording ``outputs`` (kept open by :meth:`close`); default:
+        a new one.
+    """
+
+    def __init__(self, fmu: str | Path, input: str, outputs: Sequence[str], start_values: dict[str, float],
+                 session: FmuSession | None = None) -> None:
+        self.fmu = Path(fmu)
+        md = read_model_description(str(self.fmu))
+        variables = {v.name: v for v in md.modelVariables}
+        real = ("Real", "Float64")
+        inputs = [v.name for v in md.modelVariables if v.causality == "input" and v.type in real]
+        if input not in inputs:
+            raise ValueError(f"`--input` {input!r} is not a Real input of {self.fmu.name}; it has "
+                             f"{', '.join(inputs) or 'none'}")
+        for name in outputs:
+            if name not in variables or variables[name].causality != "output" or variables[name].type not in real:
+                valid = [v.name for v in md.modelVariables if v.causality == "output" and v.type in real]
+                raise ValueError(f"`--output` {name!r} is not a Real output of {self.fmu.name}; it has {', '.join(valid)}")
+        self.input, self.outputs, self.start_values = input, tuple(outputs), dict(start_values)
+        self.variables = variables
+        self.runs = 0
+        self.steps = 0
+        self._own = session is None
+        self._session = FmuSession(self.fmu, outputs=self.outputs) if session is None else session
+        self._columns = [self._session.output_names.index(n) for n in self.outputs]
+
+    def run(self, u: np.ndarray, dt: float) -> np.ndarray:
+        """Outputs ``o_k`` at the end of each step (shape (N, outputs)) for ``u_k`` held over step ``k``."""
+        if u.size > MAX_COMMUNICATION_STEPS:
+            raise ValueError(f"a run of {u.size} steps exceeds the limit of {MAX_COMMUNICATION_STEPS}: "
+                             "raise the step or shorten the duration")
+        result = self._session.simulate({self.input: u}, dt, self.start_values)
+        self.runs += 1
+        self.steps += u.size
+        return np.column_stack([result.outputs[n][1:] for n in self.outputs])
+
+    def close(self) -> None:
+        """Free the FMU (unless the session was given)."""
+        if self._own:
+            self._session.close()
+
+    def __enter__(self) -> BlackBox:
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        self.close()
+
+
+def airspeed(box: BlackBox, U: float | None) -> float:
+    """The airspeed that scales the prefilter: ``U``, else the FMU's parameter or constant ``U``.
+
+    Raises
+    ------
+    ValueError
+        If neither exists (one line naming ``--U``).
+    """
+    if U is not None:
+        if not (np.isfinite(U) and U > 0):
+            raise ValueError(f"`--U` = {U!r} must be finite and > 0 [m/s]")
+        return float(U)
+    if "U" in box.start_values:
+        return float(box.start_values["U"])
+    variable = box.variables.get("U")  # a parameter, or a constant frozen into the FMU
+    if variable is not None and variable.start is not None and variable.type in ("Real", "Float64"):
+        return float(variable.start)
+    raise ValueError(f"{box.fmu.name} has no variable `U`: give the airspeed that scales the prefilter with --U")
+
+
+def probe_gust(count: int, dt: float, amplitude: float) -> np.ndarray:
+    """A seeded band-limited random gust of RMS ``amplitude`` over the first fifth of the record."""
+    rng = np.random.default_rng(20260101)
+    n = max(count // 5, 2)
+    width = max(int(round(0.05 / dt)), 1)
+    raw = np.convolve(rng.standard_normal(n), np.ones(width) / width, "same")
+    out = np.zeros(count)
+    out[:n] = amplitude * raw / np.sqrt(np.mean(raw * raw))
+    return out
+
+
+def _deviation(error: np.ndarray, reference: np.ndarray) -> float:
+    """The largest deviation of any output relative to that output's largest response."""
+    return float(np.max(np.max(np.abs(error), axis=0) / np.maximum(np.max(np.abs(reference), axis=0), 1e-300)))
+
+
+def check_linearity(box: BlackBox, dt: float, amplitude: float, remedy: str | None) -> dict[str, Any]:
+    """Scaling, then superposition, on short records (module notes, step 1).
+
+    Parameters
+    ----------
+    remedy : str, optional
+        What to use instead: with it a nonlinear FMU raises :class:`NonlinearFmuError` at the
+        first failed check; without it the checks are reported.
+
+    Returns
+    -------
+    dict
+        ``{"scaling", "superposition", "passed", "record"}`` (deviations relative to the largest response).
+    """
+    tolerance = IDENTIFICATION_DEFAULTS["linearity_rtol"]
+    count = max(int(round(IDENTIFICATION_DEFAULTS["linearity_record"] / dt)), 10)
+    test = probe_gust(count, dt, amplitude)
+
+    def refuse(what: str, value: float) -> None:
+        if remedy is not None:
+            raise NonlinearFmuError(f"{box.fmu.name} is not linear ({what} deviates by {value:.3g}, tolerance "
+                                    f"{tolerance:g}, within {count * dt:g} s): {remedy}")
+
+    r_test, r_double = box.run(test, dt), box.run(2.0 * test, dt)
+    scaling = _deviation(r_double - 2.0 * r_test, r_double)
+    if scaling > tolerance:
+        refuse("scaling", scaling)
+    pulse = np.zeros(count)
+    pulse[0] = amplitude
+    r_pulse, r_sum = box.run(pulse, dt), box.run(test + pulse, dt)
+    superposition = _deviation(r_sum - r_test - r_pulse, r_sum)
+    if superposition > tolerance:
+        refuse("superposition", superposition)
+    return {"scaling": scaling, "superposition": superposition,
+            "passed": scaling <= tolerance and superposition <= tolerance, "record": count * dt}
+
+
+def _impulse(box: BlackBox, dt: float, duration: float, amplitude: float) -> np.ndarray:
+    u = np.zeros(int(round(duration / dt)))
+    u[0] = amplitude
+    return box.run(u, dt) / amplitude
+
+
+@dataclass
+class Identification:
+    """The sampled impulse responses of an FMU's outputs to its gust input (module notes).
+
+    Attributes
+    ----------
+    outputs : tuple of str
+    U : float
+        Airspeed of the prefilter [m/s].
+    dt, duration : float
+        The step and the length of the impulse responses [s].
+    g, g_coarse : ndarray, shape (N, p) and (N / 2, p)
+        At ``dt`` and at ``2 dt``.
+    feedthrough : ndarray of bool, shape (p,)
+    linear : bool
+    checks : dict
+        ``linearity``, ``tail_energy`` (when measured), ``step`` (when chosen), ``tolerances``.
+    """
+
+    outputs: tuple[str, ...]
+    U: float
+    dt: float
+    duration: float
+    g: np.ndarray = field(repr=False)
+    g_coarse: np.ndarray = field(repr=False)
+    feedthrough: np.ndarray
+    linear: bool
+    checks: dict[str, Any]
+    _transforms: dict[int, np.ndarray] = field(default_factory=dict, repr=False)
+
+    def index(self, output: str) -> int:
+        """The column of ``output``."""
+        return self.outputs.index(output)
+
+    def prefilter_impulse(self, coarse: bool = False) -> np.ndarray:
+        """The sampled prefilter's impulse response (unit RMS, L = 762 m), until its energy has gone."""
+        return self._prefilter[1 if coarse else 0]
+
+    @cached_property
+    def _prefilter(self) -> tuple[np.ndarray, np.ndarray]:
+        return tuple(decaying_impulse_response(sampled_prefilter(self.U, dt)) for dt in (self.dt, 2 * self.dt))
+
+    def cascade(self, coarse: bool = False) -> np.ndarray:
+        """Impulse responses of the prefilter then the FMU, shape (M, p)."""
+        return self._cascades[1 if coarse else 0]
+
+    @cached_property
+    def _cascades(self) -> tuple[np.ndarray, np.ndarray]:
+        return (convolve_held(self.prefilter_impulse(), self.g),
+                convolve_held(self.prefilter_impulse(True), self.g_coarse))
+
+    @cached_property
+    def statistics(self) -> tuple[CascadeStatistics, CascadeStatistics]:
+        """The cascade's statistics at ``dt`` and at ``2 dt`` (:func:`~gustfmu_physics.identification.cascade_statistics`)."""
+        return cascade_statistics(self.cascade(), self.dt), cascade_statistics(self.cascade(True), 2 * self.dt)
+
+    @cached_property
+    def exact_spectrum_covariance(self) -> tuple[np.ndarray, np.ndarray]:
+        """The output covariance for the von Karman spectrum itself (eq 35, unit RMS, L = 762 m), at
+        ``dt`` and at ``2 dt`` (:func:`~gustfmu_physics.identification.spectral_covariance`)."""
+        gust = GustParameters(L=TURBULENCE_SCALE, sigma_g=1.0)
+        corner = self.U / (1.339 * TURBULENCE_SCALE)
+        return tuple(spectral_covariance(g, dt, lambda w: von_karman_psd(w, gust, self.U), corner)
+                     for g, dt in ((self.g, self.dt), (self.g_coarse, 2 * self.dt)))
+
+    def predict(self, u: np.ndarray, count: int | None = None) -> np.ndarray:
+        """Every output (shape (count, p)) for the held input ``u`` (shape (n,)), by convolution.
+
+        Over a record as long as the impulse response or longer the transform of ``g`` is
+        kept for the next input of the same transform length.
+        """
+        u = np.asarray(u, dtype=float)
+        count = u.size + self.g.shape[0] - 1 if count is None else int(count)
+        if count < self.g.shape[0]:
+            return convolve_held(u, self.g, count)
+        length = fft.next_fast_len(max(u.size + self.g.shape[0] - 1, count), real=True)
+        if length not in self._transforms:
+            self._transforms = {length: fft.rfft(self.g, length, axis=0)}
+        return fft.irfft(fft.rfft(u, length)[:, None] * self._transforms[length], length, axis=0)[:count]
+
+
+def _length(box: BlackBox, dt: float, amplitude: float, progress: Progress) -> tuple[float, float]:
+    """The doubling duration of step 2 (module notes) and the energy estimated beyond it."""
+    d = IDENTIFICATION_DEFAULTS
+    duration = d["duration_start"]
+    for _ in range(int(d["max_doublings"])):
+        g = _impulse(box, dt, duration, amplitude)
+        energy = np.sum(g * g, axis=0)
+        late = np.sum(g[g.shape[0] // 2:] ** 2, axis=0)
+        tail = float(np.max(late / np.maximum(energy, 1e-300))) ** 2
+        progress(f"impulse response over {duration:g} s at dt {dt:g} s: energy beyond it about {tail:.2e}")
+        if tail < d["tail"]:
+            return duration, tail
+        duration *= 2
+    raise ValueError(f"the impulse response has not decayed after {duration / 2:g} s (about {tail:.2e} of its "
+                     "energy beyond it): the FMU is unstable or very lightly damped; give --duration")
+
+
+def identify(
+    box: BlackBox,
+    U: float | None = None,
+    dt: float | None = None,
+    duration: float | None = None,
+    amplitude: float = IDENTIFICATION_DEFAULTS["amplitude"],
+    remedy: str | None = "superposition does not hold",
+    progress: Progress = _quiet,
+) -> Identification:
+    """Identify ``box`` (module notes).
+
+    Parameters
+    ----------
+    box : BlackBox
+    U : float, optional
+        Airspeed of the prefilter [m/s] (default the FMU's ``U``, :func:`airspeed`).
+    dt : float, optional
+        The step (default: halved from :data:`IDENTIFICATION_DEFAULTS` ``dt_start`` until ``A_bar`` converges).
+    duration : float, optional
+        Length of the impulse responses [s] (default: measured).
+    amplitude : float
+        Height of the pulse and RMS of the test gust, in the input's unit.
+    remedy : str, optional
+        The end of the one-line refusal of a nonlinear FMU; None: identify it anyway.
+
+    Raises
+    ------
+    NonlinearFmuError
+        If the FMU is not linear and ``remedy`` is given.
+    ValueError
+        For bad arguments, an impulse response that does not decay, or a step that does not converge.
+    """
+    d = IDENTIFICATION_DEFAULTS
+    if not (np.isfinite(amplitude) and amplitude > 0):
+        raise ValueError(f"`--amplitude` = {amplitude!r} must be finite and > 0")
+    for name, value in (("--dt", dt), ("--duration", duration)):
+        if value is not None and not (np.isfinite(value) and value > 0):
+            raise ValueError(f"`{name}` = {value!r} must be finite and > 0 [s]")
+    U = airspeed(box, U)
+    checks: dict[str, Any] = {"tolerances": {"linearity": d["linearity_rtol"], "step": d["step_rtol"],
+                                             "tail": d["tail"]}}
+    probe = d["dt_start"] if dt is None else dt
+    linearity = check_linearity(box, probe, amplitude, remedy)
+    checks["linearity"] = linearity
+    progress(f"linearity on {linearity['record']:g} s: scaling {linearity['scaling']:.2e}, superposition "
+             f"{linearity['superposition']:.2e} (tolerance {d['linearity_rtol']:g})")
+    if duration is None:  # at the coarse starting step: the decay does not depend on it
+        duration, checks["tail_energy"] = _length(box, max(probe, d["dt_start"]), amplitude, progress)
+    if dt is None:
+        step, previous = probe, None
+        while True:
+            g = _impulse(box, step, duration, amplitude)
+            A_bar = cascade_statistics(convolve_held(decaying_impulse_response(sampled_prefilter(U, step)), g),
+                                       step).A_bar
+            if previous is not None:
+                error = float(np.max(richardson(previous[1], A_bar)[1]))
+                progress(f"dt {step:g} s: A_bar changed by {3 * error:.2e} from dt {2 * step:g} s")
+                if error < d["step_rtol"]:
+                    checks["step"] = {"dt": step, "estimated_sigma_error": error}
+                    break
+            if step / 2 < d["dt_min"]:
+                raise ValueError(f"A_bar has not converged at dt = {step:g} s (limit {d['dt_min']:g} s): give --dt")
+            previous, step = (g, A_bar), step / 2
+        dt, g_coarse = step, previous[0]
+    else:
+        g, g_coarse = _impulse(box, dt, duration, amplitude), _impulse(box, 2 * dt, duration, amplitude)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        shrink = np.abs(g_coarse[0] / g[0])
+    feedthrough = (g[0] != 0.0) & (shrink < 1.5)
+    return Identification(box.outputs, U, float(dt), float(duration), g, g_coarse, feedthrough,
+                          bool(linearity["passed"]), checks)
