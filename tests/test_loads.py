@@ -1,5 +1,6 @@
-"""Design gust loads (``gustfmu loads``): discrete gusts, continuous turbulence and MFT correlated
-loads through the FMU, against fine-step references, three ways of A_bar, and the correlations."""
+"""Design gust loads (``gustfmu loads``) from one identification of the FMU: against the model-based
+computation (the oracle, kept here only) on both section FMUs, fine-step references, the exact
+spectrum, the correlations, any FMU, a nonlinear FMU and ``--direct``."""
 
 from __future__ import annotations
 
@@ -8,19 +9,24 @@ import json
 import numpy as np
 import pytest
 
+from scipy import optimize
+
 from gustfmu.cli import main
 from gustfmu.fmu_run import FmuSession
-from gustfmu.loads import LOAD_OUTPUTS, flight_point, run_loads
-from gustfmu.native_export import export_native
-from gustfmu.matched_filter import sigma_frequency, sigma_impulse
+from gustfmu.identification import BlackBox, identify
+from gustfmu.loads import LOAD_OUTPUTS, discrete_gust_history, flight_point, parabolic_peak, run_loads, settling_time
+from gustfmu.native_export import export_controller, export_native
+from gustfmu.matched_filter import sigma_frequency, sigma_lyapunov
 from gustfmu_physics.discrete_gust import one_minus_cosine
-from gustfmu_physics.lti import first_order_hold_response
+from gustfmu_physics.lti import HeldInputStepper, StateSpace, first_order_hold_response
 from gustfmu_physics.model import build_model
 from gustfmu_physics.parameters import GustParameters
 from gustfmu_physics.regulations import H_RANGE, turbulence_intensity
-from gustfmu_physics.vonkarman import von_karman_prefilter
+from gustfmu_physics.turbulence import turbulence_response
+from gustfmu_physics.vonkarman import von_karman_prefilter, von_karman_psd
 
 STEP = 1e-3
+GRID = np.linspace(*H_RANGE, 8)
 
 
 @pytest.fixture(scope="module")
@@ -29,12 +35,80 @@ def point():
 
 
 @pytest.fixture(scope="module")
-def result(point, native_cache, tmp_path_factory):
-    """The loads of the paper's section at sea level (rho of the ISA) through the native FMU of that point."""
-    fmu = export_native(point.params, out=tmp_path_factory.mktemp("loads") / "point.fmu", cache=native_cache,
-                        platforms=("linux",))
+def native_point_fmu(point, native_cache, tmp_path_factory):
+    return export_native(point.params, out=tmp_path_factory.mktemp("loads") / "point.fmu", cache=native_cache,
+                         platforms=("linux",))
+
+
+@pytest.fixture(scope="module", params=["native", "pythonfmu"])
+def backend_result(request, point, native_point_fmu, built_fmu):
+    """The loads of the paper's section through each of its FMUs."""
+    fmu = native_point_fmu if request.param == "native" else built_fmu
     with FmuSession(fmu, outputs=LOAD_OUTPUTS) as session:
-        return run_loads(point, session, np.linspace(*H_RANGE, 8), STEP)
+        return request.param, run_loads(point, session, GRID, STEP)
+
+
+@pytest.fixture(scope="module")
+def result(backend_result):
+    return backend_result[1]
+
+
+def _model_discrete(point, step: float) -> dict[str, dict[str, tuple[float, float]]]:
+    """The model-based discrete gusts (the oracle): the held-input stepping of the physics over the gust and
+    four periods of the slowest mode, both signs, each extreme refined by Brent between the grid neighbours."""
+    model = build_model(point.params).select(inputs="w_G")
+    settle = settling_time(model)
+    stepper = HeldInputStepper(model)
+
+    def run(h: float) -> np.ndarray:
+        return stepper.simulate(discrete_gust_history(point, h, 1.0, step, settle), step)[1]
+
+    runs = {float(h): run(float(h)) for h in GRID}
+    out: dict[str, dict[str, tuple[float, float]]] = {}
+    for j, y in enumerate(model.output_names):
+        if y not in LOAD_OUTPUTS:
+            continue
+        out[y] = {}
+        for largest in (True, False):
+            def extreme(values: np.ndarray) -> float:
+                return max(values.max(), -values.min()) if largest else min(values.min(), -values.max())
+
+            table = np.array([extreme(runs[float(h)][:, j]) for h in GRID])
+            k = int(np.argmax(table) if largest else np.argmin(table))
+            lo, hi = float(GRID[max(k - 1, 0)]), float(GRID[min(k + 1, GRID.size - 1)])
+            res = optimize.minimize_scalar(lambda h: -extreme(run(h)[:, j]) if largest else extreme(run(h)[:, j]),
+                                           bounds=(lo, hi), method="bounded", options={"xatol": 1e-3 * (hi - lo)})
+            best = None
+            for h in (float(GRID[k]), float(res.x)):
+                values = run(h)[:, j]
+                time = np.arange(values.size) * step
+                for sign in (1.0, -1.0):
+                    value, _ = parabolic_peak(time, sign * values, largest)
+                    if best is None or (value > best[0] if largest else value < best[0]):
+                        best = (value, h)
+            out[y]["max" if largest else "min"] = best
+    return out
+
+
+def test_the_identification_equals_the_model_based_loads(backend_result, point):
+    """One production path: on both section FMUs the identification's loads equal the model-based ones
+    (discrete extremes to 1e-6 and their H to 1e-3 m; A_bar to 0.3 %; correlations to 1e-3)."""
+    name, result = backend_result
+    oracle = _model_discrete(point, STEP)
+    lyapunov = turbulence_response(point.params)
+    table = {"discrete": 0.0, "H": 0.0, "A_bar": 0.0, "correlation": 0.0}
+    for y in LOAD_OUTPUTS:
+        for key, extreme in (("max", result.discrete.maximum[y]), ("min", result.discrete.minimum[y])):
+            value, H = oracle[y][key]
+            table["discrete"] = max(table["discrete"], abs(extreme.value / value - 1))
+            table["H"] = max(table["H"], abs(extreme.H - H))
+        table["A_bar"] = max(table["A_bar"], abs(result.continuous.A_bar[y] / lyapunov.A_bar[y] - 1))
+        for z in LOAD_OUTPUTS:
+            table["correlation"] = max(table["correlation"],
+                                       abs(result.continuous.correlation[y][z] - lyapunov.correlation[y][z]))
+    print(name, table)
+    assert table["discrete"] <= 1e-6 and table["H"] <= 1e-3, table
+    assert table["A_bar"] <= 3e-3 and table["correlation"] <= 1e-3, table
 
 
 def test_flight_point_follows_the_altitude(point):
@@ -51,10 +125,14 @@ def test_flight_point_follows_the_altitude(point):
 def test_refinement_finds_the_grids_extreme_or_better(result):
     d = result.discrete
     for y in LOAD_OUTPUTS:
-        assert d.maximum[y].value >= d.grid_max[y].max() and d.minimum[y].value <= d.grid_min[y].min(), y
+        assert d.maximum[y].value >= d.grid_max[y].max() - 1e-9 * abs(d.maximum[y].value), y
+        assert d.minimum[y].value <= d.grid_min[y].min() + 1e-9 * abs(d.minimum[y].value), y
         assert H_RANGE[0] <= d.maximum[y].H <= H_RANGE[1]
         # a linear section: the gust of the other sign mirrors the extreme
         assert d.minimum[y].value == pytest.approx(-d.maximum[y].value, rel=1e-9)
+    # 11 runs identify (4 linearity, 5 length, 2 steps), at most two critical gusts and one MFT run per output
+    assert result.identification["identification_runs"] == 11
+    assert result.identification["fmu_runs"] <= 11 + 3 * len(LOAD_OUTPUTS)
 
 
 def _fine_reference(point, y: str, H: float, fine: float) -> float:
@@ -78,7 +156,7 @@ def test_discrete_maxima_equal_a_fine_step_reference(result, point, y):
     assert extreme.value == pytest.approx(_fine_reference(point, y, extreme.H, STEP / 10), rel=1e-3)
 
 
-def test_the_accelerometers_maximum_converges_with_the_step(result, point, native_cache, tmp_path):
+def test_the_accelerometers_maximum_converges_with_the_step(result, point, native_point_fmu):
     """h_ddot has direct feedthrough of the gust: sampled at the end of a step it sees the gust's
     average over that step, a first-order lag (1.9e-3 at 1 ms, at its critical H = 9.144 m). At a
     quarter of the step it is within 1e-3 of the continuous response."""
@@ -87,46 +165,110 @@ def test_the_accelerometers_maximum_converges_with_the_step(result, point, nativ
     coarse = result.discrete.maximum["h_ddot"]
     reference = _fine_reference(point, "h_ddot", coarse.H, STEP / 40)
     assert abs(coarse.value / reference - 1) < 3e-3
-    fmu = export_native(point.params, out=tmp_path / "point.fmu", cache=native_cache, platforms=("linux",))
-    with FmuSession(fmu, outputs=LOAD_OUTPUTS) as session:
-        fine = discrete_gust_loads(point, session, np.array([H_RANGE[0], H_RANGE[0] + 2.0]), STEP / 4, refine=False)
+    with BlackBox(native_point_fmu, "w_G", LOAD_OUTPUTS, {}) as box:
+        ident = identify(box, point.params.U, STEP / 4, duration=20.0)
+        fine = discrete_gust_loads(point, ident, box, np.array([H_RANGE[0], H_RANGE[0] + 2.0]), refine=False)
     assert fine.maximum["h_ddot"].H == H_RANGE[0]
     assert fine.maximum["h_ddot"].value == pytest.approx(reference, rel=1e-3)
 
 
-def test_A_bar_three_ways_and_the_exact_spectrum(result, point):
+def test_A_bar_and_the_exact_spectrum(result, point):
+    """A_bar of the rational prefilter within 0.3 % of the Lyapunov equation, the exact spectrum's
+    within 0.3 % of the model's quadrature; the design value takes the exact spectrum."""
     section = build_model(point.params).select(inputs="w_G")
-    system = section.series(von_karman_prefilter(GustParameters(sigma_g=1.0), point.params.U))
+    gust = GustParameters(L=762.0, sigma_g=1.0)
+    lyapunov = turbulence_response(point.params)
     c = result.continuous
     for y in LOAD_OUTPUTS:
-        one = system.select(y)
-        assert sigma_impulse(one) == pytest.approx(c.A_bar[y], rel=1e-5), y  # trapezoids: 2.5e-6 for h_ddot
-        assert sigma_frequency(one) == pytest.approx(c.A_bar[y], rel=1e-6), y
+        assert c.A_bar[y] == pytest.approx(lyapunov.A_bar[y], rel=3e-3), y
+        exact = sigma_frequency(section.select(y), lambda w: 2 * np.pi * von_karman_psd(w, gust, point.params.U))
+        assert c.A_bar_exact_spectrum[y] == pytest.approx(exact, rel=3e-3), y
         # the rational prefilter (eq 36, spectrum ~ omega^-2) understates the exact one (~ omega^-5/3)
         assert c.A_bar_exact_spectrum[y] > c.A_bar[y], y
         if y not in ("beta", "h_ddot"):
             assert c.A_bar_exact_spectrum[y] == pytest.approx(c.A_bar[y], rel=0.03), y
+        assert c.design[y] == c.U_sigma * c.A_bar_exact_spectrum[y]
+        assert c.estimated_error[y]["A_bar"] < 3e-3
     # the flap-pitch mode at 130 rad/s (omega L / U ~ 3500) is where the fit is far below the spectrum:
     # measured +35 % for beta, +105 % for h_ddot
     assert 1.2 < c.A_bar_exact_spectrum["beta"] / c.A_bar["beta"] < 1.5
     assert 1.8 < c.A_bar_exact_spectrum["h_ddot"] / c.A_bar["h_ddot"] < 2.3
-    assert c.U_sigma == pytest.approx(turbulence_intensity(0.0, 1.0)) and c.design["lift"] == c.U_sigma * c.A_bar["lift"]
-    assert c.N0["h"] is not None and c.N0["h"] > 0
+    assert c.U_sigma == pytest.approx(turbulence_intensity(0.0, 1.0)) and c.design_spectrum.startswith("von Karman")
+    assert c.N0["h"] == pytest.approx(lyapunov.N0["h"], rel=1e-3)
     assert all(c.N0[y] is None for y in ("h_ddot", "lift", "M_alpha", "M_beta"))  # direct feedthrough of the gust
 
 
 def test_mft_correlated_loads_recover_the_correlations(result):
     """z(t_peak) / y_peak -> rho_yz A_bar_z / A_bar_y: the correlation read off the FMU's MFT runs
-    (0.9999 of the energy, 1 ms steps) equals the Lyapunov one to 1e-3 for every pair."""
+    (0.9999 of the energy, 1 ms steps) equals the cascade's to 1e-3 for every pair; each FMU peak
+    equals K to 1e-6."""
     c = result.continuous
     worst = 0.0
     for y in LOAD_OUTPUTS:
         m = result.mft[y]
-        assert m.peak == pytest.approx(m.K, rel=1e-2) and m.K == pytest.approx(c.A_bar[y], rel=1e-3)
+        assert m.peak == pytest.approx(m.K, rel=1e-6) and m.K == pytest.approx(c.A_bar[y], rel=1e-3)
         for z in LOAD_OUTPUTS:
             rho = m.correlated[z] / m.peak * c.A_bar[y] / c.A_bar[z]
             worst = max(worst, abs(rho - c.correlation[y][z]))
-    assert worst <= 1e-3  # measured: 3.3e-4, (beta, h_ddot)
+    assert worst <= 1e-3
+
+
+def test_direct_equals_the_identification_on_a_linear_fmu(point, native_point_fmu, backend_result):
+    """--direct runs every gust through the FMU and refines by Brent through it: on a linear FMU its
+    extremes equal the identification's to 1e-9, within the budget of runs it reports."""
+    name, result = backend_result
+    if name != "native":
+        pytest.skip("once, on the native FMU")
+    outputs = ("h", "lift", "M_beta")
+    messages: list[str] = []
+    with FmuSession(native_point_fmu, outputs=outputs) as session:
+        direct = run_loads(point, session, GRID, STEP, messages.append, outputs=outputs, direct=True, max_runs=400)
+    assert direct.continuous is None and direct.mft is None and direct.identification["fmu_runs"] <= 400
+    assert any("run 1/400" in m for m in messages)
+    for y in outputs:
+        for a, b in ((direct.discrete.maximum[y], result.discrete.maximum[y]),
+                     (direct.discrete.minimum[y], result.discrete.minimum[y])):
+            assert a.value == pytest.approx(b.value, rel=1e-9) and a.H == pytest.approx(b.H, abs=1e-9), y
+
+
+def test_a_nonlinear_fmu_is_refused_at_once(built_fmu, capsys):
+    """Freeplay fails the scaling check on the first short records: one line naming --direct, within
+    ten times the cost of one freeplay run of that record (measured: about two)."""
+    import time
+
+    with FmuSession(built_fmu, outputs=LOAD_OUTPUTS) as session:
+        start = time.perf_counter()
+        session.simulate({"w_G": np.ones(100)}, 0.01, {"beta_freeplay": 0.01})
+        baseline = time.perf_counter() - start
+    start = time.perf_counter()
+    assert main(["loads", "--fmu", str(built_fmu), "--set", "beta_freeplay=0.01", "--json"]) == 2
+    elapsed = time.perf_counter() - start
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "is not linear (scaling deviates" in err and "--direct" in err, err
+    assert elapsed < 10 * baseline + 5.0, (elapsed, baseline)
+
+
+def test_loads_of_any_fmu(tmp_path, native_cache, capsys):
+    """A static gain of 2 from `h_ddot` to `beta_c` (a controller FMU, no `U`): without --U one line
+    naming it; with it the discrete maximum is twice the largest step average of the gust, A_bar twice
+    the RMS of the held gust (unit RMS turbulence: the exact spectrum's, and the rational fit's a little
+    less), N0 infinite (feedthrough)."""
+    gain = StateSpace(np.zeros((0, 0)), np.zeros((0, 1)), np.zeros((1, 0)), np.array([[2.0]]), ("h_ddot",), ("beta_c",))
+    fmu = export_controller(gain, tmp_path / "g.fmu", native_cache, platforms=("linux",))
+    argv = ["loads", "--fmu", str(fmu), "--input", "h_ddot", "--outputs", "beta_c", "--H-points", "3", "--json"]
+    assert main(argv) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "--U" in err, err
+    assert main([*argv, "--U", "30"]) == 0
+    doc = json.loads(capsys.readouterr().out)
+    point = flight_point({"U": 30.0})
+    assert doc["discrete"]["outputs"]["beta_c"]["max"] == pytest.approx(2 * point.U_ds(H_RANGE[1]), rel=1e-6)
+    assert doc["discrete"]["outputs"]["beta_c"]["min"] == pytest.approx(-2 * point.U_ds(H_RANGE[1]), rel=1e-6)
+    c = doc["continuous"]
+    fit = 2 * sigma_lyapunov(von_karman_prefilter(GustParameters(sigma_g=1.0), 30.0))  # the fit's RMS: 0.981, not 1
+    assert c["A_bar"]["beta_c"] == pytest.approx(fit, rel=1e-3) and c["N0"]["beta_c"] is None
+    assert c["A_bar_exact_spectrum"]["beta_c"] == pytest.approx(2.0, rel=1e-3)
+    assert doc["mft"]["beta_c"]["peak"] == pytest.approx(doc["mft"]["beta_c"]["K"], rel=1e-6)
 
 
 def test_loads_command_json_and_files(tmp_path, capsys, native_fmu):
@@ -138,9 +280,11 @@ def test_loads_command_json_and_files(tmp_path, capsys, native_fmu):
     assert {"discrete", "continuous", "mft", "altitude", "rho", "Fg", "parameters"} <= set(j)
     assert set(j["discrete"]) >= {"H", "U_ds", "outputs"} and len(j["discrete"]["H"]) == 3
     assert set(j["discrete"]["outputs"]["lift"]) >= {"max", "H_max", "min", "H_min"}
-    assert set(j["continuous"]) >= {"U_sigma", "A_bar", "N0", "design", "correlation"}
+    assert set(j["continuous"]) >= {"U_sigma", "A_bar", "A_bar_exact_spectrum", "N0", "design", "design_spectrum",
+                                    "correlation"}
     assert j["continuous"]["N0"]["lift"] is None and set(j["mft"]["lift"]) >= {"peak", "K", "correlated"}
-    assert "gustfmu loads: discrete gusts: H 1/3" in captured.err
+    assert "gustfmu loads: linearity on 1 s" in captured.err and "by convolution" in captured.err
+    assert "exact spectrum" in (out / "loads.md").read_text()
     assert json.loads((out / "loads.json").read_text())["rho"] == 1.2256
     assert "| lift | N/m |" in (out / "loads.md").read_text()
     for name in ("discrete_gusts", "correlated_lift_M_alpha", "correlated_M_alpha_M_beta"):

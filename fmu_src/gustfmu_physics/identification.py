@@ -76,10 +76,11 @@ def convolve_held(u: np.ndarray, g: np.ndarray, count: int | None = None) -> np.
     u, g = np.asarray(u, dtype=float), np.asarray(g, dtype=float)
     if u.ndim not in (1, 2) or g.ndim not in (1, 2) or u.shape[0] == 0 or g.shape[0] == 0:
         raise ValueError(f"`u` {u.shape} and `g` {g.shape} must be non-empty, of shape (N,) or (N, k)")
-    uu = u.reshape(u.shape[0], -1, 1)
-    gg = g.reshape(g.shape[0], 1, -1)
+    full = u.shape[0] + g.shape[0] - 1
+    count = full if count is None else int(count)
+    uu = u[:count].reshape(min(count, u.shape[0]), -1, 1)  # o_k needs u_j and g_j for j <= k only
+    gg = g[:count].reshape(min(count, g.shape[0]), 1, -1)
     out = signal.fftconvolve(uu, gg, axes=0)
-    count = out.shape[0] if count is None else int(count)
     if count > out.shape[0]:
         out = np.concatenate([out, np.zeros((count - out.shape[0], *out.shape[1:]))])
     out = out[:count]

@@ -415,22 +415,42 @@ def _cmd_export_native(args: argparse.Namespace) -> int:
 
 def _cmd_loads(args: argparse.Namespace) -> int:
     from .fmu_run import FmuSession
-    from .loads import LOAD_OUTPUTS, run_loads
+    from .configuration import ALL_PARAMETER_NAMES
+    from .loads import LOAD_OUTPUTS, black_box_point, is_section_fmu, run_loads
     from gustfmu_physics.regulations import H_RANGE
 
     if args.H_points < 2:
         raise UsageError(f"--H-points {args.H_points!r} must be >= 2")
+    if args.max_runs < 1:
+        raise UsageError(f"--max-runs {args.max_runs!r} must be >= 1")
     low, high = (args.H_min, args.H_max)
     if not (H_RANGE[0] <= low < high <= H_RANGE[1]):
         raise UsageError(f"the H grid [{low:g}, {high:g}] m must lie within CS-25.341(a)(3)'s "
                          f"[{H_RANGE[0]:g}, {H_RANGE[1]:g}] m, with --H-min < --H-max")
-    point = _flight_point(args)
+    outputs = LOAD_OUTPUTS if args.outputs is None else tuple(o.strip() for o in args.outputs.split(",") if o.strip())
+    if not outputs:
+        raise UsageError("--outputs needs at least one output name")
+    # the project's FMUs (a missing one is built) get the section's flight point; any other FMU is a black box
+    section = args.fmu in (None, "native") or not Path(args.fmu).is_file() or is_section_fmu(args.fmu)
+    if section:  # the project's FMU: the section's flight point and start values, and its other parameters
+        settings = parse_settings(args.set, known_names=False)
+        start_values = {k: v for k, v in settings.items() if k not in ALL_PARAMETER_NAMES}  # beta_freeplay
+        args.set = [item for item in args.set if item.split("=", 1)[0].strip() not in start_values]
+        if args.U is not None:
+            args.set = [*args.set, f"U={args.U!r}"]
+        point = _flight_point(args)
+        fmu = _fmu_path(args, point.params, point.options)
+    else:  # any other FMU: a black box, its parameters as given
+        fmu, start_values = Path(args.fmu), parse_settings(args.set, known_names=False)
+        point = black_box_point(fmu, start_values, args.U, args.altitude, args.Fg, args.Zmo, args.R1, args.R2,
+                                args.at_VD)
 
     def say(message: str) -> None:
         print(f"gustfmu loads: {message}", file=sys.stderr, flush=True)
 
-    with FmuSession(_fmu_path(args, point.params, point.options), outputs=LOAD_OUTPUTS) as session:
-        result = run_loads(point, session, np.linspace(low, high, args.H_points), args.step, progress=say)
+    with FmuSession(fmu, outputs=outputs) as session:
+        result = run_loads(point, session, np.linspace(low, high, args.H_points), args.step, say, args.input, outputs,
+                           start_values, section, args.direct, args.max_runs)
     out = result.to_json()
     if args.out:
         from .loads_report import write_loads
@@ -441,11 +461,12 @@ def _cmd_loads(args: argparse.Namespace) -> int:
         print(json.dumps(out))
     else:
         print(f"design gust loads at {point.altitude:g} m (rho {point.params.rho:.5g}, U {point.params.U:g} m/s TAS, "
-              f"F_g {point.F_g:.4g}); U_sigma {out['continuous']['U_sigma']:.4g} m/s:")
+              f"F_g {point.F_g:.4g}); U_sigma {point.U_sigma:.4g} m/s:")
         print(f"  {'output':8s} {'discrete max':>14s} {'H [m]':>8s} {'U_sigma A_bar':>14s}")
-        for y in LOAD_OUTPUTS:
+        for y in outputs:
             o = out["discrete"]["outputs"][y]
-            print(f"  {y:8s} {o['max']:14.6g} {o['H_max']:8.2f} {out['continuous']['design'][y]:14.6g}")
+            design = "-" if result.continuous is None else f"{result.continuous.design[y]:.6g}"
+            print(f"  {y:8s} {o['max']:14.6g} {o['H_max']:8.2f} {design:>14s}")
     return 0
 
 
@@ -699,7 +720,13 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--H-max", type=float, default=350 * 0.3048, help="largest H [m] (default 106.68, 350 ft)")
     p.add_argument("--step", type=_positive, default=1e-3, help="communication step [s] (default %(default)s)")
     p.add_argument("--out", default=None, help="folder for loads.json, loads.md and the figures")
-    p.add_argument("--fmu", default=None, help=_FMU_HELP)
+    p.add_argument("--fmu", default=None, help=_FMU_HELP + "; any FMU with a gust input (--input, --outputs, --U)")
+    p.add_argument("--input", default="w_G", help="the FMU's gust input [m/s] (default %(default)s)")
+    p.add_argument("--outputs", default=None, help="outputs, comma-separated (default the section's loads)")
+    p.add_argument("--U", type=_positive, default=None, help="true airspeed [m/s] (default the FMU's U)")
+    p.add_argument("--direct", action="store_true", help="every discrete gust through the FMU, no superposition "
+                   "(a nonlinear FMU); continuous loads and MFT skipped")
+    p.add_argument("--max-runs", type=int, default=200, help="--direct: the budget of FMU runs (default %(default)s)")
     p.set_defaults(func=_cmd_loads)
 
     p = sub.add_parser("design-gla", help="design an LQG gust-load alleviation controller (JSON) for the section")

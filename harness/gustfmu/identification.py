@@ -21,10 +21,12 @@ this order:
    FMU) agrees with the previous step's to ``step_rtol`` after Richardson's estimate of
    its error: the step follows the response. With a given step the response is also
    measured at twice that step, for the same estimate.
-4. **Feedthrough.** ``g_0`` of an output without direct feedthrough vanishes with the step
-   (as ``dt`` or faster); with feedthrough it tends to ``D``: an output whose ``g_0``
-   shrinks by less than a factor 1.5 from twice the step has feedthrough, and ``N0``
-   (Rice) is then infinite.
+4. **Feedthrough** (``N0``, Rice, is then infinite): as the FMU's ModelStructure declares
+   it (the dependencies of each output). Where it declares nothing, from the response:
+   ``g_0`` of an output without direct feedthrough vanishes with the step (as ``dt`` or
+   faster), with feedthrough it tends to ``D``, so an output whose ``g_0`` shrinks by
+   less than a factor 1.5 from twice the step has feedthrough. (The measurement alone can
+   miss a small ``D`` beside a steep start: the section's lift at 1 ms.)
 """
 
 from __future__ import annotations
@@ -104,6 +106,12 @@ class BlackBox:
                 raise ValueError(f"`--output` {name!r} is not a Real output of {self.fmu.name}; it has {', '.join(valid)}")
         self.input, self.outputs, self.start_values = input, tuple(outputs), dict(start_values)
         self.variables = variables
+        dependencies = {u.variable.name: u.dependencies for u in md.outputs}
+        #: Whether each output depends on the input at once, as the FMU's ModelStructure declares it
+        #: (None: not declared).
+        self.declared_feedthrough: dict[str, bool | None] = {
+            name: None if dependencies.get(name) is None else input in [v.name for v in dependencies[name]]
+            for name in self.outputs}
         self.runs = 0
         self.steps = 0
         self._own = session is None
@@ -377,6 +385,8 @@ def identify(
         g, g_coarse = _impulse(box, dt, duration, amplitude), _impulse(box, 2 * dt, duration, amplitude)
     with np.errstate(divide="ignore", invalid="ignore"):
         shrink = np.abs(g_coarse[0] / g[0])
-    feedthrough = (g[0] != 0.0) & (shrink < 1.5)
+    measured = (g[0] != 0.0) & (shrink < 1.5)
+    declared = [box.declared_feedthrough[y] for y in box.outputs]
+    feedthrough = np.array([m if d is None else d for m, d in zip(measured, declared)])
     return Identification(box.outputs, U, float(dt), float(duration), g, g_coarse, feedthrough,
                           bool(linearity["passed"]), checks)

@@ -1,69 +1,85 @@
-r"""Design gust loads through the FMU: CS-25.341 discrete gusts, continuous turbulence, MFT correlated loads.
+r"""Design gust loads of any FMU from one identification: CS-25.341 discrete gusts, continuous turbulence, MFT.
 
-For the outputs :data:`LOAD_OUTPUTS` at one flight point (altitude, ``F_g``, the section's
-true airspeed ``U``; ``rho`` follows the altitude through the ISA unless it is set):
+For the outputs (default :data:`LOAD_OUTPUTS`, the section's) at one flight point
+(altitude, ``F_g``, the true airspeed ``U``; ``rho`` follows the altitude through the ISA
+unless it is set), every number comes from the FMU's sampled impulse responses to the
+gust input (:func:`gustfmu.identification.identify`: linearity checked first, on short
+records; a nonlinear FMU is refused in one line naming ``--direct``). For held inputs
+they are exact: the response to any held input is their convolution
+(:mod:`gustfmu_physics.identification`).
 
 * **Discrete gusts** (CS-25.341(a)): the 1-cos gust of every gust gradient distance ``H``
-  of a grid over 9.144..106.68 m, both signs, run through the FMU, ``U_ds`` converted from
-  EAS to TAS. Each output's largest and smallest value over all ``H`` is then refined by
-  a bounded 1-D optimisation (Brent) around its grid extreme: the objective is evaluated
-  by the physics package's exact held-input stepping, which the FMU equals to 1e-10 (the
-  contract suite), and the refined gust is run through the FMU again; the value
-  reported is the FMU's, the larger of grid and refinement.
-* **Continuous turbulence** (CS-25.341(b)): ``A_bar``, ``N0`` and the correlations from
-  the Lyapunov equation (:func:`gustfmu_physics.turbulence.turbulence_response`), the
-  design value ``U_sigma A_bar``, and ``A_bar`` against the exact von Karman spectrum
-  (eq 35) by quadrature.
-* **Time-correlated loads** by matched filter theory: for each output ``y`` its MFT worst
-  case of unit RMS turbulence (``consistent`` convention) through the FMU, and every
-  other output ``z`` at the time of ``y``'s peak. As the energy captured goes to 1,
+  of a grid over 9.144..106.68 m, ``U_ds`` converted from EAS to TAS, handed over as its
+  exact step averages, by convolution over the whole impulse response (both signs at
+  once: the system is linear). Each output's largest and smallest value over all ``H``
+  is then refined by a bounded 1-D optimisation (Brent) between the grid neighbours of
+  its grid extreme, on the convolution. Each output's critical gusts (max and min) then
+  run through the FMU once: its value is reported, and it must equal the prediction to
+  ``fmu_rtol`` or the analysis fails, naming the output.
+* **Continuous turbulence** (CS-25.341(b)): ``A_bar``, ``N0`` and the correlations of the
+  sampled cascade of the rational prefilter (eq 36, the MFT's) and the FMU, with
+  Richardson's estimate of their error from twice the step; ``N0`` is None where the
+  gust feeds through (infinite). ``A_bar_exact_spectrum`` is the von Karman spectrum's
+  itself (eq 35, the one CS-25.341(b) names), by quadrature of ``|F|^2 Phi`` with the
+  FMU's frequency response ``F`` (hold included). The design value ``U_sigma A_bar``
+  takes the exact spectrum's ``A_bar`` (``design_spectrum``): the rational fit
+  understates the spectrum at high frequency.
+* **Time-correlated loads** by matched filter theory, from the cascade's impulse
+  responses: for each output ``y`` its matched excitation of unit energy (unit RMS
+  turbulence), turned into a gust by the prefilter, runs through the FMU, whose peak
+  must equal ``K`` to ``peak_rtol``; every other output ``z`` is read at the time of
+  ``y``'s peak. As the energy captured goes to 1,
   ``z(t_peak) / y_peak -> rho_yz A_bar_z / A_bar_y``.
 
-The gusts are handed to the FMU as exact step averages, so that the held input carries
-the gust's impulse over every step.
+With ``direct`` (:func:`direct_discrete_gust_loads`) the discrete gusts run through the FMU
+one by one, without superposition: the certification route for a nonlinear FMU.
 """
 
 from __future__ import annotations
 
 import math
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
+from pathlib import Path
 from typing import Any
 
 import numpy as np
+from fmpy import read_model_description
 from scipy import optimize
 
 from gustfmu_contract.section import fmu_start_values
 from gustfmu_physics.discrete_gust import one_minus_cosine
+from gustfmu_physics.discrete_mft import matched_excitation
 from gustfmu_physics.flutter import stability_warning
-from gustfmu_physics.lti import HeldInputStepper, StateSpace
-from gustfmu_physics.model import build_model
-from gustfmu_physics.parameters import GustParameters, ModelOptions, SectionParameters
+from gustfmu_physics.identification import convolve_held, richardson, step_averages
+from gustfmu_physics.lti import StateSpace
+from gustfmu_physics.parameters import ModelOptions, SectionParameters
 from gustfmu_physics.regulations import (
     H_RANGE,
-    TURBULENCE_SCALE,
     design_gust_velocity,
     flight_profile_alleviation_factor,
     isa_density,
     turbulence_intensity,
 )
-from gustfmu_physics.turbulence import turbulence_response
-from gustfmu_physics.vonkarman import von_karman_prefilter, von_karman_psd
 
 from .fmu_run import FmuSession, check_run_length
-from .matched_filter import default_shift, design_matched_filter, sigma_frequency
+from .identification import BlackBox, Identification, identify
 
 __all__ = [
     "LOAD_OUTPUTS",
     "LOADS_DEFAULTS",
+    "DESIGN_SPECTRUM",
     "FlightPoint",
     "flight_point",
+    "is_section_fmu",
+    "black_box_point",
     "Extreme",
     "DiscreteGustLoads",
     "ContinuousLoads",
     "CorrelatedLoad",
     "LoadsResult",
     "discrete_gust_loads",
+    "direct_discrete_gust_loads",
     "continuous_loads",
     "mft_correlated_loads",
     "run_loads",
@@ -72,12 +88,19 @@ __all__ = [
     "discrete_gust_history",
 ]
 
-#: The outputs every loads analysis reports.
+#: The outputs every loads analysis of the section reports.
 LOAD_OUTPUTS: tuple[str, ...] = ("h", "alpha", "beta", "h_ddot", "lift", "M_alpha", "M_beta")
 #: Defaults: the H grid size (CS-25.341(a)(3) asks for enough H to find the critical one),
 #: the communication step [s], the MFT's captured energy fraction (the correlated values
-#: converge to rho A_z / A_y with it: 0.9999 leaves them within 1e-3).
-LOADS_DEFAULTS: dict[str, float] = {"H_points": 20, "step": 1e-3, "energy_fraction": 0.9999}
+#: converge to rho A_z / A_y with it: 0.9999 leaves them within 1e-3), the self-checks (the FMU
+#: against the convolution's prediction of a discrete gust, the MFT peak against ``K``), and for
+#: ``direct``: the budget of FMU runs and how long a run follows a gust [s].
+LOADS_DEFAULTS: dict[str, float] = {"H_points": 20, "step": 1e-3, "energy_fraction": 0.9999, "fmu_rtol": 1e-9,
+                                    "peak_rtol": 1e-6, "max_runs": 200, "settle": 5.0}
+#: The spectrum of the design values ``U_sigma A_bar``.
+DESIGN_SPECTRUM = "von Karman (eq 35), exact"
+#: What a nonlinear FMU is told to use instead of the identification.
+NONLINEAR_REMEDY = "superposition does not hold; run the gusts through the FMU one by one with --direct"
 
 Progress = Callable[[str], None]
 
@@ -160,6 +183,36 @@ def flight_point(
     return FlightPoint(SectionParameters().replace(**section), options or ModelOptions(), float(altitude), F_g, at_VD)
 
 
+#: The model identifiers of the section's FMUs (pythonfmu and native).
+SECTION_MODELS = ("GustSection", "GustSectionNative")
+
+
+def is_section_fmu(fmu: str | Path) -> bool:
+    """Whether ``fmu`` is one of the section's FMUs (then its flight point is the section's)."""
+    return read_model_description(str(fmu)).coSimulation.modelIdentifier in SECTION_MODELS
+
+
+def black_box_point(fmu: str | Path, settings: dict[str, float], U: float | None, altitude: float = 0.0,
+                    F_g: float | None = None, Z_mo: float | None = None, R1: float | None = None,
+                    R2: float | None = None, at_VD: bool = False) -> FlightPoint:
+    """The flight point of any FMU: the airspeed ``U``, else its ``U`` (parameter or constant, or in
+    ``settings``); ``rho`` of ``settings``, else the ISA's at ``altitude`` (:func:`flight_point`).
+
+    Raises
+    ------
+    ValueError
+        If there is no airspeed (one line naming ``--U``).
+    """
+    if U is None and "U" not in settings:
+        variable = {v.name: v for v in read_model_description(str(fmu)).modelVariables}.get("U")
+        if variable is None or variable.start is None or variable.type not in ("Real", "Float64"):
+            raise ValueError(f"{Path(fmu).name} has no variable `U`: give the true airspeed with --U")
+        U = float(variable.start)
+    airspeed = float(settings["U"] if U is None else U)
+    section = {k: v for k, v in settings.items() if k == "rho"}
+    return flight_point({**section, "U": airspeed}, altitude, F_g, Z_mo, R1, R2, at_VD)
+
+
 def parabolic_peak(time: np.ndarray, values: np.ndarray, largest: bool = True) -> tuple[float, float]:
     """The largest (or smallest) value of samples and its time, refined by the parabola through
     the extreme sample and its neighbours."""
@@ -224,99 +277,224 @@ def discrete_gust_history(point: FlightPoint, H: float, sign: float, step: float
     """The held input of the 1-cos gust of ``H``: exact step averages over the gust and ``settle`` s after it."""
     length = 2.0 * H / point.params.U
     count = check_run_length(length + settle, step, "--step or `U` (a gust lasts 2 H / U)")
-    gust = one_minus_cosine(np.arange(count + 1) * step, length, sign * 0.5 * float(point.U_ds(H)))
-    return np.diff(gust.integral) / step
+    return _gust(point, H, sign, step, count)
 
 
-def _fmu_gust(session: FmuSession, point: FlightPoint, H: float, sign: float, step: float,
-              settle: float) -> dict[str, np.ndarray]:
-    result = session.simulate({"w_G": discrete_gust_history(point, H, sign, step, settle)}, step,
-                              fmu_start_values(point.params, point.options))
-    return {"time": result.time, **result.outputs}
+def _gust(point: FlightPoint, H: float, sign: float, step: float, count: int) -> np.ndarray:
+    """``count`` exact step averages of the 1-cos gust of ``H`` and ``sign`` (CS-25.341(a)(2))."""
+    length, amplitude = 2.0 * H / point.params.U, sign * 0.5 * float(point.U_ds(H))
+    return step_averages(lambda t: one_minus_cosine(t, length, amplitude).integral, count, step)
+
+
+def _extreme(values: np.ndarray, largest: bool) -> float:
+    """The largest (smallest) sample over both signs of a linear response."""
+    return float(max(values.max(), -values.min()) if largest else min(values.min(), -values.max()))
+
+
+def _H_grid(H: np.ndarray | None) -> np.ndarray:
+    H = np.linspace(*H_RANGE, int(LOADS_DEFAULTS["H_points"])) if H is None else np.asarray(H, dtype=float)
+    if H.ndim != 1 or H.size < 2:
+        raise ValueError(f"`H` needs at least two gust gradient distances, got {H.tolist()!r}")
+    return H
+
+
+def _history(dt: float, outputs: Sequence[str], o: np.ndarray) -> dict[str, np.ndarray]:
+    """An FMU run's outputs (from rest) and ``time`` from 0."""
+    time = np.arange(o.shape[0] + 1) * dt
+    return {"time": time, **{y: np.concatenate([[0.0], o[:, i]]) for i, y in enumerate(outputs)}}
 
 
 def discrete_gust_loads(
     point: FlightPoint,
-    session: FmuSession,
+    ident: Identification,
+    box: BlackBox,
     H: np.ndarray | None = None,
-    step: float = LOADS_DEFAULTS["step"],
     refine: bool = True,
     progress: Progress = _quiet,
 ) -> DiscreteGustLoads:
-    """The extremes of every output over the CS-25.341(a) gusts (module notes).
+    """The extremes of every output over the CS-25.341(a) gusts, by convolution, checked through the FMU (module notes).
 
     Parameters
     ----------
     point : FlightPoint
-    session : FmuSession
-        Recording at least :data:`LOAD_OUTPUTS`.
+    ident : Identification
+        Of ``box``, at the step of the gusts.
+    box : BlackBox
+        The FMU the critical gusts run through.
     H : array_like, optional
         Gust gradient distances [m] within 9.144..106.68 m (default 20, evenly spaced).
-    step : float
-        Communication step [s].
     refine : bool
         Refine each extreme between its grid neighbours.
+
+    Raises
+    ------
+    RuntimeError
+        If the FMU's extreme differs from the prediction by more than ``fmu_rtol`` (naming the output).
     """
-    H = np.linspace(*H_RANGE, int(LOADS_DEFAULTS["H_points"])) if H is None else np.asarray(H, dtype=float)
-    if H.ndim != 1 or H.size < 2:
-        raise ValueError(f"`H` needs at least two gust gradient distances, got {H.tolist()!r}")
+    H = _H_grid(H)
     U_ds = np.asarray(point.U_ds(H))  # also checks the range
-    model = build_model(point.params, point.options)
-    settle = settling_time(model)
-    runs: dict[tuple[float, float], dict[str, np.ndarray]] = {}
-
-    def fmu_run(h: float, sign: float) -> dict[str, np.ndarray]:
-        """The FMU's response to the gust of ``h`` and ``sign``, run once."""
-        if (h, sign) not in runs:
-            runs[(h, sign)] = _fmu_gust(session, point, h, sign, step, settle)
-        return runs[(h, sign)]
-
-    for i, h in enumerate(H):
-        for sign in (1.0, -1.0):
-            fmu_run(float(h), sign)
-        progress(f"discrete gusts: H {i + 1}/{H.size} = {h:.2f} m")
-    grid_max = {y: np.array([max(runs[(float(h), s)][y].max() for s in (1.0, -1.0)) for h in H]) for y in LOAD_OUTPUTS}
-    grid_min = {y: np.array([min(runs[(float(h), s)][y].min() for s in (1.0, -1.0)) for h in H]) for y in LOAD_OUTPUTS}
-    stepper = HeldInputStepper(model.select(inputs="w_G"))
-
-    def physics_extreme(h: float, y: str, largest: bool) -> float:
-        _, out = stepper.simulate(discrete_gust_history(point, h, 1.0, step, settle), step)
-        values = out[:, model.output_names.index(y)]
-        return max(values.max(), -values.min()) if largest else min(values.min(), -values.max())
-
+    dt, outputs, N = ident.dt, ident.outputs, ident.g.shape[0]
+    counts = {float(h): check_run_length(2.0 * h / point.params.U, dt, "--step or `U` (a gust lasts 2 H / U)") + 1
+              for h in H}
+    # the grid, over the whole impulse response
+    grid = {float(h): ident.predict(_gust(point, float(h), 1.0, dt, counts[float(h)]), counts[float(h)] + N)
+            for h in H}
+    progress(f"discrete gusts: {H.size} gust gradient distances by convolution")
+    grid_max = {y: np.array([_extreme(grid[float(h)][:, i], True) for h in H]) for i, y in enumerate(outputs)}
+    grid_min = {y: np.array([_extreme(grid[float(h)][:, i], False) for h in H]) for i, y in enumerate(outputs)}
     maximum: dict[str, Extreme] = {}
     minimum: dict[str, Extreme] = {}
     histories: dict[str, dict[str, np.ndarray]] = {}
-    for y in LOAD_OUTPUTS:
+    runs: dict[tuple[float, float, int], np.ndarray] = {}
+    for i, y in enumerate(outputs):
         for largest, table, target in ((True, grid_max[y], maximum), (False, grid_min[y], minimum)):
-            i = int(np.argmax(table) if largest else np.argmin(table))
-            candidates = [float(H[i])]
+            k = int(np.argmax(table) if largest else np.argmin(table))
+            # the record the refinement and the check need: past the grid extreme's time by a gust length
+            values = grid[float(H[k])][:, i]
+            late = int(np.argmax(np.abs(values)))
+            record = min(late + 2 * max(counts.values()), counts[float(H[k])] + N)
+            candidates = [float(H[k])]
             if refine:
-                lo, hi = float(H[max(i - 1, 0)]), float(H[min(i + 1, H.size - 1)])
-                res = optimize.minimize_scalar(lambda h: -physics_extreme(h, y, largest) if largest else
-                                               physics_extreme(h, y, largest), bounds=(lo, hi), method="bounded",
+                lo, hi = float(H[max(k - 1, 0)]), float(H[min(k + 1, H.size - 1)])
+
+                def objective(h: float) -> float:
+                    count = check_run_length(2.0 * h / point.params.U, dt, "--step or `U` (a gust lasts 2 H / U)") + 1
+                    value = _extreme(ident.predict(_gust(point, h, 1.0, dt, count), record)[:, i], largest)
+                    return -value if largest else value
+
+                res = optimize.minimize_scalar(objective, bounds=(lo, hi), method="bounded",
                                                options={"xatol": 1e-3 * (hi - lo)})
                 candidates.append(float(res.x))
-            best: tuple[float, float, float, dict[str, np.ndarray]] | None = None
+            best: tuple[float, float, float, float] | None = None
+            time = np.arange(record + 1) * dt
             for h in candidates:
+                count = check_run_length(2.0 * h / point.params.U, dt, "--step or `U` (a gust lasts 2 H / U)") + 1
+                predicted = ident.predict(_gust(point, h, 1.0, dt, count), record)[:, i]
                 for sign in (1.0, -1.0):
-                    run = fmu_run(h, sign)
-                    value, t = parabolic_peak(run["time"], run[y], largest)
+                    value, t = parabolic_peak(time, np.concatenate([[0.0], sign * predicted]), largest)
                     if best is None or (value > best[0] if largest else value < best[0]):
-                        best = (value, h, t, run)
+                        best = (value, h, sign, t)
+            value, h, sign, _ = best
+            key = (h, sign, record)
+            if key not in runs:
+                count = check_run_length(2.0 * h / point.params.U, dt, "--step or `U` (a gust lasts 2 H / U)") + 1
+                gust = _gust(point, h, sign, dt, count)
+                runs[key] = box.run(np.concatenate([gust, np.zeros(max(record - count, 0))])[:record], dt)
+            run = _history(dt, outputs, runs[key])
+            fmu_value, fmu_time = parabolic_peak(run["time"], run[y], largest)
+            if abs(fmu_value - value) > LOADS_DEFAULTS["fmu_rtol"] * abs(value):
+                raise RuntimeError(f"self-check failed for {y}: the FMU's {'maximum' if largest else 'minimum'} "
+                                   f"{fmu_value:.12g} over the gust of H = {h:.6g} m differs from the convolution's "
+                                   f"{value:.12g} by more than {LOADS_DEFAULTS['fmu_rtol']:g} (relative)")
+            target[y] = Extreme(fmu_value, h, fmu_time)
+            if largest:
+                histories[y] = run
+        progress(f"discrete gusts: refined {y}, critical gusts through the FMU")
+    return DiscreteGustLoads(H, U_ds, grid_max, grid_min, maximum, minimum, histories)
+
+
+def direct_discrete_gust_loads(
+    point: FlightPoint,
+    box: BlackBox,
+    H: np.ndarray | None = None,
+    step: float = LOADS_DEFAULTS["step"],
+    max_runs: int = int(LOADS_DEFAULTS["max_runs"]),
+    settle: float = LOADS_DEFAULTS["settle"],
+    progress: Progress = _quiet,
+) -> DiscreteGustLoads:
+    """CS-25.341(a) without superposition: every gust through the FMU (the certification route for a
+    nonlinear FMU).
+
+    Every ``H`` of the grid runs at both signs; then each output's largest and smallest value is
+    refined by Brent between the grid neighbours, each evaluation both signs through the FMU (runs
+    are shared: every output is recorded in each). A run lasts the gust and ``settle`` s after it.
+    At most ``max_runs`` runs: the refinement stops where the budget ends (``runs`` in the progress).
+
+    Raises
+    ------
+    ValueError
+        If ``max_runs`` does not cover the grid.
+    """
+    H = _H_grid(H)
+    U_ds = np.asarray(point.U_ds(H))
+    if max_runs < 2 * H.size:
+        raise ValueError(f"`--max-runs` {max_runs!r} does not cover the grid: {H.size} gust gradient distances, "
+                         f"both signs, need {2 * H.size} runs")
+    outputs = box.outputs
+    runs: dict[tuple[float, float], dict[str, np.ndarray]] = {}
+
+    class Budget(Exception):
+        """The runs are used up."""
+
+    def run(h: float, sign: float) -> dict[str, np.ndarray]:
+        if (h, sign) not in runs:
+            if len(runs) >= max_runs:
+                raise Budget
+            count = check_run_length(2.0 * h / point.params.U + settle, step, "--step or `U` (a gust lasts 2 H / U)")
+            runs[(h, sign)] = _history(step, outputs, box.run(_gust(point, h, sign, step, count), step))
+            progress(f"discrete gusts (direct): run {len(runs)}/{max_runs}, H {h:.4f} m, sign {sign:+.0f}")
+        return runs[(h, sign)]
+
+    def extreme(h: float, y: str, largest: bool) -> tuple[float, float, float]:
+        """The extreme over both signs, its sign and time."""
+        best = None
+        for sign in (1.0, -1.0):
+            r = run(h, sign)
+            value, t = parabolic_peak(r["time"], r[y], largest)
+            if best is None or (value > best[0] if largest else value < best[0]):
+                best = (value, sign, t)
+        return best
+
+    grid = {y: {largest: np.array([extreme(float(h), y, largest)[0] for h in H]) for largest in (True, False)}
+            for y in outputs}
+    maximum: dict[str, Extreme] = {}
+    minimum: dict[str, Extreme] = {}
+    histories: dict[str, dict[str, np.ndarray]] = {}
+    for y in outputs:
+        for largest, target in ((True, maximum), (False, minimum)):
+            table = grid[y][largest]
+            k = int(np.argmax(table) if largest else np.argmin(table))
+            candidates = [float(H[k])]
+            lo, hi = float(H[max(k - 1, 0)]), float(H[min(k + 1, H.size - 1)])
+            found: list[float] = []
+
+            def objective(h: float) -> float:
+                found.append(h)
+                value = _sample_extreme(run(h, 1.0)[y], run(h, -1.0)[y], largest)
+                return -value if largest else value
+
+            try:
+                res = optimize.minimize_scalar(objective, bounds=(lo, hi), method="bounded",
+                                               options={"xatol": 1e-3 * (hi - lo)})
+                candidates.append(float(res.x))
+            except Budget:
+                candidates += [h for h in found if (h, 1.0) in runs and (h, -1.0) in runs]
+                progress(f"discrete gusts (direct): the budget of {max_runs} runs ended refining {y}")
+            best = None
+            for h in candidates:
+                value, sign, t = extreme(h, y, largest)
+                if best is None or (value > best[0] if largest else value < best[0]):
+                    best = (value, h, t, sign)
             target[y] = Extreme(best[0], best[1], best[2])
             if largest:
-                histories[y] = best[3]
-        progress(f"discrete gusts: refined {y}")
+                histories[y] = runs[(best[1], best[3])]
+    grid_max = {y: grid[y][True] for y in outputs}
+    grid_min = {y: grid[y][False] for y in outputs}
     return DiscreteGustLoads(H, U_ds, grid_max, grid_min, maximum, minimum, histories)
+
+
+def _sample_extreme(plus: np.ndarray, minus: np.ndarray, largest: bool) -> float:
+    """The largest (smallest) sample of the responses to both signs."""
+    return float(max(plus.max(), minus.max()) if largest else min(plus.min(), minus.min()))
 
 
 # ---------------------------------------------------------- continuous turbulence
 @dataclass(frozen=True)
 class ContinuousLoads:
-    """CS-25.341(b): ``U_sigma``, and per output ``A_bar`` (Lyapunov), ``A_bar`` against the exact
-    spectrum (quadrature of eq 35), ``N0`` (None where infinite), the design value
-    ``U_sigma A_bar`` and the correlations ``rho``."""
+    """CS-25.341(b): ``U_sigma``, and per output ``A_bar`` (the rational prefilter's cascade), ``A_bar``
+    of the exact von Karman spectrum, ``N0`` (None where infinite), the design value ``U_sigma A_bar``
+    (of :data:`DESIGN_SPECTRUM`), the correlations ``rho`` and Richardson's estimates of the step's
+    relative error of ``A_bar`` and ``A_bar_exact_spectrum``."""
 
     U_sigma: float
     A_bar: dict[str, float]
@@ -324,25 +502,27 @@ class ContinuousLoads:
     N0: dict[str, float | None]
     design: dict[str, float]
     correlation: dict[str, dict[str, float]]
+    estimated_error: dict[str, dict[str, float]] = field(default_factory=dict)
+    design_spectrum: str = DESIGN_SPECTRUM
 
 
-def continuous_loads(point: FlightPoint) -> ContinuousLoads:
-    """The continuous-turbulence loads of every output (module notes)."""
-    response = turbulence_response(point.params, point.options)
-    section = build_model(point.params, point.options).select(inputs="w_G")
-    gust = GustParameters(L=TURBULENCE_SCALE, sigma_g=1.0)
-
-    def exact(y: str) -> float:
-        return sigma_frequency(section.select(y), lambda w: 2 * np.pi * von_karman_psd(w, gust, point.params.U))
-
+def continuous_loads(point: FlightPoint, ident: Identification) -> ContinuousLoads:
+    """The continuous-turbulence loads of every output of ``ident`` (module notes)."""
+    fine, coarse = ident.statistics
+    exact = [np.sqrt(np.diag(c)) for c in ident.exact_spectrum_covariance]
+    outputs = ident.outputs
     U_sigma = point.U_sigma
+    error_rational = richardson(coarse.A_bar, fine.A_bar)[1]
+    error_exact = richardson(exact[1], exact[0])[1]
     return ContinuousLoads(
         U_sigma,
-        {y: response.A_bar[y] for y in LOAD_OUTPUTS},
-        {y: exact(y) for y in LOAD_OUTPUTS},
-        {y: response.N0[y] for y in LOAD_OUTPUTS},
-        {y: U_sigma * response.A_bar[y] for y in LOAD_OUTPUTS},
-        {y: {z: response.correlation[y][z] for z in LOAD_OUTPUTS} for y in LOAD_OUTPUTS},
+        {y: float(fine.A_bar[i]) for i, y in enumerate(outputs)},
+        {y: float(exact[0][i]) for i, y in enumerate(outputs)},
+        {y: None if ident.feedthrough[i] else float(fine.N0[i]) for i, y in enumerate(outputs)},
+        {y: U_sigma * float(exact[0][i]) for i, y in enumerate(outputs)},
+        {y: {z: float(fine.correlation[i, j]) for j, z in enumerate(outputs)} for i, y in enumerate(outputs)},
+        {y: {"A_bar": float(error_rational[i]), "A_bar_exact_spectrum": float(error_exact[i])}
+         for i, y in enumerate(outputs)},
     )
 
 
@@ -354,7 +534,7 @@ class CorrelatedLoad:
     Attributes
     ----------
     peak : float
-        The FMU's value of the output at the design time ``t_peak`` (the shift of eq 4).
+        The FMU's value of the output at the end of the matched excitation.
     K : float
         The designed peak (``sigma`` of the truncated matched filter).
     t_peak : float
@@ -370,29 +550,31 @@ class CorrelatedLoad:
 
 
 def mft_correlated_loads(
-    point: FlightPoint,
-    session: FmuSession,
-    step: float = LOADS_DEFAULTS["step"],
+    ident: Identification,
+    box: BlackBox,
     energy_fraction: float = LOADS_DEFAULTS["energy_fraction"],
     progress: Progress = _quiet,
 ) -> dict[str, CorrelatedLoad]:
-    """For each output, its matched-filter worst case through the FMU and the others at its peak."""
-    section = build_model(point.params, point.options).select(inputs="w_G")
-    prefilter = von_karman_prefilter(GustParameters(L=TURBULENCE_SCALE, sigma_g=1.0), point.params.U)
+    """For each output, its matched gust through the FMU and the others at its peak (module notes).
+
+    Raises
+    ------
+    RuntimeError
+        If an FMU's peak differs from ``K`` by more than ``peak_rtol`` (naming the output).
+    """
+    c, f, dt = ident.cascade(), ident.prefilter_impulse(), ident.dt
     out: dict[str, CorrelatedLoad] = {}
-    for y in LOAD_OUTPUTS:
-        j = section.output_names.index(y)
-        system = section.series(prefilter).select(j)
-        rate = -float(np.max(system.eigenvalues.real))
-        check_run_length(np.log(1.0 / (1.0 - energy_fraction)) / (2.0 * rate), step,
-                         "--step or `U` (the MFT shift follows L / U)")
-        tau0 = default_shift(system, energy_fraction, step=1.0)
-        n0 = int(round(tau0 / step))
-        duration = n0 * step + settling_time(section)
-        design = design_matched_filter(section, prefilter, j, n0 * step, step, duration)
-        result = session.simulate({"w_G": design.w_g_held}, step, fmu_start_values(point.params, point.options))
-        out[y] = CorrelatedLoad(float(result[y][n0]), design.K, float(result.time[n0]),
-                                {z: float(result[z][n0]) for z in LOAD_OUTPUTS})
+    for i, y in enumerate(ident.outputs):
+        energy = np.cumsum(c[:, i] ** 2)
+        N = int(np.searchsorted(energy, energy_fraction * energy[-1]) + 1)
+        check_run_length(N * dt, dt, "--step or `U` (the MFT excitation follows L / U)")
+        mft = matched_excitation(c[:N, i], dt)
+        response = box.run(convolve_held(mft.u, f, N), dt)[N - 1]
+        peak = float(response[i])
+        if abs(peak - mft.K) > LOADS_DEFAULTS["peak_rtol"] * mft.K:
+            raise RuntimeError(f"self-check failed for {y}: the FMU's MFT peak {peak:.12g} differs from the designed "
+                               f"K {mft.K:.12g} by more than {LOADS_DEFAULTS['peak_rtol']:g} (relative)")
+        out[y] = CorrelatedLoad(peak, mft.K, mft.t_peak, {z: float(response[j]) for j, z in enumerate(ident.outputs)})
         progress(f"MFT correlated loads: {y}")
     return out
 
@@ -400,32 +582,41 @@ def mft_correlated_loads(
 # ---------------------------------------------------------------------- all
 @dataclass(frozen=True)
 class LoadsResult:
-    """Every load of one flight point; :meth:`to_json` is the ``gustfmu loads --json`` object."""
+    """Every load of one flight point; :meth:`to_json` is the ``gustfmu loads --json`` object.
+
+    ``continuous`` and ``mft`` are None with ``direct`` (a nonlinear FMU has no ``A_bar``).
+    """
 
     point: FlightPoint
     discrete: DiscreteGustLoads
-    continuous: ContinuousLoads
-    mft: dict[str, CorrelatedLoad]
+    continuous: ContinuousLoads | None
+    mft: dict[str, CorrelatedLoad] | None
+    outputs: tuple[str, ...] = LOAD_OUTPUTS
+    identification: dict[str, Any] = field(default_factory=dict)
 
     def to_json(self) -> dict[str, Any]:
         d, c = self.discrete, self.continuous
+        continuous = None if c is None else {
+            "U_sigma": c.U_sigma, "A_bar": c.A_bar, "A_bar_exact_spectrum": c.A_bar_exact_spectrum, "N0": c.N0,
+            "design": c.design, "design_spectrum": c.design_spectrum, "correlation": c.correlation,
+            "estimated_error": c.estimated_error}
         return {
             "discrete": {
                 "H": d.H.tolist(),
                 "U_ds": d.U_ds.tolist(),
                 "outputs": {y: {"max": d.maximum[y].value, "H_max": d.maximum[y].H, "t_max": d.maximum[y].time,
                                 "min": d.minimum[y].value, "H_min": d.minimum[y].H, "t_min": d.minimum[y].time}
-                            for y in LOAD_OUTPUTS},
+                            for y in self.outputs},
             },
-            "continuous": {"U_sigma": c.U_sigma, "A_bar": c.A_bar, "A_bar_exact_spectrum": c.A_bar_exact_spectrum,
-                           "N0": c.N0, "design": c.design, "correlation": c.correlation},
-            "mft": {y: {"peak": m.peak, "K": m.K, "t_peak": m.t_peak, "correlated": m.correlated}
-                    for y, m in self.mft.items()},
+            "continuous": continuous,
+            "mft": None if self.mft is None else {y: {"peak": m.peak, "K": m.K, "t_peak": m.t_peak,
+                                                      "correlated": m.correlated} for y, m in self.mft.items()},
             "altitude": self.point.altitude,
             "rho": self.point.params.rho,
             "Fg": self.point.F_g,
             "at_VD": self.point.at_VD,
             "parameters": self.point.params.as_dict(),
+            "identification": self.identification,
         }
 
 
@@ -435,19 +626,68 @@ def run_loads(
     H: np.ndarray | None = None,
     step: float = LOADS_DEFAULTS["step"],
     progress: Progress = _quiet,
+    input: str = "w_G",
+    outputs: Sequence[str] = LOAD_OUTPUTS,
+    start_values: dict[str, float] | None = None,
+    section: bool = True,
+    direct: bool = False,
+    max_runs: int = int(LOADS_DEFAULTS["max_runs"]),
 ) -> LoadsResult:
-    """Discrete gusts, continuous turbulence and MFT correlated loads of one flight point.
+    """Discrete gusts, continuous turbulence and MFT correlated loads of one flight point, from one
+    identification of the FMU of ``session`` (module notes).
+
+    Parameters
+    ----------
+    point : FlightPoint
+        ``point.params.U`` is the airspeed of the gusts and the prefilter.
+    session : FmuSession
+        Recording at least ``outputs``.
+    H : array_like, optional
+        The grid of gust gradient distances [m].
+    step : float
+        Communication step [s].
+    input : str
+        The FMU's gust input [m/s].
+    outputs : sequence of str
+    start_values : dict, optional
+        The FMU's parameters (for the section's FMU: beside those of ``point``, such as
+        ``beta_freeplay``).
+    section : bool
+        The FMU is the section's: its start values are ``point``'s, its stability is checked first.
+    direct : bool
+        Every discrete gust through the FMU, no identification
+        (:func:`direct_discrete_gust_loads`); the continuous loads and the MFT are then
+        skipped (None): a nonlinear system has no ``A_bar``.
+    max_runs : int
+        The budget of FMU runs with ``direct``.
 
     Raises
     ------
     ValueError
         If the section is unstable at the flight point (its loads would grow without bound).
+    NonlinearFmuError
+        If the FMU fails the linearity check (the message names ``--direct``).
     """
-    warning = stability_warning(point.params, point.options)
-    if warning:
-        raise ValueError(warning + "; no design loads exist there")
-    discrete = discrete_gust_loads(point, session, H, step, progress=progress)
-    continuous = continuous_loads(point)
-    progress("continuous turbulence: A_bar, N0, correlations")
-    mft = mft_correlated_loads(point, session, step, progress=progress)
-    return LoadsResult(point, discrete, continuous, mft)
+    start_values = dict(start_values or {})
+    if section:
+        warning = stability_warning(point.params, point.options)
+        if warning:
+            raise ValueError(warning + "; no design loads exist there")
+        start_values = {**fmu_start_values(point.params, point.options), **start_values}
+    box = BlackBox(session.path, input, outputs, start_values, session=session)
+    if direct:
+        discrete = direct_discrete_gust_loads(point, box, H, step, max_runs, progress=progress)
+        progress(f"discrete gusts (direct): {box.runs} FMU runs, {box.steps} steps; continuous turbulence and "
+                 "MFT skipped (no A_bar without superposition)")
+        return LoadsResult(point, discrete, None, None, tuple(outputs), {
+            "direct": True, "dt": step, "fmu_runs": box.runs, "fmu_steps": box.steps, "max_runs": max_runs})
+    ident = identify(box, point.params.U, step, remedy=NONLINEAR_REMEDY, progress=progress)
+    identified = {"runs": box.runs, "steps": box.steps}
+    discrete = discrete_gust_loads(point, ident, box, H, progress=progress)
+    continuous = continuous_loads(point, ident)
+    progress("continuous turbulence: A_bar, N0, correlations; the exact spectrum")
+    mft = mft_correlated_loads(ident, box, progress=progress)
+    return LoadsResult(point, discrete, continuous, mft, tuple(outputs), {
+        "dt": ident.dt, "duration": ident.duration, "impulse_response_length": int(ident.g.shape[0]),
+        "U": ident.U, "checks": ident.checks, "identification_runs": identified["runs"],
+        "identification_steps": identified["steps"], "fmu_runs": box.runs, "fmu_steps": box.steps})
