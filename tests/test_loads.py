@@ -316,3 +316,17 @@ def test_a_set_density_converts_the_gust_with_it():
 
     point = flight_point({"rho": 0.4})
     assert point.U_ds(106.68) == pytest.approx(design_gust_velocity(106.68, 0.0, 1.0) * (1.225 / 0.4) ** 0.5, rel=1e-6)
+
+
+def test_the_impulse_response_covers_every_matched_excitation(built_fmu):
+    """At omega_beta = 80 the FMU's impulse response decays within 40 s, but the matched excitations
+    (the prefilter's L / U) last some 170 s: the response is measured again over them, and every
+    MFT peak equals K (a coarse step, 0.1 s, keeps it cheap)."""
+    point = flight_point({"omega_beta": 80.0})
+    messages: list[str] = []
+    with FmuSession(built_fmu, outputs=LOAD_OUTPUTS) as session:
+        result = run_loads(point, session, np.linspace(*H_RANGE, 2), 0.1, messages.append)
+    assert any("to cover" in m for m in messages)
+    for y, m in result.mft.items():
+        assert m.peak == pytest.approx(m.K, rel=1e-6), y
+    assert max(m.t_peak for m in result.mft.values()) > 100.0 > 40.0 == result.identification["duration"]

@@ -48,7 +48,7 @@ from scipy import fft, integrate, signal
 
 from .lti import DiscreteStateSpace
 
-__all__ = ["convolve_held", "step_averages", "richardson", "cascade_impulse", "decaying_impulse_response", "CascadeStatistics",
+__all__ = ["convolve_held", "step_averages", "richardson", "cascade_impulse", "decaying_impulse_response", "energy_horizons", "CascadeStatistics",
            "cascade_statistics", "spectral_covariance"]
 
 
@@ -170,6 +170,20 @@ def decaying_impulse_response(system: DiscreteStateSpace, fraction: float = 1.0 
         raise ValueError(f"the impulse response needs more than {limit} steps of {system.dt:g} s to hold "
                          f"{fraction:g} of its energy")
     return out[:N]
+
+
+def energy_horizons(c: np.ndarray, fraction: float) -> list[int]:
+    """The fewest steps holding ``fraction`` of the energy of each column of ``c`` (shape (N, p)).
+
+    Examples
+    --------
+    >>> energy_horizons(np.array([[1.0, 0.1], [0.1, 1.0], [0.0, 0.1]]), 0.9)
+    [1, 2]
+    """
+    if not 0.0 < fraction < 1.0:
+        raise ValueError(f"`fraction` = {fraction!r} must be in (0, 1)")
+    energy = np.cumsum(np.asarray(c, dtype=float) ** 2, axis=0)
+    return [int(np.searchsorted(energy[:, i], fraction * energy[-1, i]) + 1) for i in range(energy.shape[1])]
 
 
 @dataclass(frozen=True)

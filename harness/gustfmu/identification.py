@@ -56,7 +56,7 @@ from gustfmu_physics.vonkarman import sampled_prefilter, von_karman_psd
 from .fmu_run import MAX_COMMUNICATION_STEPS, FmuSession
 
 __all__ = ["IDENTIFICATION_DEFAULTS", "NonlinearFmuError", "BlackBox", "Identification", "airspeed", "probe_gust",
-           "check_linearity", "identify"]
+           "check_linearity", "identify", "covering"]
 
 #: Defaults of the identification (module notes).
 IDENTIFICATION_DEFAULTS: dict[str, float] = {
@@ -247,7 +247,7 @@ class Identification:
     feedthrough: np.ndarray
     linear: bool
     checks: dict[str, Any]
-    _transforms: dict[int, np.ndarray] = field(default_factory=dict, repr=False)
+    _transforms: dict[tuple[int, int], np.ndarray] = field(default_factory=dict, repr=False)
 
     def index(self, output: str) -> int:
         """The column of ``output``."""
@@ -287,17 +287,33 @@ class Identification:
     def predict(self, u: np.ndarray, count: int | None = None) -> np.ndarray:
         """Every output (shape (count, p)) for the held input ``u`` (shape (n,)), by convolution.
 
-        Over a record as long as the impulse response or longer the transform of ``g`` is
-        kept for the next input of the same transform length.
+        The transforms of ``g`` (cut to ``count``) are kept for the next inputs of the same
+        transform length: a refinement evaluates many gusts over one record.
         """
         u = np.asarray(u, dtype=float)
         count = u.size + self.g.shape[0] - 1 if count is None else int(count)
-        if count < self.g.shape[0]:
-            return convolve_held(u, self.g, count)
-        length = fft.next_fast_len(max(u.size + self.g.shape[0] - 1, count), real=True)
-        if length not in self._transforms:
-            self._transforms = {length: fft.rfft(self.g, length, axis=0)}
-        return fft.irfft(fft.rfft(u, length)[:, None] * self._transforms[length], length, axis=0)[:count]
+        g = self.g[:count]  # o_k needs g_j for j <= k only
+        length = fft.next_fast_len(max(min(u.size, count) + g.shape[0] - 1, count), real=True)
+        key = (length, g.shape[0])
+        if key not in self._transforms:
+            while len(self._transforms) >= 4:
+                self._transforms.pop(next(iter(self._transforms)))
+            self._transforms[key] = fft.rfft(g, length, axis=0)
+        return fft.irfft(fft.rfft(u[:count], length)[:, None] * self._transforms[key], length, axis=0)[:count]
+
+
+def covering(ident: Identification, box: BlackBox, count: int, amplitude: float = IDENTIFICATION_DEFAULTS["amplitude"],
+             progress: Progress = _quiet) -> Identification:
+    """``ident``, or its impulse responses measured again over at least ``count`` steps: a response at
+    step ``count - 1`` is exact by convolution only if ``g`` reaches that far (a matched excitation
+    longer than the decay of the FMU's own response needs it)."""
+    if count <= ident.g.shape[0]:
+        return ident
+    duration = ident.duration * 2 ** int(np.ceil(np.log2(count / ident.g.shape[0])))
+    progress(f"impulse response over {duration:g} s, to cover {count} steps")
+    g, g_coarse = (_impulse(box, ident.dt, duration, amplitude), _impulse(box, 2 * ident.dt, duration, amplitude))
+    return Identification(ident.outputs, ident.U, ident.dt, float(duration), g, g_coarse, ident.feedthrough,
+                          ident.linear, ident.checks)
 
 
 def _length(box: BlackBox, dt: float, amplitude: float, progress: Progress) -> tuple[float, float]:

@@ -51,7 +51,7 @@ from gustfmu_contract.section import fmu_start_values
 from gustfmu_physics.discrete_gust import one_minus_cosine
 from gustfmu_physics.discrete_mft import matched_excitation
 from gustfmu_physics.flutter import stability_warning
-from gustfmu_physics.identification import convolve_held, richardson, step_averages
+from gustfmu_physics.identification import convolve_held, energy_horizons, richardson, step_averages
 from gustfmu_physics.lti import StateSpace
 from gustfmu_physics.parameters import ModelOptions, SectionParameters
 from gustfmu_physics.regulations import (
@@ -63,7 +63,7 @@ from gustfmu_physics.regulations import (
 )
 
 from .fmu_run import FmuSession, check_run_length
-from .identification import BlackBox, Identification, identify
+from .identification import BlackBox, Identification, covering, identify
 
 __all__ = [
     "LOAD_OUTPUTS",
@@ -562,11 +562,12 @@ def mft_correlated_loads(
     RuntimeError
         If an FMU's peak differs from ``K`` by more than ``peak_rtol`` (naming the output).
     """
+    while max(energy_horizons(ident.cascade(), energy_fraction)) > ident.g.shape[0]:
+        # the FMU's g must reach the end of each excitation
+        ident = covering(ident, box, max(energy_horizons(ident.cascade(), energy_fraction)), progress=progress)
     c, f, dt = ident.cascade(), ident.prefilter_impulse(), ident.dt
     out: dict[str, CorrelatedLoad] = {}
-    for i, y in enumerate(ident.outputs):
-        energy = np.cumsum(c[:, i] ** 2)
-        N = int(np.searchsorted(energy, energy_fraction * energy[-1]) + 1)
+    for i, (y, N) in enumerate(zip(ident.outputs, energy_horizons(c, energy_fraction))):
         check_run_length(N * dt, dt, "--step or `U` (the MFT excitation follows L / U)")
         mft = matched_excitation(c[:N, i], dt)
         response = box.run(convolve_held(mft.u, f, N), dt)[N - 1]

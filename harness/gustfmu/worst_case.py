@@ -39,9 +39,9 @@ from typing import Any
 import numpy as np
 
 from gustfmu_physics.discrete_mft import matched_excitation
-from gustfmu_physics.identification import convolve_held
+from gustfmu_physics.identification import convolve_held, energy_horizons
 
-from .identification import IDENTIFICATION_DEFAULTS, BlackBox, NonlinearFmuError, identify
+from .identification import IDENTIFICATION_DEFAULTS, BlackBox, NonlinearFmuError, covering, identify
 
 __all__ = ["WORST_CASE_DEFAULTS", "NonlinearFmuError", "OutputWorstCase", "WorstCaseResult", "SearchResult",
            "BlackBox", "worst_case", "mfb_search", "ssb_search"]
@@ -163,13 +163,15 @@ def worst_case(
         U, dt, duration, linear, checks = ident.U, ident.dt, ident.duration, ident.linear, ident.checks
         checks["tolerances"]["peak_vs_K"] = d["peak_rtol"]
         count = ident.g.shape[0]
-        # design and check
+        # design and check: the FMU's g must reach the end of each excitation
+        while max(energy_horizons(ident.cascade(), energy_fraction)) > count:
+            ident = covering(ident, box, max(energy_horizons(ident.cascade(), energy_fraction)), amplitude, progress)
+            duration, count = ident.duration, ident.g.shape[0]
         c, f = ident.cascade(), ident.prefilter_impulse()
         results: dict[str, OutputWorstCase] = {}
         peak_checks: dict[str, float] = {}
-        for i, y in enumerate(box.outputs):
+        for i, (y, N) in enumerate(zip(box.outputs, energy_horizons(c, energy_fraction))):
             energy = np.cumsum(c[:, i] ** 2)
-            N = int(np.searchsorted(energy, energy_fraction * energy[-1]) + 1)
             mft = matched_excitation(c[:N, i], dt)
             gust = convolve_held(mft.u, f, N)
             response = box.run(gust, dt)[:, i]
