@@ -91,8 +91,9 @@ def test_an_fmu_without_U_needs_the_airspeed(tmp_path, native_cache):
     with pytest.raises(ValueError, match="--U"):
         worst_case(fmu, "h_ddot", ["beta_c"], dt=0.01, duration=5.0)
     result = worst_case(fmu, "h_ddot", ["beta_c"], U=30.0, dt=0.01, duration=5.0)  # a static gain: a pulse
-    assert result.impulse_response_length == 500 and result.outputs["beta_c"].peak == pytest.approx(
-        result.outputs["beta_c"].K, rel=1e-9)
+    # measured again over the matched excitation (the prefilter's L / U), which it must reach
+    assert result.impulse_response_length * result.dt >= result.outputs["beta_c"].t_peak > 5.0
+    assert result.outputs["beta_c"].peak == pytest.approx(result.outputs["beta_c"].K, rel=1e-9)
 
 
 @pytest.mark.parametrize("kwargs, match", [

@@ -163,8 +163,9 @@ def worst_case(
         U, dt, duration, linear, checks = ident.U, ident.dt, ident.duration, ident.linear, ident.checks
         checks["tolerances"]["peak_vs_K"] = d["peak_rtol"]
         count = ident.g.shape[0]
-        # design and check: the FMU's g must reach the end of each excitation
-        while max(energy_horizons(ident.cascade(), energy_fraction)) > count:
+        # design and check: the FMU's g must reach the end of each excitation (for a linear FMU, whose peak
+        # must equal K; a nonlinear one's search takes the design as it is)
+        while linear and max(energy_horizons(ident.cascade(), energy_fraction)) > count:
             ident = covering(ident, box, max(energy_horizons(ident.cascade(), energy_fraction)), amplitude, progress)
             duration, count = ident.duration, ident.g.shape[0]
         c, f = ident.cascade(), ident.prefilter_impulse()
