@@ -1,0 +1,55 @@
+"""Cost of one flight point of `gustfmu loads` (the paper's point), against one `gustfmu mft --json` call.
+
+For each FMU (pythonfmu and native, the paper's configuration) it times, in the same run and
+each as a command (a fresh process: interpreter, FMU load and all), one `gustfmu mft --json`
+call and one `gustfmu loads --json` call, and prints the loads' cost in seconds and as a
+ratio to the MFT call, with the FMU runs and steps the loads took (its `identification`).
+Printed, not asserted: the machine's load moves both figures; the ratio less.
+
+Usage: python bench/bench_loads.py [--H-points 20] [--repeat 1]
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+from gustfmu.fmu_build import build_fmu
+from gustfmu.native_export import export_native
+
+
+def _timed(argv: list[str]) -> tuple[float, dict]:
+    """Wall time of one `gustfmu` command and its JSON output."""
+    start = time.perf_counter()
+    proc = subprocess.run([sys.executable, "-m", "gustfmu.cli", *argv], capture_output=True, text=True, check=True)
+    return time.perf_counter() - start, json.loads(proc.stdout)
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--H-points", type=int, default=20)
+    parser.add_argument("--repeat", type=int, default=1, help="calls of each command; the fastest counts")
+    args = parser.parse_args()
+    with tempfile.TemporaryDirectory() as tmp:
+        fmus = {"pythonfmu": build_fmu(Path(tmp) / "G.fmu"),
+                "native": export_native(out=Path(tmp) / "n.fmu", platforms=("linux",))}
+        print("one flight point of `gustfmu loads` (paper's point) against one `gustfmu mft --json` call")
+        for name, fmu in fmus.items():
+            mft = min(_timed(["mft", "--json", "--fmu", str(fmu)])[0] for _ in range(args.repeat))
+            runs = [_timed(["loads", "--json", "--fmu", str(fmu), "--set", "rho=1.2256", "--H-points",
+                            str(args.H_points)]) for _ in range(args.repeat)]
+            loads, doc = min(runs, key=lambda r: r[0])
+            ident = doc["identification"]
+            print(f"  {name:10s} loads {loads:7.2f} s = {loads / mft:5.2f} x mft ({mft:.2f} s); "
+                  f"{ident['fmu_runs']} FMU runs, {ident['fmu_steps']} steps "
+                  f"(identification {ident['identification_runs']} runs, {ident['identification_steps']} steps), "
+                  f"dt {ident['dt']:g} s")
+
+
+if __name__ == "__main__":
+    main()
