@@ -33,7 +33,7 @@ def test_derived_defaults_follow_b_and_m_unless_explicit(paper_params):
         ("m", -1.0, "`m` = -1.0 is out of range: it must be in (0, 1e+06)"),
         ("U", math.nan, "`U` = nan is out of range"),
         ("rho", math.inf, "`rho` = inf is out of range"),
-        ("omega_beta", 0.0, "`omega_beta` = 0.0 is out of range: it must be in (0, 10000)"),
+        ("omega_beta", 0.0, "`omega_beta` = 0.0 is out of range: it must be in (0, 1e+07)"),
         ("I_alpha", -2.0, "`I_alpha` = -2.0 is out of range"),
         ("a", 1.0, "`a` = 1.0 is out of range: it must be in (-1, 1)"),
         ("a", -1.2, "`a` = -1.2 is out of range: it must be in (-1, 1)"),

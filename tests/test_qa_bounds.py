@@ -10,7 +10,7 @@ from __future__ import annotations
 import pytest
 
 from gustfmu.cli import main
-from gustfmu_physics.parameters import ANALYSIS_LIMITS, PARAMETER_RANGES
+from gustfmu_physics.parameters import ANALYSIS_LIMITS, CLOSED_BELOW, PARAMETER_RANGES
 
 WORST = ["worst-case", "--fmu", "{fmu}", "--input", "w_G", "--output", "h"]
 GLA = ["gla", "--controller", "{controller}"]
@@ -87,7 +87,7 @@ def test_every_parameter_range_and_limit_is_finite_and_listed_in_the_readme():
     readme = (Path(__file__).resolve().parents[1] / "README.md").read_text()
     for name, (low, high) in PARAMETER_RANGES.items():
         assert -1e12 <= low < high <= 1e12, name
-        assert f"| `{name}` | ({low:g}, {high:g}) |" in readme, name
+        assert f"| `{name}` | {'[' if name in CLOSED_BELOW else '('}{low:g}, {high:g}) |" in readme, name
     for name, (low, high, _) in ANALYSIS_LIMITS.items():
         assert f"| `{name}` | [{low:g}, {high:g}] |" in readme, name
 

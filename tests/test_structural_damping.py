@@ -58,7 +58,7 @@ def test_plunge_mass_defaults_to_the_section_mass_and_follows_it():
 
 
 def test_damping_ratios_are_checked():
-    with pytest.raises(ValueError, match=r"`zeta_beta` = -0.1 is out of range: it must be finite and >= 0"):
+    with pytest.raises(ValueError, match=r"`zeta_beta` = -0.1 is out of range: it must be in \[0, 10\)"):
         SectionParameters(zeta_beta=-0.1)
     assert SectionParameters(zeta_h=0.0).zeta_h == 0.0
 

@@ -88,7 +88,7 @@ GUST_PARAMETER_INFO: dict[str, tuple[str, str]] = {
 
 #: Allowed interval ``(low, high)`` of each parameter: open, but for the names in
 #: :data:`CLOSED_BELOW`. The upper limits are far beyond any airfoil section (a half-chord
-#: of 100 m, Mach 3, a 1.6 kHz mode, critical damping ten times over) and keep every product
+#: of 100 m, Mach 3, a 1.6 MHz mode, critical damping ten times over) and keep every product
 #: the model forms (``m omega^2``, ``rho U^2 b^2``) finite, and every analysis's size
 #: affordable (the flutter search runs to at least ``U``).
 PARAMETER_RANGES: dict[str, tuple[float, float]] = {
@@ -100,9 +100,9 @@ PARAMETER_RANGES: dict[str, tuple[float, float]] = {
     "I_beta": (0.0, 1e12),
     "S_alpha": (-1e9, 1e9),
     "S_beta": (-1e9, 1e9),
-    "omega_h": (0.0, 1e4),
-    "omega_alpha": (0.0, 1e4),
-    "omega_beta": (0.0, 1e4),
+    "omega_h": (0.0, 1e7),
+    "omega_alpha": (0.0, 1e7),
+    "omega_beta": (0.0, 1e7),
     "rho": (0.0, 2000.0),
     "U": (0.0, 1000.0),
     "m_T": (0.0, 1e6),
