@@ -289,6 +289,11 @@ def test_loads_command_json_and_files(tmp_path, capsys, native_fmu):
     assert "| lift | N/m |" in (out / "loads.md").read_text()
     for name in ("discrete_gusts", "correlated_lift_M_alpha", "correlated_M_alpha_M_beta"):
         assert (out / f"{name}.png").read_bytes()[:4] == b"\x89PNG"
+    # a 17 m/s design gust on a 28.6 m/s section: a 31 deg gust angle, beyond the linear aerodynamics
+    validity = j["linear_validity"]
+    assert validity["gust_angle_max"] == pytest.approx(np.arctan(max(j["discrete"]["U_ds"]) / 28.6), rel=1e-12)
+    assert np.degrees(validity["gust_angle_max"]) > 30 and validity["alpha_max"] > 0
+    assert "beyond the 10 deg of the linear aerodynamics" in captured.err and "Warning" in (out / "loads.md").read_text()
 
 
 @pytest.mark.parametrize(

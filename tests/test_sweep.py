@@ -4,6 +4,7 @@ sweeps on a real Dask cluster (``dask scheduler`` and two ``dask worker`` proces
 from __future__ import annotations
 
 import csv
+import math
 import os
 import signal
 import socket
@@ -325,6 +326,7 @@ def test_every_exception_of_a_case_is_its_error_row(tmp_path, built_fmu):
     rows = _rows(tmp_path / "out")
     assert rows["bad"]["status"] == "error" and rows["bad"]["error"].startswith("OverflowError: ")
     assert rows["good"]["status"] == "ok" and float(rows["good"]["design_lift"]) > 0
+    assert math.degrees(float(rows["good"]["gust_angle_max"])) > 30  # U_ds / U at the paper's point: 31 deg
     assert "| bad | OverflowError: " in (tmp_path / "out" / "envelope.md").read_text()
 
 

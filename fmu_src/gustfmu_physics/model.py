@@ -114,7 +114,7 @@ ENERGY_NAMES: tuple[str, ...] = ("E_h", "E_alpha", "E_beta")
 LINEAR_ANGLE_LIMIT: float = float(np.radians(10.0))
 
 
-def linear_validity(gust_ratio: float, alpha: float) -> dict[str, object]:
+def linear_validity(gust_ratio: float, alpha: float | None) -> dict[str, object]:
     """The largest induced gust angle ``arctan(max |w_G| / U)`` and pitch ``max |alpha|`` [rad] of a
     response against :data:`LINEAR_ANGLE_LIMIT`, and the warning where either exceeds it.
 
@@ -122,8 +122,8 @@ def linear_validity(gust_ratio: float, alpha: float) -> dict[str, object]:
     ----------
     gust_ratio : float
         ``max |w_G| / U`` over the response.
-    alpha : float
-        ``max |alpha|`` [rad].
+    alpha : float or None
+        ``max |alpha|`` [rad]; None where the response has no pitch (a black-box FMU's).
 
     Examples
     --------
@@ -134,10 +134,10 @@ def linear_validity(gust_ratio: float, alpha: float) -> dict[str, object]:
     """
     gust_angle = float(np.arctan(gust_ratio))
     over = [f"the largest {what} is {np.degrees(value):.3g} deg" for what, value in
-            (("gust angle w_G/U", gust_angle), ("pitch alpha", alpha)) if value > LINEAR_ANGLE_LIMIT]
+            (("gust angle w_G/U", gust_angle), ("pitch alpha", alpha)) if value is not None and value > LINEAR_ANGLE_LIMIT]
     warning = (" and ".join(over) + f", beyond the {np.degrees(LINEAR_ANGLE_LIMIT):g} deg of the linear aerodynamics: "
                "the loads are a linear extrapolation") if over else None
-    return {"gust_angle_max": float(gust_angle), "alpha_max": float(alpha), "limit": LINEAR_ANGLE_LIMIT,
+    return {"gust_angle_max": gust_angle, "alpha_max": None if alpha is None else float(alpha), "limit": LINEAR_ANGLE_LIMIT,
             "warning": warning}
 
 

@@ -34,6 +34,7 @@ from gustfmu_physics.flutter import (
     modal_branches,
 )
 from gustfmu_physics.gla import ACTUATOR_LIMITS
+from gustfmu_physics.model import LINEAR_ANGLE_LIMIT
 from gustfmu_physics.parameters import PARAMETER_INFO as SECTION_NAMES
 from gustfmu_physics.parameters import ModelOptions, SectionParameters, check_limit
 from gustfmu_physics.conventions import CONVENTIONS, get_convention
@@ -492,6 +493,8 @@ def _cmd_loads(args: argparse.Namespace) -> int:
     if folder is not None:
         say(f"wrote {', '.join(p.name for p in written)} in {args.out}")
     out = result.to_json()
+    if out["linear_validity"]["warning"]:
+        print(f"gustfmu: warning: {out['linear_validity']['warning']}", file=sys.stderr)
     if args.json:
         print(json.dumps(out))
     else:
@@ -702,6 +705,10 @@ def _cmd_sweep(args: argparse.Namespace) -> int:
                         cache if native else None, args.retry_failed)
     print(f"{summary.cases} cases: {summary.skipped} done before, {summary.ran} run now, {summary.failed} of them "
           f"failed; wrote {', '.join(p.name for p in summary.files)} in {args.out}")
+    if summary.beyond_linear:
+        shown = ", ".join(summary.beyond_linear[:10]) + (", ..." if len(summary.beyond_linear) > 10 else "")
+        print(f"gustfmu: warning: {len(summary.beyond_linear)} cases reach beyond the linear aerodynamics' "
+              f"{np.degrees(LINEAR_ANGLE_LIMIT):g} deg (columns gust_angle_max, alpha_max): {shown}", file=sys.stderr)
     return 0
 
 

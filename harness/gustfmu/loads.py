@@ -52,6 +52,7 @@ from gustfmu_physics.discrete_mft import matched_excitation
 from gustfmu_physics.flutter import stability_warning
 from gustfmu_physics.identification import convolve_held, energy_horizons, richardson, step_averages
 from gustfmu_physics.lti import StateSpace
+from gustfmu_physics.model import linear_validity
 from gustfmu_physics.parameters import ModelOptions, SectionParameters
 from gustfmu_physics.regulations import (
     H_RANGE,
@@ -595,6 +596,14 @@ class LoadsResult:
     outputs: tuple[str, ...] = LOAD_OUTPUTS
     identification: dict[str, Any] = field(default_factory=dict)
 
+    @property
+    def linear_validity(self) -> dict[str, Any]:
+        """The discrete gusts' largest gust angle ``arctan(U_ds / U)`` and pitch against the linear
+        aerodynamics' limit (:func:`gustfmu_physics.model.linear_validity`)."""
+        d = self.discrete
+        alpha = max(abs(d.maximum["alpha"].value), abs(d.minimum["alpha"].value)) if "alpha" in d.maximum else None
+        return linear_validity(float(np.max(np.abs(d.U_ds))) / self.point.params.U, alpha)
+
     def to_json(self) -> dict[str, Any]:
         d, c = self.discrete, self.continuous
         continuous = None if c is None else {
@@ -618,6 +627,7 @@ class LoadsResult:
             "at_VD": self.point.at_VD,
             "parameters": self.point.params.as_dict(),
             "identification": self.identification,
+            "linear_validity": self.linear_validity,
         }
 
 

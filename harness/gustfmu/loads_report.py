@@ -41,6 +41,7 @@ def loads_markdown(result: LoadsResult) -> str:
         f"Altitude {j['altitude']:g} m, rho {j['rho']:.6g} kg/m3, U = {j['parameters']['U']:g} m/s TAS, "
         f"F_g = {j['Fg']:.4g}{' (at V_D: half the reference gust velocities)' if j['at_VD'] else ''}.",
         "",
+        *([f"**Warning:** {j['linear_validity']['warning']}.", ""] if j["linear_validity"]["warning"] else []),
         "## Discrete gusts, CS-25.341(a)",
         "",
         f"{len(d['H'])} gust gradient distances H from {d['H'][0]:.3f} to {d['H'][-1]:.3f} m, both signs; U_ds from "

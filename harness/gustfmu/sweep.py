@@ -29,7 +29,7 @@ import math
 import sys
 import time
 from collections.abc import Callable, Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from functools import cached_property
 from pathlib import Path
 from typing import Any, TextIO
@@ -38,6 +38,7 @@ import numpy as np
 
 from gustfmu_physics.flutter import find_flutter, stability_warning
 from gustfmu_physics.parameters import ModelOptions, check_limit
+from gustfmu_physics.model import LINEAR_ANGLE_LIMIT
 from gustfmu_physics.regulations import H_RANGE
 
 from .configuration import ALL_PARAMETER_NAMES, apply_settings, parse_number
@@ -70,8 +71,10 @@ _PROFILE = ("Zmo", "R1", "R2")
 #: The per-output result columns, ``<prefix>_<output>``.
 RESULT_PREFIXES: tuple[str, ...] = ("A_bar", "design", "discrete_max", "discrete_H", "mft_peak")
 #: The columns after the per-output ones: the design RMS gust velocity, the MFT points of the
-#: correlated-load plane lift-M_alpha (per unit RMS gust velocity), flutter.
-_TAIL = ("U_sigma", "mft_M_alpha_at_lift_peak", "mft_lift_at_M_alpha_peak", "flutter_speed", "stable")
+#: correlated-load plane lift-M_alpha (per unit RMS gust velocity), the discrete gusts' largest gust
+#: angle and pitch [rad] (:func:`gustfmu_physics.model.linear_validity`), flutter.
+_TAIL = ("U_sigma", "mft_M_alpha_at_lift_peak", "mft_lift_at_M_alpha_peak", "gust_angle_max", "alpha_max",
+         "flutter_speed", "stable")
 _TEXT = ("case_id", "status", "error")
 #: Rows of results per second between two rewritings of the results during a sweep: writing
 #: 100,000 rows took 5 s on 2 loaded cores, and are rewritten at most every 20 s.
@@ -198,8 +201,10 @@ def _loads_row(result: LoadsResult) -> dict[str, float]:
     for y in LOAD_OUTPUTS:
         row.update({f"A_bar_{y}": c.A_bar[y], f"design_{y}": c.design[y], f"discrete_max_{y}": d.maximum[y].value,
                     f"discrete_H_{y}": d.maximum[y].H, f"mft_peak_{y}": m[y].peak})
+    validity = result.linear_validity
     row.update({"U_sigma": c.U_sigma, "mft_M_alpha_at_lift_peak": m["lift"].correlated["M_alpha"],
-                "mft_lift_at_M_alpha_peak": m["M_alpha"].correlated["lift"]})
+                "mft_lift_at_M_alpha_peak": m["M_alpha"].correlated["lift"],
+                "gust_angle_max": validity["gust_angle_max"], "alpha_max": validity["alpha_max"]})
     return row
 
 
@@ -372,6 +377,7 @@ class SweepSummary:
     ran: int
     failed: int
     files: list[Path]
+    beyond_linear: list[str] = field(default_factory=list)
 
 
 def run_sweep(
@@ -453,7 +459,9 @@ def run_sweep(
         done = {c.key for c in cases}
         files = [results.folder / "results.csv", results.folder / "results.parquet"]
         files += write_envelope([row for key, row in results.rows.items() if key in done], list(cases[0].inputs), results.folder)
-        return SweepSummary(len(cases), len(cases) - len(todo), ran, failed, files)
+        beyond = [str(row["case_id"]) for key, row in results.rows.items() if key in done and any(
+            (row.get(k) or 0.0) > LINEAR_ANGLE_LIMIT for k in ("gust_angle_max", "alpha_max"))]
+        return SweepSummary(len(cases), len(cases) - len(todo), ran, failed, files, beyond)
 
 
 def _finished(future: Any) -> dict[str, Any]:
