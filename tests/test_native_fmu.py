@@ -49,7 +49,7 @@ def test_native_fmu_validates_and_states_its_frozen_configuration(native):
         assert validate_fmu(str(path)) == []
         md = read_model_description(str(path))
         assert md.coSimulation.modelIdentifier == "GustSectionNative" and not md.coSimulation.needsExecutionTool
-        assert md.buildConfigurations[0].sourceFileSets[0].sourceFiles == ["lti_core.c", "fmi2_glue.c"]
+        assert md.buildConfigurations[0].sourceFileSets[0].sourceFiles == ["lti_core.c", "fmi_instance.c", "fmi2_glue.c"]
         assert "FROZEN configuration" in md.description and f"U={CONFIGS[name][0].U:g}" in md.description
         by_name = {v.name: v for v in md.modelVariables}
         assert by_name["U"].variability == "constant" and float(by_name["U"].start) == CONFIGS[name][0].U
@@ -155,7 +155,7 @@ def test_export_native_command(tmp_path, capsys, monkeypatch, cache):
     assert "`U` = -1.0 is out of range" in capsys.readouterr().err and not (tmp_path / "bad.fmu").exists()
     three = tmp_path / "n3.fmu"
     assert main(["export-native", "--fmi-version", "3", "--no-windows", "-o", str(three)]) == 0
-    assert "FMI 3.0, C sources and linux binaries" in capsys.readouterr().out
+    assert "FMI 3.0 model exchange and co-simulation, C sources and linux binaries" in capsys.readouterr().out
     assert read_model_description(str(three)).fmiVersion == "3.0"
     names = set(zipfile.ZipFile(three).namelist())
     assert "binaries/x86_64-linux/GustSectionNative.so" in names and not any("windows" in n for n in names)

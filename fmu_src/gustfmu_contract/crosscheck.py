@@ -1,7 +1,11 @@
 """The reference files of the FMI cross-check layout: ``<Model>_in.csv``, ``_ref.csv``, ``_ref.opt``.
 
 Every back-end ships them in ``documentation/`` with the reference experiment of
-:func:`gustfmu_contract.section.reference_result` for its own configuration.
+:func:`gustfmu_contract.section.reference_result` for its own configuration. A
+model-exchange entry's inputs are the same samples, each held to the next time by a
+step (two rows at that time, as the cross-check rules write a discontinuity): a
+model-exchange importer interpolates inputs linearly between rows, so this is the held
+input the reference result is exact for.
 """
 
 from __future__ import annotations
@@ -23,12 +27,21 @@ def _csv(columns: dict[str, np.ndarray]) -> str:
     return "\n".join(rows) + "\n"
 
 
-def reference_files(model: SectionModel, model_identifier: str) -> dict[str, str]:
-    """``{file name: text}`` of the three reference files for ``model``'s configuration."""
+def _stepped(t: np.ndarray, inputs: dict[str, np.ndarray]) -> dict[str, np.ndarray]:
+    """Each sample held from its time to the next, then the next one: rows (t_0, u_0), (t_1, u_0), (t_1, u_1), ..."""
+    return {"time": np.concatenate([t[:1], np.repeat(t[1:], 2)]),
+            **{name: np.repeat(u, 2)[:-1] for name, u in inputs.items()}}
+
+
+def reference_files(model: SectionModel, model_identifier: str, stepped: bool = False) -> dict[str, str]:
+    """``{file name: text}`` of the three reference files for ``model``'s configuration.
+
+    ``stepped``: the inputs of a model-exchange entry, each sample held to the next time by a step.
+    """
     t, inputs, outputs = reference_result(model)
     r = REFERENCE
     return {
-        f"{model_identifier}_in.csv": _csv({"time": t, **inputs}),
+        f"{model_identifier}_in.csv": _csv(_stepped(t, inputs) if stepped else {"time": t, **inputs}),
         f"{model_identifier}_ref.csv": _csv({"time": t, **outputs}),
         f"{model_identifier}_ref.opt": (f"StartTime, 0.0\nStopTime, {r['stop_time']}\nStepSize, {r['step_size']}\n"
                                         f"RelTol, {r['rel_tol']}\n"),

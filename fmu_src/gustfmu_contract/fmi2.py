@@ -1,10 +1,11 @@
 """The FMI 2.0 model description of an :class:`~gustfmu_contract.interface.FmuInterface`.
 
 :func:`model_description` writes the whole ``fmiModelDescription`` element: the header
-and ``CoSimulation`` attributes are the back-end's (its GUID, generation tool,
-capabilities, source files); everything else comes from the interface: units, log
-categories, the default experiment, the variables, and ``ModelStructure`` with exact
-output dependencies and complete ``InitialUnknowns``.
+and the ``ModelExchange`` and ``CoSimulation`` attributes are the back-end's (its GUID,
+generation tool, capabilities, source files); everything else comes from the interface:
+units, log categories, the default experiment, the variables (a state derivative with
+its ``derivative`` attribute), and ``ModelStructure`` with exact dependencies of the
+outputs and state derivatives and complete ``InitialUnknowns``.
 """
 
 from __future__ import annotations
@@ -31,7 +32,7 @@ def _number(value: float) -> str:
     return repr(float(value))
 
 
-def _scalar_variable(parent: Element, vr: int, v: Variable) -> None:
+def _scalar_variable(parent: Element, vr: int, v: Variable, index: dict[str, str]) -> None:
     attrs = {"name": v.name, "valueReference": str(vr), "description": v.description,
              "causality": v.causality, "variability": v.variability}
     if v.initial is not None:
@@ -46,6 +47,8 @@ def _scalar_variable(parent: Element, vr: int, v: Variable) -> None:
             typed["max"] = _number(v.max)
         if v.start is not None:
             typed["start"] = _number(v.start)
+        if v.derivative_of is not None:
+            typed["derivative"] = index[v.derivative_of]
     elif v.start is not None:
         typed["start"] = "true" if v.start else "false"
     SubElement(sv, v.type, typed)
@@ -70,22 +73,29 @@ def append_units_categories_experiment(root: Element, interface: FmuInterface, e
 def model_description(
     interface: FmuInterface,
     header: dict[str, str],
-    cosimulation: dict[str, str],
+    cosimulation: dict[str, str] | None,
     source_files: Sequence[str] = (),
+    model_exchange: dict[str, str] | None = None,
 ) -> Element:
-    """The ``fmiModelDescription`` element (FMI 2.0, co-simulation).
+    """The ``fmiModelDescription`` element (FMI 2.0: co-simulation, model exchange or both).
 
     Parameters
     ----------
     interface : FmuInterface
+        With state derivatives when ``model_exchange`` is given.
     header : dict
         Attributes of the root the back-end owns: ``guid``, ``generationTool``, and
         optionally ``generationDateAndTime``, ``author``, ``version``.
-    cosimulation : dict
-        Attributes of ``CoSimulation``: ``modelIdentifier`` and the capability flags.
+    cosimulation, model_exchange : dict or None
+        Attributes of ``CoSimulation`` and ``ModelExchange`` (``modelIdentifier`` and the
+        capability flags); None: not that interface. At least one is needed.
     source_files : sequence of str
-        The C files of a source FMU (``CoSimulation/SourceFiles``).
+        The C files of a source FMU (``SourceFiles`` of each interface).
     """
+    if cosimulation is None and model_exchange is None:
+        raise ValueError("an FMU needs `cosimulation` or `model_exchange`, or both")
+    if model_exchange is not None and not interface.derivatives:
+        raise ValueError("model exchange needs an interface with continuous states and their derivatives")
     root = Element("fmiModelDescription", {
         "fmiVersion": "2.0",
         "modelName": interface.model_name,
@@ -94,23 +104,34 @@ def model_description(
         "variableNamingConvention": "structured",
         "numberOfEventIndicators": "0",
     })
-    cs = SubElement(root, "CoSimulation", cosimulation)
-    if source_files:
-        files = SubElement(cs, "SourceFiles")
-        for name in source_files:
-            SubElement(files, "File", {"name": name})
+    for tag, attributes in (("ModelExchange", model_exchange), ("CoSimulation", cosimulation)):
+        if attributes is None:
+            continue
+        element = SubElement(root, tag, attributes)
+        if source_files:
+            files = SubElement(element, "SourceFiles")
+            for name in source_files:
+                SubElement(files, "File", {"name": name})
     append_units_categories_experiment(root, interface)
+    # indices are 1-based positions in ModelVariables
+    index = {v.name: str(i + 1) for i, v in enumerate(interface.variables)}
     variables = SubElement(root, "ModelVariables")
     for vr, v in enumerate(interface.variables):
-        _scalar_variable(variables, vr, v)
-    # ModelStructure: indices are 1-based positions in ModelVariables
-    index = {v.name: str(i + 1) for i, v in enumerate(interface.variables)}
+        _scalar_variable(variables, vr, v, index)
     structure = SubElement(root, "ModelStructure")
-    outputs = SubElement(structure, "Outputs")
-    initial = SubElement(structure, "InitialUnknowns")
-    for v in interface.outputs:
-        SubElement(outputs, "Unknown", {"index": index[v.name], "dependencies": " ".join(index[u] for u in v.depends_on)})
-        SubElement(initial, "Unknown", {"index": index[v.name]})
+
+    def unknowns(tag: str, listed: Sequence[Variable], exact: bool = True) -> None:
+        if listed:
+            element = SubElement(structure, tag)
+            for v in listed:
+                attrs = {"index": index[v.name]}
+                if exact:
+                    attrs["dependencies"] = " ".join(index[u] for u in v.depends_on)
+                SubElement(element, "Unknown", attrs)
+
+    unknowns("Outputs", interface.outputs)
+    unknowns("Derivatives", interface.derivatives)
+    unknowns("InitialUnknowns", interface.outputs + interface.derivatives, exact=not interface.parameters)
     return root
 
 

@@ -2,8 +2,9 @@
 
 The same interface as :mod:`.fmi2`, in FMI 3.0's terms: ``Float64`` and ``Boolean``
 variables with the same value references, the independent variable ``time`` at the
-first value reference past them, ``ModelStructure`` with ``Output`` dependencies given
-as value references, and an ``InitialUnknown`` for every output.
+first value reference past them, ``ModelStructure`` with the dependencies of every
+``Output`` and ``ContinuousStateDerivative`` given as value references, and an
+``InitialUnknown`` for each of them.
 """
 
 from __future__ import annotations
@@ -29,18 +30,25 @@ def _number(value: float) -> str:
     return repr(float(value))
 
 
-def model_description(interface: FmuInterface, header: dict[str, str], cosimulation: dict[str, str]) -> Element:
-    """The ``fmiModelDescription`` element (FMI 3.0, co-simulation).
+def model_description(interface: FmuInterface, header: dict[str, str], cosimulation: dict[str, str] | None,
+                      model_exchange: dict[str, str] | None = None) -> Element:
+    """The ``fmiModelDescription`` element (FMI 3.0: co-simulation, model exchange or both).
 
     Parameters
     ----------
     interface : FmuInterface
+        With state derivatives when ``model_exchange`` is given.
     header : dict
         Attributes of the root the back-end owns: ``instantiationToken``,
         ``generationTool``, optionally ``generationDateAndTime``.
-    cosimulation : dict
-        Attributes of ``CoSimulation``: ``modelIdentifier`` and the capability flags.
+    cosimulation, model_exchange : dict or None
+        Attributes of ``CoSimulation`` and ``ModelExchange`` (``modelIdentifier`` and the
+        capability flags); None: not that interface. At least one is needed.
     """
+    if cosimulation is None and model_exchange is None:
+        raise ValueError("an FMU needs `cosimulation` or `model_exchange`, or both")
+    if model_exchange is not None and not interface.derivatives:
+        raise ValueError("model exchange needs an interface with continuous states and their derivatives")
     root = Element("fmiModelDescription", {
         "fmiVersion": "3.0",
         "modelName": interface.model_name,
@@ -48,12 +56,15 @@ def model_description(interface: FmuInterface, header: dict[str, str], cosimulat
         **header,
         "variableNamingConvention": "structured",
     })
-    SubElement(root, "CoSimulation", cosimulation)
+    for tag, attributes in (("ModelExchange", model_exchange), ("CoSimulation", cosimulation)):
+        if attributes is not None:
+            SubElement(root, tag, attributes)
     append_units_categories_experiment(root, interface, extra_units=("s",))  # "s": the unit of time
     variables = SubElement(root, "ModelVariables")
     t = time_reference(interface)
     SubElement(variables, "Float64", {"name": TIME, "valueReference": str(t), "causality": "independent",
                                       "variability": "continuous", "description": "simulation time", "unit": "s"})
+    refs = {v.name: str(vr) for vr, v in enumerate(interface.variables)}
     for vr, v in enumerate(interface.variables):
         attrs = {"name": v.name, "valueReference": str(vr), "description": v.description,
                  "causality": v.causality, "variability": v.variability}
@@ -67,18 +78,23 @@ def model_description(interface: FmuInterface, header: dict[str, str], cosimulat
                 attrs["max"] = _number(v.max)
             if v.start is not None:
                 attrs["start"] = _number(v.start)
+            if v.derivative_of is not None:
+                attrs["derivative"] = refs[v.derivative_of]
             SubElement(variables, "Float64", attrs)
         else:
             if v.start is not None:
                 attrs["start"] = "true" if v.start else "false"
             SubElement(variables, "Boolean", attrs)
     structure = SubElement(root, "ModelStructure")
-    refs = {v.name: str(vr) for vr, v in enumerate(interface.variables)}
-    for v in interface.outputs:
-        SubElement(structure, "Output", {"valueReference": refs[v.name],
-                                         "dependencies": " ".join(refs[u] for u in v.depends_on)})
-    for v in interface.outputs:
-        SubElement(structure, "InitialUnknown", {"valueReference": refs[v.name]})
+    exact_initially = not interface.parameters  # as in FMI 2.0 (:func:`.fmi2.model_description`)
+    for tag, listed, exact in (("Output", interface.outputs, True),
+                               ("ContinuousStateDerivative", interface.derivatives, True),
+                               ("InitialUnknown", interface.outputs + interface.derivatives, exact_initially)):
+        for v in listed:
+            attrs = {"valueReference": refs[v.name]}
+            if exact:
+                attrs["dependencies"] = " ".join(refs[u] for u in v.depends_on)
+            SubElement(structure, tag, attrs)
     return root
 
 

@@ -3,7 +3,9 @@
 An :class:`FmuInterface` lists its variables in value-reference order: the value
 reference of a variable is its position in :attr:`FmuInterface.variables` (one
 counter for all types, as pythonfmu numbers them; FMI 2.0 needs only uniqueness
-within a type). Output dependencies name inputs; a back-end writes them as indices.
+within a type). Output dependencies name inputs (and, in an interface with continuous
+states for model exchange, states); a back-end writes them as indices. A state
+derivative names its state (:attr:`Variable.derivative_of`) and has dependencies too.
 """
 
 from __future__ import annotations
@@ -23,6 +25,7 @@ UNIT_DEFINITIONS: dict[str, dict[str, int]] = {
     "m/s": {"m": 1, "s": -1},
     "m/s2": {"m": 1, "s": -2},
     "rad/s": {"rad": 1, "s": -1},
+    "rad/s2": {"rad": 1, "s": -2},
     "kg": {"kg": 1},
     "kg/m": {"kg": 1, "m": -1},
     "kg.m": {"kg": 1, "m": 1},
@@ -54,8 +57,10 @@ class Variable:
         Inclusive bounds (Real only).
     initial : {"exact", "calculated"} or None
     depends_on : tuple of str or None
-        Outputs only: the inputs the output depends on at once (its direct
-        feedthrough); ``()`` for none.
+        Outputs and state derivatives only: the inputs (and states) the variable depends
+        on at once; ``()`` for none.
+    derivative_of : str or None
+        A state derivative: the name of its state (a continuous state of model exchange).
     """
 
     name: str
@@ -69,12 +74,14 @@ class Variable:
     max: float | None = None
     initial: Literal["exact", "calculated"] | None = None
     depends_on: tuple[str, ...] | None = None
+    derivative_of: str | None = None
 
     def __post_init__(self) -> None:
         if self.type == "Real" and self.unit not in UNIT_DEFINITIONS:
             raise ValueError(f"variable {self.name!r}: unit {self.unit!r} is not in UNIT_DEFINITIONS")
-        if (self.causality == "output") != (self.depends_on is not None):
-            raise ValueError(f"variable {self.name!r}: `depends_on` is for outputs, and every output needs it")
+        if (self.causality == "output" or self.derivative_of is not None) != (self.depends_on is not None):
+            raise ValueError(f"variable {self.name!r}: `depends_on` is for outputs and state derivatives, "
+                             "and each of them needs it")
 
 
 @dataclass(frozen=True)
@@ -108,11 +115,16 @@ class FmuInterface:
         names = [v.name for v in self.variables]
         if len(set(names)) != len(names):
             raise ValueError(f"duplicate variable names in {names}")
-        inputs = {v.name for v in self.inputs}
-        for v in self.outputs:
-            unknown = set(v.depends_on or ()) - inputs
+        by_name = {v.name: v for v in self.variables}
+        for v in self.derivatives:
+            state = by_name.get(v.derivative_of)
+            if state is None or state.type != "Real" or state.variability != "continuous":
+                raise ValueError(f"derivative {v.name!r}: its state {v.derivative_of!r} is not a continuous Real variable")
+        knowns = {v.name for v in self.inputs} | {v.name for v in self.states}
+        for v in self.outputs + self.derivatives:
+            unknown = set(v.depends_on or ()) - knowns
             if unknown:
-                raise ValueError(f"output {v.name!r} depends on {sorted(unknown)}, which are not inputs")
+                raise ValueError(f"{v.name!r} depends on {sorted(unknown)}, which are neither inputs nor states")
 
     def _with(self, causality: str) -> tuple[Variable, ...]:
         return tuple(v for v in self.variables if v.causality == causality)
@@ -126,6 +138,16 @@ class FmuInterface:
     def outputs(self) -> tuple[Variable, ...]:
         """The outputs, in order."""
         return self._with("output")
+
+    @property
+    def derivatives(self) -> tuple[Variable, ...]:
+        """The state derivatives, in order (empty: no model exchange)."""
+        return tuple(v for v in self.variables if v.derivative_of is not None)
+
+    @property
+    def states(self) -> tuple[Variable, ...]:
+        """The continuous states, in the order of their derivatives."""
+        return tuple(self[v.derivative_of] for v in self.derivatives)
 
     @property
     def parameters(self) -> tuple[Variable, ...]:

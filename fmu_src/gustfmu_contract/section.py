@@ -15,7 +15,7 @@ import numpy as np
 
 from gustfmu_physics.discrete_gust import one_minus_cosine
 from gustfmu_physics.lti import HeldInputStepper
-from gustfmu_physics.model import INPUT_INFO, OUTPUT_INFO, SectionModel
+from gustfmu_physics.model import INPUT_INFO, OUTPUT_INFO, STATE_INFO, SectionModel
 from gustfmu_physics.parameters import (
     DERIVED_DEFAULTS,
     PARAMETER_INFO,
@@ -34,6 +34,7 @@ __all__ = [
     "REFERENCE",
     "model_options",
     "fmu_start_values",
+    "state_name",
     "section_interface",
     "reference_inputs",
     "reference_result",
@@ -99,16 +100,31 @@ FREEPLAY = Variable(
 )
 
 
-def section_interface(model: SectionModel, freeplay: bool = False) -> FmuInterface:
+def state_name(name: str) -> str:
+    """The FMI name of the model's state ``name`` (``x.h``); its derivative is ``der(x.h)``."""
+    return f"x.{name}"
+
+
+def _depends(row_x: np.ndarray, row_u: np.ndarray, model: SectionModel, with_states: bool) -> tuple[str, ...]:
+    """The knowns a linear combination ``row_x x + row_u u`` depends on: its non-zero entries."""
+    states = tuple(state_name(n) for n, c in zip(model.state_names, row_x) if c != 0.0) if with_states else ()
+    return tuple(u for u, d in zip(model.input_names, row_u) if d != 0.0) + states
+
+
+def section_interface(model: SectionModel, freeplay: bool = False, model_exchange: bool = False) -> FmuInterface:
     """The FMU interface of the section whose state space is ``model`` (3-DOF).
 
     ``freeplay``: with the parameter :data:`FREEPLAY` last, past every other value
     reference (the pythonfmu back-end; the native one is linear and lists the rest alike).
+    ``model_exchange``: with the continuous states (``x.h``, ..., local, starting at rest)
+    and their derivatives (``der(x.h)``, ...) last, past every other value reference,
+    and the outputs' dependencies on the states.
 
     Outputs depend on an input exactly where the model's direct feedthrough is
     non-zero (``D`` for the linear outputs; for a strain energy, the input in its
-    spring's deflection, :meth:`SectionModel.spring_deflections`). Parameters start
-    at ``model.params``' values.
+    spring's deflection, :meth:`SectionModel.spring_deflections`), and on a state where
+    ``C`` (the deflection's ``C_d``) is; a state derivative on the non-zero entries of
+    its rows of ``A`` and ``B``. Parameters start at ``model.params``' values.
 
     Examples
     --------
@@ -118,23 +134,24 @@ def section_interface(model: SectionModel, freeplay: bool = False) -> FmuInterfa
     ['w_G', 'beta_c']
     >>> contract["h"].depends_on, contract["h_ddot"].depends_on, contract["E_beta"].depends_on
     ((), ('w_G', 'beta_c'), ('beta_c',))
+    >>> me = section_interface(build_model(), model_exchange=True)
+    >>> len(me.states), me["h"].depends_on, me["der(x.h)"].depends_on
+    (12, ('x.h',), ('x.h_dot',))
     """
     if model.n_dof != 3:
         raise ValueError("`model` must be 3-DOF: the FMU's outputs include beta and M_beta")
+    if freeplay and model_exchange:
+        raise ValueError("`freeplay` and `model_exchange` exclude each other: the freeplay back-end is co-simulation")
     variables: list[Variable] = []
     for name in model.input_names:
         unit, text = INPUT_INFO[name]
         variables.append(Variable(name, "input", "continuous", "Real", text, unit, start=0.0))
-    for name, inputs in model.feedthrough().items():
+    _, C_d, D_d = model.spring_deflections()
+    rows = list(zip(model.output_names, model.C, model.D)) + list(zip(model.energy_names, C_d, D_d))
+    for name, row_x, row_u in rows:
         unit, text = OUTPUT_INFO[name]
         variables.append(Variable(name, "output", "continuous", "Real", text, unit, initial="calculated",
-                                  depends_on=inputs))
-    _, _, D_d = model.spring_deflections()
-    for name, row in zip(model.energy_names, D_d):
-        unit, text = OUTPUT_INFO[name]
-        inputs = tuple(u for u, d in zip(model.input_names, row) if d != 0.0)
-        variables.append(Variable(name, "output", "continuous", "Real", text, unit, initial="calculated",
-                                  depends_on=inputs))
+                                  depends_on=_depends(row_x, row_u, model, model_exchange)))
     for name, (unit, text) in PARAMETER_INFO.items():
         if name in DERIVED_DEFAULTS:
             text += f" (default follows b and m: {DERIVED_DEFAULTS[name]})"
@@ -146,6 +163,16 @@ def section_interface(model: SectionModel, freeplay: bool = False) -> FmuInterfa
         variables.append(Variable(name, "parameter", "fixed", "Boolean", text, start=bool(flags[name]), initial="exact"))
     if freeplay:
         variables.append(FREEPLAY)
+    if model_exchange:
+        for name in model.state_names:
+            unit, _, text = STATE_INFO[name]
+            variables.append(Variable(state_name(name), "local", "continuous", "Real", f"continuous state: {text}", unit,
+                                      start=0.0, initial="exact"))
+        for name, row_x, row_u in zip(model.state_names, model.A, model.B):
+            _, unit, _ = STATE_INFO[name]
+            variables.append(Variable(f"der({state_name(name)})", "local", "continuous", "Real",
+                                      f"time derivative of {state_name(name)}", unit, initial="calculated",
+                                      depends_on=_depends(row_x, row_u, model, True), derivative_of=state_name(name)))
     return FmuInterface("GustSection", SECTION_DESCRIPTION, tuple(variables), DEFAULT_EXPERIMENT)
 
 

@@ -2,10 +2,12 @@
 
 As in the Reference FMUs, the model's mathematics is apart from the FMI plumbing:
 
-* ``lti_core.h`` / ``lti_core.c``: a generic linear system with held inputs, advanced
-  exactly (linear algebra, the matrix exponential, the model file). No physics, no FMI.
-* ``fmi2_glue.c``, ``fmi3_glue.c``: the FMI 2.0 and FMI 3.0 co-simulation functions over
-  that core, side by side.
+* ``lti_core.h`` / ``lti_core.c``: a generic linear system, advanced exactly for held inputs
+  or differentiated for a host's integrator (linear algebra, the matrix exponential, the
+  partial derivatives, the model file). No physics, no FMI.
+* ``fmi_instance.h`` / ``fmi_instance.c``: the instance lifecycle FMI 2.0 and 3.0 share (model
+  exchange and co-simulation), with the one table of the modes each FMI function is allowed in.
+* ``fmi2_glue.c``, ``fmi3_glue.c``: the FMI 2.0 and FMI 3.0 functions over them, side by side.
 
 The physics is computed at export by :mod:`gustfmu_physics` (see ``gustfmu.native_export``).
 """
@@ -14,7 +16,7 @@ from pathlib import Path
 
 _HERE = Path(__file__).parent
 
-#: The generic core: header and source.
-CORE_SOURCES = (_HERE / "lti_core.h", _HERE / "lti_core.c")
+#: The generic core and the shared lifecycle: headers and sources.
+CORE_SOURCES = (_HERE / "lti_core.h", _HERE / "lti_core.c", _HERE / "fmi_instance.h", _HERE / "fmi_instance.c")
 #: The FMI glue of each FMI version, by version.
 GLUE_SOURCES = {2: _HERE / "fmi2_glue.c", 3: _HERE / "fmi3_glue.c"}

@@ -1,61 +1,49 @@
 /*
- * FMI 2.0 co-simulation glue over the generic linear-system core (lti_core.h), as the
- * Reference FMUs keep their fmi2Functions.c apart from the model. The model description
- * (written from the gustfmu contract) lists the variables with one value-reference
- * counter for all types, in this order:
+ * FMI 2.0 glue over the shared instance lifecycle (fmi_instance.h) and the generic
+ * linear-system core (lti_core.h), as the Reference FMUs keep their fmi2Functions.c apart
+ * from the model: model exchange and co-simulation in one binary. This file only
+ * translates FMI 2.0's types into the shared calls; which call is allowed when is the
+ * table in fmi_instance.c. The model description (written from the gustfmu contract)
+ * lists the variables with one value-reference counter for all types, in this order:
  *
- *     Real    0 .. m-1                 inputs u (held over each step)
+ *     Real    0 .. m-1                 inputs u (held over each step in co-simulation,
+ *                                      continuous in model exchange)
  *     Real    m .. m+p-1               linear outputs y = C x + D u
  *     Real    m+p .. m+p+nq-1          quadratic outputs q (strain energies)
  *     Real    m+p+nq .. m+p+nq+nr-1    frozen parameters (constants)
  *     Boolean m+p+nq+nr ..             frozen options (constants)
+ *     Real    then, with model exchange: the n states x, then their derivatives dx/dt
  *
  * The model file resources/lti_model.txt holds the matrices and the frozen values.
  * Outputs are live: after fmi2SetReal of an input, an output with direct feedthrough
  * returns the new value without a step. A non-finite input or a bad step size makes
- * fmi2DoStep return fmi2Discard and keeps the state.
+ * fmi2DoStep return fmi2Discard and keeps the state; a non-finite input makes
+ * fmi2GetDerivatives return fmi2Discard.
  */
 
-#include <math.h>
 #include <stdarg.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 
 #include "fmi2Functions.h"
-#include "lti_core.h"
+#include "fmi_instance.h"
 
 #define MESSAGE_SIZE 2048
-
-typedef enum { INSTANTIATED, INITIALIZING, STEPPING, TERMINATED } Mode;
-
-typedef struct {
-    fmi2CallbackFunctions cb;
-    char *name;
-    fmi2Boolean logging;
-    LtiSystem sys;
-    Mode mode;
-    double time;
-} Instance;
+#define INSTANCE(c) Instance *inst = (Instance *)(c); if (inst == NULL) return fmi2Error
 
 /* ------------------------------------------------------------------ logging */
-static void log_message(Instance *inst, fmi2Status status, const char *category, const char *fmt, ...)
-{   /* The message goes out formatted, with '%' doubled: the logger's message is itself a
-       format string, and hosts that do not format it (fmpy's ctypes callbacks) see the text. */
-    char text[MESSAGE_SIZE], escaped[2 * MESSAGE_SIZE];
+static void emit(const Instance *inst, Status status, const char *category, const char *message)
+{   /* The message goes out with '%' doubled: the logger's message is itself a format string,
+       and hosts that do not format it (fmpy's ctypes callbacks) see the text. */
+    char escaped[2 * MESSAGE_SIZE];
     size_t i, k = 0;
-    va_list args;
-    if (inst == NULL || inst->cb.logger == NULL) return;
-    if (status == fmi2OK && !inst->logging) return; /* errors and warnings always reach the host */
-    va_start(args, fmt);
-    vsnprintf(text, sizeof text, fmt, args);
-    va_end(args);
-    for (i = 0; text[i] && k + 2 < sizeof escaped; i++) {
-        if (text[i] == '%') escaped[k++] = '%';
-        escaped[k++] = text[i];
+    for (i = 0; message[i] && k + 2 < sizeof escaped; i++) {
+        if (message[i] == '%') escaped[k++] = '%';
+        escaped[k++] = message[i];
     }
     escaped[k] = '\0';
-    inst->cb.logger(inst->cb.componentEnvironment, inst->name, status, category, escaped);
+    ((fmi2CallbackLogger)inst->host.logger)(inst->host.environment, inst->name, (fmi2Status)status, category, escaped);
 }
 
 static void resource_path(const char *location, char *out, size_t size)
@@ -87,162 +75,73 @@ const char *fmi2GetVersion(void) { return fmi2Version; }
 
 fmi2Status fmi2SetDebugLogging(fmi2Component c, fmi2Boolean loggingOn, size_t nCategories, const fmi2String categories[])
 {
+    INSTANCE(c);
     (void)nCategories; (void)categories;
-    ((Instance *)c)->logging = loggingOn;
-    return fmi2OK;
-}
-
-static void free_instance(Instance *inst)
-{
-    fmi2CallbackFreeMemory release = inst->cb.freeMemory;
-    lti_free(&inst->sys);
-    release(inst->name);
-    release(inst);
+    return (fmi2Status)instance_set_debug_logging(inst, loggingOn);
 }
 
 fmi2Component fmi2Instantiate(fmi2String instanceName, fmi2Type fmuType, fmi2String fmuGUID,
                               fmi2String fmuResourceLocation, const fmi2CallbackFunctions *functions,
                               fmi2Boolean visible, fmi2Boolean loggingOn)
 {
-    Instance *inst;
+    Host host;
     char path[4096];
-    const char *problem;
     (void)visible;
-    if (functions == NULL || functions->allocateMemory == NULL || functions->freeMemory == NULL) return NULL;
-    inst = functions->allocateMemory(1, sizeof(Instance));
-    if (inst == NULL) return NULL;
-    inst->cb = *functions;
-    inst->logging = loggingOn;
-    inst->name = functions->allocateMemory(strlen(instanceName ? instanceName : "") + 1, 1);
-    if (inst->name) strcpy(inst->name, instanceName ? instanceName : "");
-    if (fmuType != fmi2CoSimulation) {
-        log_message(inst, fmi2Error, "logStatusError", "only co-simulation is supported");
-        free_instance(inst);
-        return NULL;
-    }
+    if (functions == NULL) return NULL;
+    host.version = 2;
+    host.environment = functions->componentEnvironment;
+    host.logger = (AnyFunction)functions->logger;
+    host.emit = emit;
+    host.allocate = functions->allocateMemory;
+    host.release = functions->freeMemory;
     resource_path(fmuResourceLocation, path, sizeof path);
-    problem = lti_load(&inst->sys, path, functions->allocateMemory, functions->freeMemory);
-    if (problem != NULL) {
-        log_message(inst, fmi2Error, "logStatusError", "%s: %s", path, problem);
-        free_instance(inst);
-        return NULL;
-    }
-    if (fmuGUID == NULL || strcmp(fmuGUID, inst->sys.model.token) != 0) {
-        log_message(inst, fmi2Error, "logStatusError", "GUID %s does not match the model file's %s",
-                    fmuGUID ? fmuGUID : "(null)", inst->sys.model.token);
-        free_instance(inst);
-        return NULL;
-    }
-    inst->mode = INSTANTIATED;
-    log_message(inst, fmi2OK, "logAll", "instantiated: %d states, %d inputs, %d outputs", inst->sys.model.n,
-                inst->sys.model.m, inst->sys.model.p + inst->sys.model.nq);
-    return inst;
+    return instance_new(&host, fmuType == fmi2ModelExchange ? MODEL_EXCHANGE : CO_SIMULATION, instanceName, fmuGUID,
+                        path, loggingOn);
 }
 
-void fmi2FreeInstance(fmi2Component c)
-{
-    if (c != NULL) free_instance((Instance *)c);
-}
+void fmi2FreeInstance(fmi2Component c) { instance_free((Instance *)c); }
 
 fmi2Status fmi2SetupExperiment(fmi2Component c, fmi2Boolean toleranceDefined, fmi2Real tolerance,
                                fmi2Real startTime, fmi2Boolean stopTimeDefined, fmi2Real stopTime)
 {
-    Instance *inst = (Instance *)c;
+    INSTANCE(c);
     (void)toleranceDefined; (void)tolerance; (void)stopTimeDefined; (void)stopTime;
-    if (inst->mode != INSTANTIATED) {
-        log_message(inst, fmi2Error, "logStatusError", "fmi2SetupExperiment is allowed only after fmi2Instantiate");
-        return fmi2Error;
-    }
-    inst->time = startTime;
-    return fmi2OK;
+    return (fmi2Status)instance_setup_experiment(inst, startTime);
 }
 
 fmi2Status fmi2EnterInitializationMode(fmi2Component c)
 {
-    Instance *inst = (Instance *)c;
-    if (inst->mode != INSTANTIATED) {
-        log_message(inst, fmi2Error, "logStatusError", "fmi2EnterInitializationMode is allowed only after fmi2Instantiate");
-        return fmi2Error;
-    }
-    inst->mode = INITIALIZING;
-    return fmi2OK;
+    INSTANCE(c);
+    return (fmi2Status)instance_enter_initialization(inst, inst->time); /* the start time of fmi2SetupExperiment */
 }
 
-fmi2Status fmi2ExitInitializationMode(fmi2Component c)
-{
-    Instance *inst = (Instance *)c;
-    if (inst->mode != INITIALIZING) {
-        log_message(inst, fmi2Error, "logStatusError", "fmi2ExitInitializationMode is allowed only in initialization mode");
-        return fmi2Error;
-    }
-    inst->mode = STEPPING;
-    if (inst->sys.model.warning[0]) log_message(inst, fmi2Warning, "logStatusWarning", "%s", inst->sys.model.warning);
-    return fmi2OK;
-}
-
-fmi2Status fmi2Terminate(fmi2Component c)
-{
-    ((Instance *)c)->mode = TERMINATED;
-    return fmi2OK;
-}
-
-fmi2Status fmi2Reset(fmi2Component c)
-{
-    Instance *inst = (Instance *)c;
-    lti_reset(&inst->sys);
-    inst->time = 0.0;
-    inst->mode = INSTANTIATED;
-    return fmi2OK;
-}
+fmi2Status fmi2ExitInitializationMode(fmi2Component c) { INSTANCE(c); return (fmi2Status)instance_exit_initialization(inst); }
+fmi2Status fmi2Terminate(fmi2Component c) { INSTANCE(c); return (fmi2Status)instance_terminate(inst); }
+fmi2Status fmi2Reset(fmi2Component c) { INSTANCE(c); return (fmi2Status)instance_reset(inst); }
 
 fmi2Status fmi2GetReal(fmi2Component c, const fmi2ValueReference vr[], size_t nvr, fmi2Real value[])
 {
-    Instance *inst = (Instance *)c;
-    size_t i;
-    for (i = 0; i < nvr; i++)
-        if (lti_get_real(&inst->sys, vr[i], &value[i]) != 0) {
-            log_message(inst, fmi2Error, "logStatusError", "Get Real is not allowed for value reference %u", vr[i]);
-            return fmi2Error;
-        }
-    return fmi2OK;
+    INSTANCE(c);
+    return (fmi2Status)instance_get_real(inst, vr, nvr, value);
 }
 
 fmi2Status fmi2SetReal(fmi2Component c, const fmi2ValueReference vr[], size_t nvr, const fmi2Real value[])
 {
-    Instance *inst = (Instance *)c;
-    size_t i;
-    for (i = 0; i < nvr; i++) {
-        if (vr[i] >= (unsigned)inst->sys.model.m) {
-            log_message(inst, fmi2Error, "logStatusError",
-                        "Set Real is not allowed for value reference %u: only the inputs (0 .. %d) can be set; "
-                        "parameters are frozen at export (gustfmu export-native --set NAME=VALUE)",
-                        vr[i], inst->sys.model.m - 1);
-            return fmi2Error;
-        }
-    }
-    for (i = 0; i < nvr; i++) lti_set_input(&inst->sys, vr[i], value[i]);
-    return fmi2OK;
+    INSTANCE(c);
+    return (fmi2Status)instance_set_real(inst, vr, nvr, value);
 }
 
 fmi2Status fmi2GetBoolean(fmi2Component c, const fmi2ValueReference vr[], size_t nvr, fmi2Boolean value[])
 {
-    Instance *inst = (Instance *)c;
-    size_t i;
-    for (i = 0; i < nvr; i++) {
-        int b;
-        if (lti_get_boolean(&inst->sys, vr[i], &b) != 0) {
-            log_message(inst, fmi2Error, "logStatusError", "Get Boolean is not allowed for value reference %u", vr[i]);
-            return fmi2Error;
-        }
-        value[i] = b ? fmi2True : fmi2False;
-    }
-    return fmi2OK;
+    INSTANCE(c);
+    return (fmi2Status)instance_get_boolean(inst, vr, nvr, value); /* fmi2Boolean is an int, 1 or 0 */
 }
 
 static fmi2Status refuse(fmi2Component c, const char *what, size_t nvr, const fmi2ValueReference vr[])
 {
+    INSTANCE(c);
     if (nvr == 0) return fmi2OK;
-    log_message((Instance *)c, fmi2Error, "logStatusError", "%s is not allowed for value reference %u", what, vr[0]);
+    instance_log(inst, STATUS_ERROR, "%s is not allowed for value reference %u", what, vr[0]);
     return fmi2Error;
 }
 
@@ -273,165 +172,191 @@ fmi2Status fmi2SetString(fmi2Component c, const fmi2ValueReference vr[], size_t 
 }
 
 /* --------------------------------------------------------------------- state */
-/* an FMU state is a snapshot of the core's (lti_save), allocated by the host's callbacks */
-
 fmi2Status fmi2GetFMUstate(fmi2Component c, fmi2FMUstate *state)
 {
-    Instance *inst = (Instance *)c;
-    double *s = (*state != NULL) ? (double *)*state : inst->cb.allocateMemory(lti_snapshot_size(&inst->sys), sizeof(double));
-    if (s == NULL) return fmi2Error;
-    lti_save(&inst->sys, inst->time, (int)inst->mode, s);
-    *state = s;
-    return fmi2OK;
+    INSTANCE(c);
+    return (fmi2Status)instance_get_state(inst, state);
 }
 
 fmi2Status fmi2SetFMUstate(fmi2Component c, fmi2FMUstate state)
 {
-    Instance *inst = (Instance *)c;
-    int mode;
-    if (state == NULL) return fmi2Error;
-    lti_restore(&inst->sys, (const double *)state, &inst->time, &mode);
-    inst->mode = (Mode)mode;
-    return fmi2OK;
+    INSTANCE(c);
+    return (fmi2Status)instance_set_state(inst, state);
 }
 
 fmi2Status fmi2FreeFMUstate(fmi2Component c, fmi2FMUstate *state)
 {
-    if (state != NULL && *state != NULL) {
-        ((Instance *)c)->cb.freeMemory(*state);
-        *state = NULL;
-    }
-    return fmi2OK;
+    INSTANCE(c);
+    return (fmi2Status)instance_free_state(inst, state);
 }
 
 fmi2Status fmi2SerializedFMUstateSize(fmi2Component c, fmi2FMUstate state, size_t *size)
 {
+    INSTANCE(c);
     (void)state;
-    *size = lti_serialized_size(&((Instance *)c)->sys);
-    return fmi2OK;
+    return (fmi2Status)instance_serialized_size(inst, size);
 }
 
 fmi2Status fmi2SerializeFMUstate(fmi2Component c, fmi2FMUstate state, fmi2Byte serializedState[], size_t size)
 {
-    Instance *inst = (Instance *)c;
-    if (state == NULL || size < lti_serialized_size(&inst->sys)) {
-        log_message(inst, fmi2Error, "logStatusError", "serialisation buffer of %lu bytes is too small", (unsigned long)size);
-        return fmi2Error;
-    }
-    lti_serialize(&inst->sys, (const double *)state, (unsigned char *)serializedState);
-    return fmi2OK;
+    INSTANCE(c);
+    return (fmi2Status)instance_serialize(inst, state, (unsigned char *)serializedState, size);
 }
 
 fmi2Status fmi2DeSerializeFMUstate(fmi2Component c, const fmi2Byte serializedState[], size_t size, fmi2FMUstate *state)
 {
-    Instance *inst = (Instance *)c;
-    size_t doubles = lti_snapshot_size(&inst->sys);
-    double *s = (*state != NULL) ? (double *)*state : inst->cb.allocateMemory(doubles, sizeof(double));
-    int problem;
-    if (s == NULL) return fmi2Error;
-    problem = lti_deserialize(&inst->sys, (const unsigned char *)serializedState, size, s);
-    if (problem != 0) {
-        if (*state == NULL) inst->cb.freeMemory(s);
-        log_message(inst, fmi2Error, "logStatusError", problem == -1 ? "serialised state has %lu bytes, expected %lu"
-                    : "serialised state of %lu bytes belongs to another model (expected %lu bytes of this one)",
-                    (unsigned long)size, (unsigned long)lti_serialized_size(&inst->sys));
-        return fmi2Error;
-    }
-    *state = s;
-    return fmi2OK;
+    INSTANCE(c);
+    return (fmi2Status)instance_deserialize(inst, (const unsigned char *)serializedState, size, state);
 }
 
 fmi2Status fmi2GetDirectionalDerivative(fmi2Component c, const fmi2ValueReference vUnknown_ref[], size_t nUnknown,
                                         const fmi2ValueReference vKnown_ref[], size_t nKnown,
                                         const fmi2Real dvKnown[], fmi2Real dvUnknown[])
 {
-    (void)vUnknown_ref; (void)nUnknown; (void)vKnown_ref; (void)nKnown; (void)dvKnown; (void)dvUnknown;
-    log_message((Instance *)c, fmi2Error, "logStatusError", "fmi2GetDirectionalDerivative is not supported");
-    return fmi2Error;
+    INSTANCE(c);
+    return (fmi2Status)instance_derivative(inst, F_DIRECTIONAL_DERIVATIVE, vUnknown_ref, nUnknown, vKnown_ref, nKnown,
+                                           dvKnown, dvUnknown);
+}
+
+/* ------------------------------------------------------------ model exchange */
+fmi2Status fmi2EnterEventMode(fmi2Component c) { INSTANCE(c); return (fmi2Status)instance_change_mode(inst, F_ENTER_EVENT_MODE); }
+
+fmi2Status fmi2NewDiscreteStates(fmi2Component c, fmi2EventInfo *eventInfo)
+{
+    Status status;
+    INSTANCE(c);
+    status = instance_change_mode(inst, F_UPDATE_DISCRETE_STATES);
+    if (status == STATUS_OK) { /* no events: nothing changes, no more iterations, no time event */
+        eventInfo->newDiscreteStatesNeeded = fmi2False;
+        eventInfo->terminateSimulation = fmi2False;
+        eventInfo->nominalsOfContinuousStatesChanged = fmi2False;
+        eventInfo->valuesOfContinuousStatesChanged = fmi2False;
+        eventInfo->nextEventTimeDefined = fmi2False;
+        eventInfo->nextEventTime = 0.0;
+    }
+    return (fmi2Status)status;
+}
+
+fmi2Status fmi2EnterContinuousTimeMode(fmi2Component c)
+{
+    INSTANCE(c);
+    return (fmi2Status)instance_change_mode(inst, F_ENTER_CONTINUOUS_TIME_MODE);
+}
+
+fmi2Status fmi2CompletedIntegratorStep(fmi2Component c, fmi2Boolean noSetFMUStatePriorToCurrentPoint,
+                                       fmi2Boolean *enterEventMode, fmi2Boolean *terminateSimulation)
+{
+    Status status;
+    INSTANCE(c);
+    (void)noSetFMUStatePriorToCurrentPoint;
+    status = instance_change_mode(inst, F_COMPLETED_INTEGRATOR_STEP);
+    if (status == STATUS_OK) {
+        *enterEventMode = fmi2False;
+        *terminateSimulation = fmi2False;
+    }
+    return (fmi2Status)status;
+}
+
+fmi2Status fmi2SetTime(fmi2Component c, fmi2Real time) { INSTANCE(c); return (fmi2Status)instance_set_time(inst, time); }
+
+fmi2Status fmi2SetContinuousStates(fmi2Component c, const fmi2Real x[], size_t nx)
+{
+    INSTANCE(c);
+    return (fmi2Status)instance_set_continuous_states(inst, x, nx);
+}
+
+fmi2Status fmi2GetDerivatives(fmi2Component c, fmi2Real derivatives[], size_t nx)
+{
+    INSTANCE(c);
+    return (fmi2Status)instance_get_derivatives(inst, derivatives, nx);
+}
+
+fmi2Status fmi2GetEventIndicators(fmi2Component c, fmi2Real eventIndicators[], size_t ni)
+{
+    INSTANCE(c);
+    (void)eventIndicators;
+    return (fmi2Status)instance_get_event_indicators(inst, ni);
+}
+
+fmi2Status fmi2GetContinuousStates(fmi2Component c, fmi2Real x[], size_t nx)
+{
+    INSTANCE(c);
+    return (fmi2Status)instance_get_continuous_states(inst, x, nx);
+}
+
+fmi2Status fmi2GetNominalsOfContinuousStates(fmi2Component c, fmi2Real x_nominal[], size_t nx)
+{
+    INSTANCE(c);
+    return (fmi2Status)instance_get_nominals(inst, x_nominal, nx);
 }
 
 /* ------------------------------------------------------------- co-simulation */
 fmi2Status fmi2SetRealInputDerivatives(fmi2Component c, const fmi2ValueReference vr[], size_t nvr,
                                        const fmi2Integer order[], const fmi2Real value[])
 {
+    INSTANCE(c);
     (void)vr; (void)nvr; (void)order; (void)value;
-    log_message((Instance *)c, fmi2Error, "logStatusError", "the inputs are held over each step: input derivatives are not supported");
-    return fmi2Error;
+    return (fmi2Status)instance_refuse(inst, "fmi2SetRealInputDerivatives (the inputs are held over each step)");
 }
 
 fmi2Status fmi2GetRealOutputDerivatives(fmi2Component c, const fmi2ValueReference vr[], size_t nvr,
                                         const fmi2Integer order[], fmi2Real value[])
 {
+    INSTANCE(c);
     (void)vr; (void)nvr; (void)order; (void)value;
-    log_message((Instance *)c, fmi2Error, "logStatusError", "output derivatives are not supported");
-    return fmi2Error;
+    return (fmi2Status)instance_refuse(inst, "fmi2GetRealOutputDerivatives");
 }
 
 fmi2Status fmi2DoStep(fmi2Component c, fmi2Real currentCommunicationPoint, fmi2Real communicationStepSize,
                       fmi2Boolean noSetFMUStatePriorToCurrentPoint)
 {
-    Instance *inst = (Instance *)c;
-    double h = communicationStepSize;
-    int bad;
+    INSTANCE(c);
     (void)noSetFMUStatePriorToCurrentPoint;
-    if (inst->mode != STEPPING) {
-        log_message(inst, fmi2Error, "logStatusError", "fmi2DoStep is allowed only after fmi2ExitInitializationMode");
-        return fmi2Error;
-    }
-    bad = lti_bad_input(&inst->sys);
-    if (bad >= 0) {
-        log_message(inst, fmi2Discard, "logStatusDiscard",
-                    "input %s = %g at t = %.17g s is not finite: step discarded, state kept",
-                    inst->sys.model.input_names[bad], inst->sys.u[bad], currentCommunicationPoint);
-        return fmi2Discard;
-    }
-    if (!(h > 0.0) || !isfinite(h)) {
-        log_message(inst, fmi2Discard, "logStatusDiscard", "communication step size %g at t = %g s must be > 0", h,
-                    currentCommunicationPoint);
-        return fmi2Discard;
-    }
-    if (lti_step(&inst->sys, h) != 0) {
-        log_message(inst, fmi2Error, "logStatusError", "the matrix exponential for step %g failed", h);
-        return fmi2Error;
-    }
-    inst->time = currentCommunicationPoint + h;
-    return fmi2OK;
+    return (fmi2Status)instance_do_step(inst, currentCommunicationPoint, communicationStepSize);
 }
 
 fmi2Status fmi2CancelStep(fmi2Component c)
 {
-    log_message((Instance *)c, fmi2Error, "logStatusError", "fmi2CancelStep is not supported (steps complete at once)");
-    return fmi2Error;
+    INSTANCE(c);
+    return (fmi2Status)instance_refuse(inst, "fmi2CancelStep (steps complete at once)");
+}
+
+/* Only the last successful time and the terminated flag are answered; the rest is fmi2Discard. */
+static fmi2Status status_query(fmi2Component c, int answered)
+{
+    INSTANCE(c);
+    if (!instance_allowed(inst, F_GET_STATUS)) return fmi2Error;
+    return answered ? fmi2OK : fmi2Discard;
 }
 
 fmi2Status fmi2GetStatus(fmi2Component c, const fmi2StatusKind s, fmi2Status *value)
 {
-    (void)c; (void)s; (void)value;
-    return fmi2Discard;
+    (void)s; (void)value;
+    return status_query(c, 0);
 }
 
 fmi2Status fmi2GetRealStatus(fmi2Component c, const fmi2StatusKind s, fmi2Real *value)
 {
-    if (s != fmi2LastSuccessfulTime) return fmi2Discard;
-    *value = ((Instance *)c)->time;
-    return fmi2OK;
+    fmi2Status status = status_query(c, s == fmi2LastSuccessfulTime);
+    if (status == fmi2OK) *value = ((Instance *)c)->time;
+    return status;
 }
 
 fmi2Status fmi2GetIntegerStatus(fmi2Component c, const fmi2StatusKind s, fmi2Integer *value)
 {
-    (void)c; (void)s; (void)value;
-    return fmi2Discard;
+    (void)s; (void)value;
+    return status_query(c, 0);
 }
 
 fmi2Status fmi2GetBooleanStatus(fmi2Component c, const fmi2StatusKind s, fmi2Boolean *value)
 {
-    if (s != fmi2Terminated) return fmi2Discard;
-    *value = ((Instance *)c)->mode == TERMINATED ? fmi2True : fmi2False;
-    return fmi2OK;
+    fmi2Status status = status_query(c, s == fmi2Terminated);
+    if (status == fmi2OK) *value = ((Instance *)c)->mode == MODE_TERMINATED ? fmi2True : fmi2False;
+    return status;
 }
 
 fmi2Status fmi2GetStringStatus(fmi2Component c, const fmi2StatusKind s, fmi2String *value)
 {
-    (void)c; (void)s; (void)value;
-    return fmi2Discard;
+    (void)s; (void)value;
+    return status_query(c, 0);
 }

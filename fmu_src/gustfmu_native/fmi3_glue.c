@@ -1,60 +1,63 @@
 /*
- * FMI 3.0 co-simulation glue over the generic linear-system core (lti_core.h), beside the
- * FMI 2.0 glue and sharing the core unchanged. The model description (written from the
- * gustfmu contract) lists Float64 and Boolean variables with the value-reference layout of
- * lti_core.h, and the independent variable `time` at the first value reference past it.
+ * FMI 3.0 glue over the shared instance lifecycle (fmi_instance.h) and the generic
+ * linear-system core (lti_core.h), beside the FMI 2.0 glue: model exchange and
+ * co-simulation in one binary. This file only translates FMI 3.0's types into the shared
+ * calls; which call is allowed when is the table in fmi_instance.c. The model description
+ * (written from the gustfmu contract) lists Float64 and Boolean variables with the
+ * value-reference layout of lti_core.h, and the independent variable `time` at the first
+ * value reference past it.
  *
  * Outputs are live: after fmi3SetFloat64 of an input, an output with direct feedthrough
  * returns the new value without a step. A non-finite input or a bad step size makes
  * fmi3DoStep return fmi3Discard with lastSuccessfulTime at the current point, and keeps
- * the state. Model exchange and scheduled execution are not supported: their entry
- * points exist (the standard requires them) and refuse.
+ * the state. Scheduled execution, event mode in co-simulation, clocks and the types the
+ * FMU does not have are not supported: their entry points exist (the standard requires
+ * them) and refuse.
  */
 
-#include <math.h>
-#include <stdarg.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 
 #include "fmi3Functions.h"
-#include "lti_core.h"
+#include "fmi_instance.h"
 
-#define MESSAGE_SIZE 2048
+#define INSTANCE(c) Instance *inst = (Instance *)(c); if (inst == NULL) return fmi3Error
 
-typedef enum { INSTANTIATED, INITIALIZING, STEPPING, TERMINATED } Mode;
-
-typedef struct {
-    fmi3InstanceEnvironment environment;
-    fmi3LogMessageCallback logger;
-    fmi3Boolean logging;
-    LtiSystem sys;
-    Mode mode;
-    double time;
-} Instance;
-
-static void log_message(Instance *inst, fmi3Status status, const char *category, const char *fmt, ...)
+static void emit(const Instance *inst, Status status, const char *category, const char *message)
 {
-    char text[MESSAGE_SIZE];
-    va_list args;
-    if (inst == NULL || inst->logger == NULL) return;
-    if (status == fmi3OK && !inst->logging) return; /* errors and warnings always reach the host */
-    va_start(args, fmt);
-    vsnprintf(text, sizeof text, fmt, args);
-    va_end(args);
-    inst->logger(inst->environment, status, category, text);
+    ((fmi3LogMessageCallback)inst->host.logger)(inst->host.environment, (fmi3Status)status, category, message);
 }
 
-static unsigned time_reference(const Instance *inst) { return lti_variable_count(&inst->sys); }
+static Instance *instantiate(Interface interface, fmi3String instanceName, fmi3String instantiationToken,
+                             fmi3String resourcePath, fmi3Boolean loggingOn, fmi3InstanceEnvironment instanceEnvironment,
+                             fmi3LogMessageCallback logMessage)
+{
+    Host host;
+    char path[4096];
+    size_t len;
+    host.version = 3;
+    host.environment = instanceEnvironment;
+    host.logger = (AnyFunction)logMessage;
+    host.emit = emit;
+    host.allocate = calloc;
+    host.release = free;
+    /* the resource path is a native path with a trailing separator (FMI 3.0, 2.3.1) */
+    snprintf(path, sizeof path, "%s", resourcePath ? resourcePath : "");
+    len = strlen(path);
+    if (len > 0 && path[len - 1] != '/' && path[len - 1] != '\\') strncat(path, "/", sizeof path - len - 1);
+    strncat(path, "lti_model.txt", sizeof path - strlen(path) - 1);
+    return instance_new(&host, interface, instanceName, instantiationToken, path, loggingOn);
+}
 
 /* ------------------------------------------------------- instance lifecycle */
 const char *fmi3GetVersion(void) { return fmi3Version; }
 
 fmi3Status fmi3SetDebugLogging(fmi3Instance instance, fmi3Boolean loggingOn, size_t nCategories, const fmi3String categories[])
 {
+    INSTANCE(instance);
     (void)nCategories; (void)categories;
-    ((Instance *)instance)->logging = loggingOn;
-    return fmi3OK;
+    return (fmi3Status)instance_set_debug_logging(inst, loggingOn);
 }
 
 fmi3Instance fmi3InstantiateCoSimulation(fmi3String instanceName, fmi3String instantiationToken, fmi3String resourcePath,
@@ -63,51 +66,24 @@ fmi3Instance fmi3InstantiateCoSimulation(fmi3String instanceName, fmi3String ins
                                          size_t nRequiredIntermediateVariables, fmi3InstanceEnvironment instanceEnvironment,
                                          fmi3LogMessageCallback logMessage, fmi3IntermediateUpdateCallback intermediateUpdate)
 {
-    Instance *inst;
-    char path[4096];
-    const char *problem;
-    size_t len;
-    (void)instanceName; (void)visible; (void)earlyReturnAllowed; (void)requiredIntermediateVariables;
+    (void)visible; (void)earlyReturnAllowed; (void)requiredIntermediateVariables;
     (void)nRequiredIntermediateVariables; (void)intermediateUpdate;
-    inst = calloc(1, sizeof(Instance));
-    if (inst == NULL) return NULL;
-    inst->environment = instanceEnvironment;
-    inst->logger = logMessage;
-    inst->logging = loggingOn;
     if (eventModeUsed) {
-        log_message(inst, fmi3Error, "logStatusError", "event mode is not supported (the FMU has no events)");
-        free(inst);
+        if (logMessage) logMessage(instanceEnvironment, fmi3Error, "logStatusError",
+                                   "event mode is not supported in co-simulation (the FMU has no events)");
         return NULL;
     }
-    /* the resource path is a native path with a trailing separator (FMI 3.0, 2.3.1) */
-    snprintf(path, sizeof path, "%s", resourcePath ? resourcePath : "");
-    len = strlen(path);
-    if (len > 0 && path[len - 1] != '/' && path[len - 1] != '\\') strncat(path, "/", sizeof path - len - 1);
-    strncat(path, "lti_model.txt", sizeof path - strlen(path) - 1);
-    problem = lti_load(&inst->sys, path, calloc, free);
-    if (problem != NULL) {
-        log_message(inst, fmi3Error, "logStatusError", "%s: %s", path, problem);
-        free(inst);
-        return NULL;
-    }
-    if (instantiationToken == NULL || strcmp(instantiationToken, inst->sys.model.token) != 0) {
-        log_message(inst, fmi3Error, "logStatusError", "instantiation token %s does not match the model file's %s",
-                    instantiationToken ? instantiationToken : "(null)", inst->sys.model.token);
-        lti_free(&inst->sys);
-        free(inst);
-        return NULL;
-    }
-    inst->mode = INSTANTIATED;
-    return inst;
+    return instantiate(CO_SIMULATION, instanceName, instantiationToken, resourcePath, loggingOn, instanceEnvironment,
+                       logMessage);
 }
 
 fmi3Instance fmi3InstantiateModelExchange(fmi3String instanceName, fmi3String instantiationToken, fmi3String resourcePath,
                                           fmi3Boolean visible, fmi3Boolean loggingOn, fmi3InstanceEnvironment instanceEnvironment,
                                           fmi3LogMessageCallback logMessage)
 {
-    (void)instanceName; (void)instantiationToken; (void)resourcePath; (void)visible; (void)loggingOn;
-    if (logMessage) logMessage(instanceEnvironment, fmi3Error, "logStatusError", "only co-simulation is supported");
-    return NULL;
+    (void)visible;
+    return instantiate(MODEL_EXCHANGE, instanceName, instantiationToken, resourcePath, loggingOn, instanceEnvironment,
+                       logMessage);
 }
 
 fmi3Instance fmi3InstantiateScheduledExecution(fmi3String instanceName, fmi3String instantiationToken, fmi3String resourcePath,
@@ -117,114 +93,62 @@ fmi3Instance fmi3InstantiateScheduledExecution(fmi3String instanceName, fmi3Stri
 {
     (void)instanceName; (void)instantiationToken; (void)resourcePath; (void)visible; (void)loggingOn;
     (void)clockUpdate; (void)lockPreemption; (void)unlockPreemption;
-    if (logMessage) logMessage(instanceEnvironment, fmi3Error, "logStatusError", "only co-simulation is supported");
+    if (logMessage) logMessage(instanceEnvironment, fmi3Error, "logStatusError", "scheduled execution is not supported");
     return NULL;
 }
 
-void fmi3FreeInstance(fmi3Instance instance)
-{
-    Instance *inst = (Instance *)instance;
-    if (inst == NULL) return;
-    lti_free(&inst->sys);
-    free(inst);
-}
+void fmi3FreeInstance(fmi3Instance instance) { instance_free((Instance *)instance); }
 
 fmi3Status fmi3EnterInitializationMode(fmi3Instance instance, fmi3Boolean toleranceDefined, fmi3Float64 tolerance,
                                        fmi3Float64 startTime, fmi3Boolean stopTimeDefined, fmi3Float64 stopTime)
 {
-    Instance *inst = (Instance *)instance;
+    INSTANCE(instance);
     (void)toleranceDefined; (void)tolerance; (void)stopTimeDefined; (void)stopTime;
-    if (inst->mode != INSTANTIATED) {
-        log_message(inst, fmi3Error, "logStatusError", "fmi3EnterInitializationMode is allowed only after instantiation");
-        return fmi3Error;
-    }
-    inst->time = startTime;
-    inst->mode = INITIALIZING;
-    return fmi3OK;
+    return (fmi3Status)instance_enter_initialization(inst, startTime);
 }
 
 fmi3Status fmi3ExitInitializationMode(fmi3Instance instance)
 {
-    Instance *inst = (Instance *)instance;
-    if (inst->mode != INITIALIZING) {
-        log_message(inst, fmi3Error, "logStatusError", "fmi3ExitInitializationMode is allowed only in initialization mode");
-        return fmi3Error;
-    }
-    inst->mode = STEPPING;
-    if (inst->sys.model.warning[0]) log_message(inst, fmi3Warning, "logStatusWarning", "%s", inst->sys.model.warning);
-    return fmi3OK;
+    INSTANCE(instance);
+    return (fmi3Status)instance_exit_initialization(inst);
 }
 
 fmi3Status fmi3EnterStepMode(fmi3Instance instance)
 {
-    (void)instance; /* there is no event mode: the FMU is in step mode after initialisation */
-    return fmi3OK;
+    INSTANCE(instance);
+    return (fmi3Status)instance_change_mode(inst, F_ENTER_STEP_MODE);
 }
 
-fmi3Status fmi3Terminate(fmi3Instance instance)
-{
-    ((Instance *)instance)->mode = TERMINATED;
-    return fmi3OK;
-}
-
-fmi3Status fmi3Reset(fmi3Instance instance)
-{
-    Instance *inst = (Instance *)instance;
-    lti_reset(&inst->sys);
-    inst->time = 0.0;
-    inst->mode = INSTANTIATED;
-    return fmi3OK;
-}
+fmi3Status fmi3Terminate(fmi3Instance instance) { INSTANCE(instance); return (fmi3Status)instance_terminate(inst); }
+fmi3Status fmi3Reset(fmi3Instance instance) { INSTANCE(instance); return (fmi3Status)instance_reset(inst); }
 
 /* ------------------------------------------------------------ get and set */
 fmi3Status fmi3GetFloat64(fmi3Instance instance, const fmi3ValueReference valueReferences[], size_t nValueReferences,
                           fmi3Float64 values[], size_t nValues)
 {
-    Instance *inst = (Instance *)instance;
-    size_t i;
+    INSTANCE(instance);
     if (nValues < nValueReferences) return fmi3Error;
-    for (i = 0; i < nValueReferences; i++) {
-        if (valueReferences[i] == time_reference(inst)) values[i] = inst->time;
-        else if (lti_get_real(&inst->sys, valueReferences[i], &values[i]) != 0) {
-            log_message(inst, fmi3Error, "logStatusError", "Get Float64 is not allowed for value reference %u",
-                        valueReferences[i]);
-            return fmi3Error;
-        }
-    }
-    return fmi3OK;
+    return (fmi3Status)instance_get_real(inst, valueReferences, nValueReferences, values);
 }
 
 fmi3Status fmi3SetFloat64(fmi3Instance instance, const fmi3ValueReference valueReferences[], size_t nValueReferences,
                           const fmi3Float64 values[], size_t nValues)
 {
-    Instance *inst = (Instance *)instance;
-    size_t i;
+    INSTANCE(instance);
     if (nValues < nValueReferences) return fmi3Error;
-    for (i = 0; i < nValueReferences; i++)
-        if (valueReferences[i] >= (unsigned)inst->sys.model.m) {
-            log_message(inst, fmi3Error, "logStatusError",
-                        "Set Float64 is not allowed for value reference %u: only the inputs (0 .. %d) can be set; "
-                        "parameters are frozen at export (gustfmu export-native --set NAME=VALUE)",
-                        valueReferences[i], inst->sys.model.m - 1);
-            return fmi3Error;
-        }
-    for (i = 0; i < nValueReferences; i++) lti_set_input(&inst->sys, valueReferences[i], values[i]);
-    return fmi3OK;
+    return (fmi3Status)instance_set_real(inst, valueReferences, nValueReferences, values);
 }
 
 fmi3Status fmi3GetBoolean(fmi3Instance instance, const fmi3ValueReference valueReferences[], size_t nValueReferences,
                           fmi3Boolean values[], size_t nValues)
 {
-    Instance *inst = (Instance *)instance;
     size_t i;
+    INSTANCE(instance);
     if (nValues < nValueReferences) return fmi3Error;
-    for (i = 0; i < nValueReferences; i++) {
+    for (i = 0; i < nValueReferences; i++) { /* fmi3Boolean is a bool: one at a time */
         int b;
-        if (lti_get_boolean(&inst->sys, valueReferences[i], &b) != 0) {
-            log_message(inst, fmi3Error, "logStatusError", "Get Boolean is not allowed for value reference %u",
-                        valueReferences[i]);
-            return fmi3Error;
-        }
+        Status status = instance_get_boolean(inst, &valueReferences[i], 1, &b);
+        if (status != STATUS_OK) return (fmi3Status)status;
         values[i] = b ? fmi3True : fmi3False;
     }
     return fmi3OK;
@@ -232,8 +156,8 @@ fmi3Status fmi3GetBoolean(fmi3Instance instance, const fmi3ValueReference valueR
 
 static fmi3Status refuse(fmi3Instance instance, const char *what)
 {
-    log_message((Instance *)instance, fmi3Error, "logStatusError", "%s is not supported by this FMU", what);
-    return fmi3Error;
+    INSTANCE(instance);
+    return (fmi3Status)instance_refuse(inst, what);
 }
 
 /* The FMU has Float64 and Boolean variables only: every other type's accessors refuse. */
@@ -310,103 +234,200 @@ fmi3Status fmi3GetVariableDependencies(fmi3Instance instance, fmi3ValueReference
 }
 
 /* --------------------------------------------------------------------- state */
-/* an FMU state is a snapshot of the core's (lti_save) */
 fmi3Status fmi3GetFMUState(fmi3Instance instance, fmi3FMUState *FMUState)
 {
-    Instance *inst = (Instance *)instance;
-    double *s = (*FMUState != NULL) ? (double *)*FMUState : calloc(lti_snapshot_size(&inst->sys), sizeof(double));
-    if (s == NULL) return fmi3Error;
-    lti_save(&inst->sys, inst->time, (int)inst->mode, s);
-    *FMUState = s;
-    return fmi3OK;
+    INSTANCE(instance);
+    return (fmi3Status)instance_get_state(inst, FMUState);
 }
 
 fmi3Status fmi3SetFMUState(fmi3Instance instance, fmi3FMUState FMUState)
 {
-    Instance *inst = (Instance *)instance;
-    int mode;
-    if (FMUState == NULL) return fmi3Error;
-    lti_restore(&inst->sys, (const double *)FMUState, &inst->time, &mode);
-    inst->mode = (Mode)mode;
-    return fmi3OK;
+    INSTANCE(instance);
+    return (fmi3Status)instance_set_state(inst, FMUState);
 }
 
 fmi3Status fmi3FreeFMUState(fmi3Instance instance, fmi3FMUState *FMUState)
 {
-    (void)instance;
-    if (FMUState != NULL && *FMUState != NULL) {
-        free(*FMUState);
-        *FMUState = NULL;
-    }
-    return fmi3OK;
+    INSTANCE(instance);
+    return (fmi3Status)instance_free_state(inst, FMUState);
 }
 
 fmi3Status fmi3SerializedFMUStateSize(fmi3Instance instance, fmi3FMUState FMUState, size_t *size)
 {
+    INSTANCE(instance);
     (void)FMUState;
-    *size = lti_serialized_size(&((Instance *)instance)->sys);
-    return fmi3OK;
+    return (fmi3Status)instance_serialized_size(inst, size);
 }
 
 fmi3Status fmi3SerializeFMUState(fmi3Instance instance, fmi3FMUState FMUState, fmi3Byte serializedState[], size_t size)
 {
-    Instance *inst = (Instance *)instance;
-    if (FMUState == NULL || size < lti_serialized_size(&inst->sys)) {
-        log_message(inst, fmi3Error, "logStatusError", "serialisation buffer of %lu bytes is too small", (unsigned long)size);
-        return fmi3Error;
-    }
-    lti_serialize(&inst->sys, (const double *)FMUState, (unsigned char *)serializedState);
-    return fmi3OK;
+    INSTANCE(instance);
+    return (fmi3Status)instance_serialize(inst, FMUState, (unsigned char *)serializedState, size);
 }
 
 fmi3Status fmi3DeserializeFMUState(fmi3Instance instance, const fmi3Byte serializedState[], size_t size, fmi3FMUState *FMUState)
 {
-    Instance *inst = (Instance *)instance;
-    double *s = (*FMUState != NULL) ? (double *)*FMUState : calloc(lti_snapshot_size(&inst->sys), sizeof(double));
-    int problem;
-    if (s == NULL) return fmi3Error;
-    problem = lti_deserialize(&inst->sys, (const unsigned char *)serializedState, size, s);
-    if (problem != 0) {
-        if (*FMUState == NULL) free(s);
-        log_message(inst, fmi3Error, "logStatusError", problem == -1 ? "serialised state has %lu bytes, expected %lu"
-                    : "serialised state of %lu bytes belongs to another model (expected %lu bytes of this one)",
-                    (unsigned long)size, (unsigned long)lti_serialized_size(&inst->sys));
-        return fmi3Error;
-    }
-    *FMUState = s;
-    return fmi3OK;
+    INSTANCE(instance);
+    return (fmi3Status)instance_deserialize(inst, (const unsigned char *)serializedState, size, FMUState);
 }
 
-/* ---------------------------------------------- what a linear CS FMU lacks */
+/* --------------------------------------------------------------- derivatives */
+static fmi3Status derivative(fmi3Instance instance, Function f, const fmi3ValueReference unknowns[], size_t nUnknowns,
+                             const fmi3ValueReference knowns[], size_t nKnowns, const fmi3Float64 seed[], size_t nSeed,
+                             fmi3Float64 sensitivity[], size_t nSensitivity)
+{   /* scalar variables only: a directional derivative seeds the knowns, an adjoint one the unknowns */
+    const int adjoint = f == F_ADJOINT_DERIVATIVE;
+    INSTANCE(instance);
+    if (nSeed != (adjoint ? nUnknowns : nKnowns) || nSensitivity != (adjoint ? nKnowns : nUnknowns)) {
+        instance_log(inst, STATUS_ERROR, "%s: %lu seeds and %lu sensitivities for %lu unknowns and %lu knowns",
+                     instance_function_name(inst, f), (unsigned long)nSeed, (unsigned long)nSensitivity,
+                     (unsigned long)nUnknowns, (unsigned long)nKnowns);
+        return fmi3Error;
+    }
+    return (fmi3Status)instance_derivative(inst, f, unknowns, nUnknowns, knowns, nKnowns, seed, sensitivity);
+}
+
 fmi3Status fmi3GetDirectionalDerivative(fmi3Instance instance, const fmi3ValueReference unknowns[], size_t nUnknowns,
                                         const fmi3ValueReference knowns[], size_t nKnowns, const fmi3Float64 seed[],
                                         size_t nSeed, fmi3Float64 sensitivity[], size_t nSensitivity)
 {
-    (void)unknowns; (void)nUnknowns; (void)knowns; (void)nKnowns; (void)seed; (void)nSeed; (void)sensitivity; (void)nSensitivity;
-    return refuse(instance, "fmi3GetDirectionalDerivative");
+    return derivative(instance, F_DIRECTIONAL_DERIVATIVE, unknowns, nUnknowns, knowns, nKnowns, seed, nSeed, sensitivity,
+                      nSensitivity);
 }
 
 fmi3Status fmi3GetAdjointDerivative(fmi3Instance instance, const fmi3ValueReference unknowns[], size_t nUnknowns,
                                     const fmi3ValueReference knowns[], size_t nKnowns, const fmi3Float64 seed[],
                                     size_t nSeed, fmi3Float64 sensitivity[], size_t nSensitivity)
 {
-    (void)unknowns; (void)nUnknowns; (void)knowns; (void)nKnowns; (void)seed; (void)nSeed; (void)sensitivity; (void)nSensitivity;
-    return refuse(instance, "fmi3GetAdjointDerivative");
+    return derivative(instance, F_ADJOINT_DERIVATIVE, unknowns, nUnknowns, knowns, nKnowns, seed, nSeed, sensitivity,
+                      nSensitivity);
 }
 
-fmi3Status fmi3EnterConfigurationMode(fmi3Instance instance) { return refuse(instance, "fmi3EnterConfigurationMode"); }
-fmi3Status fmi3ExitConfigurationMode(fmi3Instance instance) { return refuse(instance, "fmi3ExitConfigurationMode"); }
-fmi3Status fmi3EnterEventMode(fmi3Instance instance) { return refuse(instance, "fmi3EnterEventMode"); }
-fmi3Status fmi3EvaluateDiscreteStates(fmi3Instance instance) { return refuse(instance, "fmi3EvaluateDiscreteStates"); }
+/* ------------------------------------------------------------ model exchange */
+fmi3Status fmi3EnterEventMode(fmi3Instance instance)
+{
+    INSTANCE(instance);
+    return (fmi3Status)instance_change_mode(inst, F_ENTER_EVENT_MODE);
+}
 
 fmi3Status fmi3UpdateDiscreteStates(fmi3Instance instance, fmi3Boolean *discreteStatesNeedUpdate, fmi3Boolean *terminateSimulation,
                                     fmi3Boolean *nominalsOfContinuousStatesChanged, fmi3Boolean *valuesOfContinuousStatesChanged,
                                     fmi3Boolean *nextEventTimeDefined, fmi3Float64 *nextEventTime)
 {
-    (void)discreteStatesNeedUpdate; (void)terminateSimulation; (void)nominalsOfContinuousStatesChanged;
-    (void)valuesOfContinuousStatesChanged; (void)nextEventTimeDefined; (void)nextEventTime;
-    return refuse(instance, "fmi3UpdateDiscreteStates");
+    Status status;
+    INSTANCE(instance);
+    status = instance_change_mode(inst, F_UPDATE_DISCRETE_STATES);
+    if (status == STATUS_OK) { /* no events: nothing changes, no more iterations, no time event */
+        *discreteStatesNeedUpdate = fmi3False;
+        *terminateSimulation = fmi3False;
+        *nominalsOfContinuousStatesChanged = fmi3False;
+        *valuesOfContinuousStatesChanged = fmi3False;
+        *nextEventTimeDefined = fmi3False;
+        *nextEventTime = 0.0;
+    }
+    return (fmi3Status)status;
 }
+
+fmi3Status fmi3EnterContinuousTimeMode(fmi3Instance instance)
+{
+    INSTANCE(instance);
+    return (fmi3Status)instance_change_mode(inst, F_ENTER_CONTINUOUS_TIME_MODE);
+}
+
+fmi3Status fmi3CompletedIntegratorStep(fmi3Instance instance, fmi3Boolean noSetFMUStatePriorToCurrentPoint,
+                                       fmi3Boolean *enterEventMode, fmi3Boolean *terminateSimulation)
+{
+    Status status;
+    INSTANCE(instance);
+    (void)noSetFMUStatePriorToCurrentPoint;
+    status = instance_change_mode(inst, F_COMPLETED_INTEGRATOR_STEP);
+    if (status == STATUS_OK) {
+        *enterEventMode = fmi3False;
+        *terminateSimulation = fmi3False;
+    }
+    return (fmi3Status)status;
+}
+
+fmi3Status fmi3SetTime(fmi3Instance instance, fmi3Float64 time) { INSTANCE(instance); return (fmi3Status)instance_set_time(inst, time); }
+
+fmi3Status fmi3SetContinuousStates(fmi3Instance instance, const fmi3Float64 continuousStates[], size_t nContinuousStates)
+{
+    INSTANCE(instance);
+    return (fmi3Status)instance_set_continuous_states(inst, continuousStates, nContinuousStates);
+}
+
+fmi3Status fmi3GetContinuousStateDerivatives(fmi3Instance instance, fmi3Float64 derivatives[], size_t nContinuousStates)
+{
+    INSTANCE(instance);
+    return (fmi3Status)instance_get_derivatives(inst, derivatives, nContinuousStates);
+}
+
+fmi3Status fmi3GetEventIndicators(fmi3Instance instance, fmi3Float64 eventIndicators[], size_t nEventIndicators)
+{
+    INSTANCE(instance);
+    (void)eventIndicators;
+    return (fmi3Status)instance_get_event_indicators(inst, nEventIndicators);
+}
+
+fmi3Status fmi3GetContinuousStates(fmi3Instance instance, fmi3Float64 continuousStates[], size_t nContinuousStates)
+{
+    INSTANCE(instance);
+    return (fmi3Status)instance_get_continuous_states(inst, continuousStates, nContinuousStates);
+}
+
+fmi3Status fmi3GetNominalsOfContinuousStates(fmi3Instance instance, fmi3Float64 nominals[], size_t nContinuousStates)
+{
+    INSTANCE(instance);
+    return (fmi3Status)instance_get_nominals(inst, nominals, nContinuousStates);
+}
+
+fmi3Status fmi3GetNumberOfEventIndicators(fmi3Instance instance, size_t *nEventIndicators)
+{
+    INSTANCE(instance);
+    *nEventIndicators = 0;
+    return fmi3OK;
+}
+
+fmi3Status fmi3GetNumberOfContinuousStates(fmi3Instance instance, size_t *nContinuousStates)
+{
+    INSTANCE(instance);
+    *nContinuousStates = instance_continuous_state_count(inst);
+    return fmi3OK;
+}
+
+/* ------------------------------------------------------ what the FMU lacks */
+fmi3Status fmi3GetOutputDerivatives(fmi3Instance instance, const fmi3ValueReference valueReferences[], size_t nValueReferences,
+                                    const fmi3Int32 orders[], fmi3Float64 values[], size_t nValues)
+{
+    (void)valueReferences; (void)nValueReferences; (void)orders; (void)values; (void)nValues;
+    return refuse(instance, "fmi3GetOutputDerivatives");
+}
+
+fmi3Status fmi3ActivateModelPartition(fmi3Instance instance, fmi3ValueReference clockReference, fmi3Float64 activationTime)
+{
+    (void)clockReference; (void)activationTime;
+    return refuse(instance, "fmi3ActivateModelPartition");
+}
+
+/* ------------------------------------------------------------- co-simulation */
+fmi3Status fmi3DoStep(fmi3Instance instance, fmi3Float64 currentCommunicationPoint, fmi3Float64 communicationStepSize,
+                      fmi3Boolean noSetFMUStatePriorToCurrentPoint, fmi3Boolean *eventHandlingNeeded,
+                      fmi3Boolean *terminateSimulation, fmi3Boolean *earlyReturn, fmi3Float64 *lastSuccessfulTime)
+{
+    Status status;
+    INSTANCE(instance);
+    (void)noSetFMUStatePriorToCurrentPoint;
+    *eventHandlingNeeded = fmi3False;
+    *terminateSimulation = fmi3False;
+    *earlyReturn = fmi3False;
+    status = instance_do_step(inst, currentCommunicationPoint, communicationStepSize);
+    *lastSuccessfulTime = status == STATUS_OK ? inst->time : currentCommunicationPoint;
+    return (fmi3Status)status;
+}
+
+fmi3Status fmi3EnterConfigurationMode(fmi3Instance instance) { return refuse(instance, "fmi3EnterConfigurationMode"); }
+fmi3Status fmi3ExitConfigurationMode(fmi3Instance instance) { return refuse(instance, "fmi3ExitConfigurationMode"); }
+fmi3Status fmi3EvaluateDiscreteStates(fmi3Instance instance) { return refuse(instance, "fmi3EvaluateDiscreteStates"); }
 
 fmi3Status fmi3GetIntervalDecimal(fmi3Instance instance, const fmi3ValueReference valueReferences[], size_t nValueReferences,
                                   fmi3Float64 intervals[], fmi3IntervalQualifier qualifiers[])
@@ -462,114 +483,4 @@ fmi3Status fmi3SetShiftFraction(fmi3Instance instance, const fmi3ValueReference 
 {
     (void)valueReferences; (void)nValueReferences; (void)counters; (void)resolutions;
     return refuse(instance, "fmi3SetShiftFraction");
-}
-
-fmi3Status fmi3EnterContinuousTimeMode(fmi3Instance instance) { return refuse(instance, "fmi3EnterContinuousTimeMode"); }
-
-fmi3Status fmi3CompletedIntegratorStep(fmi3Instance instance, fmi3Boolean noSetFMUStatePriorToCurrentPoint,
-                                       fmi3Boolean *enterEventMode, fmi3Boolean *terminateSimulation)
-{
-    (void)noSetFMUStatePriorToCurrentPoint; (void)enterEventMode; (void)terminateSimulation;
-    return refuse(instance, "fmi3CompletedIntegratorStep");
-}
-
-fmi3Status fmi3SetTime(fmi3Instance instance, fmi3Float64 time)
-{
-    (void)time;
-    return refuse(instance, "fmi3SetTime");
-}
-
-fmi3Status fmi3SetContinuousStates(fmi3Instance instance, const fmi3Float64 continuousStates[], size_t nContinuousStates)
-{
-    (void)continuousStates; (void)nContinuousStates;
-    return refuse(instance, "fmi3SetContinuousStates");
-}
-
-fmi3Status fmi3GetContinuousStateDerivatives(fmi3Instance instance, fmi3Float64 derivatives[], size_t nContinuousStates)
-{
-    (void)derivatives; (void)nContinuousStates;
-    return refuse(instance, "fmi3GetContinuousStateDerivatives");
-}
-
-fmi3Status fmi3GetEventIndicators(fmi3Instance instance, fmi3Float64 eventIndicators[], size_t nEventIndicators)
-{
-    (void)eventIndicators; (void)nEventIndicators;
-    return refuse(instance, "fmi3GetEventIndicators");
-}
-
-fmi3Status fmi3GetContinuousStates(fmi3Instance instance, fmi3Float64 continuousStates[], size_t nContinuousStates)
-{
-    (void)continuousStates; (void)nContinuousStates;
-    return refuse(instance, "fmi3GetContinuousStates");
-}
-
-fmi3Status fmi3GetNominalsOfContinuousStates(fmi3Instance instance, fmi3Float64 nominals[], size_t nContinuousStates)
-{
-    (void)nominals; (void)nContinuousStates;
-    return refuse(instance, "fmi3GetNominalsOfContinuousStates");
-}
-
-fmi3Status fmi3GetNumberOfEventIndicators(fmi3Instance instance, size_t *nEventIndicators)
-{
-    (void)instance;
-    *nEventIndicators = 0;
-    return fmi3OK;
-}
-
-fmi3Status fmi3GetNumberOfContinuousStates(fmi3Instance instance, size_t *nContinuousStates)
-{
-    (void)instance;
-    *nContinuousStates = 0;
-    return fmi3OK;
-}
-
-fmi3Status fmi3GetOutputDerivatives(fmi3Instance instance, const fmi3ValueReference valueReferences[], size_t nValueReferences,
-                                    const fmi3Int32 orders[], fmi3Float64 values[], size_t nValues)
-{
-    (void)valueReferences; (void)nValueReferences; (void)orders; (void)values; (void)nValues;
-    return refuse(instance, "fmi3GetOutputDerivatives");
-}
-
-fmi3Status fmi3ActivateModelPartition(fmi3Instance instance, fmi3ValueReference clockReference, fmi3Float64 activationTime)
-{
-    (void)clockReference; (void)activationTime;
-    return refuse(instance, "fmi3ActivateModelPartition");
-}
-
-/* ------------------------------------------------------------- co-simulation */
-fmi3Status fmi3DoStep(fmi3Instance instance, fmi3Float64 currentCommunicationPoint, fmi3Float64 communicationStepSize,
-                      fmi3Boolean noSetFMUStatePriorToCurrentPoint, fmi3Boolean *eventHandlingNeeded,
-                      fmi3Boolean *terminateSimulation, fmi3Boolean *earlyReturn, fmi3Float64 *lastSuccessfulTime)
-{
-    Instance *inst = (Instance *)instance;
-    double h = communicationStepSize;
-    int bad;
-    (void)noSetFMUStatePriorToCurrentPoint;
-    *eventHandlingNeeded = fmi3False;
-    *terminateSimulation = fmi3False;
-    *earlyReturn = fmi3False;
-    *lastSuccessfulTime = currentCommunicationPoint;
-    if (inst->mode != STEPPING) {
-        log_message(inst, fmi3Error, "logStatusError", "fmi3DoStep is allowed only after fmi3ExitInitializationMode");
-        return fmi3Error;
-    }
-    bad = lti_bad_input(&inst->sys);
-    if (bad >= 0) {
-        log_message(inst, fmi3Discard, "logStatusDiscard",
-                    "input %s = %g at t = %.17g s is not finite: step discarded, state kept",
-                    inst->sys.model.input_names[bad], inst->sys.u[bad], currentCommunicationPoint);
-        return fmi3Discard;
-    }
-    if (!(h > 0.0) || !isfinite(h)) {
-        log_message(inst, fmi3Discard, "logStatusDiscard", "communication step size %g at t = %g s must be > 0", h,
-                    currentCommunicationPoint);
-        return fmi3Discard;
-    }
-    if (lti_step(&inst->sys, h) != 0) {
-        log_message(inst, fmi3Error, "logStatusError", "the matrix exponential for step %g failed", h);
-        return fmi3Error;
-    }
-    inst->time = currentCommunicationPoint + h;
-    *lastSuccessfulTime = inst->time;
-    return fmi3OK;
 }

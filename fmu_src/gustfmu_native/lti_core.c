@@ -4,11 +4,11 @@
  *
  * Model file (text, whitespace separated; written by gustfmu.native_export):
  *
- *     gustfmu-lti 2
+ *     gustfmu-lti 3
  *     token <GUID or instantiation token>
- *     states n  inputs m  outputs p  quadratic nq  real_constants nr  boolean_constants nb
+ *     states n  inputs m  outputs p  quadratic nq  real_constants nr  boolean_constants nb  state_variables ns
  *     input_names <m names>
- *     A <n*n>  B <n*m>  C <p*n>  D <p*m>  Cq <nq*n>  Dq <nq*m>  kq <nq>
+ *     A <n*n>  B <n*m>  C <p*n>  D <p*m>  Cq <nq*n>  Dq <nq*m>  kq <nq>  scale <n>
  *     u_start <m>  r <nr>  b <nb: 0 or 1>
  *     warning <rest of the line, or ->
  *
@@ -170,6 +170,59 @@ double lti_quadratic(const LtiSystem *sys, int i)
     return 0.5 * md->kq[i] * d * d;
 }
 
+/* ------------------------------------------------- continuous time, partials */
+void lti_get_states(const LtiSystem *sys, double *x)
+{
+    int i;
+    for (i = 0; i < sys->model.n; i++) x[i] = sys->model.scale[i] * sys->x[i];
+}
+
+void lti_set_states(LtiSystem *sys, const double *x)
+{
+    int i;
+    for (i = 0; i < sys->model.n; i++) sys->x[i] = x[i] / sys->model.scale[i];
+}
+
+static double derivative(const LtiSystem *sys, int i)
+{   /* (A x + B u)_i, unbalanced: scale_i (A' x' + B' u)_i */
+    const LtiModel *md = &sys->model;
+    return md->scale[i] * row_value(md->A + (size_t)i * md->n, md->B + (size_t)i * md->m, sys);
+}
+
+void lti_derivatives(const LtiSystem *sys, double *dx)
+{
+    int i;
+    for (i = 0; i < sys->model.n; i++) dx[i] = derivative(sys, i);
+}
+
+int lti_partial(const LtiSystem *sys, unsigned unknown, unsigned known, double *value)
+{   /* with x = S x': d/dx_j = (d/dx'_j) / s_j, and a state derivative is s_i times the balanced one */
+    const LtiModel *md = &sys->model;
+    unsigned m = (unsigned)md->m, p = (unsigned)md->p, nq = (unsigned)md->nq, ns = (unsigned)md->ns;
+    unsigned states = m + p + nq + (unsigned)(md->nr + md->nb);
+    const double *Cr, *Dr;
+    double factor = 1.0;
+    int j;
+    if (known < m) j = -1 - (int)known;                               /* input j: -1 - j */
+    else if (known >= states && known < states + ns) j = (int)(known - states);
+    else return -2;
+    if (unknown >= m && unknown < m + p) {
+        Cr = md->C + (size_t)(unknown - m) * md->n; Dr = md->D + (size_t)(unknown - m) * md->m;
+    } else if (unknown >= m + p && unknown < m + p + nq) {
+        int i = (int)(unknown - m - p);
+        Cr = md->Cq + (size_t)i * md->n; Dr = md->Dq + (size_t)i * md->m;
+        factor = md->kq[i] * row_value(Cr, Dr, sys);                  /* d(k d^2 / 2) = k d dd */
+    } else if (unknown >= states + ns && unknown < states + 2 * ns) {
+        int i = (int)(unknown - states - ns);
+        Cr = md->A + (size_t)i * md->n; Dr = md->B + (size_t)i * md->m;
+        factor = md->scale[i];
+    } else {
+        return -1;
+    }
+    *value = j < 0 ? factor * Dr[-1 - j] : factor * Cr[j] / md->scale[j];
+    return 0;
+}
+
 int lti_bad_input(const LtiSystem *sys)
 {
     int j;
@@ -179,21 +232,37 @@ int lti_bad_input(const LtiSystem *sys)
 }
 
 /* ---------------------------------------------------------- value references */
-unsigned lti_variable_count(const LtiSystem *sys)
-{
-    const LtiModel *md = &sys->model;
-    return (unsigned)(md->m + md->p + md->nq + md->nr + md->nb);
-}
+static unsigned first_state(const LtiModel *md) { return (unsigned)(md->m + md->p + md->nq + md->nr + md->nb); }
+
+unsigned lti_variable_count(const LtiSystem *sys) { return first_state(&sys->model) + 2u * (unsigned)sys->model.ns; }
 
 int lti_get_real(const LtiSystem *sys, unsigned vr, double *value)
 {
     const LtiModel *md = &sys->model;
     unsigned m = (unsigned)md->m, p = (unsigned)md->p, nq = (unsigned)md->nq, nr = (unsigned)md->nr;
+    unsigned states = first_state(md), ns = (unsigned)md->ns;
     if (vr < m) *value = sys->u[vr];
     else if (vr < m + p) *value = lti_output(sys, (int)(vr - m));
     else if (vr < m + p + nq) *value = lti_quadratic(sys, (int)(vr - m - p));
     else if (vr < m + p + nq + nr) *value = md->real_constants[vr - m - p - nq];
+    else if (vr >= states && vr < states + ns) *value = md->scale[vr - states] * sys->x[vr - states];
+    else if (vr >= states + ns && vr < states + 2 * ns) *value = derivative(sys, (int)(vr - states - ns));
     else return -1;
+    return 0;
+}
+
+int lti_settable(const LtiSystem *sys, unsigned vr)
+{
+    unsigned states = first_state(&sys->model);
+    if (vr < (unsigned)sys->model.m) return 1;
+    return vr >= states && vr < states + (unsigned)sys->model.ns ? 2 : 0;
+}
+
+int lti_set_state(LtiSystem *sys, unsigned vr, double value)
+{
+    unsigned states = first_state(&sys->model);
+    if (lti_settable(sys, vr) != 2) return -1;
+    sys->x[vr - states] = value / sys->model.scale[vr - states];
     return 0;
 }
 
@@ -207,7 +276,7 @@ int lti_set_input(LtiSystem *sys, unsigned vr, double value)
 int lti_get_boolean(const LtiSystem *sys, unsigned vr, int *value)
 {
     const LtiModel *md = &sys->model;
-    unsigned base = (unsigned)(md->m + md->p + md->nq + md->nr);
+    unsigned base = first_state(md) - (unsigned)md->nb;
     if (vr < base || vr >= base + (unsigned)md->nb) return -1;
     *value = md->bool_constants[vr - base] != 0;
     return 0;
@@ -286,7 +355,7 @@ void lti_free(LtiSystem *sys)
     for (i = 0; i < LTI_CACHE_SIZE; i++) sys->release(sys->cache[i].M);
     sys->release(sys->x); sys->release(sys->u); sys->release(sys->operand); sys->release(sys->work);
     sys->release(md->A); sys->release(md->B); sys->release(md->C); sys->release(md->D);
-    sys->release(md->Cq); sys->release(md->Dq); sys->release(md->kq); sys->release(md->u_start);
+    sys->release(md->Cq); sys->release(md->Dq); sys->release(md->kq); sys->release(md->scale); sys->release(md->u_start);
     sys->release(md->real_constants); sys->release(md->bool_constants); sys->release(md->input_names);
     memset(sys, 0, sizeof *sys);
 }
@@ -301,11 +370,12 @@ const char *lti_load(LtiSystem *sys, const char *path, lti_allocate allocate, lt
     sys->allocate = allocate;
     sys->release = release;
     if (f == NULL) return "cannot open the model file";
-    if (fscanf(f, "%63s %d", word, &version) != 2 || strcmp(word, "gustfmu-lti") != 0 || version != 2) goto bad;
+    if (fscanf(f, "%63s %d", word, &version) != 2 || strcmp(word, "gustfmu-lti") != 0 || version != 3) goto bad;
     if (fscanf(f, "%63s %127s", word, md->token) != 2 || strcmp(word, "token") != 0) goto bad;
     if (read_count(f, "states", &md->n) || read_count(f, "inputs", &md->m) || read_count(f, "outputs", &md->p) ||
         read_count(f, "quadratic", &md->nq) || read_count(f, "real_constants", &md->nr) ||
-        read_count(f, "boolean_constants", &md->nb) || md->n < 1)
+        read_count(f, "boolean_constants", &md->nb) || read_count(f, "state_variables", &md->ns) || md->n < 1 ||
+        (md->ns != 0 && md->ns != md->n))
         goto bad;
     n = md->n; m = md->m; p = md->p; nq = md->nq; a = n + 1;
     /* +1 everywhere: no zero-size requests */
@@ -316,6 +386,7 @@ const char *lti_load(LtiSystem *sys, const char *path, lti_allocate allocate, lt
     md->Cq = allocate((size_t)nq * n + 1, sizeof(double));
     md->Dq = allocate((size_t)nq * m + 1, sizeof(double));
     md->kq = allocate((size_t)nq + 1, sizeof(double));
+    md->scale = allocate((size_t)n, sizeof(double));
     md->u_start = allocate((size_t)m + 1, sizeof(double));
     md->real_constants = allocate((size_t)md->nr + 1, sizeof(double));
     md->bool_constants = allocate((size_t)md->nb + 1, sizeof(int));
@@ -325,7 +396,7 @@ const char *lti_load(LtiSystem *sys, const char *path, lti_allocate allocate, lt
     sys->operand = allocate((size_t)(n + m), sizeof(double));
     sys->work = allocate((size_t)6 * a * a, sizeof(double));
     for (i = 0; i < LTI_CACHE_SIZE; i++) sys->cache[i].M = allocate((size_t)n * (n + m), sizeof(double));
-    if (!md->A || !md->B || !md->C || !md->D || !md->Cq || !md->Dq || !md->kq || !md->u_start ||
+    if (!md->A || !md->B || !md->C || !md->D || !md->Cq || !md->Dq || !md->kq || !md->scale || !md->u_start ||
         !md->real_constants || !md->bool_constants || !md->input_names || !sys->x || !sys->u || !sys->operand ||
         !sys->work)
         goto bad;
@@ -337,9 +408,12 @@ const char *lti_load(LtiSystem *sys, const char *path, lti_allocate allocate, lt
     if (read_doubles(f, "A", n * n, md->A) || read_doubles(f, "B", n * m, md->B) ||
         read_doubles(f, "C", p * n, md->C) || read_doubles(f, "D", p * m, md->D) ||
         read_doubles(f, "Cq", nq * n, md->Cq) || read_doubles(f, "Dq", nq * m, md->Dq) ||
-        read_doubles(f, "kq", nq, md->kq) || read_doubles(f, "u_start", m, md->u_start) ||
+        read_doubles(f, "kq", nq, md->kq) || read_doubles(f, "scale", n, md->scale) ||
+        read_doubles(f, "u_start", m, md->u_start) ||
         read_doubles(f, "r", md->nr, md->real_constants))
         goto bad;
+    for (i = 0; i < n; i++)
+        if (!(md->scale[i] > 0.0) || !isfinite(md->scale[i])) goto bad;
     if (fscanf(f, "%63s", word) != 1 || strcmp(word, "b") != 0) goto bad;
     for (i = 0; i < md->nb; i++)
         if (fscanf(f, "%d", &md->bool_constants[i]) != 1) goto bad;

@@ -73,7 +73,7 @@ from .lti import StateSpace
 from .parameters import ModelOptions, SectionParameters
 from .theodorsen import theodorsen_coefficients
 
-__all__ = ["INPUT_INFO", "OUTPUT_INFO", "ENERGY_NAMES", "AerodynamicOperators", "aerodynamic_operators", "SectionModel", "build_model"]
+__all__ = ["INPUT_INFO", "OUTPUT_INFO", "STATE_INFO", "ENERGY_NAMES", "AerodynamicOperators", "aerodynamic_operators", "SectionModel", "build_model"]
 
 #: Unit and description of every input, in the order of :class:`SectionModel`'s inputs.
 INPUT_INFO: dict[str, tuple[str, str]] = {
@@ -103,6 +103,20 @@ OUTPUT_INFO: dict[str, tuple[str, str]] = {
 
 #: The outputs that are quadratic in the state (:meth:`SectionModel.strain_energies`).
 ENERGY_NAMES: tuple[str, ...] = ("E_h", "E_alpha", "E_beta")
+
+#: Unit and description of every state of :class:`SectionModel`, and the unit of its derivative.
+STATE_INFO: dict[str, tuple[str, str, str]] = {
+    "h": ("m", "m/s", "plunge of the elastic axis, positive down"),
+    "alpha": ("rad", "rad/s", "pitch about the elastic axis, positive nose up"),
+    "beta": ("rad", "rad/s", "control-surface deflection about the hinge, positive trailing edge down"),
+    "h_dot": ("m/s", "m/s2", "plunge rate of the elastic axis, positive down"),
+    "alpha_dot": ("rad/s", "rad/s2", "pitch rate, positive nose up"),
+    "beta_dot": ("rad/s", "rad/s2", "control-surface rate, positive trailing edge down"),
+    **{f"wagner_{i}": ("m/s", "m/s2", f"Wagner lag state {i} of the downwash w_0.75c (eq 25)") for i in (1, 2)},
+    **{f"kussner_{i}": ("m/s", "m/s2", f"Kussner lag state {i} of the gust w_G (eq 28)") for i in (1, 2)},
+    **{f"hinge_gust_{i}": ("m/s", "m/s2", f"Wagner lag state {i} of the gust for the hinge moment M_beta^G (eq 34)")
+       for i in (1, 2)},
+}
 
 
 @dataclass(frozen=True)

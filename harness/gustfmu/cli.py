@@ -405,10 +405,13 @@ def _cmd_export_native(args: argparse.Namespace) -> int:
     _warn_if_unstable(params, _options(args))
     platforms = ("linux",) if args.no_windows else ("linux", "windows")
     try:
-        path = export_native(params, _options(args), args.out, fmi_version=args.fmi_version, platforms=platforms)
+        path = export_native(params, _options(args), args.out, fmi_version=args.fmi_version, platforms=platforms,
+                             interface=args.interface)
     except RuntimeError as exc:  # a missing compiler: one line
         raise UsageError(str(exc).splitlines()[0] + ("" if args.no_windows else "; or export with --no-windows")) from None
-    print(f"exported {path} ({path.stat().st_size / 1024:.0f} KiB): FMI {args.fmi_version}.0, C sources and "
+    kinds = {"cs": "co-simulation", "me": "model exchange", "both": "model exchange and co-simulation"}
+    print(f"exported {path} ({path.stat().st_size / 1024:.0f} KiB): FMI {args.fmi_version}.0 {kinds[args.interface]}, "
+          "C sources and "
           f"{' and '.join(platforms)} binaries, configuration frozen")
     return 0
 
@@ -687,6 +690,8 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("-o", "--out", default="dist/GustSectionNative.fmu", help="output FMU (default %(default)s)")
     p.add_argument("--fmi-version", type=int, choices=(2, 3), default=2, help="FMI 2.0 (default) or 3.0")
     p.add_argument("--no-windows", action="store_true", help="leave out the Windows DLL (no MinGW-w64 cross compiler)")
+    p.add_argument("--interface", choices=("cs", "me", "both"), default="both",
+                   help="co-simulation, model exchange, or both in one FMU (default %(default)s)")
     p.set_defaults(func=_cmd_export_native)
 
     p = sub.add_parser("loads", help="design gust loads (CS-25.341): discrete gusts, continuous turbulence, MFT correlated loads")

@@ -2,13 +2,16 @@
 
 The layout of the FMI cross-check repository::
 
-    DIR/fmus/<FMI version>/cs/<platform>/gustfmu/<tool version>/<Model>/
+    DIR/fmus/<FMI version>/<cs|me>/<platform>/gustfmu/<tool version>/<Model>/
         <Model>.fmu  <Model>_in.csv  <Model>_ref.csv  <Model>_ref.opt  README.md
 
-with one entry for the pythonfmu FMU (FMI 2.0, linux64) and for the native FMU in FMI 2.0
-(linux64, win64) and FMI 3.0 (x86_64-linux, x86_64-windows). The reference files are the
-ones each FMU carries in ``documentation/`` (the contract's reference experiment through
-the physics package's exact stepping).
+with one co-simulation entry for the pythonfmu FMU (FMI 2.0, linux64), and a co-simulation
+and a model-exchange entry for the native FMU (one FMU with both interfaces) in FMI 2.0
+(linux64, win64) and FMI 3.0 (x86_64-linux, x86_64-windows). The co-simulation reference
+files are the ones each FMU carries in ``documentation/`` (the contract's reference
+experiment through the physics package's exact stepping); a model-exchange entry has the
+same reference result for the same inputs, written with a step at every sample
+(:func:`gustfmu_contract.crosscheck.reference_files`).
 """
 
 from __future__ import annotations
@@ -18,6 +21,9 @@ import zipfile
 from dataclasses import dataclass
 from importlib import metadata
 from pathlib import Path
+
+from gustfmu_contract.crosscheck import reference_files
+from gustfmu_physics.model import build_model
 
 from .fmu_build import MODEL_IDENTIFIER as PYTHON_MODEL, build_fmu
 from .native_export import MODEL_IDENTIFIER as NATIVE_MODEL, PLATFORMS, export_native
@@ -36,6 +42,7 @@ class CrossCheckEntry:
     platform: str
     model: str
     folder: Path
+    interface: str = "cs"  # or "me"
 
 
 _README = """# {model}: {title}
@@ -44,29 +51,43 @@ A typical airfoil section with a control surface in a vertical gust (plunge h, p
 control surface beta), with Theodorsen aerodynamics through R.T. Jones' Wagner and the Kussner
 lags, after "Worst-Case Gust-Response Analysis for Typical Airfoil Section with Control
 Surface". Inputs: the gust velocity `w_G` [m/s] and the commanded control-surface angle
-`beta_c` [rad], both held over each communication step (the FMU does not interpolate inputs).
+`beta_c` [rad]. {inputs}
 
-FMI {fmi_version} co-simulation, {platform}. {needs}
+FMI {fmi_version} {kind}, {platform}. {needs}
 
 Reference: a 1-cos gust of 1 m/s over 0.5 s from t = 0.1 s, then a 1-cos command of 0.02 rad
-over 0.3 s from t = 1 s, at a communication step of 1 ms, computed by the model's own exact
-stepping (held inputs, matrix exponential); `{model}_in.csv` holds the inputs, each held from
-its time to the next. Made by {tool} {version}.
+over 0.3 s from t = 1 s, sampled every 1 ms and each sample held to the next, computed by the
+model's own exact stepping (held inputs, matrix exponential). Made by {tool} {version}.
 """
 
+_INPUTS = {
+    "cs": "Both are held over each communication step (the FMU does not interpolate inputs); "
+          "`{model}_in.csv` holds the samples, each held from its time to the next.",
+    "me": "The FMU uses them as the importer gives them (continuous); `{model}_in.csv` holds each "
+          "sample held to the next time by a step (two rows at each time).",
+}
 
-def _entry(out: Path, fmu: Path, fmi_version: str, platform: str, title: str, needs: str) -> CrossCheckEntry:
+
+def _entry(out: Path, fmu: Path, fmi_version: str, platform: str, title: str, needs: str,
+           interface: str = "cs") -> CrossCheckEntry:
     model = fmu.stem
-    folder = out / "fmus" / fmi_version / "cs" / platform / TOOL / metadata.version("gustfmu") / model
+    folder = out / "fmus" / fmi_version / interface / platform / TOOL / metadata.version("gustfmu") / model
     ensure_folder(folder)
     write_output(folder / f"{model}.fmu", fmu.read_bytes())
-    with zipfile.ZipFile(fmu) as z:
-        for suffix in ("_in.csv", "_ref.csv", "_ref.opt"):
-            write_output(folder / f"{model}{suffix}", z.read(f"documentation/{model}{suffix}"))
+    if interface == "cs":
+        with zipfile.ZipFile(fmu) as z:
+            files = {f"{model}{suffix}": z.read(f"documentation/{model}{suffix}")
+                     for suffix in ("_in.csv", "_ref.csv", "_ref.opt")}
+    else:  # the native FMU's configuration is the default one
+        files = {name: text.encode() for name, text in reference_files(build_model(), model, stepped=True).items()}
+    for name, data in files.items():
+        write_output(folder / name, data)
+    kind = {"cs": "co-simulation", "me": "model exchange"}[interface]
     write_output(folder / "README.md", _README.format(model=model, title=title, fmi_version=fmi_version,
-                                                     platform=platform, needs=needs, tool=TOOL,
+                                                     platform=platform, needs=needs, tool=TOOL, kind=kind,
+                                                     inputs=_INPUTS[interface].format(model=model),
                                                      version=metadata.version("gustfmu")))
-    return CrossCheckEntry(fmi_version, platform, model, folder)
+    return CrossCheckEntry(fmi_version, platform, model, folder, interface)
 
 
 def write_cross_check_tree(out: str | Path, cache: Path | None = None) -> list[CrossCheckEntry]:
@@ -88,6 +109,8 @@ def write_cross_check_tree(out: str | Path, cache: Path | None = None) -> list[C
         for version in (2, 3):
             fmu = export_native(out=tmp / f"native{version}" / f"{NATIVE_MODEL}.fmu", cache=cache, fmi_version=version)
             for platform in PLATFORMS.values():
-                entries.append(_entry(out, fmu, f"{version}.0", platform.folders[version], "the native (C) FMU",
-                                      "It needs no Python: C binaries for Linux and Windows, and their sources."))
+                for interface in ("cs", "me"):
+                    entries.append(_entry(out, fmu, f"{version}.0", platform.folders[version], "the native (C) FMU",
+                                          "It needs no Python: C binaries for Linux and Windows, and their sources.",
+                                          interface))
     return entries

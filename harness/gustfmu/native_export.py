@@ -1,8 +1,11 @@
 """Export the section as a native FMU (FMI 2.0 or 3.0): C sources and binaries, no Python on the host.
 
-The C code (``fmu_src/gustfmu_native``) is a generic linear-system core with held
-inputs (``lti_core.c``) and the FMI glue beside it (``fmi2_glue.c``, ``fmi3_glue.c``);
-it holds no physics. At export time the physics package computes the state space of
+Each FMU offers co-simulation, model exchange or both (``interface``: ``cs``, ``me``,
+``both``, the default), and exact directional derivatives in either.
+
+The C code (``fmu_src/gustfmu_native``) is a generic linear-system core
+(``lti_core.c``), the instance lifecycle FMI 2.0 and 3.0 share (``fmi_instance.c``)
+and the FMI glue beside it (``fmi2_glue.c``, ``fmi3_glue.c``); it holds no physics. At export time the physics package computes the state space of
 the chosen configuration, and this module writes it into the FMU as
 ``resources/lti_model.txt``. The model description, the documentation page and the
 reference files come from the contract (:mod:`gustfmu_contract`), frozen at the
@@ -51,7 +54,7 @@ from gustfmu_physics.parameters import ModelOptions, SectionParameters
 from .output_files import staged_output
 
 __all__ = [
-    "MODEL_IDENTIFIER", "DEFAULT_NATIVE_FMU", "FMI_VERSIONS", "PLATFORMS", "Platform", "native_binary",
+    "MODEL_IDENTIFIER", "DEFAULT_NATIVE_FMU", "FMI_VERSIONS", "INTERFACES", "PLATFORMS", "Platform", "native_binary",
     "native_model_file", "export_native", "export_controller", "native_fmu_for", "CONTROLLER_IDENTIFIER",
 ]
 
@@ -60,6 +63,8 @@ MODEL_IDENTIFIER = "GustSectionNative"
 CONTROLLER_IDENTIFIER = "GustController"
 DEFAULT_NATIVE_FMU = Path("dist") / f"{MODEL_IDENTIFIER}.fmu"
 FMI_VERSIONS = (2, 3)
+#: The FMI interfaces an export offers: co-simulation, model exchange, or both in one FMU.
+INTERFACES = ("cs", "me", "both")
 #: The FMI headers the sources need, shipped inside the fmpy package.
 _FMI_C_CODE = Path(fmpy.__file__).parent / "c-code"
 _FMI_HEADERS = {
@@ -176,7 +181,8 @@ def native_model_file(
         controller's 600-fold, and the FMUs then agree with the physics package's stepping
         to 1e-11 instead of 1e-9 over 10^4 steps); the scaling is exact, the outputs the same.
     interface : FmuInterface
-        Frozen (no parameters left).
+        Frozen (no parameters left). With continuous states (model exchange), they are
+        ``system``'s, in its order, and the core shows them unbalanced (``scale``).
     token : str
     warning : str or None
         Logged at initialisation.
@@ -187,9 +193,13 @@ def native_model_file(
     ------
     ValueError
         If the interface's variables are not in the core's value-reference layout
-        (inputs, linear outputs, quadratic outputs, Real constants, Boolean constants).
+        (inputs, linear outputs, quadratic outputs, Real constants, Boolean constants, then
+        the states and their derivatives, if any).
     """
     names, k, C_d, D_d = quadratic or ((), np.zeros(0), np.zeros((0, system.n_states)), np.zeros((0, system.n_inputs)))
+    state_variables = [v.name for v in interface.states] + [v.name for v in interface.derivatives]
+    if state_variables and len(interface.states) != system.n_states:
+        raise ValueError(f"the interface has {len(interface.states)} states, the system {system.n_states}")
     A, B, C = system.A, system.B, system.C
     if system.n_states == 0:
         A, B, C = np.zeros((1, 1)), np.zeros((1, system.n_inputs)), np.zeros((system.n_outputs, 1))
@@ -199,16 +209,18 @@ def native_model_file(
     layout = [*system.input_names, *system.output_names, *names]
     reals = [v for v in interface.variables if v.causality not in ("input", "output") and v.type == "Real"]
     booleans = [v for v in interface.variables if v.type == "Boolean"]
-    if [v.name for v in interface.variables] != layout + [v.name for v in reals + booleans]:
+    reals = [v for v in reals if v.name not in state_variables]
+    if [v.name for v in interface.variables] != layout + [v.name for v in reals + booleans] + state_variables:
         raise ValueError("the interface's variables are not in the native core's value-reference layout")
     u_start = [float(interface[name].start) for name in system.input_names]
     lines = [
-        "gustfmu-lti 2", f"token {token}",
+        "gustfmu-lti 3", f"token {token}",
         f"states {A.shape[0]}", f"inputs {system.n_inputs}", f"outputs {system.n_outputs}",
         f"quadratic {len(names)}", f"real_constants {len(reals)}", f"boolean_constants {len(booleans)}",
+        f"state_variables {len(interface.states)}",
         "input_names " + " ".join(system.input_names),
         "A", _numbers(A), "B", _numbers(B), "C", _numbers(C), "D", _numbers(system.D),
-        "Cq", _numbers(C_d), "Dq", _numbers(D_d), "kq", _numbers(k),
+        "Cq", _numbers(C_d), "Dq", _numbers(D_d), "kq", _numbers(k), "scale", _numbers(t),
         "u_start", _numbers(np.array(u_start)),
         "r", _numbers(np.array([float(v.start) for v in reals])),
         "b", " ".join("1" if v.start else "0" for v in booleans),
@@ -231,15 +243,30 @@ def _summary(params: SectionParameters, options: ModelOptions) -> str:
     return f"{values}; hinge_gust_moment={options.hinge_gust_moment}; gust_moment_sign={options.gust_moment_sign}"
 
 
+_INTERFACE_NAMES = {"cs": "co-simulation", "me": "model exchange", "both": "model exchange and co-simulation"}
+
+
 def _documentation(interface: FmuInterface, identifier: str, summary: str, frozen_text: str, fmi_version: int,
-                   platforms: tuple[str, ...], model_text: tuple[str, str]) -> str:
+                   platforms: tuple[str, ...], model_text: tuple[str, str], interfaces: str) -> str:
     c_files = " ".join(f"sources/{name}" for name in _c_files(fmi_version))
+    derivative = "fmi2GetDirectionalDerivative" if fmi_version == 2 else \
+        "fmi3GetDirectionalDerivative and fmi3GetAdjointDerivative"
     sections = {
         "FROZEN configuration": f"<p>{frozen_text} {html.escape(summary)}</p>",
-        "The C code": f"""<p>A generic core, <code>lti_core.c</code> (a linear system with held inputs, advanced
-exactly with a [6/6] Pade matrix exponential; no physics, no FMI), and the FMI {fmi_version}.0 glue
-<code>{gustfmu_native.GLUE_SOURCES[fmi_version].name}</code> beside it. The state space of the configuration above
-was computed by the gustfmu physics package at export and is stored in <code>resources/lti_model.txt</code>.</p>""",
+        "The C code": f"""<p>A generic core, <code>lti_core.c</code> (a linear system advanced exactly for held
+inputs with a [6/6] Pade matrix exponential, or differentiated for the host's integrator; no physics, no FMI),
+the instance lifecycle FMI 2.0 and 3.0 share, <code>fmi_instance.c</code> (one table of the modes every FMI
+function is allowed in), and the FMI {fmi_version}.0 glue <code>{gustfmu_native.GLUE_SOURCES[fmi_version].name}</code>
+beside them. The state space of the configuration above was computed by the gustfmu physics package at export and
+is stored in <code>resources/lti_model.txt</code>.</p>""",
+        "Interfaces": f"""<p>{_INTERFACE_NAMES[interfaces].capitalize()}.{
+" Model exchange: the continuous states <code>x.*</code> and their derivatives <code>der(x.*)</code> are "
+"variables; the inputs are used as the host gives them at each evaluation (continuous, not held); the FMU has no "
+"events." if interfaces != "cs" else ""}{
+" Co-simulation: the inputs are held over each communication step and the state advanced exactly for them."
+if interfaces != "me" else ""} {derivative} give the exact partial derivatives of the outputs{
+" and state derivatives with respect to the inputs and states" if interfaces != "cs" else
+" with respect to the inputs"} (the matrices A, B, C, D; a strain energy's gradient at the current point).</p>""",
         "Building on another platform": f"""<p><code>cc -std=c99 -shared -fPIC -O2 -Isources {c_files}
 -o {identifier}.so -lm</code> (the FMI {fmi_version}.0 headers are in <code>sources/</code>{
 ", which also holds <code>buildDescription.xml</code>" if fmi_version == 3 else ""}).</p>""",
@@ -247,24 +274,34 @@ was computed by the gustfmu physics package at export and is stored in <code>res
     listed = {"linux": "Linux x86_64 (needs libc and libm only)",
               "windows": "Windows x86_64 (a MinGW-w64 DLL importing only KERNEL32.dll and msvcrt.dll)"}
     where = "; ".join(f"<code>binaries/{PLATFORMS[p].folders[fmi_version]}</code>: {listed[p]}" for p in platforms)
-    text = (f"A native (C) FMU of gustfmu, FMI {fmi_version}.0 co-simulation: C sources and binaries that need "
-            "only the C runtime, no Python on the host.")
+    text = (f"A native (C) FMU of gustfmu, FMI {fmi_version}.0 {_INTERFACE_NAMES[interfaces]}: C sources and "
+            "binaries that need only the C runtime, no Python on the host.")
     return documentation_page(interface, text, sections, where, identifier, model_text)
 
 
+_COMMON = {"needsExecutionTool": "false", "canBeInstantiatedOnlyOncePerProcess": "false"}
+#: The attributes of CoSimulation and ModelExchange, by FMI version.
 _CAPABILITIES = {
-    2: {"needsExecutionTool": "false", "canHandleVariableCommunicationStepSize": "true", "canInterpolateInputs": "false",
-        "canBeInstantiatedOnlyOncePerProcess": "false", "canNotUseMemoryManagementFunctions": "false",
-        "canGetAndSetFMUstate": "true", "canSerializeFMUstate": "true"},
-    3: {"needsExecutionTool": "false", "canHandleVariableCommunicationStepSize": "true",
-        "canBeInstantiatedOnlyOncePerProcess": "false", "canGetAndSetFMUState": "true", "canSerializeFMUState": "true",
-        "providesIntermediateUpdate": "false", "canReturnEarlyAfterIntermediateUpdate": "false", "hasEventMode": "false"},
+    2: {"cs": {**_COMMON, "canHandleVariableCommunicationStepSize": "true", "canInterpolateInputs": "false",
+               "canNotUseMemoryManagementFunctions": "false", "canGetAndSetFMUstate": "true",
+               "canSerializeFMUstate": "true", "providesDirectionalDerivative": "true"},
+        "me": {**_COMMON, "completedIntegratorStepNotNeeded": "true", "canNotUseMemoryManagementFunctions": "false",
+               "canGetAndSetFMUstate": "true", "canSerializeFMUstate": "true", "providesDirectionalDerivative": "true"}},
+    3: {"cs": {**_COMMON, "canHandleVariableCommunicationStepSize": "true", "canGetAndSetFMUState": "true",
+               "canSerializeFMUState": "true", "providesDirectionalDerivatives": "true",
+               "providesAdjointDerivatives": "true", "providesIntermediateUpdate": "false",
+               "canReturnEarlyAfterIntermediateUpdate": "false", "hasEventMode": "false"},
+        "me": {**_COMMON, "canGetAndSetFMUState": "true", "canSerializeFMUState": "true",
+               "providesDirectionalDerivatives": "true", "providesAdjointDerivatives": "true",
+               "needsCompletedIntegratorStep": "false", "providesEvaluateDiscreteStates": "false"}},
 }
 
 
-def _check_target(fmi_version: int, platforms: tuple[str, ...]) -> None:
+def _check_target(fmi_version: int, platforms: tuple[str, ...], interfaces: str = "cs") -> None:
     if fmi_version not in FMI_VERSIONS:
         raise ValueError(f"`fmi_version` = {fmi_version!r} is not allowed: it must be 2 or 3")
+    if interfaces not in INTERFACES:
+        raise ValueError(f"`interface` = {interfaces!r} is not allowed: it must be one of {', '.join(INTERFACES)}")
     unknown = [p for p in platforms if p not in PLATFORMS]
     if unknown or not platforms:
         raise ValueError(f"`platforms` = {platforms!r}: each must be one of {', '.join(PLATFORMS)}, at least one")
@@ -275,19 +312,21 @@ def _token(kind: str, fmi_version: int, digest: str) -> str:
 
 
 def _write_fmu(out: Path, interface: FmuInterface, token: str, model_file: str, page: str, fmi_version: int,
-               platforms: tuple[str, ...], cache: Path | None, documents: dict[str, str]) -> Path:
-    """Write a native FMU (atomically): the model description of ``interface``, the binaries and
-    sources of the core, the model file, the documentation page and ``documents``."""
+               platforms: tuple[str, ...], cache: Path | None, documents: dict[str, str], interfaces: str = "cs") -> Path:
+    """Write a native FMU (atomically): the model description of ``interface`` for ``interfaces``
+    (``cs``, ``me``, ``both``), the binaries and sources of the core, the model file, the
+    documentation page and ``documents``."""
     identifier = interface.model_name
     binaries = {p: native_binary(fmi_version, p, cache) for p in platforms}
-    cosimulation = {"modelIdentifier": identifier, **_CAPABILITIES[fmi_version]}
+    offered = {kind: {"modelIdentifier": identifier, **_CAPABILITIES[fmi_version][kind]}
+               if interfaces in (kind, "both") else None for kind in ("cs", "me")}
     tool = "gustfmu " + ("export-native" if identifier == MODEL_IDENTIFIER else "export-controller")
     if fmi_version == 2:
-        description = fmi2.model_description(interface, {"guid": token, "generationTool": tool},
-                                             cosimulation, source_files=_c_files(2))
+        description = fmi2.model_description(interface, {"guid": token, "generationTool": tool}, offered["cs"],
+                                             source_files=_c_files(2), model_exchange=offered["me"])
     else:
         description = fmi3.model_description(interface, {"instantiationToken": token, "generationTool": tool},
-                                             cosimulation)
+                                             offered["cs"], model_exchange=offered["me"])
     with staged_output(out) as staged:
         with zipfile.ZipFile(staged, "w", zipfile.ZIP_DEFLATED) as z:
             z.writestr("modelDescription.xml", fmi2.to_bytes(description))
@@ -313,6 +352,7 @@ def export_native(
     cache: Path | None = None,
     fmi_version: int = 2,
     platforms: tuple[str, ...] = tuple(PLATFORMS),
+    interface: str = "both",
 ) -> Path:
     """Write the native FMU of one configuration of the section (atomically).
 
@@ -328,6 +368,9 @@ def export_native(
     fmi_version : {2, 3}
     platforms : tuple of str
         Keys of :data:`PLATFORMS` to ship binaries for (default all: Linux and Windows).
+    interface : {"both", "cs", "me"}
+        The FMI interfaces of :data:`INTERFACES`: model exchange adds the continuous
+        states and their derivatives to the variables (after every other one).
 
     Returns
     -------
@@ -335,16 +378,16 @@ def export_native(
     """
     params = SectionParameters() if params is None else params
     options = ModelOptions() if options is None else options
-    _check_target(fmi_version, platforms)
+    _check_target(fmi_version, platforms, interface)
     if options.dof != 3:
         raise ValueError("`dof` = 2 is not exported: the FMU's outputs include beta and M_beta")
     model = build_model(params, options)
     summary = _summary(params, options)
-    token = _token("native", fmi_version, _configuration_digest(params, options))
-    interface = section_interface(model)
-    frozen = interface.frozen(fmu_start_values(params, options), _FROZEN)
+    token = _token(f"native-{interface}", fmi_version, _configuration_digest(params, options))
+    contract = section_interface(model, model_exchange=interface != "cs")
+    frozen = contract.frozen(fmu_start_values(params, options), _FROZEN)
     frozen = dataclasses.replace(frozen, model_name=MODEL_IDENTIFIER, description=(
-        f"{interface.description}. Native (C) export, FROZEN configuration: {summary}"))
+        f"{contract.description}. Native (C) export, FROZEN configuration: {summary}"))
     model_file = native_model_file(model, frozen, token, stability_warning(params),
                                    (model.energy_names, *model.spring_deflections()))
     frozen_text = ("The parameters are constants, not tunable parameters: to change one, export again "
@@ -352,9 +395,10 @@ def export_native(
                    "FMU <code>GustSection</code> (names, units, descriptions, sign conventions), with the parameters "
                    "frozen. It is linear: the pythonfmu FMU's control-surface freeplay <code>beta_freeplay</code> is "
                    "not available here.")
-    page = _documentation(frozen, MODEL_IDENTIFIER, summary, frozen_text, fmi_version, platforms, SECTION_TEXT)
+    page = _documentation(frozen, MODEL_IDENTIFIER, summary, frozen_text, fmi_version, platforms, SECTION_TEXT,
+                          interface)
     return _write_fmu(Path(out), frozen, token, model_file, page, fmi_version, platforms, cache,
-                      reference_files(model, MODEL_IDENTIFIER))
+                      reference_files(model, MODEL_IDENTIFIER), interface)
 
 
 def export_controller(
@@ -390,7 +434,7 @@ def export_controller(
     model_file = native_model_file(controller, interface, token, None)
     frozen_text = "The matrices are the configuration: export again to change them."
     page = _documentation(interface, CONTROLLER_IDENTIFIER, summary or interface.description, frozen_text, fmi_version,
-                          platforms, CONTROLLER_TEXT)
+                          platforms, CONTROLLER_TEXT, "cs")
     return _write_fmu(Path(out), interface, token, model_file, page, fmi_version, platforms, cache, {})
 
 
