@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import ctypes
 from pathlib import Path
 
 import numpy as np
@@ -53,3 +54,73 @@ def random_section(rng: np.random.Generator) -> SectionParameters:
 def random_sections(count: int, seed: int) -> list[SectionParameters]:
     rng = np.random.default_rng(seed)
     return [random_section(rng) for _ in range(count)]
+
+
+class ModelExchange:
+    """One model-exchange instance of an FMU (FMI 2.0 or 3.0) under fmpy, in continuous-time mode,
+    with the calls the tests need named alike for both versions; messages go to :attr:`messages`."""
+
+    def __init__(self, fmu: Path, folder: Path) -> None:
+        from fmpy import extract, read_model_description
+        from fmpy.fmi2 import FMU2Model
+        from fmpy.fmi3 import FMU3Model
+
+        self.md = read_model_description(str(fmu))
+        self.version = int(self.md.fmiVersion[0])
+        self.vr = {v.name: v.valueReference for v in self.md.modelVariables}
+        self.n = self.md.numberOfContinuousStates
+        self.messages: list[str] = []
+        kind = FMU2Model if self.version == 2 else FMU3Model
+        self.fmu = kind(guid=self.md.guid, unzipDirectory=extract(str(fmu), unzipdir=str(folder)),
+                        modelIdentifier=self.md.modelExchange.modelIdentifier, instanceName="me")
+        if self.version == 2:
+            from fmpy.fmi2 import fmi2CallbackFunctions, fmi2CallbackLoggerTYPE, fmi2CallbackAllocateMemoryTYPE, \
+                fmi2CallbackFreeMemoryTYPE
+            from fmpy import calloc, free
+
+            self._callbacks = fmi2CallbackFunctions()
+            self._callbacks.logger = fmi2CallbackLoggerTYPE(lambda _e, _n, _s, _c, message: self.messages.append(
+                message.decode()))
+            self._callbacks.allocateMemory = fmi2CallbackAllocateMemoryTYPE(calloc)
+            self._callbacks.freeMemory = fmi2CallbackFreeMemoryTYPE(free)
+            self.fmu.instantiate(callbacks=self._callbacks)
+            self.fmu.setupExperiment(startTime=0.0)
+            self.fmu.enterInitializationMode()
+            self.fmu.exitInitializationMode()
+            self.fmu.newDiscreteStates()
+            self._get, self._set = self.fmu.getReal, self.fmu.setReal
+            self._dx = self.fmu.getDerivatives
+        else:
+            self.fmu.instantiate(logMessage=lambda _e, _s, _c, message: self.messages.append(message.decode()))
+            self.fmu.enterInitializationMode(startTime=0.0)
+            self.fmu.exitInitializationMode()
+            self.fmu.updateDiscreteStates()
+            self._get, self._set = self.fmu.getFloat64, self.fmu.setFloat64
+            self._dx = self.fmu.getContinuousStateDerivatives
+        self.fmu.enterContinuousTimeMode()
+        self._x = (ctypes.c_double * self.n)()
+
+    def set(self, time: float, x: np.ndarray, inputs: dict[str, float]) -> None:
+        """Set the time, the states and the inputs."""
+        self.fmu.setTime(time)
+        self._x[:] = np.asarray(x, dtype=float)
+        self.fmu.setContinuousStates(self._x, self.n)
+        self._set([self.vr[k] for k in inputs], [float(v) for v in inputs.values()])
+
+    def derivatives(self) -> np.ndarray:
+        dx = (ctypes.c_double * self.n)()
+        self._dx(dx, self.n)
+        return np.array(dx)
+
+    def get(self, names: list[str] | tuple[str, ...]) -> np.ndarray:
+        return np.array(self._get([self.vr[n] for n in names]))
+
+    def jacobian(self, unknowns: list[str], knowns: list[str]) -> np.ndarray:
+        """d unknowns / d knowns, a column per seed (directional derivatives)."""
+        u, k = [self.vr[n] for n in unknowns], [self.vr[n] for n in knowns]
+        return np.column_stack([self.fmu.getDirectionalDerivative(u, k, list(np.eye(len(k))[j]))
+                                for j in range(len(k))])
+
+    def free(self) -> None:
+        self.fmu.terminate()
+        self.fmu.freeInstance()

@@ -7,6 +7,7 @@ feedthrough, state handling, and the answer to a non-finite input or a bad step 
 
 from __future__ import annotations
 
+import ctypes
 import subprocess
 import sys
 import zipfile
@@ -18,10 +19,11 @@ from fmpy import read_model_description
 from fmpy.validation import validate_fmu
 
 from gustfmu.fmu_run import FmuSession, FmuSimulationError, simulate_fmu_checked
-from gustfmu_contract.section import section_interface
+from gustfmu.native_export import export_native
+from gustfmu_contract.section import section_interface, state_name
 from gustfmu_physics.lti import HeldInputStepper, held_input_matrices
 from gustfmu_physics.model import build_model
-from tests.helpers import ALL_OUTPUTS, rel
+from tests.helpers import ALL_OUTPUTS, ModelExchange, rel
 
 DT = 1e-3
 MODEL = build_model()
@@ -332,3 +334,228 @@ def test_memory_per_instance_stays_flat(backend, fmi_host, tmp_path):
     assert proc.returncode == 0, proc.stderr[-2000:]
     once, last = (float(v) for v in proc.stderr.strip().splitlines()[-1].removeprefix("resident MB:").split())
     assert last - once <= MEMORY_GROWTH_CAP_MB[name], (once, last)
+
+
+# ------------------------------------------ model exchange, directional derivatives
+STATES = [state_name(n) for n in MODEL.state_names]
+DERIVATIVES = [f"der({x})" for x in STATES]
+LINEAR = list(MODEL.output_names)
+
+
+def _native_only(backend) -> Path:
+    """The native FMUs provide model exchange and directional derivatives; the pythonfmu FMU
+    (pythonfmu 0.7.0 has neither) declares none, which is checked, then the test is skipped."""
+    name, fmu = backend
+    md = read_model_description(str(fmu))
+    if name == "pythonfmu":
+        assert md.modelExchange is None and not md.coSimulation.providesDirectionalDerivative
+        pytest.skip("pythonfmu 0.7.0: co-simulation only, no directional derivatives (declared so)")
+    assert md.modelExchange is not None and md.coSimulation is not None  # the default export has both
+    return fmu
+
+
+@pytest.fixture
+def model_exchange(backend, tmp_path):
+    instance = ModelExchange(_native_only(backend), tmp_path)
+    yield instance
+    instance.free()
+
+
+def test_model_exchange_structure_is_the_state_space(backend):
+    """12 continuous states with their derivatives, and every dependency read off A, B, C, D."""
+    md = read_model_description(str(_native_only(backend)))
+    assert md.numberOfContinuousStates == 12 and md.numberOfEventIndicators == 0
+    assert [d.variable.name for d in md.derivatives] == DERIVATIVES
+    assert [d.variable.derivative.name for d in md.derivatives] == STATES
+    knowns = np.array(list(MODEL.input_names) + STATES)
+    rows = np.hstack([np.vstack([MODEL.B, MODEL.D]), np.vstack([MODEL.A, MODEL.C])])
+    want = dict(zip(DERIVATIVES + LINEAR, (set(knowns[row != 0.0]) for row in rows)))
+    got = {u.variable.name: {d.name for d in u.dependencies} for u in md.derivatives + md.outputs}
+    assert {k: got[k] for k in want} == want
+    assert got["h"] == {"x.h"} and got["der(x.h)"] == {"x.h_dot"} and got["E_beta"] == {"x.beta", "beta_c"}
+    assert {u.variable.name for u in md.initialUnknowns} == set(ALL_OUTPUTS) | set(DERIVATIVES)
+    # the standards' names (fmpy 0.3.32 reads FMI 3.0's under FMI 2.0's singular and misses it)
+    from xml.etree import ElementTree
+
+    root = ElementTree.fromstring(zipfile.ZipFile(backend[1]).read("modelDescription.xml"))
+    flags = {"2.0": {"providesDirectionalDerivative": "true"},
+             "3.0": {"providesDirectionalDerivatives": "true", "providesAdjointDerivatives": "true"}}[md.fmiVersion]
+    for element in (root.find("ModelExchange"), root.find("CoSimulation")):
+        assert {k: element.get(k) for k in flags} == flags
+
+
+def test_derivatives_and_outputs_are_the_state_space(model_exchange):
+    rng = np.random.default_rng(21)
+    k, C_d, D_d = MODEL.spring_deflections()
+    for _ in range(5):
+        x, u = rng.normal(size=12), rng.normal(size=2) * (1.0, 0.02)
+        model_exchange.set(0.3, x, dict(zip(MODEL.input_names, u)))
+        assert rel(model_exchange.derivatives(), MODEL.A @ x + MODEL.B @ u) <= 1e-14
+        assert rel(model_exchange.get(DERIVATIVES), MODEL.A @ x + MODEL.B @ u) <= 1e-14
+        assert rel(model_exchange.get(LINEAR), MODEL.C @ x + MODEL.D @ u) <= 1e-13
+        assert rel(model_exchange.get(MODEL.energy_names), 0.5 * k * (C_d @ x + D_d @ u) ** 2) <= 1e-13
+        assert np.array_equal(model_exchange.get(STATES), x)
+
+
+def test_directional_derivatives_are_the_matrices_and_the_finite_differences(model_exchange):
+    """In model exchange: d(der x, y)/d(x, u) = [[A, B], [C, D]] to 1e-12, and central finite
+    differences of the derivatives and outputs to 1e-6 (the energies', quadratic, included)."""
+    me = model_exchange
+    rng = np.random.default_rng(22)
+    x, u = rng.normal(size=12), rng.normal(size=2) * (1.0, 0.02)
+    inputs = dict(zip(MODEL.input_names, u))
+    me.set(0.1, x, inputs)
+    unknowns, knowns = DERIVATIVES + list(ALL_OUTPUTS), STATES + list(MODEL.input_names)
+    J = me.jacobian(unknowns, knowns)
+    for rows, cols, block in (((0, 12), (0, 12), MODEL.A), ((0, 12), (12, 14), MODEL.B),
+                              ((12, 22), (0, 12), MODEL.C), ((12, 22), (12, 14), MODEL.D)):
+        got = J[rows[0]:rows[1], cols[0]:cols[1]]
+        assert np.max(np.abs(got - block)) <= 1e-12 * np.max(np.abs(block)), (rows, cols)
+    z0 = np.concatenate([x, u])
+    for j in range(14):
+        h = 1e-6 * max(1.0, abs(z0[j]))
+        values = []
+        for sign in (1.0, -1.0):
+            z = z0.copy()
+            z[j] += sign * h
+            me.set(0.1, z[:12], dict(zip(MODEL.input_names, z[12:])))
+            values.append(np.concatenate([me.derivatives(), me.get(ALL_OUTPUTS)]))
+        difference = (values[0] - values[1]) / (2 * h)
+        scale = np.maximum(np.abs(J[:, j]), 1e-300)
+        close = np.abs(difference - J[:, j]) <= 1e-6 * np.maximum(scale, np.max(np.abs(J), axis=1))
+        assert close.all(), (knowns[j], np.array(unknowns)[~close])
+    if me.version == 3:  # the adjoint: J^T seed
+        seed = rng.normal(size=len(unknowns))
+        me.set(0.1, x, inputs)
+        adjoint = me.fmu.getAdjointDerivative([me.vr[n] for n in unknowns], [me.vr[n] for n in knowns], list(seed),
+                                              nSensitivity=len(knowns))
+        assert rel(adjoint, J.T @ seed) <= 1e-13
+
+
+def test_cosimulation_directional_derivatives_are_C_and_D(backend_session, backend):
+    """In co-simulation: the outputs' derivatives with respect to the inputs (D) and the states (C) at the
+    current state."""
+    _native_only(backend)
+    session = backend_session
+    session.initialize()
+    session.step(0.0, DT, {"w_G": 1.0, "beta_c": 0.01})
+    vr = {n: session.variables[n].valueReference for n in (*LINEAR, *MODEL.input_names, *STATES)}
+    for knowns, block in ((list(MODEL.input_names), MODEL.D), (STATES, MODEL.C)):
+        J = np.column_stack([session.fmu.getDirectionalDerivative([vr[n] for n in LINEAR], [vr[n] for n in knowns],
+                                                                  list(np.eye(len(knowns))[j]))
+                             for j in range(len(knowns))])
+        assert np.max(np.abs(J - block)) <= 1e-12 * np.max(np.abs(block))
+
+
+def test_model_exchange_takes_continuous_inputs(model_exchange):
+    """The inputs enter without sampling: integrated by a host that sets them at every evaluation
+    (linear between samples 10 ms apart), the outputs equal the exact continuous response of the
+    piecewise-linear input (scipy's lsim with interp=True) to 1e-6 relative."""
+    from scipy import integrate, signal
+
+    me = model_exchange
+    t = np.arange(0, 1.0 + 1e-12, 0.01)
+    rng = np.random.default_rng(23)
+    u = np.column_stack([rng.normal(size=t.size), 0.02 * rng.normal(size=t.size)])
+    u[0] = 0.0
+
+    def inputs(time: float) -> dict[str, float]:
+        return {name: float(np.interp(time, t, u[:, j])) for j, name in enumerate(MODEL.input_names)}
+
+    def f(time: float, x: np.ndarray) -> np.ndarray:
+        me.set(time, x, inputs(time))
+        return me.derivatives()
+
+    solution = integrate.solve_ivp(f, (0.0, t[-1]), np.zeros(12), method="DOP853", t_eval=t, rtol=1e-12, atol=1e-15)
+    outputs = []
+    for k, time in enumerate(t):
+        me.set(time, solution.y[:, k], inputs(time))
+        outputs.append(me.get(LINEAR))
+    _, exact, _ = signal.lsim((MODEL.A, MODEL.B, MODEL.C, MODEL.D), u, t, interp=True)
+    for j, name in enumerate(LINEAR):
+        assert rel(np.array(outputs)[:, j], exact[:, j]) <= 1e-6, name
+
+
+def test_cvode_in_fmpy_equals_cosimulation_for_held_inputs(backend):
+    """fmpy's simulate_fmu of the model-exchange interface with CVode at tight tolerances, the input
+    held over each step by a step at every sample (fmpy's input events), equals the co-simulation
+    interface (and the exact held-input response) to 1e-6 relative."""
+    fmu = _native_only(backend)
+    steps = 400
+    inputs = _inputs(steps, seed=24)
+    t = np.arange(steps + 1) * DT
+    rows = [(t[0], inputs["w_G"][0], inputs["beta_c"][0])]
+    for k in range(1, steps):
+        rows += [(t[k], inputs["w_G"][k - 1], inputs["beta_c"][k - 1]), (t[k], inputs["w_G"][k], inputs["beta_c"][k])]
+    rows.append((t[-1], inputs["w_G"][-1], inputs["beta_c"][-1]))
+    table = np.array(rows, dtype=[("time", float), ("w_G", float), ("beta_c", float)])
+    from fmpy import simulate_fmu
+
+    me = simulate_fmu(str(fmu), fmi_type="ModelExchange", solver="CVode", relative_tolerance=1e-11, stop_time=t[-1],
+                      output_interval=DT, input=table, output=list(ALL_OUTPUTS))
+    _, first = np.unique(me["time"], return_index=True)  # at a step: the value before it, as co-simulation
+    assert np.allclose(me["time"][first], t, rtol=0, atol=1e-12)
+    cs = simulate_fmu_checked(fmu, t, {n: np.append(v, v[-1]) for n, v in inputs.items()}, outputs=ALL_OUTPUTS)
+    exact = _exact(inputs)
+    for name in ("h", "alpha", "beta", "h_dot", "E_h"):  # the states' outputs
+        assert rel(me[name][first], cs[name]) <= 1e-6, name
+        assert rel(me[name][first], exact[name]) <= 1e-6, name
+    for name in ("lift", "M_alpha", "h_ddot", "E_beta"):  # direct feedthrough: after the first step
+        assert rel(me[name][first][1:], cs[name][1:]) <= 1e-6, name
+
+
+def _do_step(me: ModelExchange):
+    """A co-simulation step on a model-exchange instance, straight through the binary (fmpy's FMU2Model
+    and FMU3Model have no doStep); it must answer an error."""
+    def call() -> None:
+        flags = [ctypes.c_bool() for _ in range(3)]
+        extra = [ctypes.byref(f) for f in flags] + [ctypes.byref(ctypes.c_double())] if me.version == 3 else []
+        status = getattr(me.fmu.dll, f"fmi{me.version}DoStep")(ctypes.c_void_p(me.fmu.component), ctypes.c_double(0.0),
+                                                                ctypes.c_double(DT), ctypes.c_int(1), *extra)
+        assert status == 3  # fmi2Error, fmi3Error
+    return call
+
+
+def test_model_exchange_refuses_cleanly(model_exchange, backend, tmp_path):
+    """What an instance is not for is an error it survives: a co-simulation step in model exchange, a
+    state set outside continuous-time mode, a wrong state count, a parameter as a known; a non-finite
+    input discards the derivatives; a co-simulation-only FMU refuses model exchange."""
+    from fmpy.fmi1 import FMICallException
+
+    me = model_exchange
+    x = np.random.default_rng(25).normal(size=12)
+    me.set(0.0, x, {"w_G": 0.5})
+    calls = {
+        "DoStep is not allowed in continuous-time mode of a model-exchange instance": _do_step(me),
+        "is not allowed for value reference": lambda: me._set([me.vr["x.h"]], [1.0]),
+        "13 continuous states given, the FMU has 12": lambda: me.fmu.setContinuousStates((ctypes.c_double * 13)(), 13),
+        f"value reference {me.vr['U']} is not an input or a state":
+            lambda: me.fmu.getDirectionalDerivative([me.vr["h"]], [me.vr["U"]], [1.0]),
+        f"value reference {me.vr['w_G']} is not an output or a state derivative":
+            lambda: me.fmu.getDirectionalDerivative([me.vr["w_G"]], [me.vr["x.h"]], [1.0]),
+    }
+    for message, call in calls.items():
+        before = len(me.messages)
+        try:
+            call()
+        except (FMICallException, Exception):
+            pass
+        assert any(message in m for m in me.messages[before:]), (message, me.messages[before:])
+    assert rel(me.derivatives(), MODEL.A @ x + MODEL.B @ np.array([0.5, 0.0])) <= 1e-14  # still usable
+    me.set(0.0, x, {"w_G": np.nan})
+    with pytest.raises(FMICallException):
+        me.derivatives()
+    assert "input w_G = nan at t = 0 s is not finite" in me.messages[-1]
+    cs_only = export_native(out=tmp_path / "cs.fmu", cache=tmp_path / "cache", platforms=("linux",),
+                            interface="cs", fmi_version=me.version)
+    assert read_model_description(str(cs_only)).modelExchange is None
+    from fmpy import extract
+    from fmpy.fmi2 import FMU2Model
+    from fmpy.fmi3 import FMU3Model
+
+    md = read_model_description(str(cs_only))
+    refused = (FMU2Model if me.version == 2 else FMU3Model)(
+        guid=md.guid, unzipDirectory=extract(str(cs_only), unzipdir=str(tmp_path / "cs")),
+        modelIdentifier=md.coSimulation.modelIdentifier, instanceName="refused")
+    with pytest.raises(Exception, match="nstantiate"):  # the binary returns NULL: fmpy raises
+        refused.instantiate()

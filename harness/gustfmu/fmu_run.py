@@ -108,9 +108,10 @@ def _record(sink: list[LogMessage], status: int, category: bytes | None, message
 
 
 def _make_logger(sink: list[LogMessage]):
-    """An FMI 2.0 logger callback (its arguments) that records into ``sink``."""
-    def log(_env: Any, _name: bytes, status: int, category: bytes, message: bytes) -> None:
-        _record(sink, status, category, message)
+    """A logger callback that records into ``sink``: FMI 2.0's arguments (environment, instance name,
+    status, category, message) or FMI 3.0's (no instance name), as fmpy calls it for either."""
+    def log(_env: Any, *args: Any) -> None:
+        _record(sink, *args[-3:])
 
     return log
 
