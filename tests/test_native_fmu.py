@@ -5,7 +5,9 @@ the main job on it. What every back-end shares is in the contract suite (test_fm
 from __future__ import annotations
 
 import subprocess
+import sys
 import zipfile
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -60,6 +62,29 @@ def test_native_fmu_validates_and_states_its_frozen_configuration(native):
                     "sources/fmi2_glue.c", "sources/fmi2Functions.h", "resources/lti_model.txt",
                     "documentation/index.html", "documentation/GustSectionNative_ref.csv"} <= names
             assert "FROZEN configuration" in z.read("documentation/index.html").decode()
+
+
+@pytest.mark.parametrize("interface", ["cs", "me", "both"])
+@pytest.mark.parametrize("version", [2, 3])
+def test_each_interface_validates_in_fmpy_and_fmutool(cache, tmp_path, version, interface):
+    """Co-simulation, model exchange, or both in one FMU: fmpy's validation and fmutool's checks are
+    clean, and the model description declares exactly the interfaces exported."""
+    path = export_native(out=tmp_path / f"{interface}.fmu", cache=cache, fmi_version=version, platforms=("linux",),
+                         interface=interface)
+    assert validate_fmu(str(path)) == []
+    fmutool = Path(sys.executable).with_name("fmutool")
+    proc = subprocess.run([str(fmutool), "-input", str(path), "-check"], capture_output=True, text=True, timeout=120)
+    log = proc.stdout + proc.stderr
+    assert proc.returncode == 0 and f"seems to be compliant with FMI-{version}.0" in log, log
+    assert f"No semantic error against the FMI-{version} standard" in log, log
+    md = read_model_description(str(path))
+    assert (md.coSimulation is not None, md.modelExchange is not None) == (interface != "me", interface != "cs")
+    assert md.numberOfContinuousStates == (0 if interface == "cs" else 12)
+
+
+def test_export_refuses_an_unknown_interface(cache, tmp_path):
+    with pytest.raises(ValueError, match="`interface` = 'de' is not allowed: it must be one of cs, me, both"):
+        export_native(out=tmp_path / "x.fmu", cache=cache, interface="de")
 
 
 def test_binary_needs_only_libc_and_libm(native, tmp_path):
@@ -161,6 +186,12 @@ def test_export_native_command(tmp_path, capsys, monkeypatch, cache):
     assert "binaries/x86_64-linux/GustSectionNative.so" in names and not any("windows" in n for n in names)
     assert main(["export-native", "--fmi-version", "4", "-o", str(tmp_path / "n4.fmu")]) == 2
     assert "argument --fmi-version: invalid choice: 4" in capsys.readouterr().err
+    me = tmp_path / "me.fmu"
+    assert main(["export-native", "--interface", "me", "--no-windows", "-o", str(me)]) == 0
+    assert "FMI 2.0 model exchange, C sources" in capsys.readouterr().out
+    assert read_model_description(str(me)).coSimulation is None
+    assert main(["export-native", "--interface", "de", "-o", str(tmp_path / "de.fmu")]) == 2
+    assert "argument --interface: invalid choice: 'de'" in capsys.readouterr().err
 
 
 def test_exports_are_reused_only_for_the_same_configuration(tmp_path, cache):

@@ -47,14 +47,10 @@ def _binary(fmu: Path, version: int, platform: str, folder: Path) -> Path:
 
 
 def _required_functions(version: int) -> set[str]:
-    """The functions FMI requires of a co-simulation FMU, from the standard's own header."""
+    """The functions FMI requires of an FMU with model exchange and co-simulation, from the standard's
+    own header: every function of the API (FMI 3.0's of the interfaces the FMU lacks refuse)."""
     text = (FMI_C_CODE / f"fmi{version}Functions.h").read_text()
-    if version == 2:  # the common and the co-simulation functions, not model exchange's
-        body = text[text.rindex("Common Functions"):]
-        body = body[: body.index("Functions for FMI2 for Model Exchange")] + \
-            body[body.index("Functions for FMI2 for Co-Simulation"):]
-    else:  # FMI 3.0: every function of the API is exported (those of other interfaces refuse)
-        body = text
+    body = text[text.rindex("Common Functions"):] if version == 2 else text
     return set(re.findall(rf"FMI{version}_Export\s+\w+TYPE\s+(\w+);", body))
 
 
@@ -68,7 +64,7 @@ def test_windows_dll_exports_fmi_and_imports_only_system_dlls(fmus, version, tmp
     table = dump[dump.index("[Ordinal/Name Pointer] Table"):]
     exported = set(re.findall(r"\]\s+(fmi\w+)", table))
     required = _required_functions(version)
-    assert len(required) == (34 if version == 2 else 75)  # 25 common + 9 co-simulation; all of FMI 3.0
+    assert len(required) == (44 if version == 2 else 75)  # 25 common + 10 model exchange + 9 co-simulation; FMI 3.0
     assert required <= exported, sorted(required - exported)
 
 
@@ -87,9 +83,10 @@ def _inputs(n: int, seed: int) -> tuple[np.ndarray, dict[str, np.ndarray]]:
     return steps, {"w_G": rng.normal(size=n), "beta_c": 0.02 * rng.normal(size=n)}
 
 
-def _host_run(host: list[str], version: int, library: str, resources: str, token: str, table: Path) -> np.ndarray:
+def _host_run(host: list[str], version: int | str, library: str, resources: str, token: str, table: Path,
+              *extra: str) -> np.ndarray:
     proc = subprocess.run([*host, str(version), library, resources, token, str(FIRST_OUTPUT), str(len(ALL_OUTPUTS)),
-                           str(table)], capture_output=True, text=True, timeout=600,
+                           str(table), *extra], capture_output=True, text=True, timeout=600,
                           env=dict(os.environ, WINEDEBUG="-all"))
     assert proc.returncode == 0, proc.stderr[-3000:]
     return np.loadtxt(proc.stdout.splitlines(), delimiter=",")
@@ -106,24 +103,33 @@ def hosts(tmp_path_factory, fmi_host) -> dict[str, list[str]]:
     return {"linux": [str(fmi_host)], "windows": [_tool(WINE), str(windows)]}
 
 
+def _unzipped(fmu: Path, version: int, folder: Path) -> tuple[dict[str, str], dict[str, str]]:
+    """The FMU unzipped into ``folder``: the resource location and the library of each platform, as
+    its host names them (the Windows host under Wine sees the Linux file system as drive Z:)."""
+    zipfile.ZipFile(fmu).extractall(folder)
+    folders = {p: PLATFORMS[p].folders[version] for p in PLATFORMS}
+    resources = {"linux": f"file://{folder}/resources" if version == 2 else f"{folder}/resources/",
+                 "windows": f"file:///Z:{folder}/resources" if version == 2 else f"Z:{folder}/resources/".replace("/", "\\")}
+    library = {"linux": str(folder / "binaries" / folders["linux"] / f"{MODEL_IDENTIFIER}.so"),
+               "windows": "Z:" + str(folder / "binaries" / folders["windows"] / f"{MODEL_IDENTIFIER}.dll").replace("/", "\\")}
+    return resources, library
+
+
+def _table(path: Path, steps: np.ndarray, inputs: dict[str, np.ndarray]) -> Path:
+    """The host's input file, in hexadecimal floats (which every C runtime reads to the same bits)."""
+    path.write_text("".join(f"{float(h).hex()},{float(w).hex()},{float(b).hex()}\n"
+                            for h, w, b in zip(steps, inputs["w_G"], inputs["beta_c"])))
+    return path
+
+
 @pytest.mark.parametrize("version", [2, 3])
 def test_windows_dll_under_wine_equals_the_linux_binary(fmus, hosts, version, tmp_path):
     """The DLL really runs: a Windows FMI host (MinGW-w64) under Wine against the DLL, and the
-    same host built for Linux against the .so, on the same inputs (hexadecimal floats, which
-    every C runtime reads to the same bits)."""
-    unzipped = tmp_path / "fmu"
-    zipfile.ZipFile(fmus[version]).extractall(unzipped)
-    md = read_model_description(str(fmus[version]))
-    token = md.guid
+    same host built for Linux against the .so, on the same inputs."""
+    resources, library = _unzipped(fmus[version], version, tmp_path / "fmu")
+    token = read_model_description(str(fmus[version])).guid
     steps, inputs = _inputs(1500, seed=version)
-    table = tmp_path / "inputs.csv"
-    table.write_text("".join(f"{float(h).hex()},{float(w).hex()},{float(b).hex()}\n"
-                             for h, w, b in zip(steps, inputs["w_G"], inputs["beta_c"])))
-    folders = {p: PLATFORMS[p].folders[version] for p in PLATFORMS}
-    resources = {"linux": f"file://{unzipped}/resources" if version == 2 else f"{unzipped}/resources/",
-                 "windows": f"file:///Z:{unzipped}/resources" if version == 2 else f"Z:{unzipped}/resources/".replace("/", "\\")}
-    library = {"linux": str(unzipped / "binaries" / folders["linux"] / f"{MODEL_IDENTIFIER}.so"),
-               "windows": "Z:" + str(unzipped / "binaries" / folders["windows"] / f"{MODEL_IDENTIFIER}.dll").replace("/", "\\")}
+    table = _table(tmp_path / "inputs.csv", steps, inputs)
     linux = _host_run(hosts["linux"], version, library["linux"], resources["linux"], token, table)
     windows = _host_run(hosts["windows"], version, library["windows"], resources["windows"], token, table)
     assert linux.shape == windows.shape == (1501, len(ALL_OUTPUTS))
@@ -132,6 +138,27 @@ def test_windows_dll_under_wine_equals_the_linux_binary(fmus, hosts, version, tm
     with FmuSession(fmus[version], outputs=ALL_OUTPUTS) as session:
         result = session.simulate(inputs, steps)
     assert rel(np.column_stack([result[n] for n in ALL_OUTPUTS]), linux) <= 1e-12
+
+
+@pytest.mark.parametrize("version", [2, 3])
+def test_windows_dll_model_exchange_under_wine_equals_the_linux_binary(fmus, hosts, version, tmp_path):
+    """Model exchange of the DLL under Wine: the C host integrates the FMU's derivatives itself (the
+    classical Runge-Kutta method, inputs held over each 0.1 ms step) and gets the Linux binary's
+    outputs bit for bit; both are the exact held-input response to the method's accuracy."""
+    resources, library = _unzipped(fmus[version], version, tmp_path / "fmu")
+    token = read_model_description(str(fmus[version])).guid
+    _, inputs = _inputs(2000, seed=10 + version)
+    steps = np.full(2000, 1e-4)
+    table = _table(tmp_path / "inputs.csv", steps, inputs)
+    states = str(read_model_description(str(fmus[version])).numberOfContinuousStates)
+    linux = _host_run(hosts["linux"], f"me{version}", library["linux"], resources["linux"], token, table, states)
+    windows = _host_run(hosts["windows"], f"me{version}", library["windows"], resources["windows"], token, table, states)
+    assert linux.shape == windows.shape == (2001, len(ALL_OUTPUTS))
+    assert np.array_equal(windows, linux)  # bit for bit
+    with FmuSession(fmus[version], outputs=ALL_OUTPUTS) as session:  # co-simulation: exact for held inputs
+        exact = session.simulate(inputs, steps)
+    for j, name in enumerate(ALL_OUTPUTS):
+        assert rel(linux[1:, j], exact[name][1:]) <= 1e-7, name  # measured: up to 5e-9
 
 
 def test_fmi3_equals_fmi2_under_fmpy(fmus):

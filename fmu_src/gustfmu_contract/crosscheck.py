@@ -44,7 +44,7 @@ def reference_files(model: SectionModel, model_identifier: str, stepped: bool = 
         f"{model_identifier}_in.csv": _csv(_stepped(t, inputs) if stepped else {"time": t, **inputs}),
         f"{model_identifier}_ref.csv": _csv({"time": t, **outputs}),
         f"{model_identifier}_ref.opt": (f"StartTime, 0.0\nStopTime, {r['stop_time']}\nStepSize, {r['step_size']}\n"
-                                        f"RelTol, {r['rel_tol']}\n"),
+                                        f"RelTol, {r['me_rel_tol'] if stepped else r['rel_tol']}\n"),
     }
 
 

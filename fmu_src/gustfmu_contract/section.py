@@ -65,6 +65,9 @@ REFERENCE: dict[str, float] = {
     "gust_start": 0.1, "gust_length": 0.5, "gust_peak": 1.0,
     "command_start": 1.0, "command_length": 0.3, "command_peak": 0.02,
     "rel_tol": 1e-10,
+    # a model-exchange entry's: the solver's relative tolerance (the states' nominals are 1, and
+    # fmpy's CVode then meets the reference to 1e-7 on states of 1e-4 at 1e-12)
+    "me_rel_tol": 1e-12,
 }
 
 
