@@ -74,7 +74,8 @@ def test_variables_are_the_contracts(backend):
     name, fmu = backend
     md = read_model_description(str(fmu))
     variables = [v for v in md.modelVariables if v.causality != "independent"]  # FMI 3.0's time
-    contract = section_interface(MODEL, freeplay=name == "pythonfmu")  # the native FMU is linear
+    # the native FMU is linear, and has model exchange: its states and their derivatives come last
+    contract = section_interface(MODEL, freeplay=name == "pythonfmu", model_exchange=name != "pythonfmu")
     assert [v.name for v in variables] == [v.name for v in contract.variables]
     units = {u.name for u in md.unitDefinitions}
     real = "Float64" if md.fmiVersion == "3.0" else "Real"
@@ -88,7 +89,7 @@ def test_variables_are_the_contracts(backend):
     by_name = {v.name: v for v in md.modelVariables}
     if md.fmiVersion == "3.0":  # one independent time variable, past the contract's value references
         assert [(v.name, v.valueReference, v.unit) for v in md.modelVariables if v.causality == "independent"] == \
-            [("time", len(CONTRACT.variables), "s")]
+            [("time", len(contract.variables), "s")]
         assert md.instantiationToken
     assert md.coSimulation.canGetAndSetFMUstate and md.coSimulation.canSerializeFMUstate  # fmpy's names, both versions
     assert (by_name["w_G"].unit, by_name["beta_c"].unit, by_name["h_ddot"].unit) == ("m/s", "rad", "m/s2")
@@ -106,7 +107,9 @@ def test_the_model_descriptions_agree_variable_by_variable(built_fmu, native_fmu
               .modelVariables if v.causality != "independent"]
     assert python[-1].name == "beta_freeplay"  # the pythonfmu FMU's freeplay, last; the native FMU is linear
     python = python[:-1]
-    assert len(python) == len(native)
+    assert [v.name for v in native[len(python):]] == \
+        [state_name(n) for n in MODEL.state_names] + [f"der({state_name(n)})" for n in MODEL.state_names]
+    native = native[:len(python)]
     for a, b in zip(python, native):
         kind = "Float64" if b.type == "Float64" else a.type
         assert (a.name, a.valueReference, kind, a.unit) == (b.name, b.valueReference, b.type, b.unit), a.name
@@ -119,7 +122,8 @@ def test_the_model_descriptions_agree_variable_by_variable(built_fmu, native_fmu
 
 def test_dependencies_are_the_direct_feedthrough(backend):
     md = read_model_description(str(backend[1]))
-    got = {u.variable.name: {d.name for d in u.dependencies} for u in md.outputs}
+    # on the inputs (the native FMUs' outputs depend on their states too: the model-exchange tests)
+    got = {u.variable.name: {d.name for d in u.dependencies if d.causality == "input"} for u in md.outputs}
     assert len(md.outputs) == len(got) == len(ALL_OUTPUTS)
     # from the matrices directly: D for the linear outputs, the spring deflections for the energies
     _, _, D_d = MODEL.spring_deflections()
@@ -128,7 +132,7 @@ def test_dependencies_are_the_direct_feedthrough(backend):
     assert got == want
     assert got["h"] == set() and got["E_h"] == set()
     assert got["h_ddot"] == {"w_G", "beta_c"} and got["E_beta"] == {"beta_c"}
-    assert {u.variable.name for u in md.initialUnknowns} == set(ALL_OUTPUTS)
+    assert set(ALL_OUTPUTS) <= {u.variable.name for u in md.initialUnknowns}
 
 
 # ------------------------------------------------------------------ stepping
@@ -557,5 +561,8 @@ def test_model_exchange_refuses_cleanly(model_exchange, backend, tmp_path):
     refused = (FMU2Model if me.version == 2 else FMU3Model)(
         guid=md.guid, unzipDirectory=extract(str(cs_only), unzipdir=str(tmp_path / "cs")),
         modelIdentifier=md.coSimulation.modelIdentifier, instanceName="refused")
+    # our own logger: fmpy's default one may hold a callback of an earlier simulate_fmu that is gone
     with pytest.raises(Exception, match="nstantiate"):  # the binary returns NULL: fmpy raises
-        refused.instantiate()
+        refused.instantiate(**({"callbacks": me._callbacks} if me.version == 2 else
+                               {"logMessage": lambda _e, _s, _c, message: me.messages.append(message.decode())}))
+    assert "model exchange is not supported by this FMU: it was exported for co-simulation only" in me.messages[-1]
