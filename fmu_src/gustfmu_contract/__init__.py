@@ -10,7 +10,9 @@ files: this package turns its tables (``PARAMETER_INFO``, ``INPUT_INFO``,
 * :mod:`.interface`: the generic types (:class:`Variable`, :class:`FmuInterface`), the
   unit table, value references, and the frozen form a native export uses.
 * :mod:`.section`: the section's interface, its Boolean options, the reference experiment.
-* :mod:`.fmi2`, :mod:`.fmi3`: the FMI 2.0 and FMI 3.0 model descriptions written from an interface.
+* :mod:`.fmi2`, :mod:`.fmi3`: the FMI 2.0 and FMI 3.0 model descriptions written from an interface
+  (co-simulation, model exchange or both: an interface with model exchange lists the continuous
+  states and their derivatives, with their dependencies read off the state space).
 * :mod:`.documentation`: the documentation page (``documentation/index.html``).
 * :mod:`.crosscheck`: the reference files of the FMI cross-check layout.
 
