@@ -477,7 +477,7 @@ def test_model_exchange_takes_continuous_inputs(model_exchange):
         outputs.append(me.get(LINEAR))
     _, exact, _ = signal.lsim((MODEL.A, MODEL.B, MODEL.C, MODEL.D), u, t, interp=True)
     for j, name in enumerate(LINEAR):
-        assert rel(np.array(outputs)[:, j], exact[:, j]) <= 1e-6, name
+        assert rel(np.array(outputs)[:, j], exact[:, j]) <= 1e-6, name  # measured: 2e-9
 
 
 def test_cvode_in_fmpy_equals_cosimulation_for_held_inputs(backend):
