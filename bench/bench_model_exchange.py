@@ -17,7 +17,7 @@ co-simulation, all from the same run.
 The gust is the MFT critical gust of ``h`` at the paper's section under the ``consistent``
 convention (physical time, the FMU's own time).
 
-Usage: python bench/bench_model_exchange.py [--evaluations 20000] [--tolerance 1e-10]
+Usage: python bench/bench_model_exchange.py [--evaluations 20000] [--tolerance 1e-10] [--step 0.002]
 """
 
 from __future__ import annotations
@@ -111,32 +111,35 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--evaluations", type=int, default=20000)
     parser.add_argument("--tolerance", type=float, default=1e-10, help="CVode's relative tolerance")
+    parser.add_argument("--step", type=float, default=None,
+                        help="the MFT grid step [s] (default the study's, 2 ms: 37500 steps, each an input event)")
     args = parser.parse_args()
     with tempfile.TemporaryDirectory() as tmp:
         tmp = Path(tmp)
         fmu = export_native(out=tmp / "n.fmu", platforms=("linux",))
         with FmuSession(fmu) as session:
-            study = GustStudy(StudyConfig(convention="consistent"), session)
+            study = GustStudy(StudyConfig(convention="consistent", step=args.step), session)
             design = study.matched_filter()
             dt = study.config.step  # seconds
         section = build_model()  # the FMU's configuration
         held = design.w_g_held
         t = np.arange(held.size + 1) * dt
-        print(f"MFT gust of h (consistent): {held.size} steps of {dt:g} s, {t[-1]:g} s")
+        print(f"MFT gust of h (consistent): {held.size} steps of {dt:g} s, {t[-1]:g} s", flush=True)
 
         rhs, alone = derivative_cost(fmu, tmp / "cost", args.evaluations)
         print(f"one derivative evaluation in fmpy (FMU2Model, {args.evaluations} calls): {rhs * 1e6:.2f} us "
               f"(setTime + setContinuousStates + getDerivatives, CVode's right-hand side); "
-              f"getDerivatives alone {alone * 1e6:.2f} us")
+              f"getDerivatives alone {alone * 1e6:.2f} us", flush=True)
 
         errors = continuous_error(fmu, tmp / "continuous", t, design.w_g, section)
         print("model exchange, the gust's samples linear between them, the inputs set at every evaluation "
-              "(DOP853, rtol 1e-12), against lsim(interp=True): " + ", ".join(f"{k} {v:.1e}" for k, v in errors.items()))
+              "(DOP853, rtol 1e-12), against lsim(interp=True): " + ", ".join(f"{k} {v:.1e}" for k, v in errors.items()),
+              flush=True)
 
         start = time.perf_counter()
-        cs = simulate_fmu_checked(fmu, t, {"w_G": np.append(held, held[-1])}, outputs=OUTPUTS)
+        cs = simulate_fmu_checked(fmu, t, {"w_G": np.append(held, held[-1]), "beta_c": np.zeros(t.size)}, outputs=OUTPUTS)
         cs_time = time.perf_counter() - start
-        stepped = np.zeros(2 * held.size, dtype=[("time", float), ("w_G", float)])
+        stepped = np.zeros(2 * held.size, dtype=[("time", float), ("w_G", float), ("beta_c", float)])
         stepped["time"] = np.repeat(t[:-1], 2)[1:].tolist() + [t[-1]]
         stepped["w_G"] = np.repeat(held, 2)
         start = time.perf_counter()
@@ -145,7 +148,7 @@ def main() -> None:
         me_time = time.perf_counter() - start
         _, first = np.unique(me["time"], return_index=True)
         x, y = HeldInputStepper(section.select(list(OUTPUTS), "w_G")).simulate(held, dt)
-        samples = np.zeros(t.size, dtype=[("time", float), ("w_G", float)])
+        samples = np.zeros(t.size, dtype=[("time", float), ("w_G", float), ("beta_c", float)])
         samples["time"], samples["w_G"] = t, design.w_g
         start = time.perf_counter()
         plain = simulate_fmu(str(fmu), fmi_type="ModelExchange", solver="CVode", relative_tolerance=args.tolerance,

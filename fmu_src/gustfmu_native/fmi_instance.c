@@ -78,9 +78,9 @@ static const Rule RULES[F_COUNT] = {
                                              {MODE_INSTANTIATED | MODEL_EXCHANGE_RUNNING | MODE_TERMINATED,
                                               MODE_INITIALIZATION | MODEL_EXCHANGE_RUNNING | MODE_TERMINATED}},
     [F_DO_STEP] = {{"fmi2DoStep", "fmi3DoStep"}, {MODE_STEP, MODE_STEP}},
-    /* FMI 3.0 leaves event mode by it; without event mode (hasEventMode = false) the instance
-       is in step mode already, where it changes nothing */
-    [F_ENTER_STEP_MODE] = {{NULL, "fmi3EnterStepMode"}, {0, MODE_INITIALIZATION | MODE_STEP}},
+    /* FMI 3.0 leaves a co-simulation's event mode by it; without event mode (hasEventMode =
+       false) the instance is in step mode from initialisation on, where it changes nothing */
+    [F_ENTER_STEP_MODE] = {{NULL, "fmi3EnterStepMode"}, {0, MODE_STEP}},
     [F_GET_STATUS] = {{"fmi2GetStatus", NULL}, {MODE_STEP | MODE_TERMINATED, 0}},
 };
 
