@@ -136,3 +136,27 @@ def test_step_average_discretisation_is_exact_for_a_known_signal():
     o = step_average_discretisation(system, dt).simulate(np.ones(5))[:, 0]
     k = np.arange(5)
     np.testing.assert_allclose(o, ((k + 1) ** 3 - k ** 3) * dt * dt / 6, rtol=1e-12)
+
+
+def test_the_loop_summary_is_the_loop_it_summarises(design):
+    """The summary's poles are the closed loop's; its margins come from the loop broken at beta_c,
+    whose feedback is the closed loop again; its A_bar are the Lyapunov ones."""
+    import control
+
+    from gustfmu_physics.gla import loop_summary
+
+    section = build_model()
+    summary = loop_summary(section, design.controller, 28.6)
+    loop = closed_loop(section, design.controller)
+    assert np.allclose(np.sort_complex(summary.poles), np.sort_complex(loop.eigenvalues))
+    assert -summary.poles[0].real / abs(summary.poles[0]) == pytest.approx(min(-loop.eigenvalues.real / abs(loop.eigenvalues)), rel=1e-9)
+    broken = design.controller.series(section.select(outputs=list(design.controller.input_names), inputs="beta_c"))
+    L = control.ss(broken.A, broken.B, -broken.C, -broken.D)
+    omega = np.geomspace(1.0, 1e3, 20001)
+    distance = np.abs(1.0 + control.frequency_response(L, omega).complex.ravel())
+    assert summary.vector_margin == pytest.approx(distance.min(), rel=1e-2)
+    closed = turbulence_covariance(loop, 28.6)
+    i = loop.output_names.index("lift")
+    assert summary.A_bar_closed["lift"] == pytest.approx(np.sqrt(closed[i, i]), rel=1e-12)
+    assert summary.reduction_percent["lift"] == pytest.approx(100 * (1 - summary.A_bar_closed["lift"] /
+                                                                      summary.A_bar_open["lift"]), rel=1e-12)

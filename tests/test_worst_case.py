@@ -125,3 +125,14 @@ def test_output_names_cannot_leave_the_folder_or_make_folders(tmp_path):
             rows = list(csv.reader(f))
         assert rows[0] == ["time", "excitation", "w_G"]
         assert [[float(v) for v in r] for r in rows[1:]] == [[0.0, 0.0, 0.0], [0.01, 1.5, 0.5], [0.02, 3.0, 1.0]]
+
+
+def test_a_failed_self_check_is_one_line_and_exit_1(native_fmu, capsys):
+    """A record too short for the response (20 s at 10 ms): the FMU's peak is not the designed K,
+    and the command says so in one line, exit 1, no traceback."""
+    from gustfmu.cli import main
+
+    assert main(["worst-case", "--fmu", str(native_fmu), "--input", "w_G", "--output", "h", "--dt", "0.01",
+                 "--duration", "20", "--json"]) == 1
+    err = capsys.readouterr().err.strip().splitlines()[-1]
+    assert err.startswith("gustfmu: self-check failed: the FMU's peak differs from the designed K") and "Traceback" not in err

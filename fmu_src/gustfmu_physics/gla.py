@@ -64,6 +64,8 @@ __all__ = [
     "COMMAND",
     "GLA_DEFAULTS",
     "ACTUATOR_LIMITS",
+    "LoopSummary",
+    "loop_summary",
     "check_controller",
     "closed_loop",
     "jacobi_loop",
@@ -328,3 +330,76 @@ def design_lqg(
     controller = StateSpace(A_c * t[None, :] / t[:, None], estimator / t[:, None], -gain * t[None, :],
                             np.zeros((1, len(sensors))), sensors, (COMMAND,))
     return LqgDesign(controller, sensors, weights, nu, {n: float(v) for n, v in A_bar.items()}, gain, estimator)
+
+
+@dataclass(frozen=True)
+class LoopSummary:
+    """What a designer checks first of a closed loop (:func:`loop_summary`).
+
+    Attributes
+    ----------
+    poles : ndarray of complex
+        The closed loop's eigenvalues [1/s], least damped first.
+    gain_margin, phase_margin, vector_margin : float
+        At the plant input (the loop broken at ``beta_c``), the smallest over every crossing:
+        the gain margin [-] (``inf`` where the phase never crosses -180 deg), the phase margin
+        [deg] (``inf`` where the loop gain never crosses 1; negative at a crossing of a
+        conditionally stable loop) and the vector margin ``min |1 + L(i omega)|`` [-], the
+        distance of the Nyquist curve from -1, which no crossing hides.
+    crossover : float or None
+        The loop gain's crossover frequency of the phase margin [rad/s].
+    A_bar_open, A_bar_closed : dict of str to float
+        ``A_bar`` of each output (unit RMS von Karman turbulence), open and closed loop.
+    """
+
+    poles: np.ndarray
+    gain_margin: float
+    phase_margin: float
+    vector_margin: float
+    crossover: float | None
+    A_bar_open: dict[str, float]
+    A_bar_closed: dict[str, float]
+
+    @property
+    def reduction_percent(self) -> dict[str, float]:
+        """``100 (1 - closed / open)`` of each output's ``A_bar``."""
+        return {y: 100.0 * (1.0 - self.A_bar_closed[y] / a) for y, a in self.A_bar_open.items() if a > 0.0}
+
+
+def loop_summary(section: StateSpace, controller: StateSpace, U: float, L: float = TURBULENCE_SCALE) -> LoopSummary:
+    """The closed loop's poles, its margins at the plant input and its ``A_bar`` reductions.
+
+    The loop transfer at the plant input is ``L(s) = -K(s) G(s)``, with ``G`` the section from
+    ``beta_c`` to the sensors and ``K`` the controller (``beta_c = K y``: python-control's
+    margins assume negative feedback).
+
+    Raises
+    ------
+    ValueError
+        If the closed loop is unstable (it has no ``A_bar``).
+
+    Examples
+    --------
+    >>> design = design_lqg()
+    >>> summary = loop_summary(build_model(), design.controller, 28.6)
+    >>> bool(0.0 < summary.vector_margin < 1.0), bool(summary.reduction_percent["lift"] > 0.0)
+    (True, True)
+    """
+    import control  # module notes
+
+    from .turbulence import turbulence_covariance
+
+    loop = closed_loop(section, controller)
+    poles = loop.eigenvalues
+    poles = poles[np.argsort(-poles.real / np.maximum(np.abs(poles), 1e-300))]  # least damped first
+    plant = section.select(outputs=list(controller.input_names), inputs=COMMAND)
+    broken = controller.series(plant)  # beta_c -> sensors -> beta_c
+    L_s = control.ss(broken.A, broken.B, -broken.C, -broken.D)
+    gain_margin, phase_margin, vector_margin, _, crossover, _ = control.stability_margins(L_s)
+    open_cov = turbulence_covariance(section.select(inputs="w_G"), U, L)
+    closed_cov = turbulence_covariance(loop, U, L)
+    names = section.output_names
+    return LoopSummary(poles, float(gain_margin), float(phase_margin), float(vector_margin),
+                       None if not np.isfinite(crossover) else float(crossover),
+                       {n: float(np.sqrt(open_cov[i, i])) for i, n in enumerate(names)},
+                       {n: float(np.sqrt(closed_cov[i, i])) for i, n in enumerate(names)})

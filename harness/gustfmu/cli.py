@@ -41,7 +41,7 @@ from gustfmu_physics.conventions import CONVENTIONS, get_convention
 from gustfmu_contract.section import fmu_start_values, model_options
 
 from .configuration import CASES, apply_settings, parse_number, parse_settings, parse_sweep
-from .fmu_run import FmuSimulationError
+from .fmu_run import FmuSimulationError, SelfCheckError
 from .lco import LCO_DEFAULTS
 
 __all__ = ["main"]
@@ -526,7 +526,8 @@ def _weights(items: list[str]) -> dict[str, float]:
 
 
 def _cmd_design_gla(args: argparse.Namespace) -> int:
-    from gustfmu_physics.gla import design_lqg
+    from gustfmu_physics.gla import design_lqg, loop_summary
+    from gustfmu_physics.model import build_model
 
     from .controller_file import write_controller
 
@@ -540,6 +541,14 @@ def _cmd_design_gla(args: argparse.Namespace) -> int:
     write_controller(args.out, design.controller, f"LQG gust-load alleviation, sensors {', '.join(design.sensors)}", info)
     print(f"wrote {args.out}: {design.controller.n_states} states, sensors {', '.join(design.sensors)}, "
           f"weights {design.weights}")
+    summary = loop_summary(build_model(point.params, point.options), design.controller, point.params.U)
+    print("  closed-loop poles, least damped first [1/s]: " + ", ".join(
+        f"{p.real:.4g}{p.imag:+.4g}i" for p in summary.poles[:6] if p.imag >= 0.0))
+    crossover = "" if summary.crossover is None else f" at {summary.crossover:.4g} rad/s"
+    print(f"  margins at the plant input (beta_c): gain {summary.gain_margin:.4g}, phase {summary.phase_margin:.4g} deg"
+          f"{crossover}, vector {summary.vector_margin:.4g}")
+    print("  A_bar reductions: " + ", ".join(f"{y} {summary.reduction_percent[y]:.1f} %" for y in
+                                              ("lift", "M_alpha", "M_beta", "h_ddot", "beta")))
     return 0
 
 
@@ -962,6 +971,9 @@ def main(argv: Sequence[str] | None = None) -> int:
         return 2
     except (FmuSimulationError, FMICallException) as exc:  # fmpy's: an FMI call the FMU answered with an error
         print(f"gustfmu: the FMU failed: {exc}", file=sys.stderr)
+        return 1
+    except SelfCheckError as exc:  # an identity the result rests on failed through the FMU
+        print(f"gustfmu: {exc}", file=sys.stderr)
         return 1
     except KeyboardInterrupt:
         print("gustfmu: interrupted", file=sys.stderr)

@@ -43,7 +43,8 @@ from gustfmu_physics.parameters import ANALYSIS_LIMITS
 from .fmu_file import FmuFileError, extract_fmu, read_fmu_description
 
 __all__ = [
-    "MAX_COMMUNICATION_STEPS", "check_run_length", "LogMessage", "FmuSimulationError", "FmuWarning", "FmuResult",
+    "MAX_COMMUNICATION_STEPS", "check_run_length", "LogMessage", "FmuSimulationError", "SelfCheckError", "FmuWarning",
+    "FmuResult",
     "FmuSession", "simulate_fmu_checked",
 ]
 
@@ -83,6 +84,11 @@ class LogMessage:
 class FmuWarning(UserWarning):
     """A warning the FMU logged at initialisation (for example an airspeed above the flutter
     speed): raised as a Python warning, so that it reaches users who do not read the log."""
+
+
+class SelfCheckError(RuntimeError):
+    """An identity an analysis rests on does not hold through the FMU (its peak is not the designed
+    ``K``, its response not the convolution's): the analysis stops; the command line exits 1."""
 
 
 class FmuSimulationError(RuntimeError):

@@ -56,11 +56,11 @@ from gustfmu_physics.turbulence import turbulence_covariance
 from gustfmu_physics.vonkarman import sampled_prefilter
 
 from .cosim import Component, cosimulate, cosimulate_libcosim, write_ssp
-from .fmu_run import FmuSession
+from .fmu_run import FmuSession, SelfCheckError
 from .loads import FlightPoint, discrete_gust_history, settling_time
 from .native_export import CONTROLLER_IDENTIFIER, export_controller
 
-__all__ = ["GLA_RUN_DEFAULTS", "LOADS", "LoopResult", "GlaResult", "run_gla", "GlaSelfCheckError"]
+__all__ = ["GLA_RUN_DEFAULTS", "LOADS", "LoopResult", "GlaResult", "run_gla"]
 
 #: Defaults: the communication step [s], the captured energy of each MFT excitation,
 #: the H grid, the self-check tolerance of the MFT peaks, and the actuator's limits
@@ -73,10 +73,6 @@ LOADS: tuple[str, ...] = ("lift", "M_alpha", "M_beta")
 FIGURE_OUTPUT = "M_alpha"
 
 Progress = Callable[[str], None]
-
-
-class GlaSelfCheckError(RuntimeError):
-    """An identity the analysis rests on does not hold (an FMU's peak is not the designed ``K``)."""
 
 
 @dataclass
@@ -264,7 +260,7 @@ def _loop_result(point: FlightPoint, controller: StateSpace | None, dt: float, f
         out = run(gust, names)
         result.mft_K[y], result.mft_peak[y], result.mft_t_peak[y] = mft.K, float(out[y][N]), mft.t_peak
         if abs(out[y][N] - mft.K) > GLA_RUN_DEFAULTS["mft_rtol"] * mft.K:
-            raise GlaSelfCheckError(f"{label} loop: the co-simulated MFT peak of {y} is {out[y][N]:.12g}, the "
+            raise SelfCheckError(f"{label} loop: the co-simulated MFT peak of {y} is {out[y][N]:.12g}, the "
                                     f"sampled-data loop's K is {mft.K:.12g} (tolerance {GLA_RUN_DEFAULTS['mft_rtol']:g})")
         if y == FIGURE_OUTPUT:
             result.histories["mft"] = {"time": np.arange(N + 1) * dt, "w_G": np.append(gust, 0.0), **out}
@@ -355,7 +351,7 @@ def run_gla(
 
     Raises
     ------
-    GlaSelfCheckError
+    SelfCheckError
         If a co-simulated MFT peak is not the sampled-data loop's ``K``.
     """
     if not (np.isfinite(dt) and 0.0 < dt <= 0.05):

@@ -63,7 +63,7 @@ from gustfmu_physics.regulations import (
 )
 
 from .fmu_file import read_fmu_description
-from .fmu_run import FmuSession, check_run_length
+from .fmu_run import FmuSession, SelfCheckError, check_run_length
 from .identification import BlackBox, Identification, covering, identify
 
 __all__ = [
@@ -329,7 +329,7 @@ def discrete_gust_loads(
 
     Raises
     ------
-    RuntimeError
+    SelfCheckError
         If the FMU's extreme differs from the prediction by more than ``fmu_rtol`` (naming the output).
     """
     H = _H_grid(H)
@@ -384,7 +384,7 @@ def discrete_gust_loads(
             run = _history(dt, outputs, runs[key])
             fmu_value, fmu_time = parabolic_peak(run["time"], run[y], largest)
             if abs(fmu_value - value) > LOADS_DEFAULTS["fmu_rtol"] * abs(value):
-                raise RuntimeError(f"self-check failed for {y}: the FMU's {'maximum' if largest else 'minimum'} "
+                raise SelfCheckError(f"self-check failed for {y}: the FMU's {'maximum' if largest else 'minimum'} "
                                    f"{fmu_value:.12g} over the gust of H = {h:.6g} m differs from the convolution's "
                                    f"{value:.12g} by more than {LOADS_DEFAULTS['fmu_rtol']:g} (relative)")
             target[y] = Extreme(fmu_value, h, fmu_time)
@@ -560,7 +560,7 @@ def mft_correlated_loads(
 
     Raises
     ------
-    RuntimeError
+    SelfCheckError
         If an FMU's peak differs from ``K`` by more than ``peak_rtol`` (naming the output).
     """
     while max(energy_horizons(ident.cascade(), energy_fraction)) > ident.g.shape[0]:
@@ -574,7 +574,7 @@ def mft_correlated_loads(
         response = box.run(convolve_held(mft.u, f, N), dt)[N - 1]
         peak = float(response[i])
         if abs(peak - mft.K) > LOADS_DEFAULTS["peak_rtol"] * mft.K:
-            raise RuntimeError(f"self-check failed for {y}: the FMU's MFT peak {peak:.12g} differs from the designed "
+            raise SelfCheckError(f"self-check failed for {y}: the FMU's MFT peak {peak:.12g} differs from the designed "
                                f"K {mft.K:.12g} by more than {LOADS_DEFAULTS['peak_rtol']:g} (relative)")
         out[y] = CorrelatedLoad(peak, mft.K, mft.t_peak, {z: float(response[j]) for j, z in enumerate(ident.outputs)})
         progress(f"MFT correlated loads: {y}")

@@ -43,7 +43,7 @@ from gustfmu_physics.identification import convolve_held, energy_horizons
 from gustfmu_physics.parameters import check_limit
 
 from .file_text import file_stem, write_csv
-from .fmu_run import check_run_length
+from .fmu_run import SelfCheckError, check_run_length
 from .identification import IDENTIFICATION_DEFAULTS, BlackBox, NonlinearFmuError, covering, identify
 from .output_files import ensure_folder, write_output
 
@@ -153,8 +153,8 @@ def worst_case(
     ------
     NonlinearFmuError
         If the FMU is not linear and no ``search`` is given.
-    RuntimeError
-        If an FMU's peak is not the designed ``K`` (a self-check).
+    SelfCheckError
+        If an FMU's peak is not the designed ``K``.
     """
     d = WORST_CASE_DEFAULTS
     if not 0.0 < energy_fraction < 1.0:
@@ -203,7 +203,7 @@ def worst_case(
         if linear:
             bad = {y: v for y, v in peak_checks.items() if v > d["peak_rtol"]}
             if bad:
-                raise RuntimeError(f"self-check failed: the FMU's peak differs from the designed K by {bad} "
+                raise SelfCheckError(f"self-check failed: the FMU's peak differs from the designed K by {bad} "
                                    f"(tolerance {d['peak_rtol']:g})")
         result = WorstCaseResult(linear, float(dt), float(duration), count, U, results, checks, 0, 0)
         if search == "mfb":
