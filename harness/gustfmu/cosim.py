@@ -37,6 +37,7 @@ from fmpy import read_model_description
 from gustfmu_contract.fmi2 import to_bytes
 
 from .fmu_run import FmuSession, FmuSimulationError, check_run_length
+from .interrupts import deferring, deliver_pending, signals_deferred
 from .output_files import staged_output
 
 __all__ = ["CosimResult", "Component", "connections", "cosimulate", "write_ssp", "cosimulate_libcosim"]
@@ -114,38 +115,40 @@ def cosimulate(components: Sequence[Component], external: Mapping[str, np.ndarra
     count = next(iter(histories.values())).size
     check_run_length(count * dt, dt, "the co-simulation's length and step")
     sessions: dict[str, FmuSession] = {}
-    try:
-        for c in components:
-            _, outputs, _ = _ports(c.fmu)
-            sessions[c.name] = FmuSession(c.fmu, outputs=tuple(outputs))
-        owners = {name: c for c, s in sessions.items() for name in s.output_names}
-        record = list(owners) if record is None else list(record)
-        unknown = [r for r in record if r not in owners]
-        if unknown:
-            raise ValueError(f"`record` names {unknown}, which no component outputs")
-        for c in components:
-            sessions[c.name].initialize(dict(c.start_values))
-        read = {c: dict(zip(s.output_names, s.outputs())) for c, s in sessions.items()}
-        plan = {c: ([(signal, source) for source, signal, target in links if target == c],
-                    [name for name in sessions[c].input_names if name in histories]) for c in sessions}
-        out = np.empty((count + 1, len(record)))
-        out[0] = [read[owners[r]][r] for r in record]
-        for k in range(count):
-            for c, session in sessions.items():
-                linked, ext = plan[c]
-                values = {signal: read[source][signal] for signal, source in linked}
-                values.update({name: histories[name][k] for name in ext})
-                if values:
-                    session.set_inputs(values)
-            for session in sessions.values():
-                session.step(k * dt, dt)
+    with signals_deferred():  # a signal is taken between two communication steps (gustfmu.fmu_run's notes)
+        try:
+            for c in components:
+                _, outputs, _ = _ports(c.fmu)
+                sessions[c.name] = FmuSession(c.fmu, outputs=tuple(outputs))
+            owners = {name: c for c, s in sessions.items() for name in s.output_names}
+            record = list(owners) if record is None else list(record)
+            unknown = [r for r in record if r not in owners]
+            if unknown:
+                raise ValueError(f"`record` names {unknown}, which no component outputs")
+            for c in components:
+                sessions[c.name].initialize(dict(c.start_values))
             read = {c: dict(zip(s.output_names, s.outputs())) for c, s in sessions.items()}
-            out[k + 1] = [read[owners[r]][r] for r in record]
-        for session in sessions.values():
-            session.fmu.terminate()
-    finally:
-        for session in sessions.values():
-            session.close()
+            plan = {c: ([(signal, source) for source, signal, target in links if target == c],
+                        [name for name in sessions[c].input_names if name in histories]) for c in sessions}
+            out = np.empty((count + 1, len(record)))
+            out[0] = [read[owners[r]][r] for r in record]
+            for k in range(count):
+                deliver_pending()
+                for c, session in sessions.items():
+                    linked, ext = plan[c]
+                    values = {signal: read[source][signal] for signal, source in linked}
+                    values.update({name: histories[name][k] for name in ext})
+                    if values:
+                        session.set_inputs(values)
+                for session in sessions.values():
+                    session.step(k * dt, dt)
+                read = {c: dict(zip(s.output_names, s.outputs())) for c, s in sessions.items()}
+                out[k + 1] = [read[owners[r]][r] for r in record]
+            for session in sessions.values():
+                session.fmu.terminate()
+        finally:
+            for session in sessions.values():
+                session.close()
     return CosimResult(np.arange(count + 1) * dt, dict(zip(record, out.T)))
 
 
@@ -211,6 +214,7 @@ def write_ssp(path: str | Path, components: Sequence[Component], dt: float, stop
     return path
 
 
+@deferring
 def cosimulate_libcosim(ssp: str | Path, external: Mapping[str, tuple[str, np.ndarray]], dt: float,
                         record: Mapping[str, Sequence[str]]) -> CosimResult:
     """Run an SSP archive in OSP libcosim (libcosimpy) with the fixed step ``dt``.
@@ -253,13 +257,17 @@ def cosimulate_libcosim(ssp: str | Path, external: Mapping[str, tuple[str, np.nd
     count = next(iter(external.values()))[1].size
     columns = [(c, name) for c, names in record.items() for name in names]
     out = np.zeros((count + 1, len(columns)))  # at rest before the first step
-    for k in range(count):
-        for name, (component, history) in external.items():
-            manipulator.slave_real_values(index[component], [refs[component][name]], [float(history[k])])
-        if not execution.step():
-            raise FmuSimulationError(f"libcosim: the step at t = {k * dt:.9g} s failed", [])
-        row = []
-        for c, names in record.items():
-            row.extend(observer.last_real_values(index[c], [refs[c][n] for n in names]))
-        out[k + 1] = row
+    try:
+        for k in range(count):
+            deliver_pending()  # a signal is taken between two steps
+            for name, (component, history) in external.items():
+                manipulator.slave_real_values(index[component], [refs[component][name]], [float(history[k])])
+            if not execution.step():
+                raise FmuSimulationError(f"libcosim: the step at t = {k * dt:.9g} s failed", [])
+            row = []
+            for c, names in record.items():
+                row.extend(observer.last_real_values(index[c], [refs[c][n] for n in names]))
+            out[k + 1] = row
+    finally:  # libcosim frees its FMUs here, signals still deferred (a traceback would keep them to the end)
+        del execution, manipulator, observer
     return CosimResult(np.arange(count + 1) * dt, {name: out[:, i] for i, (_, name) in enumerate(columns)})

@@ -6,6 +6,13 @@ initialisation, the inputs (by name; those left out stay at their start values) 
 held over each communication step, every status and log message is checked. :func:`simulate_fmu_checked` is fmpy's ``simulate_fmu``
 with the checks a plain call lacks: a result that ends before its stop time (the FMU
 discarded a step) raises :class:`FmuSimulationError` with the FMU's messages.
+
+**Interrupts.** Every call into the FMU runs with SIGINT and SIGTERM deferred
+(:mod:`gustfmu.interrupts`): a pythonfmu FMU runs its slave in this process's interpreter,
+and a ``KeyboardInterrupt`` raised inside its ``do_step`` is ``fmi2Fatal``. The loops of
+:meth:`FmuSession.simulate` and :func:`gustfmu.cosim.cosimulate` take a noted signal between
+two steps (``KeyboardInterrupt`` for SIGINT), from the host's own code; the instance is
+then whole, and :meth:`FmuSession.close` frees it.
 """
 
 from __future__ import annotations
@@ -37,6 +44,9 @@ from fmpy.fmi2 import (
     fmi2Warning,
 )
 from fmpy.fmi3 import FMU3Slave
+
+from . import interrupts
+from .interrupts import deferring, deliver_pending, signals_deferred
 
 __all__ = [
     "MAX_COMMUNICATION_STEPS", "check_run_length", "LogMessage", "FmuSimulationError", "FmuWarning", "FmuResult",
@@ -153,28 +163,31 @@ class FmuSession:
         self.input_names = tuple(v.name for v in inputs)
         self.input_starts = {v.name: float(v.start or 0.0) for v in inputs}
         self._tmp = tempfile.mkdtemp(prefix="gustfmu_")  # plain ASCII path (non-ASCII crashes instantiate)
-        try:  # a bad FMU (not a zip, no binary, a failed instantiation) leaves no unzipped folder
+        self._fmu: FMU2Slave | FMU3Slave | None = None  # set once instantiated
+        try:  # a bad FMU (not a zip, no binary, a failed instantiation) or an interrupt leaves no unzipped folder
             self._unzipdir = extract(str(self.path), unzipdir=self._tmp)
             self.messages: list[LogMessage] = []
             cs = self.model_description.coSimulation
             self.fmi_version = int(self.model_description.fmiVersion[0])
-            if self.fmi_version == 2:
-                self._callbacks = fmi2CallbackFunctions()
-                self._callbacks.logger = fmi2CallbackLoggerTYPE(_make_logger(self.messages))
-                self._callbacks.allocateMemory = fmi2CallbackAllocateMemoryTYPE(calloc)
-                self._callbacks.freeMemory = fmi2CallbackFreeMemoryTYPE(free)
-                self._fmu = FMU2Slave(guid=self.model_description.guid, unzipDirectory=self._unzipdir,
-                                      modelIdentifier=cs.modelIdentifier, instanceName="gustfmu")
-                self._fmu.instantiate(callbacks=self._callbacks, loggingOn=True)
-                self._get_real, self._set_real = self._fmu.getReal, self._fmu.setReal
-            else:
-                self._fmu = FMU3Slave(guid=self.model_description.guid, unzipDirectory=self._unzipdir,
-                                      modelIdentifier=cs.modelIdentifier, instanceName="gustfmu")
-                self._fmu.instantiate(loggingOn=True, logMessage=lambda _env, status, category, message:
-                                      _record(self.messages, status, category, message))
-                self._get_real, self._set_real = self._fmu.getFloat64, self._fmu.setFloat64
-        except BaseException:
-            shutil.rmtree(self._tmp, ignore_errors=True)
+            with signals_deferred():  # pythonfmu's instantiation imports the slave in this interpreter
+                if self.fmi_version == 2:
+                    self._callbacks = fmi2CallbackFunctions()
+                    self._callbacks.logger = fmi2CallbackLoggerTYPE(_make_logger(self.messages))
+                    self._callbacks.allocateMemory = fmi2CallbackAllocateMemoryTYPE(calloc)
+                    self._callbacks.freeMemory = fmi2CallbackFreeMemoryTYPE(free)
+                    instance = FMU2Slave(guid=self.model_description.guid, unzipDirectory=self._unzipdir,
+                                         modelIdentifier=cs.modelIdentifier, instanceName="gustfmu")
+                    instance.instantiate(callbacks=self._callbacks, loggingOn=True)
+                    self._get_real, self._set_real = instance.getReal, instance.setReal
+                else:
+                    instance = FMU3Slave(guid=self.model_description.guid, unzipDirectory=self._unzipdir,
+                                         modelIdentifier=cs.modelIdentifier, instanceName="gustfmu")
+                    instance.instantiate(loggingOn=True, logMessage=lambda _env, status, category, message:
+                                         _record(self.messages, status, category, message))
+                    self._get_real, self._set_real = instance.getFloat64, instance.setFloat64
+                self._fmu = instance
+        except BaseException:  # a signal noted while instantiating arrives here, with the instance made
+            self.close()
             raise
         self._fresh = True
         self._vr_outputs = [self.variables[n].valueReference for n in self.output_names]
@@ -182,30 +195,37 @@ class FmuSession:
     # ----------------------------------------------------------------- plumbing
     @property
     def fmu(self) -> FMU2Slave | FMU3Slave:
-        """The underlying fmpy instance (for low-level calls)."""
+        """The underlying fmpy instance (for low-level calls; hold signals back around them with
+        :class:`gustfmu.interrupts.signals_deferred`)."""
         return self._fmu
 
+    @deferring
     def get_real(self, names: Iterable[str]) -> list[float]:
         """Current values of Real (Float64) variables by name."""
         return self._get_real([self.variables[n].valueReference for n in names])
 
     # FMU state, the same calls for FMI 2.0 and 3.0
+    @deferring
     def get_state(self) -> Any:
         """Save the FMU state (free it with :meth:`free_state`)."""
         return self._fmu.getFMUstate() if self.fmi_version == 2 else self._fmu.getFMUState()
 
+    @deferring
     def set_state(self, state: Any) -> None:
         """Restore a saved FMU state."""
         self._fmu.setFMUstate(state) if self.fmi_version == 2 else self._fmu.setFMUState(state)
 
+    @deferring
     def free_state(self, state: Any) -> None:
         """Free a saved FMU state."""
         self._fmu.freeFMUstate(state) if self.fmi_version == 2 else self._fmu.freeFMUState(state)
 
+    @deferring
     def serialize_state(self, state: Any) -> bytes:
         """A saved FMU state as bytes."""
         return bytes(self._fmu.serializeFMUstate(state) if self.fmi_version == 2 else self._fmu.serializeFMUState(state))
 
+    @deferring
     def deserialize_state(self, blob: bytes) -> Any:
         """A saved FMU state from :meth:`serialize_state`'s bytes (free it with :meth:`free_state`)."""
         return self._fmu.deSerializeFMUstate(blob) if self.fmi_version == 2 else self._fmu.deserializeFMUState(blob)
@@ -231,6 +251,7 @@ class FmuSession:
             else:
                 self._set_real([var.valueReference], [float(value)])
 
+    @deferring
     def initialize(self, start_values: dict[str, Any] | None = None) -> None:
         """Reset (if used before), set parameters, initialise; raises FmuSimulationError on errors."""
         if not self._fresh:
@@ -251,6 +272,7 @@ class FmuSession:
             if m.status == "warning":
                 warnings.warn(f"{self.path.name}: {m.message}", FmuWarning, stacklevel=2)
 
+    @deferring
     def outputs(self) -> list[float]:
         """Current values of the recorded outputs."""
         return self._get_real(self._vr_outputs)
@@ -261,10 +283,12 @@ class FmuSession:
             raise ValueError(f"unknown input(s) {unknown}; the FMU's inputs are {', '.join(self.input_names)}")
         return [self.variables[n].valueReference for n in names]
 
+    @deferring
     def set_inputs(self, values: Mapping[str, float]) -> None:
         """Set inputs by name (outputs with direct feedthrough show them at once)."""
         self._set_real(self._input_references(values), [float(v) for v in values.values()])
 
+    @deferring
     def step(self, time: float, dt: float, inputs: Mapping[str, float] | None = None) -> None:
         """One communication step from ``time`` with ``inputs`` set first and held; raises FmuSimulationError."""
         if inputs:
@@ -278,6 +302,7 @@ class FmuSession:
         """The error for a communication step from ``time`` that the FMU refused, with its messages."""
         return FmuSimulationError(f"step at t = {time:.9g} s refused ({error})", list(self.messages))
 
+    @deferring
     def simulate(
         self, inputs: Mapping[str, np.ndarray], dt: float | np.ndarray, start_values: dict[str, Any] | None = None
     ) -> FmuResult:
@@ -349,7 +374,10 @@ class FmuSession:
         rows, times, sizes = u.tolist(), time.tolist(), steps.tolist()
         fixed = fmi2Real(sizes[0]) if len(set(sizes)) == 1 else None  # the usual constant step, made once
         changed = [True, *np.any(u[1:] != u[:-1], axis=1).tolist()]  # NaN != NaN: set again
+        noted = interrupts.pending  # a signal noted during a step is taken before the next (module notes)
         for k in range(len(rows)):
+            if noted:
+                deliver_pending()
             if changed[k]:
                 in_values[:] = rows[k]
                 status = c_set(component, in_refs, n_in, in_values)
@@ -366,6 +394,7 @@ class FmuSession:
     def _run_fmi3(self, refs: list[int], u: np.ndarray, time: np.ndarray, steps: np.ndarray, out: np.ndarray) -> None:
         """:meth:`_run_fmi2` through fmpy's FMI 3.0 calls."""
         for k in range(u.shape[0]):
+            deliver_pending()
             self._set_real(refs, u[k].tolist())
             try:
                 self._fmu.doStep(time[k], steps[k])
@@ -373,6 +402,7 @@ class FmuSession:
                 raise self._refused(float(time[k]), exc) from None
             out[k + 1] = self._get_real(self._vr_outputs)
 
+    @deferring
     def close(self) -> None:
         """Free the instance and remove the extracted files."""
         if self._fmu is not None:
@@ -413,17 +443,19 @@ def simulate_fmu_checked(
     for name, values in inputs.items():
         table[name] = values
     messages: list[LogMessage] = []
-    result = simulate_fmu(
-        str(fmu),
-        start_time=float(time[0]),
-        stop_time=float(time[-1]),
-        output_interval=float(steps[0]),
-        input=table,
-        output=list(outputs),
-        start_values=dict(start_values or {}),
-        debug_logging=True,
-        logger=_make_logger(messages),
-    )
+    with signals_deferred():  # a noted signal stops fmpy's loop after a step; it arrives when fmpy has freed the FMU
+        result = simulate_fmu(
+            str(fmu),
+            start_time=float(time[0]),
+            stop_time=float(time[-1]),
+            output_interval=float(steps[0]),
+            input=table,
+            output=list(outputs),
+            start_values=dict(start_values or {}),
+            debug_logging=True,
+            logger=_make_logger(messages),
+            step_finished=lambda _time, _recorder: not interrupts.pending,
+        )
     end = float(result["time"][-1])
     if end < time[-1] - 0.5 * steps[0]:
         raise FmuSimulationError(f"the FMU stopped at t = {end:.9g} s before the stop time {time[-1]:.9g} s", messages)

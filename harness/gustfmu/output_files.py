@@ -40,13 +40,13 @@ import fcntl
 import json
 import os
 import shutil
-import signal
 import stat
 import tempfile
-import threading
 from collections.abc import Iterable, Iterator
 from contextlib import contextmanager
 from pathlib import Path
+
+from .interrupts import signals_deferred
 
 __all__ = ["OutputError", "umask", "output_target", "staged_output", "write_output", "ensure_folder",
            "MANIFEST", "result_folder", "claimed_folder"]
@@ -253,27 +253,6 @@ class _Claim:
                                                         indent=1) + "\n")
 
 
-@contextmanager
-def _signals_deferred() -> Iterator[None]:
-    """SIGINT and SIGTERM that come while the block runs are noted, then raised again after it.
-
-    Python runs signal handlers in the main thread whichever thread the kernel picks, so
-    swapping the handlers holds a signal back where a thread's signal mask would not.
-    """
-    if threading.current_thread() is not threading.main_thread():
-        yield
-        return
-    caught: list[int] = []
-    kept = {s: signal.signal(s, lambda signum, frame: caught.append(signum)) for s in (signal.SIGINT, signal.SIGTERM)}
-    try:
-        yield
-    finally:
-        for s, handler in kept.items():
-            signal.signal(s, handler)
-        if caught:
-            signal.raise_signal(caught[0])
-
-
 def _files_under(root: Path) -> list[str]:
     return sorted(str(p.relative_to(root)) for p in root.rglob("*") if p.is_file() or p.is_symlink())
 
@@ -286,7 +265,7 @@ def _commit(claim: _Claim, staging: Path) -> None:
     old = [r for r, c in claim.files.items() if c == claim.command and r not in new]
     retired = staging.with_name(staging.name + "-old")
     done: list[tuple[str, bool]] = []  # (relative, whether an earlier file was retired)
-    with _signals_deferred():
+    with signals_deferred():
         try:
             for relative in new:
                 target = claim.folder / relative

@@ -1,0 +1,110 @@
+"""Interrupts while an FMU runs: SIGINT and SIGTERM are held back during every FMI call and taken
+between two steps (:mod:`gustfmu.interrupts`), so a pythonfmu slave never sees a
+KeyboardInterrupt; the command exits 130 (143) with one line. ``bench/bench_interrupts.py``
+sends many more signals, to every FMU command."""
+
+from __future__ import annotations
+
+import os
+import random
+import signal
+import subprocess
+import sys
+import threading
+import time
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from gustfmu.fmu_run import FmuSession
+from gustfmu.interrupts import deliver_pending, signals_deferred
+
+
+def test_a_signal_in_a_deferred_block_is_noted_and_delivered_at_the_next_point():
+    """Inside the block SIGINT only notes; :func:`deliver_pending` raises it there, and the
+    handler in place before is back after the block."""
+    before = signal.getsignal(signal.SIGINT)
+    reached = []
+    with pytest.raises(KeyboardInterrupt):
+        with signals_deferred():
+            with signals_deferred():  # nested: still deferring
+                signal.raise_signal(signal.SIGINT)
+                reached.append("after the signal")
+            reached.append("after the inner block")
+            deliver_pending()
+            reached.append("after delivery")
+    assert reached == ["after the signal", "after the inner block"]
+    assert signal.getsignal(signal.SIGINT) is before
+
+
+def test_a_signal_no_point_meets_arrives_when_the_block_ends():
+    with pytest.raises(KeyboardInterrupt):
+        with signals_deferred():
+            signal.raise_signal(signal.SIGINT)
+    with signals_deferred():  # nothing noted: nothing raised
+        deliver_pending()
+
+
+@pytest.mark.parametrize("which", ["pythonfmu", "native"])
+def test_a_sigint_during_a_run_stops_it_between_steps_and_the_instance_stays_usable(built_fmu, native_fmu, which):
+    """A real SIGINT from another thread during a long run, most likely inside a step (the
+    pythonfmu slave's Python code: before, pythonfmu answered it with fmi2Fatal): the run
+    stops early with KeyboardInterrupt from the host, and the same instance then runs again,
+    equal to the run before it."""
+    fmu = {"pythonfmu": built_fmu, "native": native_fmu}[which]
+    with FmuSession(fmu, outputs=("h",)) as session:
+        w = np.sin(np.arange(2000) * 1e-3)
+        reference = session.simulate({"w_G": w}, 1e-3)["h"]
+        completed = []
+        timer = threading.Timer(0.3, os.kill, (os.getpid(), signal.SIGINT))
+        with pytest.raises(KeyboardInterrupt):
+            with signals_deferred():  # should the run end first, the signal still lands in here
+                timer.start()
+                session.simulate({"w_G": np.ones(1_000_000)}, 1e-3)
+                completed.append(True)
+                timer.join()
+        timer.join()
+        assert not completed  # stopped within the run
+        again = session.simulate({"w_G": w}, 1e-3)["h"]
+    assert np.array_equal(again, reference)
+
+
+def _binary_loaded(pid: int) -> bool:
+    try:
+        return any("/gustfmu_" in line and "/binaries/" in line for line in Path(f"/proc/{pid}/maps").open())
+    except OSError:
+        return False
+
+
+@pytest.mark.parametrize("which", ["pythonfmu", "native"])
+def test_ctrl_c_in_the_fmu_loop_exits_130_at_once(tmp_path, built_fmu, native_fmu, which):
+    """SIGINT to `gustfmu simulate` at random moments of its FMU run, five times per FMU: exit
+    status 130, one line, no traceback, no crash. Bounded against the same process's start-up
+    (up to its FMU's load): measured 0.5-0.9 s from the signal to the exit on a loaded 2-core
+    machine, most of it Python's finalisation."""
+    fmu = {"pythonfmu": built_fmu, "native": native_fmu}[which]
+    t = np.arange(0.0, 60.0, 1e-3)  # 60000 steps: seconds of FMU work for either FMU
+    gust = tmp_path / "gust.csv"
+    gust.write_text("time,w_G\n" + "\n".join(f"{a!r},{b!r}" for a, b in zip(t.tolist(), np.sin(t).tolist())) + "\n")
+    rng = random.Random(23)
+    for attempt in range(5):
+        started = time.monotonic()
+        proc = subprocess.Popen([sys.executable, "-m", "gustfmu.cli", "simulate", "--gust", str(gust), "--out",
+                                 str(tmp_path / "out.csv"), "--fmu", str(fmu)],
+                                stdout=subprocess.PIPE, stderr=subprocess.PIPE, env=dict(os.environ))
+        while not _binary_loaded(proc.pid):
+            assert proc.poll() is None, proc.stderr.read().decode()[-2000:]
+            time.sleep(0.005)
+        startup = time.monotonic() - started  # the baseline: this machine's pace now
+        time.sleep(rng.uniform(0.0, 0.3))  # instantiation, initialisation or the loop
+        assert proc.poll() is None, "the run ended before the signal"
+        sent = time.monotonic()
+        proc.send_signal(signal.SIGINT)
+        _, err = proc.communicate(timeout=120)
+        elapsed = time.monotonic() - sent
+        text = err.decode(errors="replace")
+        assert proc.returncode == 130, (attempt, proc.returncode, text[-2000:])
+        assert text == "gustfmu: interrupted\n", (attempt, text[-2000:])
+        assert elapsed < startup, (attempt, elapsed, startup)
+        assert not (tmp_path / "out.csv").exists()
