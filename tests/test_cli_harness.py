@@ -270,10 +270,12 @@ def _alive(pid: int) -> bool:
     return state != "Z"
 
 
-@pytest.mark.parametrize("signum", ["SIGINT", "SIGTERM"])
-def test_an_interrupted_paper_job_stops_at_once_and_leaves_nothing(tmp_path, built_fmu, signum):
+@pytest.mark.parametrize("signum, wait", [("SIGINT", 3.0), ("SIGTERM", 3.0), ("SIGINT", 0.0)])
+def test_an_interrupted_paper_job_stops_at_once_and_leaves_nothing(tmp_path, built_fmu, signum, wait):
     """SIGINT or SIGTERM to the parent alone: it stops within seconds, kills its workers, removes
-    their unzipped FMUs and its staging folder; an earlier result folder is left as it was."""
+    their unzipped FMUs and its staging folder; an earlier result folder is left as it was.
+    ``wait`` 0: at once, while the worker processes still start (their nannies are not yet
+    the cluster's; a worker left alive then wrote its Dask lock file into the removed temp folder)."""
     import signal
     import time
 
@@ -295,8 +297,9 @@ def test_an_interrupted_paper_job_stops_at_once_and_leaves_nothing(tmp_path, bui
         time.sleep(0.2)
     assert len(workers) == 2, proc.stderr.read().decode()[-2000:] if proc.poll() is not None else "no workers"
     startup = time.monotonic() - started  # the baseline: this machine's pace now, loaded or not
-    time.sleep(3.0)  # the workers have FMUs open
-    assert any(temp.rglob("gustfmu_*"))
+    if wait:
+        time.sleep(wait)  # the workers have FMUs open
+        assert any(temp.rglob("gustfmu_*"))
     sent = time.monotonic()
     proc.send_signal(getattr(signal, signum))
     code = proc.wait(timeout=60)

@@ -32,7 +32,6 @@ import atexit
 import logging
 import os
 import shutil
-import signal
 import tempfile
 import threading
 from collections import OrderedDict
@@ -87,19 +86,35 @@ def worker_session(fmu: str, outputs: tuple[str, ...]) -> Iterator[FmuSession]:
         yield _SESSIONS[key]
 
 
-def _kill_local_workers(cluster: Any) -> None:
-    """SIGKILL the worker processes of a local cluster: an interrupt does not wait for their tasks.
+#: The name Dask's nanny gives the worker processes it starts (``distributed.nanny``).
+_WORKER_PROCESS = "Dask Worker process (from Nanny)"
 
-    Their nannies are told first that the cluster is closing, or they would start new workers.
+
+def _worker_processes() -> set[Any]:
+    """The live Dask worker processes that nannies of this process started (its children)."""
+    import multiprocessing
+
+    return {p for p in multiprocessing.active_children() if p.name == _WORKER_PROCESS}
+
+
+def _kill_local_workers(cluster: Any | None, earlier: set[Any]) -> None:
+    """SIGKILL the worker processes of a local cluster and wait for them to end.
+
+    An interrupt does not wait for their tasks. The nannies the cluster lists are told first
+    that it is closing, or they would start new workers. A worker whose nanny is still
+    starting is not in ``cluster.workers`` yet (under load that can be the first ten
+    seconds or more), so the processes are found as this process's children by the name
+    Dask gives them, but for the ``earlier`` ones (another cluster's): one left alive
+    created its ``dask-scratch-space/worker-*.dirlock`` in the run's temp folder while that
+    was being removed (the leftover a loaded machine showed after an interrupted paper job).
     """
-    for nanny in list(cluster.workers.values()):
+    for nanny in list(cluster.workers.values()) if cluster is not None else ():
         nanny.close_gracefully(reason="gustfmu: interrupted")
-        pid = getattr(getattr(nanny, "process", None), "pid", None)
-        if pid:
-            try:
-                os.kill(pid, signal.SIGKILL)
-            except ProcessLookupError:
-                pass
+    workers = _worker_processes() - earlier
+    for process in workers:
+        process.kill()
+    for process in workers:
+        process.join(timeout=5)
 
 
 def check_engine(scheduler: str | None, workers: int | None) -> None:
@@ -140,6 +155,7 @@ def dask_client(scheduler: str | None = None, workers: int | None = None) -> Ite
 
     check_engine(scheduler, workers)
     temp_root = tempfile.mkdtemp(prefix="gustfmu_run_")
+    earlier = _worker_processes()
     stack = ExitStack()
     cluster = None
     failed = False
@@ -171,7 +187,7 @@ def dask_client(scheduler: str | None = None, workers: int | None = None) -> Ite
         except BaseException:
             failed = True
             if cluster is not None:
-                _kill_local_workers(cluster)
+                _kill_local_workers(cluster, earlier)
             raise
         finally:
             client.close(timeout=5)
@@ -183,6 +199,8 @@ def dask_client(scheduler: str | None = None, workers: int | None = None) -> Ite
             if not failed:  # after an interrupt, Dask's own races in closing (a worker still registering) are not news
                 raise
         finally:
+            if cluster is not None:
+                _kill_local_workers(None, earlier)  # any left (a close that timed out): none may write in temp_root now
             stack.close()
             shutil.rmtree(temp_root, ignore_errors=True)
 
