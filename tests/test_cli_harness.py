@@ -12,6 +12,7 @@ import numpy as np
 import pytest
 
 from gustfmu.cli import main
+from tests.helpers import ALL_OUTPUTS
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -53,7 +54,7 @@ def test_simulate_round_trip(tmp_path, built_fmu, capsys, with_command):
     out = tmp_path / "out" / "resp.csv"
     assert main(["simulate", "--gust", str(src), "--out", str(out), "--set", "U=25", "--fmu", str(built_fmu)]) == 0
     data = np.genfromtxt(out, delimiter=",", names=True)
-    assert data.dtype.names == ("time", "h", "alpha", "beta")
+    assert data.dtype.names == ("time", *ALL_OUTPUTS)  # by default every output of the FMU
     np.testing.assert_array_equal(data["time"], t)
     from gustfmu_physics.lti import HeldInputStepper
     from gustfmu_physics.model import build_model
@@ -62,6 +63,36 @@ def test_simulate_round_trip(tmp_path, built_fmu, capsys, with_command):
     _, y = HeldInputStepper(build_model(SectionParameters(U=25.0))).simulate(np.column_stack([w, b])[:-1], 2e-3)
     for j, name in enumerate(("h", "alpha", "beta")):
         np.testing.assert_allclose(data[name], y[:, j], rtol=1e-10, atol=1e-10 * np.max(np.abs(y[:, j])))
+
+
+def test_simulate_writes_the_outputs_asked_for_and_plots_them(tmp_path, built_fmu, capsys):
+    """--outputs picks the columns (in its order); --plot draws the inputs and outputs and says so."""
+    src = tmp_path / "gust.csv"
+    src.write_text("time,w_G\n" + "\n".join(f"{k * 1e-3!r},{float(np.sin(k * 1e-2))!r}" for k in range(300)) + "\n")
+    out, plot = tmp_path / "resp.csv", tmp_path / "resp.png"
+    assert main(["simulate", "--gust", str(src), "--out", str(out), "--outputs", "lift,h", "--plot", str(plot),
+                 "--fmu", str(built_fmu)]) == 0
+    printed = capsys.readouterr().out
+    assert f"wrote {out}: 300 rows" in printed and "columns time,lift,h" in printed
+    assert f"wrote {plot}: w_G, lift, h against time" in printed
+    assert out.read_text().splitlines()[0] == "time,lift,h"
+    assert plot.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+
+
+@pytest.mark.parametrize("extra, message", [
+    (["--outputs", "h,lfit"], "--outputs 'h,lfit': lfit is not an output of GustSection.fmu; the outputs are h,alpha,"),
+    (["--outputs", "w_G"], "w_G is not an output"),  # an input
+    (["--outputs", ","], "--outputs ',': names no output"),
+    (["--plot", "missing/resp.png"], "--plot missing/resp.png: the folder missing does not exist; create it first"),
+])
+def test_simulate_refuses_bad_outputs_and_plot_paths_before_the_run(tmp_path, built_fmu, capsys, monkeypatch,
+                                                                    extra, message):
+    monkeypatch.chdir(tmp_path)
+    (tmp_path / "gust.csv").write_text("time,w_G\n0,0\n0.001,1\n")
+    assert main(["simulate", "--gust", "gust.csv", "--out", "resp.csv", *extra, "--fmu", str(built_fmu)]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and message in err, err
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["gust.csv"]  # nothing written, no folder made
 
 
 @pytest.mark.parametrize(

@@ -369,16 +369,36 @@ def _cmd_one_minus_cosine(args: argparse.Namespace) -> int:
 
 
 def _cmd_simulate(args: argparse.Namespace) -> int:
-    from .fmu_run import FmuSession
+    from .fmu_run import FmuSession, variable_units
     from .gust_csv import read_gust_csv, write_response_csv
+    from .output_files import file_in_existing_folder, output_target
 
     params, _ = apply_settings(parse_settings(args.set))
+    output_target(args.out)  # a path that cannot be written is refused before the run
+    if args.plot:
+        file_in_existing_folder(args.plot, "--plot")
     time, inputs = read_gust_csv(args.gust)
     start = fmu_start_values(params, _options(args))
-    with FmuSession(_fmu_path(args, params, _options(args)), outputs=("h", "alpha", "beta")) as session:
+    fmu = _fmu_path(args, params, _options(args))
+    units = variable_units(fmu)
+    names = list(units) if args.outputs is None else [n.strip() for n in args.outputs.split(",") if n.strip()]
+    unknown = [n for n in names if n not in units]
+    if unknown or not names:
+        what = f"{', '.join(unknown)} {'is not an output' if len(unknown) == 1 else 'are not outputs'} of {fmu.name}"
+        raise UsageError(f"--outputs {args.outputs!r}: {what if unknown else 'names no output'}; "
+                         f"the outputs are {','.join(units)}")
+    with FmuSession(fmu, outputs=tuple(dict.fromkeys(names))) as session:
         result = session.simulate({name: u[:-1] for name, u in inputs.items()}, np.diff(time), start)
     path = write_response_csv(args.out, time, result.outputs)
-    print(f"wrote {path}: {time.size} rows, t = {time[0]:g} .. {time[-1]:g} s")
+    print(f"wrote {path}: {time.size} rows, t = {time[0]:g} .. {time[-1]:g} s, columns time,{','.join(result.outputs)}")
+    if args.plot:
+        from .figures import plot_time_histories, save
+
+        units.update(variable_units(fmu, "input"))
+        run = {"time": time, **inputs, **result.outputs}
+        figure = save(plot_time_histories({"run": run}, [*inputs, *result.outputs], units,
+                                          f"{fmu.name}: the response to {Path(args.gust).name}"), args.plot)
+        print(f"wrote {figure}: {', '.join([*inputs, *result.outputs])} against time")
     return 0
 
 
@@ -686,7 +706,9 @@ def build_parser() -> argparse.ArgumentParser:
 
     p = sub.add_parser("simulate", help="run a gust history (CSV: time, w_G[, beta_c]) through the FMU")
     p.add_argument("--gust", required=True, help="input CSV with columns time [s], w_G [m/s], optionally beta_c [rad]")
-    p.add_argument("--out", required=True, help="output CSV: time, h, alpha, beta")
+    p.add_argument("--out", required=True, help="output CSV: time and the outputs")
+    p.add_argument("--outputs", metavar="NAME,...", default=None, help="outputs to write (default: every output of the FMU)")
+    p.add_argument("--plot", metavar="FILE.png", default=None, help="draw the inputs and the outputs against time")
     _add_set(p)
     _add_options(p)
     p.add_argument("--fmu", default=None, help=_FMU_HELP)

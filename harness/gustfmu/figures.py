@@ -27,6 +27,7 @@ __all__ = [
     "plot_energies",
     "plot_discrete_gust_sweep",
     "plot_correlated_loads",
+    "plot_time_histories",
     "plot_gla_histories",
     "plot_gla_bars",
 ]
@@ -260,22 +261,30 @@ def plot_correlated_loads(result: LoadsResult, y: str, z: str, units: dict[str, 
     return _plane(fig, ax, y, z, units, f"Correlated loads: {y} and {z}")
 
 
+def plot_time_histories(runs: dict[str, dict[str, np.ndarray]], rows: Sequence[str], units: dict[str, str],
+                        title: str) -> plt.Figure:
+    """One panel for each name of ``rows``, each run of ``runs`` (label -> ``{"time": t, name: values}``)
+    in it against its time [s]; a run without that name is left out of the panel."""
+    fig, axes = plt.subplots(len(rows), 1, figsize=(7.0, 1.3 * len(rows) + 0.8), sharex=True, squeeze=False)
+    for ax, y in zip(axes[:, 0], rows):
+        for (label, run), color in zip(runs.items(), ("C0", "C3", "C2", "C1")):
+            if y in run:
+                ax.plot(run["time"][: run[y].size], run[y], color=color, lw=0.9, label=label)
+        ax.set_ylabel(f"{y} [{units.get(y, '')}]" if units.get(y) else y, fontsize=8)
+        ax.grid(True, alpha=0.3)
+    if len(runs) > 1:
+        axes[0, 0].legend(fontsize=7, loc="upper left")
+    axes[0, 0].set_title(title, fontsize=9)
+    axes[-1, 0].set_xlabel("t [s]")
+    fig.tight_layout()
+    return fig
+
+
 def plot_gla_histories(open_run: dict[str, np.ndarray], closed_run: dict[str, np.ndarray], title: str,
                        outputs: Sequence[str], units: dict[str, str]) -> plt.Figure:
     """Time histories of one gust, open loop beside closed loop: the gust, ``outputs`` and ``beta_c``."""
-    rows = ["w_G", *outputs, "beta_c"]
-    fig, axes = plt.subplots(len(rows), 1, figsize=(7.0, 1.3 * len(rows) + 0.8), sharex=True)
-    for ax, y in zip(axes, rows):
-        for run, label, color in ((open_run, "open loop", "C0"), (closed_run, "closed loop", "C3")):
-            if y in run:
-                ax.plot(run["time"][: run[y].size], run[y], color=color, lw=0.9, label=label)
-        ax.set_ylabel(f"{y} [{units.get(y, '')}]", fontsize=8)
-        ax.grid(True, alpha=0.3)
-    axes[0].legend(fontsize=7, loc="upper left")
-    axes[0].set_title(title, fontsize=9)
-    axes[-1].set_xlabel("t [s]")
-    fig.tight_layout()
-    return fig
+    return plot_time_histories({"open loop": open_run, "closed loop": closed_run}, ["w_G", *outputs, "beta_c"],
+                               units, title)
 
 
 def plot_gla_bars(values: dict[str, dict[str, dict[str, float]]], loads: Sequence[str]) -> plt.Figure:

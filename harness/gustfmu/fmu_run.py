@@ -50,7 +50,7 @@ from .interrupts import deferring, deliver_pending, signals_deferred
 
 __all__ = [
     "MAX_COMMUNICATION_STEPS", "check_run_length", "LogMessage", "FmuSimulationError", "FmuWarning", "FmuResult",
-    "FmuSession", "simulate_fmu_checked",
+    "FmuSession", "variable_units", "simulate_fmu_checked",
 ]
 
 #: The longest FMU run any analysis starts: 2 million communication steps (about a minute of
@@ -123,6 +123,14 @@ def _make_logger(sink: list[LogMessage]):
         _record(sink, status, category, message)
 
     return log
+
+
+def variable_units(fmu: str | Path, causality: str = "output") -> dict[str, str]:
+    """The FMU's variables of ``causality`` (``output``, ``input``, ...) in the model description's
+    order, each with its unit (``""`` where it declares none)."""
+    variables = read_model_description(str(fmu)).modelVariables
+    return {v.name: v.unit or (v.declaredType.unit if v.declaredType else None) or "" for v in variables
+            if v.causality == causality}
 
 
 class FmuSession:

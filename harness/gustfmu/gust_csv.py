@@ -6,7 +6,8 @@ sample. Times must increase strictly; every value must be a finite number. Each 
 sample ``[k]`` is held from ``time[k]`` to ``time[k + 1]`` (the FMU's input hold), so
 the last sample's inputs are not used. A UTF-8 byte-order mark is accepted.
 
-Output: ``time, h, alpha, beta`` at every input time, written through
+Output: ``time`` and the outputs the caller recorded (``gustfmu simulate``: every output of
+the FMU, or those of ``--outputs``) at every input time, written through
 :mod:`gustfmu.output_files` (staged beside the target and renamed into place, so that
 nothing is written half; symlinks written through, devices refused, modes kept).
 """

@@ -48,7 +48,7 @@ from pathlib import Path
 
 from .interrupts import signals_deferred
 
-__all__ = ["OutputError", "umask", "output_target", "staged_output", "write_output", "ensure_folder",
+__all__ = ["OutputError", "umask", "output_target", "file_in_existing_folder", "staged_output", "write_output", "ensure_folder",
            "MANIFEST", "result_folder", "claimed_folder"]
 
 
@@ -97,6 +97,15 @@ def output_target(path: str | Path) -> Path:
                 raise OutputError(f"{given}: {folder} is not a folder")
             break
     return real
+
+
+def file_in_existing_folder(path: str | Path, option: str) -> Path:
+    """:func:`output_target` of the file that ``option`` names, checked before any work: its folder
+    must exist (a file option never creates folders); one-line :class:`OutputError` naming ``option``."""
+    target = output_target(path)
+    if not target.parent.is_dir():
+        raise OutputError(f"{option} {path}: the folder {Path(path).parent} does not exist; create it first")
+    return target
 
 
 def ensure_folder(folder: str | Path) -> Path:
