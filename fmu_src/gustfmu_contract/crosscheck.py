@@ -1,7 +1,8 @@
 """The reference files of the FMI cross-check layout: ``<Model>_in.csv``, ``_ref.csv``, ``_ref.opt``.
 
-Every back-end ships them in ``documentation/`` with the reference experiment of
-:func:`gustfmu_contract.section.reference_result` for its own configuration.
+Every back-end of the section ships them in ``documentation/`` with the reference experiment
+of :func:`gustfmu_contract.section.reference_result` for its own configuration. A controller
+FMU's (:func:`controller_reference_files`) replays a section's reference sensor histories.
 """
 
 from __future__ import annotations
@@ -10,11 +11,12 @@ from pathlib import Path
 
 import numpy as np
 
+from gustfmu_physics.lti import HeldInputStepper, StateSpace
 from gustfmu_physics.model import SectionModel
 
 from .section import REFERENCE, reference_result
 
-__all__ = ["reference_files", "write_reference_files"]
+__all__ = ["reference_files", "controller_reference_files", "write_reference_files"]
 
 
 def _csv(columns: dict[str, np.ndarray]) -> str:
@@ -23,9 +25,8 @@ def _csv(columns: dict[str, np.ndarray]) -> str:
     return "\n".join(rows) + "\n"
 
 
-def reference_files(model: SectionModel, model_identifier: str) -> dict[str, str]:
-    """``{file name: text}`` of the three reference files for ``model``'s configuration."""
-    t, inputs, outputs = reference_result(model)
+def _files(model_identifier: str, t: np.ndarray, inputs: dict[str, np.ndarray],
+           outputs: dict[str, np.ndarray]) -> dict[str, str]:
     r = REFERENCE
     return {
         f"{model_identifier}_in.csv": _csv({"time": t, **inputs}),
@@ -33,6 +34,22 @@ def reference_files(model: SectionModel, model_identifier: str) -> dict[str, str
         f"{model_identifier}_ref.opt": (f"StartTime, 0.0\nStopTime, {r['stop_time']}\nStepSize, {r['step_size']}\n"
                                         f"RelTol, {r['rel_tol']}\n"),
     }
+
+
+def reference_files(model: SectionModel, model_identifier: str) -> dict[str, str]:
+    """``{file name: text}`` of the three reference files for ``model``'s configuration."""
+    return _files(model_identifier, *reference_result(model))
+
+
+def controller_reference_files(controller: StateSpace, model_identifier: str, section: SectionModel) -> dict[str, str]:
+    """The three reference files of a controller FMU: its inputs are the sensor outputs of
+    ``section``'s reference experiment (the open loop), held over each step; its command
+    ``beta_c`` comes from the controller's exact stepping."""
+    t, _, sensors = reference_result(section)
+    inputs = {name: sensors[name] for name in controller.input_names}
+    u = np.column_stack(list(inputs.values()))
+    _, y = HeldInputStepper(controller).simulate(u[:-1], REFERENCE["step_size"])
+    return _files(model_identifier, t, inputs, dict(zip(controller.output_names, y.T)))
 
 
 def write_reference_files(model: SectionModel, model_identifier: str, folder: Path) -> list[Path]:

@@ -5,22 +5,30 @@ The layout of the FMI cross-check repository::
     DIR/fmus/<FMI version>/cs/<platform>/gustfmu/<tool version>/<Model>/
         <Model>.fmu  <Model>_in.csv  <Model>_ref.csv  <Model>_ref.opt  README.md
 
-with one entry for the pythonfmu FMU (FMI 2.0, linux64) and for the native FMU in FMI 2.0
-(linux64, win64) and FMI 3.0 (x86_64-linux, x86_64-windows). The reference files are the
-ones each FMU carries in ``documentation/`` (the contract's reference experiment through
-the physics package's exact stepping).
+with one entry for the pythonfmu FMU (FMI 2.0, linux64), and for the native FMU and the
+gust-load alleviation controller FMU (``gustfmu design-gla`` at its defaults, exported as
+``gustfmu export-controller`` does) in FMI 2.0 (linux64, win64) and FMI 3.0 (x86_64-linux,
+x86_64-windows). The section's reference files are the ones each FMU carries in
+``documentation/`` (the contract's reference experiment through the physics package's exact
+stepping); the controller's replay the section's reference sensor histories
+(:func:`gustfmu_contract.crosscheck.controller_reference_files`).
 """
 
 from __future__ import annotations
 
 import tempfile
 import zipfile
+from collections.abc import Mapping
 from dataclasses import dataclass
 from importlib import metadata
 from pathlib import Path
 
+from gustfmu_contract.crosscheck import controller_reference_files
+from gustfmu_physics.gla import design_lqg
+from gustfmu_physics.model import build_model
+
 from .fmu_build import MODEL_IDENTIFIER as PYTHON_MODEL, build_fmu
-from .native_export import MODEL_IDENTIFIER as NATIVE_MODEL, PLATFORMS, export_native
+from .native_export import CONTROLLER_IDENTIFIER, MODEL_IDENTIFIER as NATIVE_MODEL, PLATFORMS, export_controller, export_native
 from .output_files import ensure_folder, write_output
 
 __all__ = ["CrossCheckEntry", "write_cross_check_tree"]
@@ -40,32 +48,57 @@ class CrossCheckEntry:
 
 _README = """# {model}: {title}
 
-A typical airfoil section with a control surface in a vertical gust (plunge h, pitch alpha,
-control surface beta), with Theodorsen aerodynamics through R.T. Jones' Wagner and the Kussner
-lags, after "Worst-Case Gust-Response Analysis for Typical Airfoil Section with Control
-Surface". Inputs: the gust velocity `w_G` [m/s] and the commanded control-surface angle
-`beta_c` [rad], both held over each communication step (the FMU does not interpolate inputs).
+{about}
 
 FMI {fmi_version} co-simulation, {platform}. {needs}
 
-Reference: a 1-cos gust of 1 m/s over 0.5 s from t = 0.1 s, then a 1-cos command of 0.02 rad
-over 0.3 s from t = 1 s, at a communication step of 1 ms, computed by the model's own exact
-stepping (held inputs, matrix exponential); `{model}_in.csv` holds the inputs, each held from
-its time to the next. Made by {tool} {version}.
+{reference} Made by {tool} {version}.
 """
 
+_SECTION = {
+    "about": """A typical airfoil section with a control surface in a vertical gust (plunge h, pitch alpha,
+control surface beta), with Theodorsen aerodynamics through R.T. Jones' Wagner and the Kussner
+lags, after "Worst-Case Gust-Response Analysis for Typical Airfoil Section with Control
+Surface". Inputs: the gust velocity `w_G` [m/s] and the commanded control-surface angle
+`beta_c` [rad], both held over each communication step (the FMU does not interpolate inputs).""",
+    "reference": """Reference: a 1-cos gust of 1 m/s over 0.5 s from t = 0.1 s, then a 1-cos command of 0.02 rad
+over 0.3 s from t = 1 s, at a communication step of 1 ms, computed by the model's own exact
+stepping (held inputs, matrix exponential); `{model}_in.csv` holds the inputs, each held from
+its time to the next.""",
+}
 
-def _entry(out: Path, fmu: Path, fmi_version: str, platform: str, title: str, needs: str) -> CrossCheckEntry:
+_CONTROLLER = {
+    "about": """A linear gust-load alleviation controller (LQG, `gustfmu design-gla` at its defaults) for the
+gustfmu typical section: `dx/dt = A x + B y`, `beta_c = C x + D y`. Its inputs `y` are the
+section's sensor outputs of the same names and units, held over each communication step; its
+output `beta_c` [rad] commands the section's control surface.""",
+    "reference": """Reference: the sensor histories of the section's reference experiment (a 1-cos gust of 1 m/s
+over 0.5 s from t = 0.1 s, then a 1-cos command of 0.02 rad over 0.3 s from t = 1 s, open
+loop), at a communication step of 1 ms; `beta_c` from the controller's own exact stepping
+(held inputs, matrix exponential); `{model}_in.csv` holds the inputs, each held from its time
+to the next.""",
+}
+
+_NATIVE_NEEDS = "It needs no Python: C binaries for Linux and Windows, and their sources."
+
+
+def _entry(out: Path, fmu: Path, fmi_version: str, platform: str, title: str, needs: str,
+           texts: Mapping[str, str] = _SECTION, references: Mapping[str, str] | None = None) -> CrossCheckEntry:
+    """One entry; ``texts``: the README's ``about`` and ``reference`` paragraphs; ``references``: the
+    reference files by name (default: those in the FMU's ``documentation/``)."""
     model = fmu.stem
     folder = out / "fmus" / fmi_version / "cs" / platform / TOOL / metadata.version("gustfmu") / model
     ensure_folder(folder)
     write_output(folder / f"{model}.fmu", fmu.read_bytes())
-    with zipfile.ZipFile(fmu) as z:
-        for suffix in ("_in.csv", "_ref.csv", "_ref.opt"):
-            write_output(folder / f"{model}{suffix}", z.read(f"documentation/{model}{suffix}"))
-    write_output(folder / "README.md", _README.format(model=model, title=title, fmi_version=fmi_version,
-                                                     platform=platform, needs=needs, tool=TOOL,
-                                                     version=metadata.version("gustfmu")))
+    if references is None:
+        with zipfile.ZipFile(fmu) as z:
+            references = {f"{model}{s}": z.read(f"documentation/{model}{s}").decode() for s in ("_in.csv", "_ref.csv", "_ref.opt")}
+    for name, text in references.items():
+        write_output(folder / name, text)
+    write_output(folder / "README.md", _README.format(model=model, title=title, about=texts["about"],
+                                                     reference=texts["reference"].format(model=model),
+                                                     fmi_version=fmi_version, platform=platform, needs=needs,
+                                                     tool=TOOL, version=metadata.version("gustfmu")))
     return CrossCheckEntry(fmi_version, platform, model, folder)
 
 
@@ -85,9 +118,16 @@ def write_cross_check_tree(out: str | Path, cache: Path | None = None) -> list[C
         python_fmu = build_fmu(tmp / "python" / f"{PYTHON_MODEL}.fmu")
         entries.append(_entry(out, python_fmu, "2.0", "linux64", "the pythonfmu FMU",
                               "It needs Python 3.11 with numpy and scipy in the host's process."))
+        controller = design_lqg().controller
+        references = controller_reference_files(controller, CONTROLLER_IDENTIFIER, build_model())
         for version in (2, 3):
             fmu = export_native(out=tmp / f"native{version}" / f"{NATIVE_MODEL}.fmu", cache=cache, fmi_version=version)
+            control = export_controller(controller, tmp / f"controller{version}" / f"{CONTROLLER_IDENTIFIER}.fmu", cache,
+                                        version, summary="gustfmu design-gla at its defaults (the paper's section)")
             for platform in PLATFORMS.values():
                 entries.append(_entry(out, fmu, f"{version}.0", platform.folders[version], "the native (C) FMU",
-                                      "It needs no Python: C binaries for Linux and Windows, and their sources."))
+                                      _NATIVE_NEEDS))
+                entries.append(_entry(out, control, f"{version}.0", platform.folders[version],
+                                      "a gust-load alleviation controller for the section", _NATIVE_NEEDS,
+                                      _CONTROLLER, references))
     return entries
