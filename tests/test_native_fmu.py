@@ -180,6 +180,20 @@ def test_export_native_command(tmp_path, capsys, monkeypatch, cache):
     assert "argument --fmi-version: invalid choice: 4" in capsys.readouterr().err
 
 
+def test_the_default_names_of_the_two_fmi_versions_differ(tmp_path, capsys, monkeypatch, cache):
+    """Without -o, an FMI 3.0 export has a name of its own and leaves the FMI 2.0 one in place."""
+    from gustfmu.cli import main
+
+    monkeypatch.setenv("XDG_CACHE_HOME", str(cache.parent / "xdg"))
+    monkeypatch.chdir(tmp_path)
+    assert main(["export-native", "--no-windows"]) == 0
+    assert main(["export-native", "--fmi-version", "3", "--no-windows"]) == 0
+    assert sorted(p.name for p in (tmp_path / "dist").iterdir()) == ["GustSectionNative-fmi3.fmu", "GustSectionNative.fmu"]
+    assert read_model_description("dist/GustSectionNative.fmu").fmiVersion == "2.0"
+    assert read_model_description("dist/GustSectionNative-fmi3.fmu").fmiVersion == "3.0"
+    assert "exported dist/GustSectionNative-fmi3.fmu" in capsys.readouterr().out
+
+
 def test_exports_are_reused_only_for_the_same_configuration(tmp_path, cache):
     """The cached export of a configuration is keyed on every parameter to the last bit (and the
     physics sources): two values equal to 6 digits are two FMUs."""

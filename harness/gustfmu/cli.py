@@ -717,7 +717,8 @@ def build_parser() -> argparse.ArgumentParser:
     p = sub.add_parser("export-native", help="export a native (C) FMU of one frozen configuration, no Python needed on the host")
     _add_set(p, "parameter to freeze in (repeatable)")
     _add_options(p)
-    p.add_argument("-o", "--out", default="dist/GustSectionNative.fmu", help="output FMU (default %(default)s)")
+    p.add_argument("-o", "--out", default=None, help="output FMU (default dist/GustSectionNative.fmu, with "
+                   "--fmi-version 3 dist/GustSectionNative-fmi3.fmu)")
     p.add_argument("--fmi-version", type=int, choices=(2, 3), default=2, help="FMI 2.0 (default) or 3.0")
     p.add_argument("--no-windows", action="store_true", help="leave out the Windows DLL (no MinGW-w64 cross compiler)")
     p.set_defaults(func=_cmd_export_native)

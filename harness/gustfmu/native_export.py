@@ -51,14 +51,17 @@ from gustfmu_physics.parameters import ModelOptions, SectionParameters
 from .output_files import staged_output
 
 __all__ = [
-    "MODEL_IDENTIFIER", "DEFAULT_NATIVE_FMU", "FMI_VERSIONS", "PLATFORMS", "Platform", "native_binary",
+    "MODEL_IDENTIFIER", "DEFAULT_NATIVE_FMUS", "FMI_VERSIONS", "PLATFORMS", "Platform", "native_binary",
     "native_model_file", "export_native", "export_controller", "native_fmu_for", "CONTROLLER_IDENTIFIER",
 ]
 
 MODEL_IDENTIFIER = "GustSectionNative"
 #: The model identifier of controller FMUs (:func:`export_controller`).
 CONTROLLER_IDENTIFIER = "GustController"
-DEFAULT_NATIVE_FMU = Path("dist") / f"{MODEL_IDENTIFIER}.fmu"
+#: Where :func:`export_native` writes by default, by FMI version: one name each, so that an FMI 3.0
+#: export does not replace the FMI 2.0 one.
+DEFAULT_NATIVE_FMUS: dict[int, Path] = {2: Path("dist") / f"{MODEL_IDENTIFIER}.fmu",
+                                        3: Path("dist") / f"{MODEL_IDENTIFIER}-fmi3.fmu"}
 FMI_VERSIONS = (2, 3)
 #: The FMI headers the sources need, shipped inside the fmpy package.
 _FMI_C_CODE = Path(fmpy.__file__).parent / "c-code"
@@ -310,7 +313,7 @@ def _write_fmu(out: Path, interface: FmuInterface, token: str, model_file: str, 
 def export_native(
     params: SectionParameters | None = None,
     options: ModelOptions | None = None,
-    out: str | Path = DEFAULT_NATIVE_FMU,
+    out: str | Path | None = None,
     cache: Path | None = None,
     fmi_version: int = 2,
     platforms: tuple[str, ...] = tuple(PLATFORMS),
@@ -323,7 +326,8 @@ def export_native(
         Frozen into the FMU (default: the paper's).
     options : ModelOptions, optional
         3-DOF only; ``hinge_gust_moment`` and ``gust_moment_sign`` are frozen too.
-    out : path
+    out : path, optional
+        Default :data:`DEFAULT_NATIVE_FMUS` of ``fmi_version``.
     cache : path, optional
         Where the compiled binaries are kept (default ``~/.cache/gustfmu/native``).
     fmi_version : {2, 3}
@@ -354,7 +358,8 @@ def export_native(
                    "frozen. It is linear: the pythonfmu FMU's control-surface freeplay <code>beta_freeplay</code> is "
                    "not available here.")
     page = _documentation(frozen, MODEL_IDENTIFIER, summary, frozen_text, fmi_version, platforms, SECTION_TEXT)
-    return _write_fmu(Path(out), frozen, token, model_file, page, fmi_version, platforms, cache,
+    out = DEFAULT_NATIVE_FMUS[fmi_version] if out is None else Path(out)
+    return _write_fmu(out, frozen, token, model_file, page, fmi_version, platforms, cache,
                       reference_files(model, MODEL_IDENTIFIER))
 
 
