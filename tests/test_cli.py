@@ -141,3 +141,24 @@ def test_numbers_are_read_strictly(capsys, argv, message):
     assert main(argv) == 2
     err = capsys.readouterr().err
     assert err.count("\n") == 1 and message in err, err
+
+
+def test_help_imports_neither_scipy_nor_the_fmu_machinery():
+    """`gustfmu --help` builds the parser from constants alone (it took about 4 s with scipy,
+    the physics and fmpy imported; measured 10.3 s against 1.4 s on a loaded 2-core machine)."""
+    code = ("import sys; from gustfmu.cli import build_parser; build_parser().format_help(); "
+            "heavy = ('scipy', 'fmpy', 'matplotlib', 'distributed', 'gustfmu_contract'); "
+            "print(sorted(m for m in sys.modules if m.split('.')[0] in heavy "
+            "or m.startswith('gustfmu_physics.') and m != 'gustfmu_physics.parameters'))")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True).stdout
+    assert out.strip() == "[]"
+
+
+def test_the_parser_s_convention_names_are_the_conventions():
+    from gustfmu_physics.conventions import CONVENTIONS
+    from gustfmu_physics.flutter import FLUTTER_DEFAULTS
+    from gustfmu_physics.parameters import CONVENTION_NAMES
+    from gustfmu_physics import parameters
+
+    assert tuple(CONVENTIONS) == CONVENTION_NAMES
+    assert FLUTTER_DEFAULTS is parameters.FLUTTER_DEFAULTS

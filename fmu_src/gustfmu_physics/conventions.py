@@ -114,7 +114,7 @@ class Convention:
 PAPER = Convention("paper", gust_moment_sign="printed", prefilter_gain="printed", reduced_time=True)
 #: The physically consistent reading (default).
 CONSISTENT = Convention("consistent", gust_moment_sign="consistent", prefilter_gain="unit_intensity", reduced_time=False)
-#: Both, by name.
+#: Both, by name: the names of :data:`~gustfmu_physics.parameters.CONVENTION_NAMES`, in its order (tested).
 CONVENTIONS: dict[str, Convention] = {c.name: c for c in (CONSISTENT, PAPER)}
 
 

@@ -29,7 +29,7 @@ from scipy import linalg
 from .frequency import appendix_matrix
 from .lti import StateSpace
 from .model import build_model
-from .parameters import ModelOptions, SectionParameters
+from .parameters import FLUTTER_DEFAULTS, ModelOptions, SectionParameters
 from .theodorsen import theodorsen_function
 
 __all__ = [
@@ -45,11 +45,6 @@ __all__ = [
     "flutter_exact_theodorsen",
 ]
 
-#: Defaults of the flutter search [m/s]: the grid starts at ``U_start`` (small, where
-#: every mode is damped for all but a near-coincidence of two natural frequencies),
-#: ends at ``U_stop``, and brackets crossings with steps of at most ``U_step``
-#: (geometric below ``U_step``, so that crossings at very low speed are found too).
-FLUTTER_DEFAULTS: dict[str, float] = {"U_start": 0.1, "U_stop": 400.0, "U_step": 0.5, "rtol": 1e-9}
 
 FlutterStatus = Literal["flutter", "none", "unstable_at_start"]
 

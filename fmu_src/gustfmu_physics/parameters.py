@@ -34,7 +34,19 @@ __all__ = [
     "GUST_PARAMETER_INFO",
     "PARAMETER_RANGES",
     "DERIVED_DEFAULTS",
+    "FLUTTER_DEFAULTS",
+    "CONVENTION_NAMES",
 ]
+
+#: Defaults of the flutter search [m/s] (:mod:`gustfmu_physics.flutter`): the grid starts at
+#: ``U_start`` (small, where every mode is damped for all but a near-coincidence of two natural
+#: frequencies), ends at ``U_stop``, and brackets crossings with steps of at most ``U_step``
+#: (geometric below ``U_step``, so that crossings at very low speed are found too). Here, beside
+#: :data:`CONVENTION_NAMES`, so that the command line's parser needs neither scipy nor the model.
+FLUTTER_DEFAULTS: dict[str, float] = {"U_start": 0.1, "U_stop": 400.0, "U_step": 0.5, "rtol": 1e-9}
+
+#: The names of the two readings of the paper (:data:`gustfmu_physics.conventions.CONVENTIONS`), default first.
+CONVENTION_NAMES: tuple[str, ...] = ("consistent", "paper")
 
 #: Unit and description of every section/flow parameter, in the dataclass's order.
 PARAMETER_INFO: dict[str, tuple[str, str]] = {

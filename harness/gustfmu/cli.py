@@ -17,28 +17,20 @@ import warnings
 from pathlib import Path
 from collections.abc import Sequence
 from contextlib import nullcontext
-from typing import Any, ContextManager, NoReturn
+from typing import TYPE_CHECKING, Any, ContextManager, NoReturn
 
 import numpy as np
-from scipy import optimize
-from scipy.signal import argrelmax
 
-from gustfmu_physics.flutter import (
-    FLUTTER_DEFAULTS,
-    stability_warning,
-    FlutterResult,
-    find_flutter,
-    flutter_exact_theodorsen,
-    flutter_sweep,
-    modal_branches,
-)
+# Only what the parser needs is imported here (numpy-light); scipy, the physics and fmpy are
+# imported by the commands that use them: `gustfmu --help` took 4 s with them.
+from gustfmu_physics.parameters import CONVENTION_NAMES, FLUTTER_DEFAULTS
 from gustfmu_physics.parameters import PARAMETER_INFO as SECTION_NAMES
 from gustfmu_physics.parameters import ModelOptions, SectionParameters
-from gustfmu_physics.conventions import CONVENTIONS, get_convention
-from gustfmu_contract.section import fmu_start_values, model_options
 
 from .configuration import apply_settings, parse_number, parse_settings, parse_sweep
-from .fmu_run import FmuSimulationError
+
+if TYPE_CHECKING:
+    from gustfmu_physics.flutter import FlutterResult
 
 __all__ = ["main"]
 
@@ -94,7 +86,7 @@ def _add_common(p: argparse.ArgumentParser, json_help: str = "print one JSON obj
 def _add_convention(p: argparse.ArgumentParser) -> None:
     p.add_argument(
         "--convention",
-        choices=tuple(CONVENTIONS),
+        choices=CONVENTION_NAMES,
         default="consistent",
         help="reading of eqs (30), (36), (37), (45): consistent (default) or paper",
     )
@@ -118,6 +110,8 @@ def _flutter_json(result: FlutterResult) -> dict[str, Any]:
 
 
 def _cmd_flutter(args: argparse.Namespace) -> int:
+    from gustfmu_physics.flutter import find_flutter, flutter_exact_theodorsen, flutter_sweep, modal_branches
+
     params, _ = apply_settings(parse_settings(args.set))
     options = ModelOptions(dof=args.dof)
     search = {"U_start": args.U_start, "U_stop": args.U_stop, "U_step": args.U_step}
@@ -177,6 +171,9 @@ def _cmd_flutter(args: argparse.Namespace) -> int:
 
 def _local_peaks(magnitude, omega: np.ndarray, values: np.ndarray) -> list[list[float]]:
     """``[omega, value]`` of each local maximum of ``values``, refined by bounded Brent on ``magnitude(w)``."""
+    from scipy import optimize
+    from scipy.signal import argrelmax
+
     peaks = []
     for i in argrelmax(values)[0]:
         res = optimize.minimize_scalar(lambda w: -magnitude(w), bounds=(omega[i - 1], omega[i + 1]), method="bounded",
@@ -186,6 +183,7 @@ def _local_peaks(magnitude, omega: np.ndarray, values: np.ndarray) -> list[list[
 
 
 def _cmd_frequency_response(args: argparse.Namespace) -> int:
+    from gustfmu_physics.conventions import get_convention
     from gustfmu_physics.frequency import frequency_response
 
     params, gust = apply_settings(parse_settings(args.set))
@@ -252,6 +250,8 @@ def _cmd_build_fmu(args: argparse.Namespace) -> int:
 
 def _options(args: argparse.Namespace) -> ModelOptions:
     """The model options of --no-hinge-gust-moment and --printed-gust-moment-sign (the FMUs' Booleans)."""
+    from gustfmu_contract.section import model_options
+
     return model_options(not args.no_hinge_gust_moment, args.printed_gust_moment_sign)
 
 
@@ -369,6 +369,8 @@ def _cmd_one_minus_cosine(args: argparse.Namespace) -> int:
 
 
 def _cmd_simulate(args: argparse.Namespace) -> int:
+    from gustfmu_contract.section import fmu_start_values
+
     from .fmu_run import FmuSession, variable_units
     from .gust_csv import read_gust_csv, write_response_csv
     from .output_files import file_in_existing_folder, output_target
@@ -677,7 +679,7 @@ def build_parser() -> argparse.ArgumentParser:
 
     p = sub.add_parser("paper", help="the main job: the paper's results (Figs 3a-8), report.md, results.json")
     p.add_argument("--out", default="paper-results", help="output folder (default %(default)s)")
-    p.add_argument("--convention", choices=("both", *CONVENTIONS), default="both", help="default: both")
+    p.add_argument("--convention", choices=("both", *CONVENTION_NAMES), default="both", help="default: both")
     p.add_argument("--jobs", type=int, default=None, help="worker processes of the local Dask cluster (default: all cores)")
     p.add_argument("--scheduler", default=None, metavar="ADDRESS", help="run on this Dask scheduler's cluster (tcp://HOST:PORT)")
     p.add_argument("--fmu", default=None, help="FMU to use (default OUT/GustSection.fmu, built if missing or stale); "
@@ -816,6 +818,8 @@ def build_parser() -> argparse.ArgumentParser:
 
 def _warn_if_unstable(params: SectionParameters, options: ModelOptions | None = None) -> None:
     """The one stability rule's warning on stderr: results at an unstable airspeed grow without bound."""
+    from gustfmu_physics.flutter import stability_warning
+
     warning = stability_warning(params, options)
     if warning:
         print(f"gustfmu: warning: {warning}", file=sys.stderr)
@@ -846,9 +850,6 @@ def main(argv: Sequence[str] | None = None) -> int:
     except (UsageError, ValueError) as exc:
         print(f"gustfmu: error: {exc}", file=sys.stderr)
         return 2
-    except FmuSimulationError as exc:
-        print(f"gustfmu: the FMU failed: {exc}", file=sys.stderr)
-        return 1
     except KeyboardInterrupt:
         print("gustfmu: interrupted", file=sys.stderr)
         return 130
@@ -859,6 +860,13 @@ def main(argv: Sequence[str] | None = None) -> int:
         devnull = os.open(os.devnull, os.O_WRONLY)
         os.dup2(devnull, sys.stdout.fileno())  # no second error when Python flushes stdout at exit
         return 141
+    except Exception as exc:
+        from .fmu_run import FmuSimulationError  # imported here: fmpy is not loaded for --help
+
+        if not isinstance(exc, FmuSimulationError):
+            raise
+        print(f"gustfmu: the FMU failed: {exc}", file=sys.stderr)
+        return 1
     finally:
         warnings.showwarning = shown
         if previous is not None:
