@@ -17,6 +17,7 @@ thread (a Dask worker's task thread, where Python never runs a handler) they do 
 
 from __future__ import annotations
 
+import _signal  # signal's C functions: its wrappers convert to enums, 14 us a call (measured) against 0.6
 import functools
 import signal
 import threading
@@ -26,7 +27,7 @@ from typing import Any, TypeVar
 
 __all__ = ["signals_deferred", "deferring", "deliver_pending", "pending"]
 
-_SIGNALS = (signal.SIGINT, signal.SIGTERM)
+_SIGNALS = (int(signal.SIGINT), int(signal.SIGTERM))
 
 #: The signals noted while deferred, not yet delivered (a loop may test it: an empty list is false).
 pending: list[int] = []
@@ -39,12 +40,12 @@ def _note(signum: int, _frame: FrameType | None) -> None:
 
 
 def _install() -> None:
-    _kept.update({s: signal.signal(s, _note) for s in _SIGNALS})
+    _kept.update({s: _signal.signal(s, _note) for s in _SIGNALS})
 
 
 def _restore() -> None:
     for s, handler in _kept.items():
-        signal.signal(s, handler)  # type: ignore[arg-type]
+        _signal.signal(s, handler)
     _kept.clear()
 
 
