@@ -58,8 +58,13 @@ def commands(fmu: Path, nonlinear: bool, tmp: Path) -> dict[str, list[str]]:
 
 
 def interrupt_once(argv: list[str], delay: float) -> tuple[str, int | None, float]:
-    """Run, SIGINT ``delay`` s after the FMU is loaded; ``(outcome, status, seconds to exit)``."""
-    proc = subprocess.Popen([*GUSTFMU, *argv], stdout=subprocess.DEVNULL, stderr=subprocess.PIPE)
+    """Run, SIGINT ``delay`` s after the FMU is loaded; ``(outcome, status, seconds to exit)``.
+
+    Outcomes: ``ok`` (130, one line), ``late`` (the command had printed its result and was in
+    Python's own exit, which restores the default handler: killed by SIGINT, status -2, silent),
+    ``finished before the signal`` (status 0), else ``FAILED`` with stderr's end.
+    """
+    proc = subprocess.Popen([*GUSTFMU, *argv], stdout=subprocess.PIPE, stderr=subprocess.PIPE)
     while not _loaded(proc.pid):
         if proc.poll() is not None:
             return "ended before its FMU was loaded: " + proc.stderr.read().decode()[-300:], proc.returncode, 0.0
@@ -71,11 +76,13 @@ def interrupt_once(argv: list[str], delay: float) -> tuple[str, int | None, floa
         return f"FAILED before the signal: {proc.stderr.read().decode()[-300:]!r}", proc.returncode, 0.0
     sent = time.monotonic()
     proc.send_signal(signal.SIGINT)
-    _, err = proc.communicate(timeout=120)
+    out, err = proc.communicate(timeout=120)
     elapsed = time.monotonic() - sent
     text = err.decode(errors="replace")
-    if proc.returncode == 130 and "Traceback" not in text and "fatal" not in text:
+    if proc.returncode == 130 and text == "gustfmu: interrupted\n":
         return "ok", 130, elapsed
+    if proc.returncode == -signal.SIGINT and not text and out.strip():
+        return "late", proc.returncode, elapsed
     return f"FAILED: {text[-300:]!r}", proc.returncode, elapsed
 
 
@@ -115,11 +122,13 @@ def main() -> None:
                         outcome = interrupt_once(lines[command], delay)
                     outcomes.append(outcome)
                 ok = [t for o, _, t in outcomes if o == "ok"]
-                bad = [(o, s) for o, s, _ in outcomes if o != "ok" and not o.startswith("finished")]
+                bad = [(o, s) for o, s, _ in outcomes if o not in ("ok", "late") and not o.startswith("finished")]
                 early = sum(o.startswith("finished") for o, _, _ in outcomes)
+                late = sum(o == "late" for o, _, _ in outcomes)
                 failures += len(bad)
                 times = f"to exit median {statistics.median(ok):.2f} s, max {max(ok):.2f} s" if ok else ""
                 print(f"{name:9s} {command:16s} {len(ok)} of {len(outcomes)} exit 130 cleanly {times}"
+                      + (f"; {late} killed by SIGINT in Python's exit, after the result" if late else "")
                       + (f"; {early} finished before the signal" if early else ""), flush=True)
                 for outcome, status in bad:
                     print(f"    status {status}: {outcome}")

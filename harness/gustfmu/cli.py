@@ -855,7 +855,21 @@ def _stopped(message: str, status: int) -> int:
 
 
 def main(argv: Sequence[str] | None = None) -> int:
-    """Run the command line; returns the exit status."""
+    """Run the command line; returns the exit status.
+
+    SIGINT and SIGTERM end it with 130 and 143 and one line, also when they come as it
+    finishes (after its output, while it puts its handlers back: a traceback before).
+    """
+    try:
+        return _run(argv)
+    except KeyboardInterrupt:
+        return _stopped("gustfmu: interrupted", 130)
+    except Terminated:
+        return _stopped("gustfmu: terminated", 143)
+
+
+def _run(argv: Sequence[str] | None) -> int:
+    """:func:`main` but for its handling of interrupts."""
     shown, warnings.showwarning = warnings.showwarning, _show_warning  # the FMU's warnings, one line each
     previous = signal.signal(signal.SIGTERM, _terminate) if threading.current_thread() is threading.main_thread() else None
     try:
@@ -864,10 +878,6 @@ def main(argv: Sequence[str] | None = None) -> int:
     except (UsageError, ValueError) as exc:
         print(f"gustfmu: error: {exc}", file=sys.stderr)
         return 2
-    except KeyboardInterrupt:
-        return _stopped("gustfmu: interrupted", 130)
-    except Terminated:
-        return _stopped("gustfmu: terminated", 143)
     except BrokenPipeError:  # the reader closed the pipe (`gustfmu ... | head`): stop quietly
         devnull = os.open(os.devnull, os.O_WRONLY)
         os.dup2(devnull, sys.stdout.fileno())  # no second error when Python flushes stdout at exit
