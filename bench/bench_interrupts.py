@@ -39,21 +39,22 @@ def _loaded(pid: int) -> bool:
         return False
 
 
-def commands(fmu: Path, nonlinear: bool, tmp: Path) -> dict[str, list[str]]:
-    """The command lines to interrupt, with ``fmu``; ``nonlinear``: a freeplay worst case (pythonfmu only)."""
+def commands(fmu: Path, pythonfmu: bool, tmp: Path) -> dict[str, list[str]]:
+    """The command lines to interrupt, with ``fmu``; ``pythonfmu``: the pythonfmu FMU (a freeplay worst case; the native one has rho frozen)."""
     gust = tmp / "gust.csv"
     if not gust.exists():
         t = np.arange(0.0, 50.0, 1e-3)
         gust.write_text("time,w_G\n" + "\n".join(f"{a!r},{b!r}" for a, b in zip(t.tolist(), np.sin(t).tolist())) + "\n")
         subprocess.run([*GUSTFMU, "design-gla", "-o", str(tmp / "ctrl.json")], check=True, capture_output=True)
-    freeplay = ["--set", "beta_freeplay=0.01", "--search", "ssb"] if nonlinear else []
+    freeplay = ["--set", "beta_freeplay=0.01", "--search", "ssb"] if pythonfmu else []
+    frozen_rho = [] if pythonfmu else ["--set", "rho=1.2256"]  # the native FMU's; a flight point's rho follows the ISA
     return {
         "simulate": ["simulate", "--gust", str(gust), "--out", str(tmp / "out.csv"), "--fmu", str(fmu)],
         "mft": ["mft", "--json", "--fmu", str(fmu)],
         "one-minus-cosine": ["one-minus-cosine", "--json", "--fmu", str(fmu)],
-        "loads": ["loads", "--H-points", "6", "--fmu", str(fmu)],
+        "loads": ["loads", "--H-points", "6", "--fmu", str(fmu), *frozen_rho],
         "worst-case": ["worst-case", "--fmu", str(fmu), "--input", "w_G", "--output", "h", *freeplay],
-        "gla": ["gla", "--controller", str(tmp / "ctrl.json"), "--fmu", str(fmu), "--H-points", "4"],
+        "gla": ["gla", "--controller", str(tmp / "ctrl.json"), "--fmu", str(fmu), "--H-points", "4", *frozen_rho],
     }
 
 
