@@ -40,7 +40,8 @@ def _loaded(pid: int) -> bool:
 
 
 def commands(fmu: Path, pythonfmu: bool, tmp: Path) -> dict[str, list[str]]:
-    """The command lines to interrupt, with ``fmu``; ``pythonfmu``: the pythonfmu FMU (a freeplay worst case; the native one has rho frozen)."""
+    """The command lines to interrupt, with ``fmu``; ``pythonfmu``: whether it is the pythonfmu FMU
+    (then the worst case is a freeplay search; the native one has ``rho`` frozen)."""
     gust = tmp / "gust.csv"
     if not gust.exists():
         t = np.arange(0.0, 50.0, 1e-3)

@@ -84,7 +84,9 @@ def test_ctrl_c_in_the_fmu_loop_exits_130_at_once(tmp_path, built_fmu, native_fm
     (up to its FMU's load): measured 0.5-0.9 s from the signal to the exit on a loaded 2-core
     machine, most of it Python's finalisation."""
     fmu = {"pythonfmu": built_fmu, "native": native_fmu}[which]
-    t = np.arange(0.0, 60.0, 1e-3)  # 60000 steps: seconds of FMU work for either FMU
+    # 60000 steps: about 1 s of pythonfmu steps after its instantiation, 0.2 s of native ones
+    delays = {"pythonfmu": (0.0, 0.6), "native": (0.0, 0.1)}[which]
+    t = np.arange(0.0, 60.0, 1e-3)
     gust = tmp_path / "gust.csv"
     gust.write_text("time,w_G\n" + "\n".join(f"{a!r},{b!r}" for a, b in zip(t.tolist(), np.sin(t).tolist())) + "\n")
     rng = random.Random(23)
@@ -97,7 +99,7 @@ def test_ctrl_c_in_the_fmu_loop_exits_130_at_once(tmp_path, built_fmu, native_fm
             assert proc.poll() is None, proc.stderr.read().decode()[-2000:]
             time.sleep(0.005)
         startup = time.monotonic() - started  # the baseline: this machine's pace now
-        time.sleep(rng.uniform(0.0, 0.3))  # instantiation, initialisation or the loop
+        time.sleep(rng.uniform(*delays))  # instantiation, initialisation or the loop
         assert proc.poll() is None, "the run ended before the signal"
         sent = time.monotonic()
         proc.send_signal(signal.SIGINT)
