@@ -17,7 +17,8 @@ worker, :func:`worker_session` keeps the FMU sessions of that process.
   own temp folder (``TMPDIR`` of the workers; Dask's scratch space too), removed when
   the client is closed; an
   error or an interrupt kills the local workers at once (their tasks are lost, not
-  waited for). Workers close their sessions when they exit.
+  waited for), those still starting included, and waits for them before the temp folder
+  goes. Workers close their sessions when they exit.
 * **The GIL.** A pythonfmu FMU releases and takes back the GIL at every FMI call, and the
   worker's event-loop thread then competes for it: a sweep case cost 1.4-1.5 s in a plain
   process and about 2.1 s on a one-worker cluster (measured). The workers' profiler, one of
