@@ -104,6 +104,9 @@ def main() -> None:
     parser.add_argument("--commands", default="simulate,mft,loads,worst-case,gla,one-minus-cosine")
     parser.add_argument("--max-delay", type=float, default=1.5, help="longest wait after the FMU is loaded [s]")
     args = parser.parse_args()
+    if signal.getsignal(signal.SIGINT) is signal.SIG_IGN:  # measured: every try then ran to its end, status 0
+        sys.exit("SIGINT is ignored in this process (a background job of a shell without job control), "
+                 "and so in the commands it starts: run it in the foreground, or under `setsid`")
     rng = random.Random(0)
     failures = 0
     with tempfile.TemporaryDirectory() as tmp:
