@@ -106,7 +106,7 @@ def main() -> None:
     args = parser.parse_args()
     if signal.getsignal(signal.SIGINT) is signal.SIG_IGN:  # measured: every try then ran to its end, status 0
         sys.exit("SIGINT is ignored in this process (a background job of a shell without job control), "
-                 "and so in the commands it starts: run it in the foreground, or under `setsid`")
+                 "and so in the commands it starts: run it in the foreground or from a shell with job control")
     rng = random.Random(0)
     failures = 0
     with tempfile.TemporaryDirectory() as tmp:
