@@ -62,7 +62,7 @@ def commands(fmu: Path, pythonfmu: bool, tmp: Path) -> dict[str, list[str]]:
 def interrupt_once(argv: list[str], delay: float) -> tuple[str, int | None, float]:
     """Run, SIGINT ``delay`` s after the FMU is loaded; ``(outcome, status, seconds to exit)``.
 
-    Outcomes: ``ok`` (130, one line), ``late`` (the command had printed its result and was in
+    Outcomes: ``ok`` (130, ending with one line, no traceback), ``late`` (the command had printed its result and was in
     Python's own exit, which restores the default handler: killed by SIGINT, status -2, silent),
     ``finished before the signal`` (status 0), else ``FAILED`` with stderr's end.
     """
@@ -81,7 +81,8 @@ def interrupt_once(argv: list[str], delay: float) -> tuple[str, int | None, floa
     out, err = proc.communicate(timeout=120)
     elapsed = time.monotonic() - sent
     text = err.decode(errors="replace")
-    if proc.returncode == 130 and text == "gustfmu: interrupted\n":
+    if proc.returncode == 130 and text.endswith("gustfmu: interrupted\n") and "Traceback" not in text \
+            and "fatal" not in text:  # progress lines (loads, gla) may come before it
         return "ok", 130, elapsed
     if proc.returncode == -signal.SIGINT and not text and out.strip():
         return "late", proc.returncode, elapsed
