@@ -141,3 +141,13 @@ def test_numbers_are_read_strictly(capsys, argv, message):
     assert main(argv) == 2
     err = capsys.readouterr().err
     assert err.count("\n") == 1 and message in err, err
+
+
+def test_the_parser_s_convention_names_are_the_conventions():
+    from gustfmu_physics.conventions import CONVENTIONS
+    from gustfmu_physics.flutter import FLUTTER_DEFAULTS
+    from gustfmu_physics.parameters import CONVENTION_NAMES
+    from gustfmu_physics import parameters
+
+    assert tuple(CONVENTIONS) == CONVENTION_NAMES
+    assert FLUTTER_DEFAULTS is parameters.FLUTTER_DEFAULTS

@@ -8,6 +8,7 @@ status 2 and a one-line message on stderr; a failed self-check exits with status
 from __future__ import annotations
 
 import argparse
+import gc
 import json
 import os
 import signal
@@ -21,24 +22,13 @@ from typing import Any, ContextManager, NoReturn
 
 import numpy as np
 from fmpy.fmi1 import FMICallException
-from scipy import optimize
-from scipy.signal import argrelmax
 
-from gustfmu_physics.flutter import (
-    FLUTTER_DEFAULTS,
-    stability_warning,
-    FlutterResult,
-    find_flutter,
-    flutter_exact_theodorsen,
-    flutter_sweep,
-    modal_branches,
-)
+from gustfmu_physics.flutter import (FLUTTER_DEFAULTS, FlutterResult, find_flutter, flutter_exact_theodorsen, flutter_sweep,
+                                    modal_branches)
 from gustfmu_physics.gla import ACTUATOR_LIMITS
 from gustfmu_physics.model import LINEAR_ANGLE_LIMIT
 from gustfmu_physics.parameters import PARAMETER_INFO as SECTION_NAMES
-from gustfmu_physics.parameters import ModelOptions, SectionParameters, check_limit
-from gustfmu_physics.conventions import CONVENTIONS, get_convention
-from gustfmu_contract.section import fmu_start_values, model_options
+from gustfmu_physics.parameters import CONVENTION_NAMES, ModelOptions, SectionParameters, check_limit
 
 from .configuration import CASES, apply_settings, parse_number, parse_settings, parse_sweep
 from .fmu_run import FmuSimulationError, SelfCheckError
@@ -101,7 +91,7 @@ def _add_common(p: argparse.ArgumentParser, json_help: str = "print one JSON obj
 def _add_convention(p: argparse.ArgumentParser) -> None:
     p.add_argument(
         "--convention",
-        choices=tuple(CONVENTIONS),
+        choices=CONVENTION_NAMES,
         default="consistent",
         help="reading of eqs (30), (36), (37), (45): consistent (default) or paper",
     )
@@ -195,6 +185,9 @@ def _cmd_flutter(args: argparse.Namespace) -> int:
 
 def _local_peaks(magnitude, omega: np.ndarray, values: np.ndarray) -> list[list[float]]:
     """``[omega, value]`` of each local maximum of ``values``, refined by bounded Brent on ``magnitude(w)``."""
+    from scipy import optimize
+    from scipy.signal import argrelmax
+
     peaks = []
     for i in argrelmax(values)[0]:
         res = optimize.minimize_scalar(lambda w: -magnitude(w), bounds=(omega[i - 1], omega[i + 1]), method="bounded",
@@ -204,6 +197,7 @@ def _local_peaks(magnitude, omega: np.ndarray, values: np.ndarray) -> list[list[
 
 
 def _cmd_frequency_response(args: argparse.Namespace) -> int:
+    from gustfmu_physics.conventions import get_convention
     from gustfmu_physics.frequency import frequency_response
 
     params, gust = apply_settings(parse_settings(args.set, case=args.case))
@@ -276,6 +270,8 @@ def _cmd_build_fmu(args: argparse.Namespace) -> int:
 
 def _options(args: argparse.Namespace) -> ModelOptions:
     """The model options of --no-hinge-gust-moment and --printed-gust-moment-sign (the FMUs' Booleans)."""
+    from gustfmu_contract.section import model_options
+
     return model_options(not args.no_hinge_gust_moment, args.printed_gust_moment_sign)
 
 
@@ -395,16 +391,38 @@ def _cmd_one_minus_cosine(args: argparse.Namespace) -> int:
 
 
 def _cmd_simulate(args: argparse.Namespace) -> int:
-    from .fmu_run import FmuSession
+    from gustfmu_contract.section import fmu_start_values
+
+    from .fmu_run import FmuSession, variable_units
     from .gust_csv import read_gust_csv, write_response_csv
+    from .output_files import file_in_existing_folder, output_target
 
     params, _ = apply_settings(parse_settings(args.set, case=args.case))
+    output_target(args.out)  # a path that cannot be written is refused before the run
+    if args.plot:
+        file_in_existing_folder(args.plot, "--plot")
     time, inputs = read_gust_csv(args.gust)
     start = fmu_start_values(params, _options(args))
-    with FmuSession(_fmu_path(args, params, _options(args)), outputs=("h", "alpha", "beta")) as session:
+    fmu = _fmu_path(args, params, _options(args))
+    units = variable_units(fmu)
+    names = list(units) if args.outputs is None else [n.strip() for n in args.outputs.split(",") if n.strip()]
+    unknown = [n for n in names if n not in units]
+    if unknown or not names:
+        what = f"{', '.join(unknown)} {'is not an output' if len(unknown) == 1 else 'are not outputs'} of {fmu.name}"
+        raise UsageError(f"--outputs {args.outputs!r}: {what if unknown else 'names no output'}; "
+                         f"the outputs are {','.join(units)}")
+    with FmuSession(fmu, outputs=tuple(dict.fromkeys(names))) as session:
         result = session.simulate({name: u[:-1] for name, u in inputs.items()}, np.diff(time), start)
     path = write_response_csv(args.out, time, result.outputs)
-    print(f"wrote {path}: {time.size} rows, t = {time[0]:g} .. {time[-1]:g} s")
+    print(f"wrote {path}: {time.size} rows, t = {time[0]:g} .. {time[-1]:g} s, columns time,{','.join(result.outputs)}")
+    if args.plot:
+        from .figures import plot_time_histories, save
+
+        units.update(variable_units(fmu, "input"))
+        run = {"time": time, **inputs, **result.outputs}
+        figure = save(plot_time_histories({"run": run}, [*inputs, *result.outputs], units,
+                                          f"{fmu.name}: the response to {Path(args.gust).name}"), args.plot)
+        print(f"wrote {figure}: {', '.join([*inputs, *result.outputs])} against time")
     return 0
 
 
@@ -769,7 +787,7 @@ def build_parser() -> argparse.ArgumentParser:
 
     p = sub.add_parser("paper", help="the main job: the paper's results (Figs 3a-8), report.md, results.json")
     p.add_argument("--out", default="paper-results", help="output folder (default %(default)s)")
-    p.add_argument("--convention", choices=("both", *CONVENTIONS), default="both", help="default: both")
+    p.add_argument("--convention", choices=("both", *CONVENTION_NAMES), default="both", help="default: both")
     p.add_argument("--jobs", type=int, default=None, help="worker processes of the local Dask cluster (default: all cores)")
     p.add_argument("--scheduler", default=None, metavar="ADDRESS", help="run on this Dask scheduler's cluster (tcp://HOST:PORT)")
     p.add_argument("--fmu", default=None, help="FMU to use (default OUT/GustSection.fmu, built if missing or stale); "
@@ -798,7 +816,9 @@ def build_parser() -> argparse.ArgumentParser:
 
     p = sub.add_parser("simulate", help="run a gust history (CSV: time, w_G[, beta_c]) through the FMU")
     p.add_argument("--gust", required=True, help="input CSV with columns time [s], w_G [m/s], optionally beta_c [rad]")
-    p.add_argument("--out", required=True, help="output CSV: time, h, alpha, beta")
+    p.add_argument("--out", required=True, help="output CSV: time and the outputs")
+    p.add_argument("--outputs", metavar="NAME,...", default=None, help="outputs to write (default: every output of the FMU)")
+    p.add_argument("--plot", metavar="FILE.png", default=None, help="draw the inputs and the outputs against time")
     _add_set(p)
     _add_options(p)
     p.add_argument("--fmu", default=None, help=_FMU_HELP)
@@ -807,7 +827,8 @@ def build_parser() -> argparse.ArgumentParser:
     p = sub.add_parser("export-native", help="export a native (C) FMU of one frozen configuration, no Python needed on the host")
     _add_set(p, "parameter to freeze in (repeatable)")
     _add_options(p)
-    p.add_argument("-o", "--out", default="dist/GustSectionNative.fmu", help="output FMU (default %(default)s)")
+    p.add_argument("-o", "--out", default=None, help="output FMU (default dist/GustSectionNative.fmu, with "
+                   "--fmi-version 3 dist/GustSectionNative-fmi3.fmu)")
     p.add_argument("--fmi-version", type=int, choices=(2, 3), default=2, help="FMI 2.0 (default) or 3.0")
     p.add_argument("--no-windows", action="store_true", help="leave out the Windows DLL (no MinGW-w64 cross compiler)")
     p.add_argument("--interface", choices=("cs", "me", "both"), default="both",
@@ -939,6 +960,8 @@ def build_parser() -> argparse.ArgumentParser:
 
 def _warn_if_unstable(params: SectionParameters, options: ModelOptions | None = None) -> None:
     """The one stability rule's warning on stderr: results at an unstable airspeed grow without bound."""
+    from gustfmu_physics.flutter import stability_warning
+
     warning = stability_warning(params, options)
     if warning:
         print(f"gustfmu: warning: {warning}", file=sys.stderr)
@@ -959,8 +982,35 @@ def _terminate(signum: int, frame: Any) -> NoReturn:
     raise Terminated
 
 
+def _stopped(message: str, status: int) -> int:
+    """Say ``message`` and return ``status``, the garbage collector told first that the process ends.
+
+    The work is undone by then (FMU instances freed, temp folders removed, workers killed);
+    :func:`gc.freeze` spares Python's final collections a walk over every object numpy,
+    scipy and the FMU left: a bare interpreter with those imports took 0.61 s to exit on a
+    loaded 2-core machine, 0.13 s frozen.
+    """
+    print(message, file=sys.stderr)
+    gc.freeze()
+    return status
+
+
 def main(argv: Sequence[str] | None = None) -> int:
-    """Run the command line; returns the exit status."""
+    """Run the command line; returns the exit status.
+
+    SIGINT and SIGTERM end it with 130 and 143 and one line, also when they come as it
+    finishes (after its output, while it puts its handlers back: a traceback before).
+    """
+    try:
+        return _run(argv)
+    except KeyboardInterrupt:
+        return _stopped("gustfmu: interrupted", 130)
+    except Terminated:
+        return _stopped("gustfmu: terminated", 143)
+
+
+def _run(argv: Sequence[str] | None) -> int:
+    """:func:`main` but for its handling of interrupts."""
     shown, warnings.showwarning = warnings.showwarning, _show_warning  # the FMU's warnings, one line each
     previous = signal.signal(signal.SIGTERM, _terminate) if threading.current_thread() is threading.main_thread() else None
     try:
@@ -969,22 +1019,16 @@ def main(argv: Sequence[str] | None = None) -> int:
     except (UsageError, ValueError) as exc:
         print(f"gustfmu: error: {exc}", file=sys.stderr)
         return 2
+    except BrokenPipeError:  # the reader closed the pipe (`gustfmu ... | head`): stop quietly
+        devnull = os.open(os.devnull, os.O_WRONLY)
+        os.dup2(devnull, sys.stdout.fileno())  # no second error when Python flushes stdout at exit
+        return 141
     except (FmuSimulationError, FMICallException) as exc:  # fmpy's: an FMI call the FMU answered with an error
         print(f"gustfmu: the FMU failed: {exc}", file=sys.stderr)
         return 1
     except SelfCheckError as exc:  # an identity the result rests on failed through the FMU
         print(f"gustfmu: {exc}", file=sys.stderr)
         return 1
-    except KeyboardInterrupt:
-        print("gustfmu: interrupted", file=sys.stderr)
-        return 130
-    except Terminated:
-        print("gustfmu: terminated", file=sys.stderr)
-        return 143
-    except BrokenPipeError:  # the reader closed the pipe (`gustfmu ... | head`): stop quietly
-        devnull = os.open(os.devnull, os.O_WRONLY)
-        os.dup2(devnull, sys.stdout.fileno())  # no second error when Python flushes stdout at exit
-        return 141
     finally:
         warnings.showwarning = shown
         if previous is not None:

@@ -21,7 +21,8 @@ worker, :func:`worker_session` keeps the FMU sessions of that process.
   own temp folder (``TMPDIR`` of the workers; Dask's scratch space too), removed when
   the client is closed; an
   error or an interrupt kills the local workers at once (their tasks are lost, not
-  waited for). Workers close their sessions when they exit.
+  waited for), those still starting included, and waits for them before the temp folder
+  goes. Workers close their sessions when they exit.
 * **The GIL.** A pythonfmu FMU releases and takes back the GIL at every FMI call, and the
   worker's event-loop thread then competes for it: a sweep case cost 1.4-1.5 s in a plain
   process and about 2.1 s on a one-worker cluster (measured). The workers' profiler, one of
@@ -38,7 +39,6 @@ import itertools
 import logging
 import os
 import shutil
-import signal
 import tempfile
 import threading
 import warnings
@@ -96,19 +96,35 @@ def worker_session(fmu: str, outputs: tuple[str, ...]) -> Iterator[FmuSession]:
         yield _SESSIONS[key]
 
 
-def _kill_local_workers(cluster: Any) -> None:
-    """SIGKILL the worker processes of a local cluster: an interrupt does not wait for their tasks.
+#: The name Dask's nanny gives the worker processes it starts (``distributed.nanny``).
+_WORKER_PROCESS = "Dask Worker process (from Nanny)"
 
-    Their nannies are told first that the cluster is closing, or they would start new workers.
+
+def _worker_processes() -> set[Any]:
+    """The live Dask worker processes that nannies of this process started (its children)."""
+    import multiprocessing
+
+    return {p for p in multiprocessing.active_children() if p.name == _WORKER_PROCESS}
+
+
+def _kill_local_workers(cluster: Any | None, earlier: set[Any]) -> None:
+    """SIGKILL the worker processes of a local cluster and wait for them to end.
+
+    An interrupt does not wait for their tasks. The nannies the cluster lists are told first
+    that it is closing, or they would start new workers. A worker whose nanny is still
+    starting is not in ``cluster.workers`` yet (under load that can be the first ten
+    seconds or more), so the processes are found as this process's children by the name
+    Dask gives them, but for the ``earlier`` ones (another cluster's): one left alive
+    created its ``dask-scratch-space/worker-*.dirlock`` in the run's temp folder while that
+    was being removed (the leftover a loaded machine showed after an interrupted paper job).
     """
-    for nanny in list(cluster.workers.values()):
+    for nanny in list(cluster.workers.values()) if cluster is not None else ():
         nanny.close_gracefully(reason="gustfmu: interrupted")
-        pid = getattr(getattr(nanny, "process", None), "pid", None)
-        if pid:
-            try:
-                os.kill(pid, signal.SIGKILL)
-            except ProcessLookupError:
-                pass
+    workers = _worker_processes() - earlier
+    for process in workers:
+        process.kill()
+    for process in workers:
+        process.join(timeout=5)
 
 
 @contextmanager
@@ -201,6 +217,7 @@ def dask_client(scheduler: str | None = None, workers: int | None = None) -> Ite
 
     check_engine(scheduler, workers)
     temp_root = tempfile.mkdtemp(prefix="gustfmu_run_")
+    earlier = _worker_processes()
     stack = ExitStack()
     cluster = None
     failed = False
@@ -242,7 +259,7 @@ def dask_client(scheduler: str | None = None, workers: int | None = None) -> Ite
             # the scheduler's complaints about the tasks cut short ("Couldn't gather keys") are not news
             stack.enter_context(_quiet_logger("distributed"))
             if cluster is not None:
-                _kill_local_workers(cluster)
+                _kill_local_workers(cluster, earlier)
             raise
         finally:
             client.close(timeout=5)
@@ -254,6 +271,8 @@ def dask_client(scheduler: str | None = None, workers: int | None = None) -> Ite
             if not failed:  # after an interrupt, Dask's own races in closing (a worker still registering) are not news
                 raise
         finally:
+            if cluster is not None:
+                _kill_local_workers(None, earlier)  # any left (a close that timed out): none may write in temp_root now
             stack.close()
             shutil.rmtree(temp_root, ignore_errors=True)
 
