@@ -187,3 +187,15 @@ def test_the_state_limit_is_checked_before_the_matrices_are_read():
         controller_from_json({"inputs": ["h_ddot"], "outputs": ["beta_c"], "A": [row] * 4096, "B": [], "C": [], "D": [[0]]})
     with pytest.raises(ControllerFileError, match=r"`states` = 4097 is out of range: it must be in \[0, 4096\]"):
         controller_from_json({"inputs": ["h_ddot"], "outputs": ["beta_c"], "A": [row] * 4097, "B": [], "C": [], "D": [[0]]})
+
+
+def test_a_binary_that_cannot_be_loaded_leaves_the_working_folder_as_it_was(bad_fmus, tmp_path, monkeypatch):
+    """fmpy loads an FMU's binary from its folder and does not come back when loading fails; the
+    session removes that folder, and every later FMU load then failed with ENOENT (os.getcwd)."""
+    from gustfmu.fmu_file import FmuFileError
+    from gustfmu.fmu_run import FmuSession
+
+    monkeypatch.chdir(tmp_path)
+    with pytest.raises(FmuFileError, match="cannot be loaded or instantiated"):
+        FmuSession(bad_fmus["junk_binary"])
+    assert os.getcwd() == str(tmp_path)

@@ -96,9 +96,8 @@ def test_too_many_workers_warn(monkeypatch, recwarn):
     """A local cluster of more workers than cores is a warning, not an error."""
     import os
 
-    from gustfmu.engine import dask_client
+    from gustfmu.engine import check_engine
 
     monkeypatch.setattr(os, "sched_getaffinity", lambda pid: {0})
-    with dask_client(workers=2):
-        pass
+    check_engine(None, 2)  # what the commands ask before any cluster starts (dask_client too)
     assert any("`workers` = 2 is more than the 1 cores" in str(w.message) for w in recwarn.list)

@@ -185,11 +185,20 @@ def check_engine(scheduler: str | None, workers: int | None) -> None:
     ------
     ValueError
         For ``workers`` < 1, or ``workers`` with ``scheduler``.
+
+    Warns
+    -----
+    UserWarning
+        For a local cluster of more workers than the cores this process may use.
     """
     if workers is not None and workers < 1:
         raise ValueError(f"`workers` = {workers!r} must be >= 1")
     if scheduler is not None and workers is not None:
         raise ValueError("`workers` goes with the local cluster; a cluster given by `scheduler` has its own workers")
+    cores = len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else os.cpu_count() or 1
+    if scheduler is None and workers is not None and workers > cores:
+        warnings.warn(f"`workers` = {workers} is more than the {cores} cores this process may use: the workers "
+                      "share them: the run is no faster, and each case slower", stacklevel=3)
 
 
 @contextmanager
@@ -224,10 +233,6 @@ def dask_client(scheduler: str | None = None, workers: int | None = None) -> Ite
     try:
         stack.enter_context(dask.config.set({"temporary-directory": temp_root}))  # the scheduler's scratch space
         if scheduler is None:
-            cores = len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else os.cpu_count() or 1
-            if workers is not None and workers > cores:
-                warnings.warn(f"`workers` = {workers} is more than the {cores} cores this process may use: the "
-                              "workers share them: the run is no faster, and each case slower", stacklevel=3)
             # no workers yet: the cluster object exists before any worker process does, so that
             # an interrupt while they start finds it to close (else Dask closes it at exit,
             # after the temp folder is gone, and leaves its lock files there)

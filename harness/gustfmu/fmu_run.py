@@ -19,6 +19,7 @@ from __future__ import annotations
 
 import ctypes
 import math
+import os
 import shutil
 import tempfile
 import warnings
@@ -186,6 +187,7 @@ class FmuSession:
             self.messages: list[LogMessage] = []
             cs = self.model_description.coSimulation
             self.fmi_version = int(self.model_description.fmiVersion[0])
+            cwd = os.getcwd()  # fmpy loads the binary from its folder and does not come back when that fails
             try:  # fmpy raises a bare Exception for a binary it cannot load or an instantiation that fails
                 with signals_deferred():  # pythonfmu's instantiation imports the slave in this interpreter
                     if self.fmi_version == 2:
@@ -208,6 +210,8 @@ class FmuSession:
                 reasons = [(str(exc).splitlines() or [type(exc).__name__])[0]]
                 reasons += [m.message for m in self.messages if m.status in ("error", "fatal")]
                 raise FmuFileError(f"{self.path}: the FMU cannot be loaded or instantiated ({'; '.join(reasons)})") from None
+            finally:  # else the process would work in the unzipped folder, which close() removes
+                os.chdir(cwd)
         except BaseException:  # a signal noted while instantiating arrives here, with the instance made
             self.close()
             raise
