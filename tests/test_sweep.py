@@ -316,18 +316,27 @@ def test_a_damaged_results_file_is_one_line_naming_it(tmp_path, damage):
 
 
 # ------------------------------------------------------------------ one bad case, a bad scheduler, a big matrix
-def test_every_exception_of_a_case_is_its_error_row(tmp_path, built_fmu):
-    """omega_h = 1e200 overflows inside the analysis (an OverflowError, not a refused input): that
-    case is an error row naming the exception, and the other case of the sweep is analysed."""
-    overflow = run_case({"omega_h": 1e200}, str(built_fmu), 2, 0.1)
-    assert overflow["status"] == "error" and overflow["error"].startswith("OverflowError: "), overflow
+def test_every_exception_of_a_case_is_its_error_row(tmp_path, built_fmu, monkeypatch):
+    """An exception inside a case's analysis (an OverflowError here, injected) is that case's error
+    row naming it; in a sweep, a case out of range (omega_h = 1e200) is an error row and the other
+    case of the sweep is analysed."""
+    import gustfmu.sweep
+
+    def overflow(*args, **kwargs):
+        raise OverflowError("math range error")
+
+    with monkeypatch.context() as patch:
+        patch.setattr(gustfmu.sweep, "run_loads", overflow)
+        row = run_case({"omega_h": 6.283}, str(built_fmu), 2, 0.1)
+    assert row["status"] == "error" and row["error"] == "OverflowError: math range error", row
     cases = _write(tmp_path / "cases.csv", "case_id,omega_h\nbad,1e200\ngood,6.283\n")
     assert main(["sweep", str(cases), "--out", str(tmp_path / "out"), "--workers", "1", "--fmu", str(built_fmu), *FAST]) == 0
     rows = _rows(tmp_path / "out")
-    assert rows["bad"]["status"] == "error" and rows["bad"]["error"].startswith("OverflowError: ")
+    assert rows["bad"]["status"] == "error" and "`omega_h` = 1e+200 is out of range" in rows["bad"]["error"]
     assert rows["good"]["status"] == "ok" and float(rows["good"]["design_lift"]) > 0
     assert math.degrees(float(rows["good"]["gust_angle_max"])) > 30  # U_ds / U at the paper's point: 31 deg
-    assert "| bad | OverflowError: " in (tmp_path / "out" / "envelope.md").read_text()
+    envelope = (tmp_path / "out" / "envelope.md").read_text()
+    assert "| bad | \\`omega\\_h\\` = 1e+200 is out of range" in envelope  # Markdown-escaped
 
 
 class _Server:

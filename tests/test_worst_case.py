@@ -127,11 +127,13 @@ def test_output_names_cannot_leave_the_folder_or_make_folders(tmp_path):
         assert [[float(v) for v in r] for r in rows[1:]] == [[0.0, 0.0, 0.0], [0.01, 1.5, 0.5], [0.02, 3.0, 1.0]]
 
 
-def test_a_failed_self_check_is_one_line_and_exit_1(native_fmu, capsys):
-    """A record too short for the response (20 s at 10 ms): the FMU's peak is not the designed K,
-    and the command says so in one line, exit 1, no traceback."""
+def test_a_failed_self_check_is_one_line_and_exit_1(native_fmu, capsys, monkeypatch):
+    """An FMU's peak that is not the designed K (here: a tolerance no peak can meet) stops the
+    command in one line, exit 1, no traceback."""
+    import gustfmu.worst_case
     from gustfmu.cli import main
 
+    monkeypatch.setitem(gustfmu.worst_case.WORST_CASE_DEFAULTS, "peak_rtol", -1.0)
     assert main(["worst-case", "--fmu", str(native_fmu), "--input", "w_G", "--output", "h", "--dt", "0.01",
                  "--duration", "20", "--json"]) == 1
     err = capsys.readouterr().err.strip().splitlines()[-1]
