@@ -23,7 +23,7 @@ import numpy as np
 
 from gustfmu_physics.gla import COMMAND
 from gustfmu_physics.lti import StateSpace
-from gustfmu_physics.model import OUTPUT_INFO, build_model
+from gustfmu_physics.model import build_model
 from gustfmu_physics.parameters import check_limit
 
 from .input_files import InputFileError, open_input
