@@ -14,7 +14,7 @@ from scipy import optimize
 from gustfmu.cli import main
 from gustfmu.fmu_run import FmuSession
 from gustfmu.identification import BlackBox, identify
-from gustfmu.loads import LOAD_OUTPUTS, discrete_gust_history, flight_point, parabolic_peak, run_loads, settling_time
+from gustfmu.loads import LOAD_OUTPUTS, LOADS_PREFILTER, discrete_gust_history, flight_point, parabolic_peak, run_loads, settling_time
 from gustfmu.native_export import export_controller, export_native
 from gustfmu.matched_filter import sigma_frequency, sigma_lyapunov
 from gustfmu_physics.discrete_gust import one_minus_cosine
@@ -95,7 +95,7 @@ def test_the_identification_equals_the_model_based_loads(backend_result, point):
     (discrete extremes to 1e-6 and their H to 1e-3 m; A_bar to 0.3 %; correlations to 1e-3)."""
     name, result = backend_result
     oracle = _model_discrete(point, STEP)
-    lyapunov = turbulence_response(point.params)
+    lyapunov = turbulence_response(point.params, fit=LOADS_PREFILTER)
     table = {"discrete": 0.0, "H": 0.0, "A_bar": 0.0, "correlation": 0.0}
     for y in LOAD_OUTPUTS:
         for key, extreme in (("max", result.discrete.maximum[y]), ("min", result.discrete.minimum[y])):
@@ -173,26 +173,26 @@ def test_the_accelerometers_maximum_converges_with_the_step(result, point, nativ
 
 
 def test_A_bar_and_the_exact_spectrum(result, point):
-    """A_bar of the rational prefilter within 0.3 % of the Lyapunov equation, the exact spectrum's
-    within 0.3 % of the model's quadrature; the design value takes the exact spectrum."""
+    """A_bar of the loads' rational fit (rational9) within 0.3 % of its Lyapunov equation and within 1 % of
+    the exact spectrum's for every output, h_ddot included; the exact spectrum's within 0.3 % of the model's
+    quadrature; the design value takes the exact spectrum. Eq (36) would leave beta and h_ddot far low."""
     section = build_model(point.params).select(inputs="w_G")
     gust = GustParameters(L=762.0, sigma_g=1.0)
-    lyapunov = turbulence_response(point.params)
+    lyapunov = turbulence_response(point.params, fit=LOADS_PREFILTER)
+    eq36 = turbulence_response(point.params, fit="eq36")
     c = result.continuous
+    assert c.prefilter == LOADS_PREFILTER == "rational9"
     for y in LOAD_OUTPUTS:
         assert c.A_bar[y] == pytest.approx(lyapunov.A_bar[y], rel=3e-3), y
         exact = sigma_frequency(section.select(y), lambda w: 2 * np.pi * von_karman_psd(w, gust, point.params.U))
         assert c.A_bar_exact_spectrum[y] == pytest.approx(exact, rel=3e-3), y
-        # the rational prefilter (eq 36, spectrum ~ omega^-2) understates the exact one (~ omega^-5/3)
-        assert c.A_bar_exact_spectrum[y] > c.A_bar[y], y
-        if y not in ("beta", "h_ddot"):
-            assert c.A_bar_exact_spectrum[y] == pytest.approx(c.A_bar[y], rel=0.03), y
+        assert c.A_bar[y] == pytest.approx(c.A_bar_exact_spectrum[y], rel=1e-2), y
         assert c.design[y] == c.U_sigma * c.A_bar_exact_spectrum[y]
         assert c.estimated_error[y]["A_bar"] < 3e-3
-    # the flap-pitch mode at 130 rad/s (omega L / U ~ 3500) is where the fit is far below the spectrum:
-    # measured +35 % for beta, +105 % for h_ddot
-    assert 1.2 < c.A_bar_exact_spectrum["beta"] / c.A_bar["beta"] < 1.5
-    assert 1.8 < c.A_bar_exact_spectrum["h_ddot"] / c.A_bar["h_ddot"] < 2.3
+    # eq (36)'s spectrum (~ omega^-2) is far below the exact one (~ omega^-5/3) at the flap-pitch mode,
+    # 130 rad/s (omega L / U ~ 3500): measured +35 % for beta, +105 % for h_ddot
+    assert 1.2 < c.A_bar_exact_spectrum["beta"] / eq36.A_bar["beta"] < 1.5
+    assert 1.8 < c.A_bar_exact_spectrum["h_ddot"] / eq36.A_bar["h_ddot"] < 2.3
     assert c.U_sigma == pytest.approx(turbulence_intensity(0.0, 1.0)) and c.design_spectrum.startswith("von Karman")
     assert c.N0["h"] == pytest.approx(lyapunov.N0["h"], rel=1e-3)
     assert all(c.N0[y] is None for y in ("h_ddot", "lift", "M_alpha", "M_beta"))  # direct feedthrough of the gust
@@ -200,8 +200,9 @@ def test_A_bar_and_the_exact_spectrum(result, point):
 
 def test_mft_correlated_loads_recover_the_correlations(result):
     """z(t_peak) / y_peak -> rho_yz A_bar_z / A_bar_y: the correlation read off the FMU's MFT runs
-    (0.9999 of the energy, 1 ms steps) equals the cascade's to 1e-3 for every pair; each FMU peak
-    equals K to 1e-6."""
+    (0.9999 of the energy, 1 ms steps) equals the cascade's at that step to 1e-3 for every pair, so the
+    reported (extrapolated) correlation within 1e-3 and its estimated step error; each FMU peak equals K
+    to 1e-6."""
     c = result.continuous
     worst = 0.0
     for y in LOAD_OUTPUTS:
@@ -209,7 +210,7 @@ def test_mft_correlated_loads_recover_the_correlations(result):
         assert m.peak == pytest.approx(m.K, rel=1e-6) and m.K == pytest.approx(c.A_bar[y], rel=1e-3)
         for z in LOAD_OUTPUTS:
             rho = m.correlated[z] / m.peak * c.A_bar[y] / c.A_bar[z]
-            worst = max(worst, abs(rho - c.correlation[y][z]))
+            worst = max(worst, abs(rho - c.correlation[y][z]) - c.estimated_error[y]["correlation"])
     assert worst <= 1e-3
 
 
@@ -251,8 +252,8 @@ def test_a_nonlinear_fmu_is_refused_at_once(built_fmu, capsys):
 def test_loads_of_any_fmu(tmp_path, native_cache, capsys):
     """A static gain of 2 from `h_ddot` to `beta_c` (a controller FMU, no `U`): without --U one line
     naming it; with it the discrete maximum is twice the largest step average of the gust, A_bar twice
-    the RMS of the held gust (unit RMS turbulence: the exact spectrum's, and the rational fit's a little
-    less), N0 infinite (feedthrough)."""
+    the RMS of the held gust (unit RMS turbulence: the exact spectrum's, and the rational fit's, 1.0007),
+    N0 infinite (feedthrough)."""
     gain = StateSpace(np.zeros((0, 0)), np.zeros((0, 1)), np.zeros((1, 0)), np.array([[2.0]]), ("h_ddot",), ("beta_c",))
     fmu = export_controller(gain, tmp_path / "g.fmu", native_cache, platforms=("linux",))
     argv = ["loads", "--fmu", str(fmu), "--input", "h_ddot", "--outputs", "beta_c", "--H-points", "3", "--json"]
@@ -265,7 +266,7 @@ def test_loads_of_any_fmu(tmp_path, native_cache, capsys):
     assert doc["discrete"]["outputs"]["beta_c"]["max"] == pytest.approx(2 * point.U_ds(H_RANGE[1]), rel=1e-6)
     assert doc["discrete"]["outputs"]["beta_c"]["min"] == pytest.approx(-2 * point.U_ds(H_RANGE[1]), rel=1e-6)
     c = doc["continuous"]
-    fit = 2 * sigma_lyapunov(von_karman_prefilter(GustParameters(sigma_g=1.0), 30.0))  # the fit's RMS: 0.981, not 1
+    fit = 2 * sigma_lyapunov(von_karman_prefilter(GustParameters(sigma_g=1.0), 30.0, fit=LOADS_PREFILTER))
     assert c["A_bar"]["beta_c"] == pytest.approx(fit, rel=1e-3) and c["N0"]["beta_c"] is None
     assert c["A_bar_exact_spectrum"]["beta_c"] == pytest.approx(2.0, rel=1e-3)
     assert doc["mft"]["beta_c"]["peak"] == pytest.approx(doc["mft"]["beta_c"]["K"], rel=1e-6)

@@ -205,9 +205,9 @@ def test_local_sweep_rows_progress_and_envelope(local_run):
     assert "flutter speed 0.295347 m/s" in rows["c19"]["error"] and rows["c19"]["stable"] == "false"
     ok = [r for r in rows.values() if r["status"] == "ok"]
     assert all(r["stable"] == "true" and float(r["design_lift"]) > float(r["discrete_max_lift"]) > 0 for r in ok)
-    # U_sigma A_bar: the design value takes the exact von Karman spectrum's A_bar, a little above the
-    # rational prefilter's A_bar of its column
-    assert all(1.0 < float(r["design_M_alpha"]) / (float(r["U_sigma"]) * float(r["A_bar_M_alpha"])) < 1.03
+    # U_sigma A_bar: the design value takes the exact von Karman spectrum's A_bar, within 1 % of the
+    # ninth-order fit's A_bar of its column (and not equal to it)
+    assert all(0 < abs(float(r["design_M_alpha"]) / (float(r["U_sigma"]) * float(r["A_bar_M_alpha"])) - 1) < 1e-2
                for r in ok)
     assert "sweep [" in proc.stderr and "20/20 done, 1 failed" in proc.stderr and "cases/s" in proc.stderr
     envelope = (folder / "local" / "envelope.md").read_text()

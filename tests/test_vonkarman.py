@@ -37,3 +37,22 @@ def test_printed_gain_is_for_one_sided_unit_density():
         prefilter_gain(g, U, "x")
     with pytest.raises(ValueError, match="`U` = -1"):
         von_karman_prefilter(g, -1.0)
+
+
+def test_the_ninth_order_fit_follows_the_spectrum_over_eight_decades():
+    """rational9: |G|^2 within 0.6 % of eq (35) for omega L / U in [1e-3, 1e5] (eq 36: 86 % low at 1e4), its
+    variance 1.0014 sigma_g^2 by a Lyapunov equation that stays well-conditioned at any airspeed."""
+    g = GustParameters(sigma_g=1.0)
+    for U in (5.0, 28.6, 250.0, 1000.0):
+        G = von_karman_prefilter(g, U, fit="rational9")
+        w = np.geomspace(1e-3, 1e5, 2000) * U / g.L
+        ratio = np.abs(G.transfer(1j * w)[:, 0]) ** 2 / (2 * np.pi) / von_karman_psd(w, g, U)
+        assert np.max(np.abs(ratio - 1)) < 6e-3, U
+        P = solve_continuous_lyapunov(G.A, -G.B @ G.B.T)
+        assert (G.C @ P @ G.C.T)[0, 0] == pytest.approx(1.0014, abs=1e-4), U
+    eq36 = von_karman_prefilter(g, 28.6)
+    w = np.array([1e4 * 28.6 / g.L])
+    assert np.abs(eq36.transfer(1j * w)[0, 0]) ** 2 / (2 * np.pi) / von_karman_psd(w, g, 28.6)[0] == pytest.approx(
+        0.138, abs=1e-3)
+    with pytest.raises(ValueError, match="`fit` = 'x' is not allowed"):
+        von_karman_prefilter(g, 28.6, fit="x")

@@ -33,7 +33,7 @@ from .lti import StateSpace
 from .model import build_model
 from .parameters import GustParameters, ModelOptions, SectionParameters
 from .regulations import TURBULENCE_SCALE
-from .vonkarman import von_karman_prefilter
+from .vonkarman import PrefilterFit, von_karman_prefilter
 
 __all__ = ["TurbulenceResponse", "turbulence_response", "turbulence_covariance"]
 
@@ -67,11 +67,13 @@ def _state_covariance(system: StateSpace) -> np.ndarray:
     return 0.5 * (P + P.T)
 
 
-def turbulence_covariance(system: StateSpace, U: float, L: float = TURBULENCE_SCALE) -> np.ndarray:
+def turbulence_covariance(system: StateSpace, U: float, L: float = TURBULENCE_SCALE,
+                          fit: PrefilterFit = "eq36") -> np.ndarray:
     """``Sigma_y`` of every output of a stable ``system`` driven at ``w_G`` by unit-RMS von Karman turbulence.
 
     ``system`` is any linear model with the one input ``w_G`` (the section, or a closed
-    loop, :func:`gustfmu_physics.gla.closed_loop`); ``U`` [m/s] scales the prefilter.
+    loop, :func:`gustfmu_physics.gla.closed_loop`); ``U`` [m/s] scales the prefilter, ``fit`` is its
+    rational fit of the spectrum (:data:`~gustfmu_physics.vonkarman.VON_KARMAN_FITS`).
 
     Raises
     ------
@@ -80,12 +82,13 @@ def turbulence_covariance(system: StateSpace, U: float, L: float = TURBULENCE_SC
     """
     if np.max(system.eigenvalues.real) >= 0.0:
         raise ValueError("the system is unstable: continuous turbulence has no stationary response")
-    cascade = system.series(von_karman_prefilter(GustParameters(L=L, sigma_g=1.0), U))
+    cascade = system.series(von_karman_prefilter(GustParameters(L=L, sigma_g=1.0), U, fit=fit))
     return cascade.C @ _state_covariance(cascade) @ cascade.C.T
 
 
 def turbulence_response(
-    params: SectionParameters, options: ModelOptions | None = None, L: float = TURBULENCE_SCALE
+    params: SectionParameters, options: ModelOptions | None = None, L: float = TURBULENCE_SCALE,
+    fit: PrefilterFit = "eq36",
 ) -> TurbulenceResponse:
     """``A_bar``, ``N0`` and ``rho`` of every output of the section (module notes).
 
@@ -96,6 +99,8 @@ def turbulence_response(
     options : ModelOptions, optional
     L : float
         Scale of turbulence [m] (default 2500 ft, CS-25.341(b)).
+    fit : {"eq36", "rational9"}
+        The prefilter's rational fit of the spectrum (:data:`~gustfmu_physics.vonkarman.VON_KARMAN_FITS`).
 
     Raises
     ------
@@ -113,7 +118,7 @@ def turbulence_response(
     if np.max(section.eigenvalues.real) >= 0.0:
         raise ValueError(f"the section is unstable at U = {params.U:g} m/s (at or above its flutter speed): "
                          "continuous turbulence has no stationary response")
-    system = section.series(von_karman_prefilter(GustParameters(L=L, sigma_g=1.0), params.U))
+    system = section.series(von_karman_prefilter(GustParameters(L=L, sigma_g=1.0), params.U, fit=fit))
     P = _state_covariance(system)
     C = system.C  # D = 0: the prefilter has no feedthrough
     covariance = C @ P @ C.T

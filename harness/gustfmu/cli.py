@@ -506,7 +506,7 @@ def _cmd_loads(args: argparse.Namespace) -> int:
                                     args.at_VD)
         with FmuSession(fmu, outputs=outputs) as session:
             result = run_loads(point, session, np.linspace(low, high, args.H_points), args.step, say, args.input,
-                               outputs, start_values, section, args.direct, args.max_runs)
+                               outputs, start_values, section, args.direct, args.max_runs, args.prefilter)
         if folder is not None:
             from .loads_report import write_loads
 
@@ -852,6 +852,9 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--direct", action="store_true", help="every discrete gust through the FMU, no superposition "
                    "(a nonlinear FMU); continuous loads and MFT skipped")
     p.add_argument("--max-runs", type=int, default=200, help="--direct: the budget of FMU runs (default %(default)s)")
+    p.add_argument("--prefilter", choices=("rational9", "eq36"), default="rational9",
+                   help="rational fit of the von Karman spectrum for A_bar and the MFT (default %(default)s, within "
+                        "0.6 %% of eq 35; eq36: the paper's); the design values take eq 35 itself")
     p.set_defaults(func=_cmd_loads)
 
     p = sub.add_parser("design-gla", help="design an LQG gust-load alleviation controller (JSON) for the section")

@@ -17,8 +17,8 @@ this order:
    duration until the energy beyond it, estimated as the square of its last half's share
    (an exponential decay loses as much again), is below ``tail``.
 3. **Step.** Without a given step it is halved until ``A_bar`` of every output (the
-   sampled cascade of the ``consistent`` von Karman prefilter of the airspeed and the
-   FMU) agrees with the previous step's to ``step_rtol`` after Richardson's estimate of
+   sampled cascade of the von Karman prefilter of the airspeed, eq 36 or another fit
+   (``prefilter``, :data:`~gustfmu_physics.vonkarman.VON_KARMAN_FITS`), and the FMU) agrees with the previous step's to ``step_rtol`` after Richardson's estimate of
    its error: the step follows the response. With a given step the response is also
    measured at twice that step, for the same estimate.
 4. **Feedthrough** (``N0``, Rice, is then infinite): as the FMU's ModelStructure declares
@@ -50,7 +50,7 @@ from gustfmu_physics.identification import (
 )
 from gustfmu_physics.parameters import GustParameters
 from gustfmu_physics.regulations import TURBULENCE_SCALE
-from gustfmu_physics.vonkarman import sampled_prefilter, von_karman_psd
+from gustfmu_physics.vonkarman import PrefilterFit, sampled_prefilter, von_karman_psd
 
 from .fmu_file import read_fmu_description
 from .fmu_run import MAX_COMMUNICATION_STEPS, FmuSession
@@ -237,6 +237,8 @@ class Identification:
     linear : bool
     checks : dict
         ``linearity``, ``tail_energy`` (when measured), ``step`` (when chosen), ``tolerances``.
+    prefilter : {"eq36", "rational9"}
+        The rational fit of the von Karman spectrum in the cascade (MFT, ``A_bar``).
     """
 
     outputs: tuple[str, ...]
@@ -248,6 +250,7 @@ class Identification:
     feedthrough: np.ndarray
     linear: bool
     checks: dict[str, Any]
+    prefilter: PrefilterFit = "eq36"
     _transforms: dict[tuple[int, int], np.ndarray] = field(default_factory=dict, repr=False)
 
     def index(self, output: str) -> int:
@@ -260,7 +263,8 @@ class Identification:
 
     @cached_property
     def _prefilter(self) -> tuple[np.ndarray, np.ndarray]:
-        return tuple(decaying_impulse_response(sampled_prefilter(self.U, dt)) for dt in (self.dt, 2 * self.dt))
+        return tuple(decaying_impulse_response(sampled_prefilter(self.U, dt, fit=self.prefilter))
+                     for dt in (self.dt, 2 * self.dt))
 
     def cascade(self, coarse: bool = False) -> np.ndarray:
         """Impulse responses of the prefilter then the FMU, shape (M, p)."""
@@ -314,7 +318,7 @@ def covering(ident: Identification, box: BlackBox, count: int, amplitude: float 
     progress(f"impulse response over {duration:g} s, to cover {count} steps")
     g, g_coarse = (_impulse(box, ident.dt, duration, amplitude), _impulse(box, 2 * ident.dt, duration, amplitude))
     return Identification(ident.outputs, ident.U, ident.dt, float(duration), g, g_coarse, ident.feedthrough,
-                          ident.linear, ident.checks)
+                          ident.linear, ident.checks, ident.prefilter)
 
 
 def _length(box: BlackBox, dt: float, amplitude: float, progress: Progress) -> tuple[float, float]:
@@ -342,6 +346,7 @@ def identify(
     amplitude: float = IDENTIFICATION_DEFAULTS["amplitude"],
     remedy: str | None = "superposition does not hold",
     progress: Progress = _quiet,
+    prefilter: PrefilterFit = "eq36",
 ) -> Identification:
     """Identify ``box`` (module notes).
 
@@ -358,6 +363,8 @@ def identify(
         Height of the pulse and RMS of the test gust, in the input's unit.
     remedy : str, optional
         The end of the one-line refusal of a nonlinear FMU; None: identify it anyway.
+    prefilter : {"eq36", "rational9"}
+        The fit of the von Karman spectrum in the cascade (:attr:`Identification.prefilter`).
 
     Raises
     ------
@@ -386,8 +393,8 @@ def identify(
         step, previous = probe, None
         while True:
             g = _impulse(box, step, duration, amplitude)
-            A_bar = cascade_statistics(convolve_held(decaying_impulse_response(sampled_prefilter(U, step)), g),
-                                       step).A_bar
+            prefilter_impulse = decaying_impulse_response(sampled_prefilter(U, step, fit=prefilter))
+            A_bar = cascade_statistics(convolve_held(prefilter_impulse, g), step).A_bar
             if previous is not None:
                 error = float(np.max(richardson(previous[1], A_bar)[1]))
                 progress(f"dt {step:g} s: A_bar changed by {3 * error:.2e} from dt {2 * step:g} s")
@@ -406,4 +413,4 @@ def identify(
     declared = [box.declared_feedthrough[y] for y in box.outputs]
     feedthrough = np.array([m if d is None else d for m, d in zip(measured, declared)])
     return Identification(box.outputs, U, float(dt), float(duration), g, g_coarse, feedthrough,
-                          bool(linearity["passed"]), checks)
+                          bool(linearity["passed"]), checks, prefilter)

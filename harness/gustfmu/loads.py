@@ -17,13 +17,16 @@ they are exact: the response to any held input is their convolution
   run through the FMU once: its value is reported, and it must equal the prediction to
   ``fmu_rtol`` or the analysis fails, naming the output.
 * **Continuous turbulence** (CS-25.341(b)): ``A_bar``, ``N0`` and the correlations of the
-  sampled cascade of the rational prefilter (eq 36, the MFT's) and the FMU, with
+  sampled cascade of a rational prefilter (the MFT's; by default the ninth-order fit
+  ``rational9``, within 0.6 % of the spectrum up to ``omega L / U = 10^5``, not eq 36,
+  which leaves the section's ``h_ddot`` half its ``A_bar``:
+  :data:`~gustfmu_physics.vonkarman.VON_KARMAN_FITS`) and the FMU, with
   Richardson's estimate of their error from twice the step; ``N0`` is None where the
   gust feeds through (infinite). ``A_bar_exact_spectrum`` is the von Karman spectrum's
   itself (eq 35, the one CS-25.341(b) names), by quadrature of ``|F|^2 Phi`` with the
   FMU's frequency response ``F`` (hold included). The design value ``U_sigma A_bar``
-  takes the exact spectrum's ``A_bar`` (``design_spectrum``): the rational fit
-  understates the spectrum at high frequency.
+  takes the exact spectrum's ``A_bar`` (``design_spectrum``): a rational fit is an
+  approximation of it, labelled ``prefilter``.
 * **Time-correlated loads** by matched filter theory, from the cascade's impulse
   responses: for each output ``y`` its matched excitation of unit energy (unit RMS
   turbulence), turned into a gust by the prefilter, runs through the FMU, whose peak
@@ -61,6 +64,7 @@ from gustfmu_physics.regulations import (
     isa_density,
     turbulence_intensity,
 )
+from gustfmu_physics.vonkarman import PrefilterFit
 
 from .fmu_file import read_fmu_description
 from .fmu_run import FmuSession, SelfCheckError, check_run_length
@@ -100,6 +104,8 @@ LOADS_DEFAULTS: dict[str, float] = {"H_points": 20, "step": 1e-3, "energy_fracti
                                     "peak_rtol": 1e-6, "max_runs": 200, "settle": 5.0}
 #: The spectrum of the design values ``U_sigma A_bar``.
 DESIGN_SPECTRUM = "von Karman (eq 35), exact"
+#: The loads' rational fit of the spectrum for ``A_bar`` and the MFT (module notes).
+LOADS_PREFILTER: PrefilterFit = "rational9"
 #: What a nonlinear FMU is told to use instead of the identification.
 NONLINEAR_REMEDY = "superposition does not hold; run the gusts through the FMU one by one with --direct"
 
@@ -492,10 +498,11 @@ def _sample_extreme(plus: np.ndarray, minus: np.ndarray, largest: bool) -> float
 # ---------------------------------------------------------- continuous turbulence
 @dataclass(frozen=True)
 class ContinuousLoads:
-    """CS-25.341(b): ``U_sigma``, and per output ``A_bar`` (the rational prefilter's cascade), ``A_bar``
-    of the exact von Karman spectrum, ``N0`` (None where infinite), the design value ``U_sigma A_bar``
-    (of :data:`DESIGN_SPECTRUM`), the correlations ``rho`` and Richardson's estimates of the step's
-    relative error of ``A_bar`` and ``A_bar_exact_spectrum``."""
+    """CS-25.341(b): ``U_sigma``, and per output ``A_bar`` (the cascade of the rational fit
+    ``prefilter``), ``A_bar`` of the exact von Karman spectrum, ``N0`` (None where infinite), the design
+    value ``U_sigma A_bar`` (of :data:`DESIGN_SPECTRUM`), the correlations ``rho`` (Richardson's
+    extrapolation from ``dt`` and ``2 dt``) and Richardson's estimates of the step's relative error of
+    ``A_bar`` and ``A_bar_exact_spectrum`` at ``dt``, and of the correlations' largest absolute one."""
 
     U_sigma: float
     A_bar: dict[str, float]
@@ -505,6 +512,7 @@ class ContinuousLoads:
     correlation: dict[str, dict[str, float]]
     estimated_error: dict[str, dict[str, float]] = field(default_factory=dict)
     design_spectrum: str = DESIGN_SPECTRUM
+    prefilter: PrefilterFit = LOADS_PREFILTER
 
 
 def continuous_loads(point: FlightPoint, ident: Identification) -> ContinuousLoads:
@@ -515,15 +523,20 @@ def continuous_loads(point: FlightPoint, ident: Identification) -> ContinuousLoa
     U_sigma = point.U_sigma
     error_rational = richardson(coarse.A_bar, fine.A_bar)[1]
     error_exact = richardson(exact[1], exact[0])[1]
+    # the correlations converge as dt^2 (measured at 1 ms, ninth-order fit: 1.3e-3 off the Lyapunov
+    # equation's for beta-h_ddot at dt, 5.3e-3 at 2 dt, 1.1e-4 after the extrapolation)
+    correlation = richardson(coarse.correlation, fine.correlation)[0]
+    correlation_error = np.max(np.abs(correlation - fine.correlation), axis=1)
     return ContinuousLoads(
         U_sigma,
         {y: float(fine.A_bar[i]) for i, y in enumerate(outputs)},
         {y: float(exact[0][i]) for i, y in enumerate(outputs)},
         {y: None if ident.feedthrough[i] else float(fine.N0[i]) for i, y in enumerate(outputs)},
         {y: U_sigma * float(exact[0][i]) for i, y in enumerate(outputs)},
-        {y: {z: float(fine.correlation[i, j]) for j, z in enumerate(outputs)} for i, y in enumerate(outputs)},
-        {y: {"A_bar": float(error_rational[i]), "A_bar_exact_spectrum": float(error_exact[i])}
-         for i, y in enumerate(outputs)},
+        {y: {z: float(correlation[i, j]) for j, z in enumerate(outputs)} for i, y in enumerate(outputs)},
+        {y: {"A_bar": float(error_rational[i]), "A_bar_exact_spectrum": float(error_exact[i]),
+             "correlation": float(correlation_error[i])} for i, y in enumerate(outputs)},
+        prefilter=ident.prefilter,
     )
 
 
@@ -608,7 +621,8 @@ class LoadsResult:
         d, c = self.discrete, self.continuous
         continuous = None if c is None else {
             "U_sigma": c.U_sigma, "A_bar": c.A_bar, "A_bar_exact_spectrum": c.A_bar_exact_spectrum, "N0": c.N0,
-            "design": c.design, "design_spectrum": c.design_spectrum, "correlation": c.correlation,
+            "design": c.design, "design_spectrum": c.design_spectrum, "prefilter": c.prefilter,
+            "correlation": c.correlation,
             "estimated_error": c.estimated_error}
         return {
             "discrete": {
@@ -643,6 +657,7 @@ def run_loads(
     section: bool = True,
     direct: bool = False,
     max_runs: int = int(LOADS_DEFAULTS["max_runs"]),
+    prefilter: PrefilterFit = LOADS_PREFILTER,
 ) -> LoadsResult:
     """Discrete gusts, continuous turbulence and MFT correlated loads of one flight point, from one
     identification of the FMU of ``session`` (module notes).
@@ -671,6 +686,8 @@ def run_loads(
         skipped (None): a nonlinear system has no ``A_bar``.
     max_runs : int
         The budget of FMU runs with ``direct``.
+    prefilter : {"rational9", "eq36"}
+        The rational fit of the spectrum for ``A_bar`` and the MFT (module notes).
 
     Raises
     ------
@@ -692,7 +709,7 @@ def run_loads(
                  "MFT skipped (no A_bar without superposition)")
         return LoadsResult(point, discrete, None, None, tuple(outputs), {
             "direct": True, "dt": step, "fmu_runs": box.runs, "fmu_steps": box.steps, "max_runs": max_runs})
-    ident = identify(box, point.params.U, step, remedy=NONLINEAR_REMEDY, progress=progress)
+    ident = identify(box, point.params.U, step, remedy=NONLINEAR_REMEDY, progress=progress, prefilter=prefilter)
     identified = {"runs": box.runs, "steps": box.steps}
     discrete = discrete_gust_loads(point, ident, box, H, progress=progress)
     continuous = continuous_loads(point, ident)

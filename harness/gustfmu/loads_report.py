@@ -21,6 +21,9 @@ __all__ = ["UNITS", "write_loads", "loads_markdown"]
 UNITS: dict[str, str] = {name: unit for name, (unit, _) in OUTPUT_INFO.items()}
 #: The correlated-load planes drawn.
 PLANES = (("lift", "M_alpha"), ("M_alpha", "M_beta"))
+#: How the report names each rational fit of the spectrum (:data:`gustfmu_physics.vonkarman.VON_KARMAN_FITS`).
+PREFILTER_TEXT: dict[str, str] = {"rational9": "the ninth-order rational fit of eq 35 (within 0.6 % of it)",
+                                  "eq36": "the rational prefilter of eq 36"}
 
 
 def _planes(result: LoadsResult) -> list[tuple[str, str]]:
@@ -66,7 +69,8 @@ def loads_markdown(result: LoadsResult) -> str:
         "## Continuous turbulence, CS-25.341(b)",
         "",
         f"U_sigma = {c['U_sigma']:.4g} m/s TAS, von Karman L = 762 m, from the FMU's sampled impulse response. "
-        "A_bar: the rational prefilter of eq 36 (the one the MFT uses) ahead of the FMU. A_bar, exact spectrum: the "
+        f"A_bar: {PREFILTER_TEXT[c['prefilter']]} (the one the MFT uses) ahead of "
+        "the FMU, an approximation. A_bar, exact spectrum: the "
         "von Karman spectrum of eq 35 itself, by quadrature of |F|^2 Phi (F the FMU's frequency response with the "
         f"hold); the design value U_sigma A_bar takes it ({c['design_spectrum']}). N0 and the correlations: the "
         "rational prefilter's. N0: zero crossings with positive slope per second; '-' where infinite (direct "
@@ -87,7 +91,7 @@ def loads_markdown(result: LoadsResult) -> str:
         "",
         "## Time-correlated loads, matched filter theory",
         "",
-        "Each row: the MFT worst case of the output (unit RMS gust velocity, the rational prefilter, through the "
+        "Each row: the MFT worst case of the output (unit RMS gust velocity, the rational prefilter of A_bar, through the "
         "FMU; its peak equals K to 1e-6) and every output at its peak; multiply by U_sigma for the design level.",
         "",
         "| worst case of | peak | K | t_peak [s] | " + " | ".join(outputs) + " |",
