@@ -90,13 +90,9 @@ class FlutterResult:
 
 
 def _state_matrix(params: SectionParameters, options: ModelOptions | None, controller: StateSpace | None) -> np.ndarray:
-    """The section's state matrix, or the closed loop's with ``controller`` (:func:`gustfmu_physics.gla.closed_loop`)."""
+    """The section's state matrix, or the closed loop's with ``controller`` (:meth:`StateSpace.feedback`)."""
     model = build_model(params, options)
-    if controller is None:
-        return model.A
-    from .gla import closed_loop  # python-control, which the FMU does not need
-
-    return closed_loop(model, controller).A
+    return model.A if controller is None else model.feedback(controller).A
 
 
 def stability_margin(params: SectionParameters, options: ModelOptions | None = None,

@@ -108,17 +108,15 @@ def check_controller(controller: StateSpace, section: StateSpace) -> None:
 
 
 def closed_loop(section: StateSpace, controller: StateSpace) -> StateSpace:
-    r"""The continuous closed loop: input ``w_G``; outputs the section's and ``beta_c``.
+    r"""The continuous closed loop: input ``w_G``; outputs the section's and ``beta_c``
+    (:meth:`~gustfmu_physics.lti.StateSpace.feedback`, after :func:`check_controller`).
 
-    With the sensors ``s = S y`` and the section's feedthrough ``D_b`` of ``beta_c``, the
-    command solves the algebraic loop ``(1 - D_c S D_b) beta_c = C_c x_c + D_c S (C x + D_w w_G)``
-    (python-control's ``interconnect`` refuses algebraic loops). The states are the
-    section's, then the controller's.
+    The states are the section's, then the controller's.
 
     Raises
     ------
     ValueError
-        If the algebraic loop is singular (``D_c S D_b = 1``).
+        If the controller does not fit the section, or the algebraic loop is singular.
 
     Examples
     --------
@@ -129,26 +127,7 @@ def closed_loop(section: StateSpace, controller: StateSpace) -> StateSpace:
     (('w_G',), 'beta_c', True)
     """
     check_controller(controller, section)
-    iw, ib = section.input_names.index("w_G"), section.input_names.index(COMMAND)
-    S = np.zeros((controller.n_inputs, section.n_outputs))
-    S[range(controller.n_inputs), [section.output_names.index(n) for n in controller.input_names]] = 1.0
-    B_w, B_b = section.B[:, [iw]], section.B[:, [ib]]
-    D_w, D_b = section.D[:, [iw]], section.D[:, [ib]]
-    loop_gain = 1.0 - float((controller.D @ S @ D_b)[0, 0])
-    if abs(loop_gain) < 1e-12:
-        raise ValueError("the algebraic loop of the controller's and the section's feedthrough is singular")
-    n, nc = section.n_states, controller.n_states
-    # beta_c = G_x x + G_c x_c + G_w w_G
-    G_x = controller.D @ S @ section.C / loop_gain
-    G_c = controller.C / loop_gain
-    G_w = controller.D @ S @ D_w / loop_gain
-    y_x, y_c, y_w = section.C + D_b @ G_x, D_b @ G_c, D_w + D_b @ G_w  # the section's outputs
-    A = np.block([[section.A + B_b @ G_x, B_b @ G_c],
-                  [controller.B @ S @ y_x, controller.A + controller.B @ S @ y_c]])
-    B = np.vstack([B_w + B_b @ G_w, controller.B @ S @ y_w])
-    C = np.vstack([np.hstack([y_x, y_c]), np.hstack([G_x, G_c])])
-    D = np.vstack([y_w, G_w])
-    return StateSpace(A.reshape(n + nc, n + nc), B, C, D, ("w_G",), (*section.output_names, COMMAND))
+    return section.feedback(controller)
 
 
 def jacobi_loop(blocks: Sequence[StateSpace], dt: float) -> DiscreteStateSpace:

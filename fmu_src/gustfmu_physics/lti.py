@@ -202,6 +202,64 @@ class StateSpace:
         D = self.D @ first.D
         return StateSpace(A, B, C, D, first.input_names, self.output_names)
 
+    def feedback(self, controller: StateSpace) -> StateSpace:
+        r"""The loop of this system (the plant) and ``controller``, connected by signal names.
+
+        Each controller input reads the plant's output of that name (``s = S y``); each
+        controller output drives the plant's input of that name (the commands ``u_c``). With
+        the plant's feedthrough ``D_b`` of the commands and ``D_w`` of its other inputs ``w``,
+        the commands solve the algebraic loop
+
+        .. math:: (I - D_c S D_b)\, u_c = C_c x_c + D_c S (C x + D_w w)
+
+        (python-control's ``interconnect`` refuses algebraic loops). The loop's inputs are the
+        plant's other inputs ``w``, in order; its outputs the plant's, then the commands; its
+        states the plant's, then the controller's.
+
+        Raises
+        ------
+        ValueError
+            If a controller input is not a plant output, a controller output not a plant input,
+            or the algebraic loop is singular.
+
+        Examples
+        --------
+        >>> plant = StateSpace(-np.eye(1), np.array([[1.0, 1.0]]), np.eye(1), np.zeros((1, 2)), ("w", "u"), ("y",))
+        >>> gain = StateSpace(np.zeros((0, 0)), np.zeros((0, 1)), np.zeros((1, 0)), -np.eye(1), ("y",), ("u",))
+        >>> loop = plant.feedback(gain)
+        >>> loop.input_names, loop.output_names, loop.A.tolist()
+        (('w',), ('y', 'u'), [[-2.0]])
+        """
+        for names, valid, what in ((controller.input_names, self.output_names, "output"),
+                                   (controller.output_names, self.input_names, "input")):
+            unknown = [n for n in names if n not in valid]
+            if unknown:
+                raise ValueError(f"controller signals {unknown} are not {what}s of the plant; valid: {', '.join(valid)}")
+        commands = [self.input_names.index(n) for n in controller.output_names]
+        others = [j for j in range(self.n_inputs) if j not in commands]
+        S = np.zeros((controller.n_inputs, self.n_outputs))
+        S[range(controller.n_inputs), [self.output_names.index(n) for n in controller.input_names]] = 1.0
+        B_w, B_b = self.B[:, others], self.B[:, commands]
+        D_w, D_b = self.D[:, others], self.D[:, commands]
+        loop_matrix = np.eye(len(commands)) - controller.D @ S @ D_b
+        if abs(np.linalg.det(loop_matrix)) < 1e-12:
+            raise ValueError("the algebraic loop of the controller's and the plant's feedthrough is singular")
+
+        def solve(X: np.ndarray) -> np.ndarray:  # one command: a division, as the paper's loops were computed
+            return X / loop_matrix[0, 0] if loop_matrix.shape == (1, 1) else np.linalg.solve(loop_matrix, X)
+
+        n, nc = self.n_states, controller.n_states
+        # u_c = G_x x + G_c x_c + G_w w
+        G_x, G_c, G_w = solve(controller.D @ S @ self.C), solve(controller.C), solve(controller.D @ S @ D_w)
+        y_x, y_c, y_w = self.C + D_b @ G_x, D_b @ G_c, D_w + D_b @ G_w  # the plant's outputs
+        A = np.block([[self.A + B_b @ G_x, B_b @ G_c],
+                      [controller.B @ S @ y_x, controller.A + controller.B @ S @ y_c]])
+        B = np.vstack([B_w + B_b @ G_w, controller.B @ S @ y_w])
+        C = np.vstack([np.hstack([y_x, y_c]), np.hstack([G_x, G_c])])
+        D = np.vstack([y_w, G_w])
+        return StateSpace(A.reshape(n + nc, n + nc), B, C, D, tuple(self.input_names[j] for j in others),
+                          (*self.output_names, *controller.output_names))
+
     def scaled_time(self, factor: float) -> StateSpace:
         """The same system in a time variable ``t' = t * factor`` (``d/dt' = d/dt / factor``)."""
         return StateSpace(self.A / factor, self.B / factor, self.C, self.D, self.input_names, self.output_names)
