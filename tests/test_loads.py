@@ -14,11 +14,13 @@ from scipy import optimize
 from gustfmu.cli import main
 from gustfmu.fmu_run import FmuSession
 from gustfmu.identification import BlackBox, identify
-from gustfmu.loads import LOAD_OUTPUTS, LOADS_PREFILTER, discrete_gust_history, flight_point, parabolic_peak, run_loads, settling_time
+from gustfmu.loads import LOAD_OUTPUTS, LOADS_PREFILTER, discrete_gust_history, run_loads
 from gustfmu.native_export import export_controller, export_native
-from gustfmu.matched_filter import sigma_frequency, sigma_lyapunov
+from gustfmu_physics.matched_filter import sigma_frequency, sigma_lyapunov
 from gustfmu_physics.discrete_gust import one_minus_cosine
-from gustfmu_physics.lti import HeldInputStepper, StateSpace, first_order_hold_response
+from gustfmu_physics.flight_point import flight_point
+from gustfmu_physics.identification import parabolic_peak
+from gustfmu_physics.lti import HeldInputStepper, StateSpace, first_order_hold_response, settling_time
 from gustfmu_physics.model import build_model
 from gustfmu_physics.parameters import GustParameters
 from gustfmu_physics.regulations import H_RANGE, turbulence_intensity

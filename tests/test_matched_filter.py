@@ -7,7 +7,7 @@ import pytest
 from scipy import integrate, signal
 
 from tests.helpers import random_sections
-from gustfmu.matched_filter import (
+from gustfmu_physics.matched_filter import (
     default_shift,
     design_matched_filter,
     sigma_frequency,

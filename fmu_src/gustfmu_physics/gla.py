@@ -163,7 +163,7 @@ def jacobi_loop(blocks: Sequence[StateSpace], dt: float) -> DiscreteStateSpace:
     connected = [j for j, name in enumerate(inputs) if name in produced and produced[name] != owner[j]]
     external = [j for j in range(len(inputs)) if j not in connected]
     F, G, H, J = (linalg.block_diag(*[getattr(d, a) for d in discrete]) for a in "FGHJ")
-    nx, nv, nq = F.shape[0], len(inputs), len(connected)
+    nv, nq = len(inputs), len(connected)
     # v = Q q + E e: Q places the connected inputs, E the external ones; q+ = M_r r.
     Q = np.zeros((nv, nq))
     Q[connected, range(nq)] = 1.0

@@ -48,7 +48,7 @@ from scipy import fft, integrate, signal
 
 from .lti import DiscreteStateSpace
 
-__all__ = ["convolve_held", "step_averages", "richardson", "cascade_impulse", "decaying_impulse_response", "energy_horizons", "CascadeStatistics",
+__all__ = ["convolve_held", "step_averages", "richardson", "parabolic_peak", "cascade_impulse", "decaying_impulse_response", "energy_horizons", "CascadeStatistics",
            "cascade_statistics", "spectral_covariance"]
 
 
@@ -125,6 +125,20 @@ def richardson(coarse: np.ndarray | float, fine: np.ndarray | float, order: floa
     coarse, fine = np.asarray(coarse, dtype=float), np.asarray(fine, dtype=float)
     correction = (fine - coarse) / (ratio**order - 1.0)
     return fine + correction, np.abs(correction) / np.maximum(np.abs(fine), 1e-300)
+
+
+def parabolic_peak(time: np.ndarray, values: np.ndarray, largest: bool = True) -> tuple[float, float]:
+    """The largest (or smallest) value of samples and its time, refined by the parabola through
+    the extreme sample and its neighbours."""
+    v = np.asarray(values) if largest else -np.asarray(values)
+    i = int(np.argmax(v))
+    if 0 < i < v.size - 1 and (denom := v[i - 1] - 2 * v[i] + v[i + 1]) < 0:
+        s = 0.5 * (v[i - 1] - v[i + 1]) / denom
+        peak = v[i] - 0.25 * (v[i - 1] - v[i + 1]) * s
+    else:
+        s, peak = 0.0, v[i]
+    t = float(time[i] + s * (time[1] - time[0]))
+    return (float(peak) if largest else float(-peak)), t
 
 
 def cascade_impulse(prefilter: DiscreteStateSpace, g: np.ndarray, fraction: float = 1.0 - 1e-10,

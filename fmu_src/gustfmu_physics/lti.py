@@ -33,7 +33,7 @@ import numpy as np
 from scipy import linalg
 
 __all__ = [
-    "StateSpace", "HeldInputStepper", "held_input_matrices", "first_order_hold_response",
+    "StateSpace", "settling_time", "HeldInputStepper", "held_input_matrices", "first_order_hold_response",
     "DiscreteStateSpace", "held_discretisation", "step_average_discretisation",
 ]
 
@@ -263,6 +263,17 @@ class StateSpace:
     def scaled_time(self, factor: float) -> StateSpace:
         """The same system in a time variable ``t' = t * factor`` (``d/dt' = d/dt / factor``)."""
         return StateSpace(self.A / factor, self.B / factor, self.C, self.D, self.input_names, self.output_names)
+
+
+def settling_time(system: StateSpace) -> float:
+    """How long a response is followed after its excitation ends [s]: four periods of the slowest
+    oscillatory mode (a free decay peaks within them), or the slowest real mode's decay to 1 %
+    where no mode oscillates."""
+    ev = system.eigenvalues
+    oscillating = ev.imag[ev.imag > 1e-9]
+    if oscillating.size:
+        return 4 * 2 * np.pi / float(np.min(oscillating))
+    return np.log(100.0) / float(-np.max(ev.real))
 
 
 def held_input_matrices(A: np.ndarray, B: np.ndarray, dt: float) -> tuple[np.ndarray, np.ndarray]:

@@ -75,7 +75,7 @@ def _add_flight_point(p: argparse.ArgumentParser) -> None:
 
 def _flight_point(args: argparse.Namespace):
     """The flight point of --set and the flight-point options."""
-    from .loads import flight_point
+    from gustfmu_physics.flight_point import flight_point
 
     settings = parse_settings(args.set, case=args.case)
     apply_settings(settings)  # validates the names and values

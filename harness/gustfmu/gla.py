@@ -46,9 +46,10 @@ import numpy as np
 
 from gustfmu_contract.section import fmu_start_values
 from gustfmu_physics.discrete_mft import energy_horizon, matched_excitation, sampled_sigma
+from gustfmu_physics.flight_point import FlightPoint
 from gustfmu_physics.flutter import find_flutter
 from gustfmu_physics.gla import ACTUATOR_LIMITS, COMMAND, closed_loop, jacobi_loop
-from gustfmu_physics.lti import DiscreteStateSpace, StateSpace, held_discretisation
+from gustfmu_physics.lti import DiscreteStateSpace, StateSpace, held_discretisation, settling_time
 from gustfmu_physics.model import build_model, linear_validity
 from gustfmu_physics.parameters import GustParameters, check_limit
 from gustfmu_physics.regulations import H_RANGE, TURBULENCE_SCALE
@@ -57,7 +58,7 @@ from gustfmu_physics.vonkarman import sampled_prefilter
 
 from .cosim import Component, cosimulate, cosimulate_libcosim, write_ssp
 from .fmu_run import FmuSession, SelfCheckError
-from .loads import FlightPoint, discrete_gust_history, settling_time
+from .loads import discrete_gust_history
 from .native_export import CONTROLLER_IDENTIFIER, export_controller
 
 __all__ = ["GLA_RUN_DEFAULTS", "LOADS", "LoopResult", "GlaResult", "run_gla"]

@@ -40,7 +40,6 @@ one by one, without superposition: the certification route for a nonlinear FMU.
 
 from __future__ import annotations
 
-import math
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -52,18 +51,11 @@ from scipy import optimize
 from gustfmu_contract.section import fmu_start_values
 from gustfmu_physics.discrete_gust import one_minus_cosine
 from gustfmu_physics.discrete_mft import matched_excitation
+from gustfmu_physics.flight_point import FlightPoint, flight_point
 from gustfmu_physics.flutter import stability_warning
-from gustfmu_physics.identification import convolve_held, energy_horizons, richardson, step_averages
-from gustfmu_physics.lti import StateSpace
+from gustfmu_physics.identification import convolve_held, energy_horizons, parabolic_peak, richardson, step_averages
 from gustfmu_physics.model import linear_validity
-from gustfmu_physics.parameters import ModelOptions, SectionParameters
-from gustfmu_physics.regulations import (
-    H_RANGE,
-    design_gust_velocity,
-    flight_profile_alleviation_factor,
-    isa_density,
-    turbulence_intensity,
-)
+from gustfmu_physics.regulations import H_RANGE
 from gustfmu_physics.vonkarman import PrefilterFit
 
 from .fmu_file import read_fmu_description
@@ -74,8 +66,6 @@ __all__ = [
     "LOAD_OUTPUTS",
     "LOADS_DEFAULTS",
     "DESIGN_SPECTRUM",
-    "FlightPoint",
-    "flight_point",
     "is_section_fmu",
     "black_box_point",
     "Extreme",
@@ -88,8 +78,6 @@ __all__ = [
     "continuous_loads",
     "mft_correlated_loads",
     "run_loads",
-    "parabolic_peak",
-    "settling_time",
     "discrete_gust_history",
 ]
 
@@ -114,80 +102,6 @@ Progress = Callable[[str], None]
 
 def _quiet(_: str) -> None:
     return None
-
-
-@dataclass(frozen=True)
-class FlightPoint:
-    """Where the loads are computed.
-
-    Attributes
-    ----------
-    params : SectionParameters
-        ``U`` the true airspeed; ``rho`` the ISA density of ``altitude`` unless it was set.
-    options : ModelOptions
-    altitude : float
-        [m].
-    F_g : float
-        Flight profile alleviation factor.
-    at_VD : bool
-        The design dive speed (half the reference gust velocities).
-    """
-
-    params: SectionParameters
-    options: ModelOptions
-    altitude: float
-    F_g: float
-    at_VD: bool
-
-    @property
-    def U_sigma(self) -> float:
-        """CS-25.341(b): the design RMS gust velocity [m/s TAS]."""
-        return turbulence_intensity(self.altitude, self.F_g, self.at_VD)
-
-    def U_ds(self, H: np.ndarray | float) -> np.ndarray | float:
-        """CS-25.341(a)(4): the design gust velocity at ``H`` [m/s TAS].
-
-        EAS to TAS with the section's density, ``sqrt(rho_0 / rho)``: the ISA density of
-        the altitude, or the one the user set (the gust and the aerodynamics agree).
-        """
-        tas_per_eas = math.sqrt(isa_density(0.0) / self.params.rho)
-        return tas_per_eas * design_gust_velocity(H, self.altitude, self.F_g, self.at_VD)
-
-
-def flight_point(
-    settings: dict[str, float],
-    altitude: float = 0.0,
-    F_g: float | None = None,
-    Z_mo: float | None = None,
-    R1: float | None = None,
-    R2: float | None = None,
-    at_VD: bool = False,
-    options: ModelOptions | None = None,
-) -> FlightPoint:
-    """The flight point of ``settings`` (``--set`` values) at ``altitude``.
-
-    ``F_g`` is given, or computed from ``Z_mo``, ``R1``, ``R2`` (CS-25.341(a)(6)); with
-    neither it is 1. ``rho`` follows ``altitude`` unless ``settings`` has it.
-
-    Raises
-    ------
-    ValueError
-        For an altitude outside 0..18288 m, ``F_g`` outside (0, 1], both ``F_g`` and
-        ``Z_mo/R1/R2``, or an incomplete ``Z_mo/R1/R2``.
-    """
-    profile = (Z_mo, R1, R2)
-    if F_g is not None and any(v is not None for v in profile):
-        raise ValueError("give `F_g` or `Z_mo`, `R1`, `R2`, not both")
-    if any(v is not None for v in profile):
-        if any(v is None for v in profile):
-            raise ValueError("`Z_mo`, `R1` and `R2` go together (CS-25.341(a)(6))")
-        F_g = flight_profile_alleviation_factor(altitude, Z_mo, R1, R2)
-    F_g = 1.0 if F_g is None else float(F_g)
-    if not (math.isfinite(F_g) and 0.0 < F_g <= 1.0):
-        raise ValueError(f"`F_g` = {F_g!r} is out of range: it must be in (0, 1]")
-    section = {k: v for k, v in settings.items() if k in SectionParameters.__dataclass_fields__}
-    section.setdefault("rho", isa_density(altitude))  # also checks the altitude
-    return FlightPoint(SectionParameters().replace(**section), options or ModelOptions(), float(altitude), F_g, at_VD)
 
 
 #: The model identifiers of the section's FMUs (pythonfmu and native).
@@ -218,20 +132,6 @@ def black_box_point(fmu: str | Path, settings: dict[str, float], U: float | None
     airspeed = float(settings["U"] if U is None else U)
     section = {k: v for k, v in settings.items() if k == "rho"}
     return flight_point({**section, "U": airspeed}, altitude, F_g, Z_mo, R1, R2, at_VD)
-
-
-def parabolic_peak(time: np.ndarray, values: np.ndarray, largest: bool = True) -> tuple[float, float]:
-    """The largest (or smallest) value of samples and its time, refined by the parabola through
-    the extreme sample and its neighbours."""
-    v = np.asarray(values) if largest else -np.asarray(values)
-    i = int(np.argmax(v))
-    if 0 < i < v.size - 1 and (denom := v[i - 1] - 2 * v[i] + v[i + 1]) < 0:
-        s = 0.5 * (v[i - 1] - v[i + 1]) / denom
-        peak = v[i] - 0.25 * (v[i - 1] - v[i + 1]) * s
-    else:
-        s, peak = 0.0, v[i]
-    t = float(time[i] + s * (time[1] - time[0]))
-    return (float(peak) if largest else float(-peak)), t
 
 
 # --------------------------------------------------------------- discrete gusts
@@ -267,17 +167,6 @@ class DiscreteGustLoads:
     maximum: dict[str, Extreme]
     minimum: dict[str, Extreme]
     histories: dict[str, dict[str, np.ndarray]] = field(repr=False)
-
-
-def settling_time(system: StateSpace) -> float:
-    """How long a response is followed after its excitation ends [s]: four periods of the slowest
-    oscillatory mode (a free decay peaks within them), or the slowest real mode's decay to 1 %
-    where no mode oscillates."""
-    ev = system.eigenvalues
-    oscillating = ev.imag[ev.imag > 1e-9]
-    if oscillating.size:
-        return 4 * 2 * np.pi / float(np.min(oscillating))
-    return np.log(100.0) / float(-np.max(ev.real))
 
 
 def discrete_gust_history(point: FlightPoint, H: float, sign: float, step: float, settle: float) -> np.ndarray:

@@ -24,13 +24,13 @@ from scipy import optimize
 
 from gustfmu_physics.conventions import CONVENTIONS, get_convention
 from gustfmu_physics.flutter import find_flutter, flutter_exact_theodorsen, flutter_sweep, modal_branches
+from gustfmu_physics.matched_filter import sigma_frequency, sigma_impulse
 from gustfmu_physics.parameters import GustParameters, ModelOptions, SectionParameters
 from gustfmu_physics.vonkarman import von_karman_psd
 
 from .engine import as_finished, dask_client, submit, worker_session
 from .fmu_build import ensure_fmu
 from .output_files import result_folder, write_output
-from .matched_filter import sigma_frequency, sigma_impulse
 from .study import N_GRID, GustStudy, StudyConfig, bracket_around_peak, dof_energies
 
 __all__ = ["PUBLISHED", "SWEEP", "run_paper", "fmu_outputs"]

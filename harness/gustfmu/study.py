@@ -36,10 +36,10 @@ from gustfmu_physics.conventions import CONSISTENT, Convention, get_convention
 from gustfmu_physics.discrete_gust import one_minus_cosine
 from gustfmu_contract.section import fmu_start_values
 from gustfmu_physics.lti import StateSpace, first_order_hold_response
+from gustfmu_physics.matched_filter import MFT_DEFAULTS, MatchedFilter, default_shift, design_matched_filter
 from gustfmu_physics.parameters import GustParameters, SectionParameters
 
 from .fmu_run import FmuSession, check_run_length
-from .matched_filter import MFT_DEFAULTS, MatchedFilter, default_shift, design_matched_filter
 
 __all__ = [
     "RESPONSES",

@@ -36,6 +36,7 @@ from typing import Any, TextIO
 
 import numpy as np
 
+from gustfmu_physics.flight_point import flight_point
 from gustfmu_physics.flutter import find_flutter, stability_warning
 from gustfmu_physics.parameters import ModelOptions, check_limit
 from gustfmu_physics.model import LINEAR_ANGLE_LIMIT
@@ -43,7 +44,7 @@ from gustfmu_physics.regulations import H_RANGE
 
 from .configuration import ALL_PARAMETER_NAMES, apply_settings, parse_number
 from .engine import check_engine, dashboard_address, dask_client, exception_line, map_as_finished, worker_session
-from .loads import LOAD_OUTPUTS, LOADS_DEFAULTS, LoadsResult, flight_point, run_loads
+from .loads import LOAD_OUTPUTS, LOADS_DEFAULTS, LoadsResult, run_loads
 from .file_text import csv_text, write_csv
 from .input_files import open_input
 from .output_files import claimed_folder, ensure_folder, write_output

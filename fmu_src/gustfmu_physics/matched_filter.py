@@ -32,7 +32,7 @@ from dataclasses import dataclass
 import numpy as np
 from scipy import integrate, linalg
 
-from gustfmu_physics.lti import StateSpace
+from .lti import StateSpace
 
 __all__ = [
     "MFT_DEFAULTS",
