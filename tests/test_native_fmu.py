@@ -171,10 +171,11 @@ def test_ecos_runs_the_native_fmu_without_python(native, fmu_session, tmp_path):
 
 
 def test_paper_job_on_the_native_fmu_gives_the_same_results(tmp_path, built_fmu):
+    from gustfmu.fmu_provider import FmuChoice, FmuKind
     from gustfmu.paper import run_paper
 
-    native_run = run_paper(tmp_path / "native", ("paper",), jobs=2, fmu="native", progress=lambda line: None)
-    python_run = run_paper(tmp_path / "python", ("paper",), jobs=2, fmu=built_fmu, progress=lambda line: None)
+    native_run = run_paper(tmp_path / "native", ("paper",), jobs=2, fmu=FmuChoice(FmuKind.NATIVE), progress=lambda line: None)
+    python_run = run_paper(tmp_path / "python", ("paper",), jobs=2, fmu=FmuChoice.parse(built_fmu), progress=lambda line: None)
     a, b = native_run["conventions"]["paper"], python_run["conventions"]["paper"]
     assert all(c["passed"] for c in native_run["checks"])
     for key in ("peak", "K", "R", "tau_peak"):

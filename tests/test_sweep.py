@@ -18,6 +18,7 @@ import pyarrow.parquet as pq
 import pytest
 
 from gustfmu.cli import main
+from gustfmu.fmu_provider import SectionFmus
 from gustfmu.loads import LOAD_OUTPUTS
 from gustfmu.sweep import SweepResults, case_key, read_cases, result_columns, run_case
 from gustfmu.sweep_report import sweep_envelope
@@ -119,10 +120,10 @@ def test_results_round_trip_and_refuse_another_matrix(tmp_path):
 
 
 def test_a_case_that_flutters_or_is_out_of_range_is_an_error_row(built_fmu):
-    flutter = run_case({"omega_beta": 20.0}, str(built_fmu), 2, 0.05)
+    flutter = run_case({"omega_beta": 20.0}, SectionFmus(built_fmu), 2, 0.05)
     assert flutter["status"] == "error" and "at or above the flutter speed 0.295347 m/s" in flutter["error"]
     assert flutter["stable"] is False and flutter["flutter_speed"] == pytest.approx(0.2953, abs=1e-4)
-    bad = run_case({"rho": -1.0}, str(built_fmu), 2, 0.05)
+    bad = run_case({"rho": -1.0}, SectionFmus(built_fmu), 2, 0.05)
     assert bad["status"] == "error" and "`rho` = -1.0 is out of range" in bad["error"] and bad["stable"] is None
 
 
@@ -327,7 +328,7 @@ def test_every_exception_of_a_case_is_its_error_row(tmp_path, built_fmu, monkeyp
 
     with monkeypatch.context() as patch:
         patch.setattr(gustfmu.sweep, "run_loads", overflow)
-        row = run_case({"omega_h": 6.283}, str(built_fmu), 2, 0.1)
+        row = run_case({"omega_h": 6.283}, SectionFmus(built_fmu), 2, 0.1)
     assert row["status"] == "error" and row["error"] == "OverflowError: math range error", row
     cases = _write(tmp_path / "cases.csv", "case_id,omega_h\nbad,1e200\ngood,6.283\n")
     assert main(["sweep", str(cases), "--out", str(tmp_path / "out"), "--workers", "1", "--fmu", str(built_fmu), *FAST]) == 0

@@ -276,23 +276,10 @@ def _options(args: argparse.Namespace) -> ModelOptions:
 
 
 def _fmu_path(args: argparse.Namespace, params: SectionParameters, options: ModelOptions) -> Path:
-    """The FMU to use: --fmu, else $GUSTFMU_FMU, else the user cache; a project build is made if
-    missing or stale, any other FMU used as it is. ``--fmu native``: the native FMU of this
-    configuration (``params``, ``options``), exported into the user cache once."""
-    from .fmu_build import ensure_fmu
+    """The section FMU of ``--fmu`` for the configuration ``params``, ``options`` (:mod:`gustfmu.fmu_provider`)."""
+    from .fmu_provider import FmuChoice, section_fmus
 
-    cache = Path(os.environ.get("XDG_CACHE_HOME") or Path.home() / ".cache") / "gustfmu"
-    if args.fmu == "native":
-        from .native_export import native_fmu_for
-
-        return native_fmu_for(params, options, cache / "native-fmus")
-    if args.fmu:
-        path = Path(args.fmu)
-    elif os.environ.get("GUSTFMU_FMU"):
-        path = Path(os.environ["GUSTFMU_FMU"])
-    else:
-        path = cache / "GustSection.fmu"
-    return ensure_fmu(path)
+    return section_fmus(FmuChoice.parse(args.fmu)).section(params, options)
 
 
 def _study(args: argparse.Namespace):
@@ -427,6 +414,7 @@ def _cmd_simulate(args: argparse.Namespace) -> int:
 
 
 def _cmd_paper(args: argparse.Namespace) -> int:
+    from .fmu_provider import FmuChoice
     from .paper import conventions_from_option, run_paper
 
     if args.jobs is not None and args.jobs < 1:
@@ -434,7 +422,7 @@ def _cmd_paper(args: argparse.Namespace) -> int:
     if args.jobs is not None and args.scheduler:
         raise UsageError("--jobs goes with the local cluster; the cluster of --scheduler has its own workers")
     params, gust = apply_settings(parse_settings(args.set, case=args.case))
-    results = run_paper(args.out, conventions_from_option(args.convention), args.jobs, args.fmu, params, gust,
+    results = run_paper(args.out, conventions_from_option(args.convention), args.jobs, FmuChoice.parse(args.fmu), params, gust,
                         scheduler=args.scheduler)
     failed = [c for c in results["checks"] if not c["passed"]]
     for c in failed:
@@ -471,6 +459,7 @@ def _result_folder(out: str | None, command: str, expected: Sequence[str] = ()) 
 
 
 def _cmd_loads(args: argparse.Namespace) -> int:
+    from .fmu_provider import FmuChoice, section_fmus
     from .fmu_run import FmuSession
     from .configuration import ALL_PARAMETER_NAMES
     from .loads import LOAD_OUTPUTS, black_box_point, is_section_fmu, run_loads
@@ -491,7 +480,8 @@ def _cmd_loads(args: argparse.Namespace) -> int:
 
     with _result_folder(args.out, "loads", ("loads.json", "loads.md")) as folder:
         # the project's FMUs (a missing one is built) get the section's flight point; any other FMU is a black box
-        section = args.fmu in (None, "native") or not Path(args.fmu).is_file() or is_section_fmu(args.fmu)
+        choice = FmuChoice.parse(args.fmu)
+        section = choice.user_file is None or is_section_fmu(choice.user_file)
         if section:  # the project's FMU: the section's flight point and start values, and its other parameters
             settings = parse_settings(args.set, known_names=False)
             start_values = {k: v for k, v in settings.items() if k not in ALL_PARAMETER_NAMES}  # beta_freeplay
@@ -499,9 +489,9 @@ def _cmd_loads(args: argparse.Namespace) -> int:
             if args.U is not None:
                 args.set = [*args.set, f"U={args.U!r}"]
             point = _flight_point(args)
-            fmu = _fmu_path(args, point.params, point.options)
+            fmu = section_fmus(choice).section(point.params, point.options)
         else:  # any other FMU: a black box, its parameters as given
-            fmu, start_values = Path(args.fmu), parse_settings(args.set, known_names=False)
+            fmu, start_values = choice.user_file, parse_settings(args.set, known_names=False)
             point = black_box_point(fmu, start_values, args.U, args.altitude, args.Fg, args.Zmo, args.R1, args.R2,
                                     args.at_VD)
         with FmuSession(fmu, outputs=outputs) as session:
@@ -588,6 +578,7 @@ def _cmd_export_controller(args: argparse.Namespace) -> int:
 
 def _cmd_gla(args: argparse.Namespace) -> int:
     from .controller_file import read_controller
+    from .fmu_provider import controller_fmu
     from .gla import LOADS, run_gla
     from .gla_report import cell
 
@@ -598,10 +589,12 @@ def _cmd_gla(args: argparse.Namespace) -> int:
     def say(message: str) -> None:
         print(f"gustfmu gla: {message}", file=sys.stderr, flush=True)
 
-    with _result_folder(args.out, "gla", ("gla.json", "gla.md")) as folder:
-        result = run_gla(point, controller, _fmu_path(args, point.params, point.options), folder, args.dt,
+    summary = f"from {Path(args.controller).name}"
+    with (_result_folder(args.out, "gla", ("gla.json", "gla.md")) as folder,
+          controller_fmu(controller, folder, summary) as control):
+        result = run_gla(point, controller, _fmu_path(args, point.params, point.options), control, folder, args.dt,
                          args.energy_fraction, args.H_points, not args.no_libcosim,
-                         f"from {Path(args.controller).name}", say, args.beta_limit, args.beta_rate_limit)
+                         summary, say, args.beta_limit, args.beta_rate_limit)
         if folder is not None:
             from .gla_report import write_gla
 
@@ -724,15 +717,14 @@ def _cmd_worst_case(args: argparse.Namespace) -> int:
 
 
 def _cmd_sweep(args: argparse.Namespace) -> int:
+    from .fmu_provider import FmuChoice, section_fmus
     from .sweep import read_cases, run_sweep
 
     read_cases(args.cases)  # a bad matrix is refused before the FMU is built
     check_limit("H_points", args.H_points, "--H-points")
-    native = args.fmu == "native"
-    cache = Path(os.environ.get("XDG_CACHE_HOME") or Path.home() / ".cache") / "gustfmu" / "native-fmus"
-    fmu = "native" if native else _fmu_path(args, SectionParameters(), ModelOptions())
-    summary = run_sweep(args.cases, args.out, fmu, args.scheduler, args.workers, args.H_points, args.step,
-                        cache if native else None, args.retry_failed)
+    fmus = section_fmus(FmuChoice.parse(args.fmu))
+    summary = run_sweep(args.cases, args.out, fmus, args.scheduler, args.workers, args.H_points, args.step,
+                        args.retry_failed)
     print(f"{summary.cases} cases: {summary.skipped} done before, {summary.ran} run now, {summary.failed} of them "
           f"failed; wrote {', '.join(p.name for p in summary.files)} in {args.out}")
     if summary.beyond_linear:

@@ -58,7 +58,6 @@ from gustfmu_physics.vonkarman import sampled_prefilter
 from .cosim import Component, cosimulate, cosimulate_libcosim, write_ssp
 from .fmu_run import FmuSession, SelfCheckError
 from .loads import FlightPoint, discrete_gust_history, settling_time
-from .native_export import CONTROLLER_IDENTIFIER, export_controller
 
 __all__ = ["GLA_RUN_DEFAULTS", "LOADS", "LoopResult", "GlaResult", "run_gla"]
 
@@ -313,6 +312,7 @@ def run_gla(
     point: FlightPoint,
     controller: StateSpace,
     section_fmu: Path,
+    controller_fmu: Path,
     out: Path | None = None,
     dt: float = GLA_RUN_DEFAULTS["dt"],
     energy_fraction: float = GLA_RUN_DEFAULTS["energy_fraction"],
@@ -332,8 +332,11 @@ def run_gla(
         Sensors in, ``beta_c`` out.
     section_fmu : path
         The section FMU (pythonfmu or native) of ``point``'s configuration.
+    controller_fmu : path
+        ``controller``'s FMU (:func:`gustfmu.fmu_provider.controller_fmu`; in ``out`` when
+        ``out`` is given: the results name it there).
     out : path, optional
-        Folder for the controller FMU and the SSP file (default a temporary folder).
+        Folder for the SSP file (default a temporary folder).
     dt : float
         The communication step [s].
     energy_fraction : float
@@ -343,7 +346,7 @@ def run_gla(
     libcosim : bool
         Also run the closed loop in OSP libcosim from the SSP file.
     controller_summary : str
-        Where the controller comes from (for its FMU's documentation).
+        Where the controller comes from (for the results).
     progress : callable
         Receives one line per finished step.
     beta_limit, beta_rate_limit : float
@@ -364,9 +367,7 @@ def run_gla(
     start = fmu_start_values(point.params, point.options)
     with tempfile.TemporaryDirectory(prefix="gustfmu_gla_") as tmp:
         folder = Path(tmp) if out is None else Path(out)
-        controller_fmu = export_controller(controller, folder / f"{CONTROLLER_IDENTIFIER}.fmu", platforms=("linux",),
-                                           summary=controller_summary)
-        components = [Component("section", Path(section_fmu), start), Component("controller", controller_fmu, {})]
+        components = [Component("section", Path(section_fmu), start), Component("controller", Path(controller_fmu), {})]
 
         def open_run(gust: np.ndarray, names: tuple[str, ...]) -> dict[str, np.ndarray]:
             with FmuSession(section_fmu, outputs=names) as session:
@@ -389,7 +390,7 @@ def run_gla(
             cosim["fmpy_vs_exact"] = _relative_deviation(fmpy_run, exact)
             ssp = write_ssp(folder / "gla.ssp", components, dt, gust.size * dt)
             if out is not None:
-                files = {"controller_fmu": controller_fmu.name, "ssp": ssp.name}
+                files = {"controller_fmu": Path(controller_fmu).name, "ssp": ssp.name}
             if libcosim:
                 section_names = [n for n in loop.output_names if n != COMMAND]
                 lib = cosimulate_libcosim(ssp, {"w_G": ("section", gust)}, dt,

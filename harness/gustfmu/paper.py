@@ -28,10 +28,10 @@ from gustfmu_physics.parameters import GustParameters, ModelOptions, SectionPara
 from gustfmu_physics.vonkarman import von_karman_psd
 
 from .engine import as_finished, dask_client, submit, worker_session
-from .fmu_build import ensure_fmu
+from .fmu_provider import FmuChoice, FmuKind, section_fmus
 from .output_files import result_folder, write_output
 from .matched_filter import sigma_frequency, sigma_impulse
-from .study import N_GRID, GustStudy, StudyConfig, bracket_around_peak, dof_energies
+from .study import N_GRID, STUDY_OUTPUTS, GustStudy, StudyConfig, bracket_around_peak, dof_energies
 
 __all__ = ["PUBLISHED", "SWEEP", "run_paper", "fmu_outputs"]
 
@@ -55,7 +55,7 @@ SWEEP: dict[str, np.ndarray] = {
 }
 
 #: The FMU outputs a study records.
-fmu_outputs = ("h", "alpha", "beta", "E_h", "E_alpha", "E_beta")
+fmu_outputs = STUDY_OUTPUTS
 #: The outputs the job's tasks read: the response and the strain energies (each output read
 #: costs about 0.4 us of a pythonfmu step).
 _TASK_ENERGIES = ("E_h", "E_alpha", "E_beta")
@@ -235,7 +235,7 @@ def run_paper(
     out: str | Path = "paper-results",
     conventions: tuple[str, ...] = ("consistent", "paper"),
     jobs: int | None = None,
-    fmu: str | Path | None = None,
+    fmu: FmuChoice | None = None,
     params: SectionParameters | None = None,
     gust: GustParameters | None = None,
     progress: Callable[[str], None] | None = None,
@@ -251,9 +251,10 @@ def run_paper(
         Conventions to run (default both).
     jobs : int, optional
         Worker processes of the local Dask cluster (default: all cores).
-    fmu : path or "native", optional
-        The FMU (default ``out/GustSection.fmu``), built if missing or stale. ``"native"``:
-        native FMUs exported into ``out/native/``, one per configuration.
+    fmu : FmuChoice, optional
+        The FMU (:mod:`gustfmu.fmu_provider`; default the build ``out/GustSection.fmu``), built
+        if missing or stale; :attr:`~gustfmu.fmu_provider.FmuKind.NATIVE`: native FMUs exported
+        into ``out/native/``, one per configuration.
     params, gust : optional
         Section and gust parameters (default: the paper's).
     progress : callable, optional
@@ -285,7 +286,7 @@ def _run_paper_in(
     final: Path,
     conventions: tuple[str, ...],
     jobs: int | None,
-    fmu: str | Path | None,
+    fmu: FmuChoice | None,
     params: SectionParameters | None,
     gust: GustParameters | None,
     progress: Callable[[str], None] | None,
@@ -302,21 +303,16 @@ def _run_paper_in(
     gust = GustParameters() if gust is None else gust
     for name in conventions:
         get_convention(name)
-    native = fmu == "native"
-    if native:
-        from .native_export import native_fmu_for
+    choice = FmuChoice() if fmu is None else fmu
+    fmus = section_fmus(choice, out / "GustSection.fmu", out / "native")
 
-        def fmu_for(convention: str, p: SectionParameters) -> str:
-            return str(native_fmu_for(p, get_convention(convention).model_options(), out / "native"))
+    def fmu_for(convention: str, p: SectionParameters) -> str:
+        return str(fmus.section(p, get_convention(convention).model_options()))
 
+    if fmus.per_configuration:
         say(f"native FMUs: one per configuration in {final / 'native'}")
     else:
-        built = str(ensure_fmu(out / "GustSection.fmu" if fmu is None else fmu))
-
-        def fmu_for(convention: str, p: SectionParameters) -> str:
-            return built
-
-        say(f"FMU ready: {final / 'GustSection.fmu' if fmu is None else built}")
+        say(f"FMU ready: {final / 'GustSection.fmu' if choice.kind is FmuKind.BUILD else fmus.fmu}")
 
     if find_flutter(params, U_stop=params.U).status != "none":
         raise ValueError(

@@ -45,6 +45,7 @@ from .configuration import ALL_PARAMETER_NAMES, apply_settings, parse_number
 from .engine import check_engine, dashboard_address, dask_client, exception_line, map_as_finished, worker_session
 from .loads import LOAD_OUTPUTS, LOADS_DEFAULTS, LoadsResult, flight_point, run_loads
 from .file_text import csv_text, write_csv
+from .fmu_provider import SectionFmus
 from .input_files import open_input
 from .output_files import claimed_folder, ensure_folder, write_output
 
@@ -208,16 +209,16 @@ def _loads_row(result: LoadsResult) -> dict[str, float]:
     return row
 
 
-def run_case(inputs: dict[str, float], fmu: str, H_points: int, step: float, native_folder: str | None = None) -> dict[str, Any]:
+def run_case(inputs: dict[str, float], fmus: SectionFmus, H_points: int, step: float) -> dict[str, Any]:
     """One case on a worker: flutter, then the design loads through the FMU.
 
     Parameters
     ----------
     inputs : dict
         The case's inputs (parameter names and flight columns).
-    fmu : str
-        The FMU file, or ``"native"``: the native FMU of the case's configuration, exported
-        into ``native_folder`` unless it is there.
+    fmus : SectionFmus
+        The section FMUs (:func:`gustfmu.fmu_provider.section_fmus`): one FMU file, or the
+        native FMU of the case's configuration, exported unless it is there.
     H_points : int
         Gust gradient distances of the discrete gusts' grid.
     step : float
@@ -241,11 +242,7 @@ def run_case(inputs: dict[str, float], fmu: str, H_points: int, step: float, nat
                              inputs.get("R1"), inputs.get("R2"), options=ModelOptions())
         row["flutter_speed"] = find_flutter(point.params, point.options).flutter_speed
         row["stable"] = stability_warning(point.params, point.options) is None
-        if fmu == "native":
-            from .native_export import native_fmu_for
-
-            fmu = str(native_fmu_for(point.params, point.options, Path(native_folder or ".")))
-        with worker_session(fmu, LOAD_OUTPUTS) as session:
+        with worker_session(str(fmus.section(point.params, point.options)), LOAD_OUTPUTS) as session:
             row.update(_loads_row(run_loads(point, session, np.linspace(*H_RANGE, H_points), step)))
     except (ValueError, FmuSimulationError) as exc:
         row.update(status="error", error=exception_line(exc))
@@ -383,12 +380,11 @@ class SweepSummary:
 def run_sweep(
     cases_path: str | Path,
     out: str | Path,
-    fmu: str | Path,
+    fmus: SectionFmus,
     scheduler: str | None = None,
     workers: int | None = None,
     H_points: int = int(LOADS_DEFAULTS["H_points"]),
     step: float = LOADS_DEFAULTS["step"],
-    native_folder: str | Path | None = None,
     retry_failed: bool = True,
     say: Callable[[str], None] | None = None,
     stream: TextIO | None = None,
@@ -401,8 +397,9 @@ def run_sweep(
         ``CASES.csv``.
     out : path
         ``DIR``: ``results.csv``, ``results.parquet``, ``envelope.md`` and the figures.
-    fmu : path or "native"
-        The FMU every worker reads (at this path), or native FMUs per case in ``native_folder``.
+    fmus : SectionFmus
+        The FMU every worker reads (at its path), or native FMUs per case
+        (:func:`gustfmu.fmu_provider.section_fmus`, which also compiles the native binary once).
     scheduler, workers
         See :func:`gustfmu.engine.dask_client`.
     H_points, step
@@ -435,17 +432,12 @@ def run_sweep(
         progress = SweepProgress(len(cases), len(cases) - len(todo), stream)
         ran = failed = 0
         if todo:
-            if str(fmu) == "native":
-                from .native_export import native_binary
-
-                native_binary()  # compiled here once, not by every worker at the same time
-            folder = None if native_folder is None else str(native_folder)
             try:
                 with dask_client(scheduler, workers) as client:
                     link = dashboard_address(client)
                     say(f"{len(todo)} cases on {len(client.scheduler_info()['workers'])} Dask workers"
                         + (f"; dashboard {link}" if link else ""))
-                    tasks = ((c.inputs, str(fmu), H_points, step, folder) for c in todo)
+                    tasks = ((c.inputs, fmus, H_points, step) for c in todo)
                     for index, future in map_as_finished(client, run_case, tasks):
                         row = _finished(future)
                         results.add(todo[index], row)
