@@ -151,3 +151,33 @@ def test_the_parser_s_convention_names_are_the_conventions():
 
     assert tuple(CONVENTIONS) == CONVENTION_NAMES
     assert FLUTTER_DEFAULTS is parameters.FLUTTER_DEFAULTS
+
+
+def test_no_function_of_the_command_line_is_over_60_lines():
+    """The CLI parses, calls and prints: every function of the gustfmu.cli package stays short."""
+    import ast
+    from pathlib import Path
+
+    import gustfmu.cli
+
+    long = []
+    for path in sorted(Path(gustfmu.cli.__file__).parent.glob("*.py")):
+        for node in ast.walk(ast.parse(path.read_text())):
+            if isinstance(node, (ast.FunctionDef, ast.AsyncFunctionDef)) and node.end_lineno - node.lineno + 1 > 60:
+                long.append(f"{path.name}:{node.name} ({node.end_lineno - node.lineno + 1} lines)")
+    assert long == []
+
+
+def test_help_imports_neither_scipy_nor_the_fmu_machinery():
+    """`gustfmu --help` builds the parser from constants alone; each command group's module (and
+    scipy, the model, fmpy) is imported when its command runs."""
+    code = ("import sys\nfrom gustfmu.cli import main\ntry:\n    main(['--help'])\nexcept SystemExit:\n    pass\n"
+            "heavy = ('scipy', 'fmpy', 'matplotlib', 'distributed', 'gustfmu_contract')\n"
+            "print(sorted(m for m in sys.modules if m.split('.')[0] in heavy or m.startswith('gustfmu_physics.')\n"
+            "             and m != 'gustfmu_physics.parameters' or m.startswith('gustfmu.cli.')\n"
+            "             and m.split('.')[2] not in ('common', 'main', 'parser')), file=sys.stderr)\n"
+            "import gustfmu.cli.stability\n"
+            "print('scipy' in sys.modules, file=sys.stderr)\n")
+    proc = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
+    assert "usage: gustfmu" in proc.stdout
+    assert proc.stderr.splitlines() == ["[]", "True"]  # and the check can see a heavy import

@@ -55,7 +55,7 @@ from scipy import linalg
 
 from .lti import DiscreteStateSpace, StateSpace, held_discretisation
 from .model import build_model
-from .parameters import GustParameters, ModelOptions, SectionParameters
+from .parameters import ACTUATOR_LIMITS, GustParameters, ModelOptions, SectionParameters
 from .regulations import TURBULENCE_SCALE
 from .turbulence import turbulence_response
 from .vonkarman import von_karman_prefilter
@@ -82,10 +82,6 @@ GLA_DEFAULTS: dict[str, object] = {
     "weights": {"lift": 1.0, "M_alpha": 1.0, COMMAND: 100.0},
     "sensor_noise": 0.05,
 }
-#: The flap actuator's limits a closed loop is checked against: deflection [rad] (10 deg) and
-#: rate [rad/s] (60 deg/s), typical of a transport aircraft's control-surface actuator;
-#: give your actuator's (``gustfmu gla --beta-limit --beta-rate-limit``).
-ACTUATOR_LIMITS: dict[str, float] = {"beta_limit": float(np.radians(10.0)), "beta_rate_limit": float(np.radians(60.0))}
 
 
 def check_controller(controller: StateSpace, section: StateSpace) -> None:

@@ -58,6 +58,7 @@ __all__ = [
     "CLOSED_BELOW",
     "FLUTTER_DEFAULTS",
     "CONVENTION_NAMES",
+    "ACTUATOR_LIMITS",
 ]
 
 #: Defaults of the flutter search [m/s] (:mod:`gustfmu_physics.flutter`): the grid starts at
@@ -69,6 +70,12 @@ FLUTTER_DEFAULTS: dict[str, float] = {"U_start": 0.1, "U_stop": 400.0, "U_step":
 
 #: The names of the two readings of the paper (:data:`gustfmu_physics.conventions.CONVENTIONS`), default first.
 CONVENTION_NAMES: tuple[str, ...] = ("consistent", "paper")
+
+#: The flap actuator's limits a closed loop is checked against (:mod:`gustfmu_physics.gla`):
+#: deflection [rad] (10 deg) and rate [rad/s] (60 deg/s), typical of a transport aircraft's
+#: control-surface actuator; give your actuator's (``gustfmu gla --beta-limit --beta-rate-limit``).
+#: Here, as :data:`FLUTTER_DEFAULTS`, for the command line's parser.
+ACTUATOR_LIMITS: dict[str, float] = {"beta_limit": float(np.radians(10.0)), "beta_rate_limit": float(np.radians(60.0))}
 
 #: Unit and description of every section/flow parameter, in the dataclass's order.
 PARAMETER_INFO: dict[str, tuple[str, str]] = {

@@ -25,8 +25,15 @@ from gustfmu_physics.parameters import (
 
 __all__ = [
     "ALL_PARAMETER_NAMES", "FREEPLAY_NAME", "NamedCase", "CASES", "parse_number", "parse_settings",
-    "apply_settings", "parse_sweep",
+    "apply_settings", "parse_sweep", "LCO_DEFAULTS",
 ]
+
+#: Defaults of the limit-cycle marching (:mod:`gustfmu.lco`): communication step and window [s],
+#: time limit per airspeed [s], the relative settling tolerance; the describing function is
+#: computed at the sweep's airspeeds and at ``df_refinement`` times as many evenly between them.
+#: Here, light on imports, for the command line's parser.
+LCO_DEFAULTS: dict[str, float] = {"dt": 2e-3, "window": 2.0, "time_limit": 60.0, "tolerance": 1e-3,
+                                  "df_refinement": 2}
 
 #: Every name ``--set`` accepts: the section/flow parameters, then the gust's.
 ALL_PARAMETER_NAMES: tuple[str, ...] = tuple(PARAMETER_INFO) + tuple(GUST_PARAMETER_INFO)

@@ -45,15 +45,11 @@ from gustfmu_physics.lco import DescribingFunctionPoint, describing_function
 from gustfmu_physics.model import build_model
 from gustfmu_physics.parameters import SectionParameters
 
+from .configuration import LCO_DEFAULTS
 from .fmu_run import FmuSession, FmuSimulationError, check_run_length
 
 __all__ = ["LCO_DEFAULTS", "LcoKind", "LcoPoint", "LcoResult", "classify", "lco_sweep"]
 
-#: Defaults of the marching: communication step and window [s], time limit per airspeed [s],
-#: the relative settling tolerance; the describing function is computed at the sweep's airspeeds
-#: and at ``df_refinement`` times as many evenly between them.
-LCO_DEFAULTS: dict[str, float] = {"dt": 2e-3, "window": 2.0, "time_limit": 60.0, "tolerance": 1e-3,
-                                  "df_refinement": 2}
 
 LcoKind = Literal["decay", "lco_symmetric", "lco_asymmetric", "lco_period_n", "not_settled"]
 Direction = Literal["up", "down"]

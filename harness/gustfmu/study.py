@@ -27,6 +27,7 @@ from the observability Gramian of ``r``.
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from pathlib import Path
 from typing import Any
 
 import numpy as np
@@ -38,7 +39,7 @@ from gustfmu_contract.section import fmu_start_values
 from gustfmu_physics.lti import StateSpace, first_order_hold_response
 from gustfmu_physics.parameters import GustParameters, SectionParameters
 
-from .fmu_run import FmuSession, check_run_length
+from .fmu_run import FmuSession, SelfCheckError, check_run_length
 from .matched_filter import MFT_DEFAULTS, MatchedFilter, default_shift, design_matched_filter
 
 __all__ = [
@@ -53,6 +54,11 @@ __all__ = [
     "bracket_around_peak",
     "dof_energies",
     "one_minus_cosine_gust",
+    "STUDY_OUTPUTS",
+    "MftReport",
+    "OneMinusCosineReport",
+    "run_mft",
+    "run_one_minus_cosine",
 ]
 
 #: Responses and their output index.
@@ -421,3 +427,117 @@ class GustStudy:
         Q = linalg.solve_continuous_lyapunov(r.A.T, -r.C.T @ r.C)
         state = out[-1, 1:]
         return float(during + state @ Q @ state)
+
+
+# ------------------------------------------------------------------ the commands' analyses
+#: The FMU outputs a study records: the degrees of freedom and their strain energies.
+STUDY_OUTPUTS = ("h", "alpha", "beta", *_ENERGIES)
+
+
+def _peak_json(config: StudyConfig, peak: Peak) -> dict[str, Any]:
+    """The keys ``mft`` and ``one-minus-cosine`` share: the FMU's peak and the configuration."""
+    return {
+        "response": config.response,
+        "peak": peak.value,
+        "tau_peak": peak.time,
+        "time_unit": config.convention.time_unit,
+        "energy": dof_energies(peak),
+        "parameters": config.params.as_dict(),
+        "gust": config.gust.as_dict(),
+    }
+
+
+@dataclass(frozen=True)
+class MftReport:
+    """``gustfmu mft``: matched filter theory through the FMU, its identities checked.
+
+    Attributes
+    ----------
+    config : StudyConfig
+    result : MftResult
+    """
+
+    config: StudyConfig
+    result: MftResult
+
+    def to_json(self) -> dict[str, Any]:
+        """The JSON document of ``gustfmu mft --json``."""
+        d = self.result.design
+        return {"convention": self.config.convention.name, "sigma_hy": d.sigma_hy, "K": d.K, "tau0": d.tau0, "R": d.R,
+                **_peak_json(self.config, self.result.peak)}
+
+
+def run_mft(config: StudyConfig, fmu: str | Path, tau0: float | None = None) -> MftReport:
+    """Matched filter theory of ``config`` through the section FMU ``fmu`` (:meth:`GustStudy.mft`).
+
+    Raises
+    ------
+    SelfCheckError
+        Unless ``0 < K <= sigma_hy`` (a truncation) and the FMU's peak is ``K`` to 0.5 %.
+    """
+    with FmuSession(fmu, outputs=STUDY_OUTPUTS) as session:
+        result = GustStudy(config, session).mft(tau0)
+    d = result.design
+    if not (0.0 < d.K <= d.sigma_hy * (1 + 1e-9) and abs(result.peak.value - d.K) <= 5e-3 * d.K):
+        raise SelfCheckError(f"self-check failed: K = {d.K:.6g}, sigma_hy = {d.sigma_hy:.6g}, FMU peak = "
+                             f"{result.peak.value:.6g}: matched filter theory's identities do not hold here")
+    return MftReport(config, result)
+
+
+@dataclass(frozen=True)
+class OneMinusCosineReport:
+    """``gustfmu one-minus-cosine``: a tuned, given or plain 1-cos gust through the FMU.
+
+    Attributes
+    ----------
+    config : StudyConfig
+    result : OneMinusCosineResult
+    kind : {"tuned", "given", "plain"}
+    R : float or None
+        The matched filter's ``R`` whose square is the gust's energy (None for a plain gust).
+    H, peak_velocity : float or None
+        The plain gust's gradient distance [m] and peak velocity [m/s].
+    x_prime_energy : float
+        The pre-image energy ``||x'||^2`` (:meth:`GustStudy.pre_image_energy`).
+    """
+
+    config: StudyConfig
+    result: OneMinusCosineResult
+    kind: str
+    R: float | None
+    H: float | None
+    peak_velocity: float | None
+    x_prime_energy: float
+
+    @property
+    def peak_per_unit_x_prime(self) -> float:
+        """The FMU's peak per unit ``||x'||``."""
+        return self.result.peak.value / np.sqrt(self.x_prime_energy)
+
+    def to_json(self) -> dict[str, Any]:
+        """The JSON document of ``gustfmu one-minus-cosine --json`` (the same keys in every kind, null where one
+        does not apply)."""
+        r = self.result
+        return {"convention": self.config.convention.name, "n_tuned": r.n if self.kind == "tuned" else None,
+                "R": self.R, "H": self.H, "peak_velocity": self.peak_velocity, "x_prime_energy": self.x_prime_energy,
+                "peak_per_unit_x_prime": self.peak_per_unit_x_prime, "peak_gust_velocity": 2 * r.amplitude, "n": r.n,
+                **_peak_json(self.config, r.peak)}
+
+
+def run_one_minus_cosine(config: StudyConfig, fmu: str | Path, tau0: float | None = None, n: float | None = None,
+                         H: float | None = None, peak_velocity: float | None = None) -> OneMinusCosineReport:
+    """A 1-cos gust of ``config`` through the section FMU ``fmu``.
+
+    With ``H`` and ``peak_velocity``: that plain gust (:meth:`GustStudy.plain_one_minus_cosine`). Else a
+    gust of the matched filter's energy ``R^2`` (``tau0``): of ``n`` chords, or tuned to the largest peak.
+    """
+    with FmuSession(fmu, outputs=STUDY_OUTPUTS) as session:
+        study = GustStudy(config, session)
+        R = None
+        if H is not None and peak_velocity is not None:
+            kind, result = "plain", study.plain_one_minus_cosine(peak_velocity, H)
+        else:
+            R = study.matched_filter(tau0).R
+            kind, result = ("given", study.one_minus_cosine(n, R * R)) if n is not None else ("tuned", study.tune_n(R * R))
+        energy = study.pre_image_energy(result.n, result.amplitude)
+    return OneMinusCosineReport(config, result, kind, R, H, peak_velocity, energy)

@@ -1,0 +1,103 @@
+"""``gustfmu worst-case`` (any FMU, :mod:`gustfmu.worst_case`) and ``lco`` (freeplay, :mod:`gustfmu.lco`)."""
+
+from __future__ import annotations
+
+import argparse
+import json
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from gustfmu_physics.parameters import ModelOptions
+
+from ..configuration import FREEPLAY_NAME, apply_settings, parse_number, parse_settings, parse_sweep
+from ..lco import LcoResult, lco_sweep
+from ..worst_case import worst_case as analyse, write_worst_case
+from .common import UsageError, progress, result_folder, section_fmu
+
+__all__ = ["worst_case", "lco"]
+
+
+def _search_options(args: argparse.Namespace) -> dict[str, Any]:
+    if args.search == "ssb":
+        return {"records": args.records, "record_length": args.record_length, "intensity": args.intensity,
+                "seed": args.seed}
+    if args.search == "mfb" and args.levels:
+        return {"levels": [parse_number("--levels", v) for v in args.levels.split(",")]}
+    return {}
+
+
+def worst_case(args: argparse.Namespace) -> int:
+    """``gustfmu worst-case``."""
+    settings = parse_settings(args.set, known_names=False, case=args.case)
+    outputs = [o.strip() for o in args.output.split(",") if o.strip()]
+    if not outputs:
+        raise UsageError("--output needs at least one output name")
+    fmu = Path(args.fmu)  # checked by the analysis (gustfmu.fmu_file), before any FMU run
+    search_options = _search_options(args)
+    say = progress("worst-case")
+    with result_folder(args.out, "worst-case", ("worst_case.json",)) as folder:
+        result = analyse(fmu, args.input, outputs, settings, args.U, args.dt, args.duration, args.amplitude,
+                         args.energy_fraction, args.search, search_options, say)
+        if folder is not None:
+            paths = write_worst_case(result, args.input, folder)
+    if folder is not None:
+        say(f"wrote {', '.join(p.name for p in paths)} in {args.out}")
+    doc = result.to_json()
+    if args.json:
+        print(json.dumps(doc))
+        return 0
+    print(f"{fmu.name}: {'linear' if result.linear else 'NOT linear'}, dt {result.dt:g} s, impulse response "
+          f"{result.impulse_response_length} steps ({result.duration:g} s), U {result.U:g} m/s; "
+          f"{result.runs} FMU runs, {result.steps} steps")
+    for y, o in result.outputs.items():
+        print(f"  {y:10s} sigma {o.sigma:12.6g}  K {o.K:12.6g}  FMU peak {o.peak:12.6g} at {o.t_peak:.4g} s")
+    if result.search is not None:
+        print(f"  search {result.search.method}: " + json.dumps(result.search.table["outputs"]))
+    return 0
+
+
+def _print_lco(result: LcoResult, delta: float, onset: dict[str, float | None]) -> None:
+    flutter = f"{result.flutter_speed:.4g} m/s" if result.flutter_speed is not None else "none below 400 m/s"
+    print(f"freeplay half-width delta {delta:.6g} rad ({np.degrees(delta):.4g} deg), linear flutter speed {flutter}; "
+          f"{result.runs} airspeeds, {result.steps} FMU steps in {result.seconds:.1f} s")
+    print(f"  {'U':>6s} {'sweep':5s} {'kind':15s} {'beta/delta':>10s} {'f [Hz]':>8s} {'mean beta/delta':>15s}")
+    for p in result.points:
+        f = f"{p.frequency:8.4g}" if p.frequency is not None else f"{'-':>8s}"
+        print(f"  {p.U:6.4g} {p.direction:5s} {p.kind:15s} {p.amplitude['beta'] / delta:10.4g} {f} "
+              f"{p.mean['beta'] / delta:15.3g}")
+    for way, U in onset.items():
+        print(f"  onset ({way}): {'none' if U is None else f'{U:g} m/s'}")
+    stable = [p for p in result.describing_function if p.stable]
+    if stable:
+        print(f"  describing function: stable limit cycles from U = {min(p.U for p in stable):.4g} m/s, "
+              f"beta/delta {min(p.beta_over_delta for p in stable):.4g} to {max(p.beta_over_delta for p in stable):.4g}")
+
+
+def lco(args: argparse.Namespace) -> int:
+    """``gustfmu lco``."""
+    settings = parse_settings(args.set, case=args.case, freeplay=True)
+    delta = settings.pop(FREEPLAY_NAME, None)
+    if delta is None:
+        raise UsageError(f"lco needs the freeplay half-width: --set {FREEPLAY_NAME}=RAD, or --case with freeplay")
+    params, _ = apply_settings(settings)
+    _, speeds = parse_sweep(f"U={args.U}")
+    initial = parse_settings(args.initial, known_names=False)
+    say = progress("lco")
+    marching = {"dt": args.dt, "window": args.window, "time_limit": args.time_limit}
+    with result_folder(args.out, "lco", ("lco.json", "bifurcation.png")) as folder:
+        result = lco_sweep(section_fmu(args, params, ModelOptions()), params, delta, speeds.tolist(), args.direction,
+                           initial or None, args.case, marching, say)
+        if folder is not None:
+            from ..lco_report import write_lco
+
+            written = write_lco(result, folder)
+    if folder is not None:
+        say(f"wrote {', '.join(p.name for p in written)} in {args.out}")
+    doc = result.to_json()
+    if args.json:
+        print(json.dumps(doc))
+        return 0
+    _print_lco(result, delta, doc["onset"])
+    return 0
