@@ -30,6 +30,12 @@ def test_a_choice_has_a_path_exactly_when_it_is_a_file(kind, path):
         FmuChoice(kind, path)
 
 
+@pytest.mark.parametrize("kwargs", [{}, {"fmu": Path("a.fmu"), "native_folder": Path("n")}])
+def test_section_fmus_are_one_fmu_or_a_native_folder(kwargs):
+    with pytest.raises(ValueError, match="exactly one"):
+        SectionFmus(**kwargs)
+
+
 def test_user_file_is_only_an_existing_file(tmp_path):
     assert FmuChoice.parse(str(tmp_path / "missing.fmu")).user_file is None
     assert FmuChoice.parse("native").user_file is None

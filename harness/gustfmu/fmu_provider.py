@@ -95,6 +95,10 @@ class SectionFmus:
     fmu: Path | None = None
     native_folder: Path | None = None
 
+    def __post_init__(self) -> None:
+        if (self.fmu is None) == (self.native_folder is None):
+            raise ValueError("section FMUs are one FMU or a folder of native FMUs: give exactly one of them")
+
     @property
     def per_configuration(self) -> bool:
         """True for native FMUs, one per configuration."""
@@ -109,7 +113,7 @@ class SectionFmus:
         from .native_export import native_fmu_for
 
         return native_fmu_for(SectionParameters() if params is None else params,
-                              ModelOptions() if options is None else options, Path(self.native_folder or "."))
+                              ModelOptions() if options is None else options, Path(self.native_folder))  # type: ignore[arg-type]
 
 
 def section_fmus(choice: FmuChoice, build: Path | None = None, native_folder: Path | None = None) -> SectionFmus:
