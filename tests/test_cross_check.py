@@ -16,6 +16,8 @@ from tests.second_hosts import simulate_libcosim
 
 EXPECTED = {("2.0", "cs", "linux64", "GustSection")} | {
     (version, interface, platform, "GustSectionNative") for interface in ("cs", "me")
+    for version, platform in (("2.0", "linux64"), ("2.0", "win64"), ("3.0", "x86_64-linux"), ("3.0", "x86_64-windows"))} | {
+    (version, "cs", platform, "GustController")
     for version, platform in (("2.0", "linux64"), ("2.0", "win64"), ("3.0", "x86_64-linux"), ("3.0", "x86_64-windows"))}
 
 
@@ -45,17 +47,22 @@ def _sorted(tree):
 
 @pytest.mark.parametrize("index", range(len([e for e in EXPECTED if e[1] == "cs"])))
 def test_each_entry_replays_through_fmpy_and_libcosim(tree, index):
+    """The controller's entries too: its sensor inputs (the section's reference outputs) give its
+    command to RelTol through its own FMU."""
     entry = [e for e in _sorted(tree) if e.interface == "cs"][index]
     inputs, ref, opt = _replay(entry)
     assert opt["RelTol"] == 1e-10 and opt["StepSize"] == 1e-3
-    histories = {"w_G": inputs["w_G"], "beta_c": inputs["beta_c"]}
-    result = simulate_fmu_checked(entry.folder / f"{entry.model}.fmu", inputs["time"], histories, outputs=ALL_OUTPUTS)
-    for name in ALL_OUTPUTS:
+    histories = {name: inputs[name] for name in inputs.dtype.names[1:]}
+    outputs = ref.dtype.names[1:]
+    expected = ({"h_ddot", "alpha_dot"}, ("beta_c",)) if entry.model == "GustController" else ({"w_G", "beta_c"}, ALL_OUTPUTS)
+    assert (set(histories), outputs) == expected
+    result = simulate_fmu_checked(entry.folder / f"{entry.model}.fmu", inputs["time"], histories, outputs=outputs)
+    for name in outputs:
         assert rel(result[name], ref[name]) <= opt["RelTol"], (entry.folder, name)
     if entry.fmi_version == "2.0":  # OSP libcosim loads FMI 2.0 only
         other = simulate_libcosim(entry.folder / f"{entry.model}.fmu", {k: v[:-1] for k, v in histories.items()},
-                                  1_000_000, {}, ALL_OUTPUTS)
-        for j, name in enumerate(ALL_OUTPUTS):
+                                  1_000_000, {}, outputs)
+        for j, name in enumerate(outputs):
             assert rel(other[:, j], ref[name]) <= opt["RelTol"], (entry.folder, name)
 
 
@@ -81,6 +88,6 @@ def test_each_model_exchange_entry_replays_through_fmpy_cvode(tree, version):
 def test_cross_check_command(tmp_path, capsys, monkeypatch, native_cache):
     monkeypatch.setenv("XDG_CACHE_HOME", str(native_cache.parent / "xdg"))
     assert main(["cross-check", "-o", str(tmp_path / "xc")]) == 0
-    assert "wrote 9 cross-check entries" in capsys.readouterr().out
+    assert "wrote 13 cross-check entries" in capsys.readouterr().out
     assert (tmp_path / "xc/fmus/3.0/cs/x86_64-windows/gustfmu").is_dir()
     assert (tmp_path / "xc/fmus/3.0/me/x86_64-windows/gustfmu").is_dir()

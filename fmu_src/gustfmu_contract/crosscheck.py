@@ -5,7 +5,8 @@ Every back-end ships them in ``documentation/`` with the reference experiment of
 model-exchange entry's inputs are the same samples, each held to the next time by a
 step (two rows at that time, as the cross-check rules write a discontinuity): a
 model-exchange importer interpolates inputs linearly between rows, so this is the held
-input the reference result is exact for.
+input the reference result is exact for. A controller FMU's
+(:func:`controller_reference_files`) replays a section's reference sensor histories.
 """
 
 from __future__ import annotations
@@ -14,11 +15,12 @@ from pathlib import Path
 
 import numpy as np
 
+from gustfmu_physics.lti import HeldInputStepper, StateSpace
 from gustfmu_physics.model import SectionModel
 
 from .section import REFERENCE, reference_result
 
-__all__ = ["reference_files", "write_reference_files"]
+__all__ = ["reference_files", "controller_reference_files", "write_reference_files"]
 
 
 def _csv(columns: dict[str, np.ndarray]) -> str:
@@ -33,12 +35,8 @@ def _stepped(t: np.ndarray, inputs: dict[str, np.ndarray]) -> dict[str, np.ndarr
             **{name: np.repeat(u, 2)[:-1] for name, u in inputs.items()}}
 
 
-def reference_files(model: SectionModel, model_identifier: str, stepped: bool = False) -> dict[str, str]:
-    """``{file name: text}`` of the three reference files for ``model``'s configuration.
-
-    ``stepped``: the inputs of a model-exchange entry, each sample held to the next time by a step.
-    """
-    t, inputs, outputs = reference_result(model)
+def _files(model_identifier: str, t: np.ndarray, inputs: dict[str, np.ndarray], outputs: dict[str, np.ndarray],
+           stepped: bool = False) -> dict[str, str]:
     r = REFERENCE
     return {
         f"{model_identifier}_in.csv": _csv(_stepped(t, inputs) if stepped else {"time": t, **inputs}),
@@ -46,6 +44,25 @@ def reference_files(model: SectionModel, model_identifier: str, stepped: bool = 
         f"{model_identifier}_ref.opt": (f"StartTime, 0.0\nStopTime, {r['stop_time']}\nStepSize, {r['step_size']}\n"
                                         f"RelTol, {r['me_rel_tol'] if stepped else r['rel_tol']}\n"),
     }
+
+
+def reference_files(model: SectionModel, model_identifier: str, stepped: bool = False) -> dict[str, str]:
+    """``{file name: text}`` of the three reference files for ``model``'s configuration.
+
+    ``stepped``: the inputs of a model-exchange entry, each sample held to the next time by a step.
+    """
+    return _files(model_identifier, *reference_result(model), stepped)
+
+
+def controller_reference_files(controller: StateSpace, model_identifier: str, section: SectionModel) -> dict[str, str]:
+    """The three reference files of a controller FMU (co-simulation): its inputs are the sensor outputs of
+    ``section``'s reference experiment (the open loop), held over each step; its command ``beta_c``
+    comes from the controller's exact stepping."""
+    t, _, sensors = reference_result(section)
+    inputs = {name: sensors[name] for name in controller.input_names}
+    u = np.column_stack(list(inputs.values()))
+    _, y = HeldInputStepper(controller).simulate(u[:-1], REFERENCE["step_size"])
+    return _files(model_identifier, t, inputs, dict(zip(controller.output_names, y.T)))
 
 
 def write_reference_files(model: SectionModel, model_identifier: str, folder: Path) -> list[Path]:
