@@ -15,7 +15,7 @@ from typing import TYPE_CHECKING, ContextManager, NoReturn
 
 import numpy as np
 
-from gustfmu_physics.parameters import ModelOptions, SectionParameters
+from gustfmu_physics.parameters import CONVENTION_NAMES, ModelOptions, SectionParameters
 
 from ..configuration import CASES, apply_settings, parse_settings
 
@@ -72,8 +72,6 @@ def add_common(p: argparse.ArgumentParser, json_help: str = "print one JSON obje
 
 
 def add_convention(p: argparse.ArgumentParser) -> None:
-    from gustfmu_physics.parameters import CONVENTION_NAMES
-
     p.add_argument("--convention", choices=CONVENTION_NAMES, default="consistent",
                    help="reading of eqs (30), (36), (37), (45): consistent (default) or paper")
 

@@ -61,6 +61,7 @@ def _print(result: GlaResult) -> int:
 
     def speed(v: float | None) -> str:
         return "none found" if v is None else f"{v:.5g} m/s"
+
     print(f"gust-load alleviation at U = {point.params.U:g} m/s, altitude {point.altitude:g} m, dt {result.dt:g} s")
     print(f"  flutter speed: open {speed(o.flutter_speed)}, closed {speed(c.flutter_speed)}")
     if not c.stable:

@@ -5,6 +5,7 @@ from __future__ import annotations
 import argparse
 import json
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
@@ -34,7 +35,7 @@ def _check(args: argparse.Namespace) -> tuple[str, ...]:
     return outputs
 
 
-def _fmu_and_point(args: argparse.Namespace) -> tuple[Path, FlightPoint, dict, bool]:
+def _fmu_and_point(args: argparse.Namespace) -> tuple[Path, FlightPoint, dict[str, float], bool]:
     """The FMU, the flight point, the start values, and whether the FMU is the project's section."""
     choice = FmuChoice.parse(args.fmu)
     # the project's FMUs (a missing one is built) get the section's flight point; any other FMU is a black box
@@ -52,7 +53,8 @@ def _fmu_and_point(args: argparse.Namespace) -> tuple[Path, FlightPoint, dict, b
     return section_fmus(choice).section(point.params, point.options), point, start_values, True
 
 
-def _print(result: LoadsResult, point: FlightPoint, outputs: tuple[str, ...], out: dict) -> None:
+def _print(result: LoadsResult, point: FlightPoint, outputs: tuple[str, ...], out: dict[str, Any]) -> None:
+    """The human summary: the discrete maxima and the continuous design loads."""
     print(f"design gust loads at {point.altitude:g} m (rho {point.params.rho:.5g}, U {point.params.U:g} m/s TAS, "
           f"F_g {point.F_g:.4g}); U_sigma {point.U_sigma:.4g} m/s:")
     print(f"  {'output':8s} {'discrete max':>14s} {'H [m]':>8s} {'U_sigma A_bar':>14s}")

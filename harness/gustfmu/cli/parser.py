@@ -16,7 +16,8 @@ from .common import (FMU_HELP, Parser, add_common, add_convention, add_flight_po
 
 __all__ = ["build_parser"]
 
-_Sub = "argparse._SubParsersAction[Parser]"
+#: The subcommands' action, to which each group adds its parsers.
+_Sub = argparse._SubParsersAction
 
 
 def _stability(sub: _Sub) -> None:

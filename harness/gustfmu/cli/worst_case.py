@@ -20,6 +20,7 @@ __all__ = ["worst_case", "lco"]
 
 
 def _search_options(args: argparse.Namespace) -> dict[str, Any]:
+    """The options of ``--search``: ssb's records, or mfb's ``--levels``."""
     if args.search == "ssb":
         return {"records": args.records, "record_length": args.record_length, "intensity": args.intensity,
                 "seed": args.seed}
@@ -59,6 +60,7 @@ def worst_case(args: argparse.Namespace) -> int:
 
 
 def _print_lco(result: LcoResult, delta: float, onset: dict[str, float | None]) -> None:
+    """The human summary: the bifurcation points, the onsets and the describing function's limit cycles."""
     flutter = f"{result.flutter_speed:.4g} m/s" if result.flutter_speed is not None else "none below 400 m/s"
     print(f"freeplay half-width delta {delta:.6g} rad ({np.degrees(delta):.4g} deg), linear flutter speed {flutter}; "
           f"{result.runs} airspeeds, {result.steps} FMU steps in {result.seconds:.1f} s")
