@@ -25,7 +25,7 @@ import enum
 import os
 import tempfile
 from collections.abc import Iterator
-from contextlib import contextmanager
+from contextlib import contextmanager, nullcontext
 from dataclasses import dataclass
 from pathlib import Path
 from typing import TYPE_CHECKING
@@ -154,6 +154,7 @@ def controller_fmu(controller: StateSpace, folder: Path | None = None, summary: 
     temporary folder, removed on exit) as ``GustController.fmu``."""
     from .native_export import CONTROLLER_IDENTIFIER, export_controller
 
-    with tempfile.TemporaryDirectory(prefix="gustfmu_controller_") as tmp:
-        where = Path(tmp) if folder is None else Path(folder)
-        yield export_controller(controller, where / f"{CONTROLLER_IDENTIFIER}.fmu", platforms=("linux",), summary=summary)
+    scratch = tempfile.TemporaryDirectory(prefix="gustfmu_controller_") if folder is None else nullcontext(str(folder))
+    with scratch as where:
+        yield export_controller(controller, Path(where) / f"{CONTROLLER_IDENTIFIER}.fmu", platforms=("linux",),
+                                summary=summary)
