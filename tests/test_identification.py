@@ -1,13 +1,12 @@
 """The math of one identification (gustfmu_physics.identification), on its own: convolution of held
-inputs, step averages, Richardson, the sampled cascade's statistics and the exact-spectrum quadrature."""
+inputs, Richardson, the sampled cascade's statistics and the exact-spectrum quadrature."""
 
 from __future__ import annotations
 
 import numpy as np
 import pytest
-from scipy import integrate, linalg
+from scipy import linalg
 
-from gustfmu_physics.discrete_gust import one_minus_cosine
 from gustfmu_physics.discrete_mft import energy_horizon, sampled_sigma
 from gustfmu_physics.identification import (
     cascade_impulse,
@@ -16,7 +15,6 @@ from gustfmu_physics.identification import (
     decaying_impulse_response,
     richardson,
     spectral_covariance,
-    step_averages,
 )
 from gustfmu_physics.lti import StateSpace, held_discretisation
 from gustfmu_physics.parameters import GustParameters
@@ -44,18 +42,6 @@ def test_convolution_of_held_inputs_equals_stepping():
         stepped = sampled.simulate(np.append(u[:, b], np.zeros(200)))
         assert np.max(np.abs(o[:, b] - stepped)) <= 1e-12 * np.max(np.abs(stepped))
     assert convolve_held(u[:, 0], g[:, 1]).shape == (300 + 2000 - 1,)
-
-
-def test_step_averages_of_a_gust_from_its_integral():
-    length, amplitude = 0.37, 2.0
-    averages = step_averages(lambda t: one_minus_cosine(t, length, amplitude).integral, 50, DT)
-    for k in (0, 7, 36, 49):
-        exact = integrate.quad(lambda t: one_minus_cosine(np.array([t]), length, amplitude).value[0],
-                               k * DT, (k + 1) * DT)[0] / DT
-        assert averages[k] == pytest.approx(exact, rel=1e-10, abs=1e-14)
-    assert np.sum(averages) * DT == pytest.approx(amplitude * length, rel=1e-12)  # the gust's impulse
-    with pytest.raises(ValueError, match="`dt`"):
-        step_averages(np.cumsum, 3, 0.0)
 
 
 def test_richardson_removes_the_second_order_error():

@@ -13,7 +13,7 @@ import math
 
 import numpy as np
 
-from gustfmu_physics.discrete_gust import one_minus_cosine
+from gustfmu_physics.discrete_gust import OneMinusCosineGust
 from gustfmu_physics.lti import HeldInputStepper
 from gustfmu_physics.model import INPUT_INFO, OUTPUT_INFO, STATE_INFO, SectionModel
 from gustfmu_physics.parameters import (
@@ -191,8 +191,8 @@ def reference_inputs() -> tuple[np.ndarray, dict[str, np.ndarray]]:
     r = REFERENCE
     t = np.arange(int(round(r["stop_time"] / r["step_size"])) + 1) * r["step_size"]
     return t, {
-        "w_G": one_minus_cosine(t - r["gust_start"], r["gust_length"], 0.5 * r["gust_peak"]).value,
-        "beta_c": one_minus_cosine(t - r["command_start"], r["command_length"], 0.5 * r["command_peak"]).value,
+        "w_G": OneMinusCosineGust(r["gust_length"], 0.5 * r["gust_peak"]).value(t - r["gust_start"]),
+        "beta_c": OneMinusCosineGust(r["command_length"], 0.5 * r["command_peak"]).value(t - r["command_start"]),
     }
 
 

@@ -12,6 +12,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from .discrete_gust import OneMinusCosineGust
 from .parameters import ModelOptions, SectionParameters
 from .regulations import design_gust_velocity, flight_profile_alleviation_factor, isa_density, turbulence_intensity
 
@@ -54,6 +55,10 @@ class FlightPoint:
         """
         tas_per_eas = math.sqrt(isa_density(0.0) / self.params.rho)
         return tas_per_eas * design_gust_velocity(H, self.altitude, self.F_g, self.at_VD)
+
+    def discrete_gust(self, H: float, sign: float = 1.0) -> OneMinusCosineGust:
+        """CS-25.341(a)(2) in time [s]: the 1-cos gust of ``H``, ``2 H / U`` long, of peak ``sign U_ds(H)``."""
+        return OneMinusCosineGust(2.0 * H / self.params.U, sign * 0.5 * float(self.U_ds(H)))
 
 
 def flight_point(

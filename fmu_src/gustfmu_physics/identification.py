@@ -11,8 +11,8 @@ the discrete convolution
 
 exact for held inputs (:func:`convolve_held`, by FFT). A continuous input ``w(t)`` is
 handed over as its exact step averages ``u_k = (1/dt) \int_{t_k}^{t_{k+1}} w``, the
-held value with the same impulse (:func:`step_averages`, from the exact integral of
-``w``: any gust shape whose integral is known).
+held value with the same impulse (:meth:`gustfmu_physics.discrete_gust.GustShape.step_averages`,
+from the exact integral of ``w``: any gust shape).
 
 **Continuous turbulence, rational prefilter.** Held unit white noise through the
 sampled prefilter then the system is the sampled cascade with impulse response ``c``
@@ -48,7 +48,7 @@ from scipy import fft, integrate, signal
 
 from .lti import DiscreteStateSpace
 
-__all__ = ["convolve_held", "step_averages", "richardson", "parabolic_peak", "cascade_impulse", "decaying_impulse_response", "energy_horizons", "CascadeStatistics",
+__all__ = ["convolve_held", "richardson", "parabolic_peak", "cascade_impulse", "decaying_impulse_response", "energy_horizons", "CascadeStatistics",
            "cascade_statistics", "spectral_covariance"]
 
 
@@ -86,24 +86,6 @@ def convolve_held(u: np.ndarray, g: np.ndarray, count: int | None = None) -> np.
     out = out[:count]
     shape = (count,) + u.shape[1:] + g.shape[1:]
     return out.reshape(shape)
-
-
-def step_averages(integral: Callable[[np.ndarray], np.ndarray], count: int, dt: float) -> np.ndarray:
-    """The exact averages of a signal over ``count`` steps of ``dt`` from ``t = 0``, from its integral.
-
-    Parameters
-    ----------
-    integral : callable
-        ``integral(t)`` = ``int_0^t w`` at an array of times.
-
-    Examples
-    --------
-    >>> step_averages(lambda t: t ** 2 / 2, 3, 1.0).tolist()   # w = t
-    [0.5, 1.5, 2.5]
-    """
-    if not (np.isfinite(dt) and dt > 0):
-        raise ValueError(f"`dt` = {dt!r} must be finite and > 0")
-    return np.diff(np.asarray(integral(np.arange(int(count) + 1) * dt), dtype=float)) / dt
 
 
 def richardson(coarse: np.ndarray | float, fine: np.ndarray | float, order: float = 2.0, ratio: float = 2.0

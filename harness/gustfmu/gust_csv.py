@@ -24,13 +24,14 @@ from pathlib import Path
 
 import numpy as np
 
+from gustfmu_physics.discrete_gust import TabulatedGust
 from gustfmu_physics.parameters import ANALYSIS_LIMITS
 
 from .configuration import parse_number
 from .input_files import open_input
 from .file_text import write_csv
 
-__all__ = ["GustFileError", "read_gust_csv", "write_response_csv"]
+__all__ = ["GustFileError", "read_gust_csv", "read_gust_shape", "write_response_csv"]
 
 REQUIRED = ("time", "w_G")
 OPTIONAL = ("beta_c",)
@@ -119,3 +120,18 @@ def write_response_csv(path: str | Path, time: np.ndarray, outputs: dict[str, np
     """Write ``time`` and ``outputs`` (columns in their order) atomically (:func:`gustfmu.file_text.write_csv`)."""
     names = list(outputs)
     return write_csv(path, ["time", *names], ((t, *(outputs[n][k] for n in names)) for k, t in enumerate(time)))
+
+
+def read_gust_shape(path: str | Path) -> TabulatedGust:
+    """A tabulated gust (:class:`~gustfmu_physics.discrete_gust.TabulatedGust`) from a gust CSV file
+    (module notes; ``time`` from 0, ``w_G`` linear between the rows; ``beta_c`` is not read).
+
+    Raises
+    ------
+    GustFileError
+        For a malformed file (the line number), or times that do not start at 0.
+    """
+    time, columns = read_gust_csv(path)
+    if time[0] != 0.0:
+        raise GustFileError(f"{path}: a gust shape starts at time 0, this one at {float(time[0])!r} s")
+    return TabulatedGust(time, columns["w_G"])

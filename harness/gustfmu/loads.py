@@ -49,11 +49,10 @@ import numpy as np
 from scipy import optimize
 
 from gustfmu_contract.section import fmu_start_values
-from gustfmu_physics.discrete_gust import one_minus_cosine
 from gustfmu_physics.discrete_mft import matched_excitation
 from gustfmu_physics.flight_point import FlightPoint, flight_point
 from gustfmu_physics.flutter import stability_warning
-from gustfmu_physics.identification import convolve_held, energy_horizons, parabolic_peak, richardson, step_averages
+from gustfmu_physics.identification import convolve_held, energy_horizons, parabolic_peak, richardson
 from gustfmu_physics.model import linear_validity
 from gustfmu_physics.regulations import H_RANGE
 from gustfmu_physics.vonkarman import PrefilterFit
@@ -171,15 +170,17 @@ class DiscreteGustLoads:
 
 def discrete_gust_history(point: FlightPoint, H: float, sign: float, step: float, settle: float) -> np.ndarray:
     """The held input of the 1-cos gust of ``H``: exact step averages over the gust and ``settle`` s after it."""
-    length = 2.0 * H / point.params.U
-    count = check_run_length(length + settle, step, "--step or `U` (a gust lasts 2 H / U)")
-    return _gust(point, H, sign, step, count)
+    return _gust(point, H, sign, step, _gust_count(point, H, step, settle))
+
+
+def _gust_count(point: FlightPoint, H: float, step: float, settle: float = 0.0) -> int:
+    """The steps over the gust of ``H`` (and ``settle`` s after it), checked against the run limit."""
+    return check_run_length(2.0 * H / point.params.U + settle, step, "--step or `U` (a gust lasts 2 H / U)")
 
 
 def _gust(point: FlightPoint, H: float, sign: float, step: float, count: int) -> np.ndarray:
-    """``count`` exact step averages of the 1-cos gust of ``H`` and ``sign`` (CS-25.341(a)(2))."""
-    length, amplitude = 2.0 * H / point.params.U, sign * 0.5 * float(point.U_ds(H))
-    return step_averages(lambda t: one_minus_cosine(t, length, amplitude).integral, count, step)
+    """``count`` exact step averages of the CS-25.341(a)(2) gust of ``H`` and ``sign``."""
+    return point.discrete_gust(H, sign).step_averages(count, step)
 
 
 def _extreme(values: np.ndarray, largest: bool) -> float:
@@ -230,7 +231,7 @@ def discrete_gust_loads(
     H = _H_grid(H)
     U_ds = np.asarray(point.U_ds(H))  # also checks the range
     dt, outputs, N = ident.dt, ident.outputs, ident.g.shape[0]
-    counts = {float(h): check_run_length(2.0 * h / point.params.U, dt, "--step or `U` (a gust lasts 2 H / U)") + 1
+    counts = {float(h): _gust_count(point, h, dt) + 1
               for h in H}
     # the grid, over the whole impulse response
     grid = {float(h): ident.predict(_gust(point, float(h), 1.0, dt, counts[float(h)]), counts[float(h)] + N)
@@ -254,7 +255,7 @@ def discrete_gust_loads(
                 lo, hi = float(H[max(k - 1, 0)]), float(H[min(k + 1, H.size - 1)])
 
                 def objective(h: float) -> float:
-                    count = check_run_length(2.0 * h / point.params.U, dt, "--step or `U` (a gust lasts 2 H / U)") + 1
+                    count = _gust_count(point, h, dt) + 1
                     value = _extreme(ident.predict(_gust(point, h, 1.0, dt, count), record)[:, i], largest)
                     return -value if largest else value
 
@@ -264,7 +265,7 @@ def discrete_gust_loads(
             best: tuple[float, float, float, float] | None = None
             time = np.arange(record + 1) * dt
             for h in candidates:
-                count = check_run_length(2.0 * h / point.params.U, dt, "--step or `U` (a gust lasts 2 H / U)") + 1
+                count = _gust_count(point, h, dt) + 1
                 predicted = ident.predict(_gust(point, h, 1.0, dt, count), record)[:, i]
                 for sign in (1.0, -1.0):
                     value, t = parabolic_peak(time, np.concatenate([[0.0], sign * predicted]), largest)
@@ -273,7 +274,7 @@ def discrete_gust_loads(
             value, h, sign, _ = best
             key = (h, sign, record)
             if key not in runs:
-                count = check_run_length(2.0 * h / point.params.U, dt, "--step or `U` (a gust lasts 2 H / U)") + 1
+                count = _gust_count(point, h, dt) + 1
                 gust = _gust(point, h, sign, dt, count)
                 runs[key] = box.run(np.concatenate([gust, np.zeros(max(record - count, 0))])[:record], dt)
             run = _history(dt, outputs, runs[key])
@@ -326,7 +327,7 @@ def direct_discrete_gust_loads(
         if (h, sign) not in runs:
             if len(runs) >= max_runs:
                 raise Budget
-            count = check_run_length(2.0 * h / point.params.U + settle, step, "--step or `U` (a gust lasts 2 H / U)")
+            count = _gust_count(point, h, step, settle)
             runs[(h, sign)] = _history(step, outputs, box.run(_gust(point, h, sign, step, count), step))
             progress(f"discrete gusts (direct): run {len(runs)}/{max_runs}, H {h:.4f} m, sign {sign:+.0f}")
         return runs[(h, sign)]

@@ -34,7 +34,7 @@ import numpy as np
 from scipy import integrate, linalg, optimize
 
 from gustfmu_physics.conventions import CONSISTENT, Convention, get_convention
-from gustfmu_physics.discrete_gust import one_minus_cosine
+from gustfmu_physics.discrete_gust import OneMinusCosineGust, one_minus_cosine
 from gustfmu_contract.section import fmu_start_values
 from gustfmu_physics.lti import StateSpace, first_order_hold_response
 from gustfmu_physics.matched_filter import MFT_DEFAULTS, MatchedFilter, default_shift, design_matched_filter
@@ -202,7 +202,7 @@ def one_minus_cosine_gust(t: np.ndarray, peak_velocity: float, H: float, U: floa
     for name, value in (("peak_velocity", peak_velocity), ("H", H), ("U", U)):
         if not np.isfinite(value) or (name != "peak_velocity" and value <= 0):
             raise ValueError(f"`{name}` = {value!r} must be finite" + (" and > 0" if name != "peak_velocity" else ""))
-    return one_minus_cosine(np.asarray(t, dtype=float) - t_start, 2.0 * H / U, 0.5 * peak_velocity).value
+    return OneMinusCosineGust(2.0 * H / U, 0.5 * peak_velocity).value(np.asarray(t, dtype=float) - t_start)
 
 
 def bracket_around_peak(ns: np.ndarray, peaks: np.ndarray) -> tuple[float, float]:
@@ -333,12 +333,12 @@ class GustStudy:
         length = self.gust_length(n)
         A = np.copysign(np.sqrt(energy / (1.5 * length)), sign)
         t = self._gust_grid(length)
-        gust = one_minus_cosine(t, length, A)
-        held = np.diff(gust.integral) / self.config.step  # exact step averages
+        gust = OneMinusCosineGust(length, A)
+        held = gust.step_averages(t.size - 1, self.config.step)
         time, outputs = self.run_fmu(held)
         y = outputs[self.config.response]
         return OneMinusCosineResult(
-            float(n), float(A), float(energy), time, gust.value, held, y, outputs, _refined_peak(time, y, outputs)
+            float(n), float(A), float(energy), time, gust.value(t), held, y, outputs, _refined_peak(time, y, outputs)
         )
 
     def _gust_grid(self, length: float) -> np.ndarray:
@@ -374,7 +374,7 @@ class GustStudy:
         grids = [self._gust_grid(length) for length in lengths]
         w = np.zeros((max(g.size for g in grids), 1, len(ns)))
         for i, (length, grid) in enumerate(zip(lengths, grids)):
-            w[: grid.size, 0, i] = one_minus_cosine(grid, length, np.sqrt(energy / (1.5 * length))).value
+            w[: grid.size, 0, i] = OneMinusCosineGust(length, np.sqrt(energy / (1.5 * length))).value(grid)
         y = first_order_hold_response(self.section, w, self.config.step)[:, self.output]
         peaks = [np.max(np.abs(y[: grid.size, i])) for i, grid in enumerate(grids)]
         return bracket_around_peak(ns, np.array(peaks))
