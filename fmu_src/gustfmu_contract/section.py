@@ -102,7 +102,7 @@ def _inclusive(name: str) -> tuple[float | None, float | None]:
 FREEPLAY = Variable(
     "beta_freeplay", "parameter", "fixed", "Real",
     "control-surface freeplay: the hinge spring exerts no moment while |beta - beta_c| <= beta_freeplay, and acts "
-    "on the excess outside; 0: linear (the native FMU is linear and has no freeplay)", "rad",
+    "on the excess outside; 0: linear (a native FMU has it frozen at export)", "rad",
     start=0.0, min=0.0, initial="exact",
 )
 
@@ -122,7 +122,7 @@ def section_interface(model: SectionModel, freeplay: bool = False, model_exchang
     """The FMU interface of the section whose state space is ``model`` (3-DOF).
 
     ``freeplay``: with the parameter :data:`FREEPLAY` last, past every other value
-    reference (the pythonfmu back-end; the native one is linear and lists the rest alike).
+    reference (the pythonfmu back-end, and a native export with freeplay, where it is frozen).
     ``model_exchange``: with the continuous states (``x.h``, ..., local, starting at rest)
     and their derivatives (``der(x.h)``, ...) last, past every other value reference,
     and the outputs' dependencies on the states.

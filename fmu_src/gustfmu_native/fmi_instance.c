@@ -402,7 +402,7 @@ Status instance_derivative(const Instance *inst, Function f, const unsigned unkn
 /* -------------------------------------------------------------- co-simulation */
 Status instance_do_step(Instance *inst, double current, double h)
 {
-    int bad;
+    int bad, problem;
     REQUIRE(inst, F_DO_STEP);
     bad = lti_bad_input(&inst->sys);
     if (bad >= 0) {
@@ -415,7 +415,13 @@ Status instance_do_step(Instance *inst, double current, double h)
                      current, LTI_MAX_STEP);
         return STATUS_DISCARD;
     }
-    if (lti_step(&inst->sys, h) != 0) {
+    problem = lti_step(&inst->sys, h);
+    if (problem == -2) {
+        instance_log(inst, STATUS_DISCARD, "more than %d switches between regions in one step of %g s at t = %g s: "
+                     "step discarded, state kept; reduce the step", LTI_MAX_SWITCHES, h, current);
+        return STATUS_DISCARD;
+    }
+    if (problem != 0) {
         instance_log(inst, STATUS_DISCARD, "communication step size %g at t = %g s is too long: its state transition "
                      "is not finite; step discarded, state kept", h, current);
         return STATUS_DISCARD;

@@ -1,15 +1,19 @@
 /*
- * The generic linear-system core of the native FMUs (see lti_core.h): linear algebra,
- * the matrix exponential, the step matrices and the model file. No FMI here.
+ * The generic piecewise-linear core of the native FMUs (see lti_core.h): linear algebra,
+ * the matrix exponential, the step matrices, the switches and the model file. No FMI here.
  *
- * Model file (text, whitespace separated; written by gustfmu.native_export):
+ * Model file, format version LTI_FORMAT_VERSION (text, whitespace separated; written by
+ * gustfmu_native.model_file, the one place in Python that knows this layout):
  *
- *     gustfmu-lti 3
+ *     gustfmu-lti 4
  *     token <GUID or instantiation token>
- *     states n  inputs m  outputs p  quadratic nq  real_constants nr  boolean_constants nb  state_variables ns
+ *     states n  inputs m  outputs p  quadratic nq  constants nc  state_variables ns  regions R
  *     input_names <m names>
- *     A <n*n>  B <n*m>  C <p*n>  D <p*m>  Cq <nq*n>  Dq <nq*m>  kq <nq>  scale <n>
- *     u_start <m>  r <nr>  b <nb: 0 or 1>
+ *     scale <n>  u_start <m>
+ *     constant_values <nc pairs: R <value> or B <0 or 1>>
+ *     switch <n + m>  edges <R - 1, ascending>
+ *     region 0  A <n*n>  B <n*m>  e <n>  C <p*n>  D <p*m>  y0 <p>  Cq <nq*n>  Dq <nq*m>  q0 <nq>  kq <nq>
+ *     region 1  ...  (R regions, in the order of the switching function's intervals)
  *     warning <rest of the line, or ->
  *
  * Needs libc and libm only.
@@ -17,10 +21,14 @@
 
 #include "lti_core.h"
 
+#include <float.h>
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+
+#define LTI_STRING(x) #x
+#define LTI_VERSION_TEXT(x) LTI_STRING(x)
 
 /* ------------------------------------------------------------ linear algebra */
 static void matmul(int n, int m, int k, const double *X, const double *Y, double *Z)
@@ -99,55 +107,285 @@ static int expm(int n, const double *A, double *E, double *work)
     return 0;
 }
 
-static const double *step_matrix(LtiSystem *sys, double h)
-{   /* the cached [Phi, Gamma] for step size h, computed if new. Each input's column of
-       Gamma comes from its own expm([[A, b_j], [0, 0]] h), Phi from the first: an input
+static int width(const LtiModel *md) { return md->n + md->m + md->affine; }
+
+static void held_matrices(const LtiSystem *sys, const LtiRegion *rg, double h, double *M)
+{   /* [Phi, Gamma] (n x w) of region rg for a step h. Each input's column of Gamma (and the
+       constant's) comes from its own expm([[A, b_j], [0, 0]] h), Phi from the first: an input
        held at zero then changes nothing in the others' results (as gustfmu_physics.lti). */
     const LtiModel *md = &sys->model;
-    int n = md->n, m = md->m, a = n + 1, w = n + m, i, j, col;
+    int n = md->n, m = md->m, a = n + 1, w = width(md), i, j, col;
+    double *aug = sys->work + 4 * a * a, *E = aug + a * a;
+    for (col = 0; col < w - n; col++) {
+        memset(aug, 0, sizeof(double) * a * a);
+        for (i = 0; i < n; i++) {
+            for (j = 0; j < n; j++) aug[i * a + j] = rg->A[i * n + j] * h;
+            aug[i * a + n] = (col < m ? rg->B[i * m + col] : rg->e[i]) * h;
+        }
+        if (expm(a, aug, E, sys->work) != 0) { M[0] = NAN; return; }
+        for (i = 0; i < n; i++) {
+            if (col == 0)
+                for (j = 0; j < n; j++) M[i * w + j] = E[i * a + j];
+            M[i * w + n + col] = E[i * a + n];
+        }
+    }
+}
+
+static void switching_rows(const LtiSystem *sys, const double *Ms, double *rows)
+{   /* rows[k] . [x; u; 1] = s at the sub-point (k + 1) h / LTI_SUBDIVISIONS, from the sub-step's
+       [Phi_s, Gamma_s] = Ms: x_k = P_k x + G_k v, P_k = Phi_s^k, G_k = sum_{i<k} Phi_s^i Gamma_s */
+    const LtiModel *md = &sys->model;
+    int n = md->n, w = width(md), i, j, k;
+    double *cx = sys->scratch, *next = cx + w; /* c P_k, then c G_k */
+    double *cv = next + w;
+    memcpy(cx, md->switch_row, sizeof(double) * n);
+    memset(cv, 0, sizeof(double) * (w - n));
+    for (k = 0; k < LTI_SUBDIVISIONS; k++) {
+        double *row = rows + (size_t)k * w;
+        for (j = 0; j < w - n; j++) {   /* c G_{k+1} = c G_k + c P_k Gamma_s */
+            double s = 0.0;
+            for (i = 0; i < n; i++) s += cx[i] * Ms[i * w + n + j];
+            cv[j] += s;
+        }
+        for (j = 0; j < n; j++) {       /* c P_{k+1} = c P_k Phi_s */
+            double s = 0.0;
+            for (i = 0; i < n; i++) s += cx[i] * Ms[i * w + j];
+            next[j] = s;
+        }
+        memcpy(cx, next, sizeof(double) * n);
+        memcpy(row, cx, sizeof(double) * n);
+        for (j = 0; j < w - n; j++) row[n + j] = cv[j] + (j < md->m ? md->switch_row[n + j] : 0.0);
+    }
+}
+
+static const LtiStepMatrix *step_matrix(LtiSystem *sys, int region, double h)
+{   /* the cached step data of region for step size h, computed if new */
+    const LtiModel *md = &sys->model;
+    int n = md->n, w = width(md), i;
     LtiStepMatrix *slot;
-    double *aug, *E;
     for (i = 0; i < LTI_CACHE_SIZE; i++) {
         double k = sys->cache[i].h;
-        if (k > 0.0 && fabs(k - h) <= 1e-9 * fmax(k, h)) return sys->cache[i].M;
+        if (k > 0.0 && sys->cache[i].region == region && fabs(k - h) <= 1e-9 * fmax(k, h)) return &sys->cache[i];
     }
     slot = &sys->cache[sys->cache_next];
     sys->cache_next = (sys->cache_next + 1) % LTI_CACHE_SIZE;
     slot->h = 0.0; /* free until it holds a finite matrix for h */
-    aug = sys->work + 4 * a * a;
-    E = aug + a * a;
-    for (col = 0; col < m; col++) {
-        memset(aug, 0, sizeof(double) * a * a);
-        for (i = 0; i < n; i++) {
-            for (j = 0; j < n; j++) aug[i * a + j] = md->A[i * n + j] * h;
-            aug[i * a + n] = md->B[i * m + col] * h;
-        }
-        if (expm(a, aug, E, sys->work) != 0) return NULL;
-        for (i = 0; i < n; i++) {
-            if (col == 0)
-                for (j = 0; j < n; j++) slot->M[i * w + j] = E[i * a + j];
-            slot->M[i * w + n + col] = E[i * a + n];
-        }
-    }
+    slot->region = region;
+    held_matrices(sys, &md->region[region], h, slot->M);
     for (i = 0; i < n * w; i++)
         if (!isfinite(slot->M[i])) return NULL; /* so long a step that the exponential overflows */
+    if (md->nregions > 1) {
+        double *Ms = sys->scratch + 3 * w;
+        held_matrices(sys, &md->region[region], h / LTI_SUBDIVISIONS, Ms);
+        for (i = 0; i < n * w; i++)
+            if (!isfinite(Ms[i])) return NULL;
+        switching_rows(sys, Ms, slot->rows);
+    }
     slot->h = h;
-    return slot->M;
+    return slot;
+}
+
+static void multiply(int n, int w, const double *M, const double *v, double *out)
+{   /* out (n) = M (n x w) v */
+    int i, j;
+    for (i = 0; i < n; i++) {
+        double s = 0.0;
+        for (j = 0; j < w; j++) s += M[i * w + j] * v[j];
+        out[i] = s;
+    }
+}
+
+/* ------------------------------------------------------------------- regions */
+static double switching_value(const LtiSystem *sys, const double *x)
+{   /* s = c x' + d u; an input the switching function does not depend on takes no part */
+    const LtiModel *md = &sys->model;
+    double s = 0.0;
+    int j;
+    for (j = 0; j < md->n; j++) s += md->switch_row[j] * x[j];
+    for (j = 0; j < md->m; j++)
+        if (md->switch_row[md->n + j] != 0.0) s += md->switch_row[md->n + j] * sys->u[j];
+    return s;
+}
+
+static double inside(const LtiModel *md, int r, double s)
+{   /* the distance of s into region r's interval: >= 0 inside, 0 on its edges */
+    double d = INFINITY;
+    if (r > 0) d = s - md->edges[r - 1];
+    if (r < md->nregions - 1) d = fmin(d, md->edges[r] - s);
+    return d;
+}
+
+static int entered(const LtiSystem *sys, int r, const double *x)
+{   /* the region the motion enters at the edge nearest x from region r: the vector field is
+       continuous there, so the switching function's rate in r says which way it goes */
+    const LtiModel *md = &sys->model;
+    const LtiRegion *rg = &md->region[r];
+    int n = md->n, m = md->m, i, j, k = 0;
+    double s = switching_value(sys, x), rate = 0.0;
+    for (i = 1; i < md->nregions - 1; i++)
+        if (fabs(s - md->edges[i]) < fabs(s - md->edges[k])) k = i;
+    for (i = 0; i < n; i++) {
+        double dx = rg->e[i];
+        for (j = 0; j < n; j++) dx += rg->A[i * n + j] * x[j];
+        for (j = 0; j < m; j++) dx += rg->B[i * m + j] * sys->u[j];
+        rate += md->switch_row[i] * dx;
+    }
+    if (rate > 0.0) return k + 1;
+    if (rate < 0.0) return k;
+    if (r == k || r == k + 1) return r;
+    return s > md->edges[k] ? k + 1 : k;
+}
+
+static int classify(const LtiSystem *sys, const double *x, int previous)
+{   /* the region whose open interval holds s; on an edge, the one entered from previous */
+    const LtiModel *md = &sys->model;
+    double s;
+    int k;
+    if (md->nregions == 1) return 0;
+    s = switching_value(sys, x);
+    for (k = 0; k < md->nregions; k++) {
+        double d = inside(md, k, s);
+        if (d > 0.0) return k;
+        if (d == 0.0) return entered(sys, previous, x);
+    }
+    return previous; /* s is NaN */
+}
+
+int lti_region(const LtiSystem *sys) { return classify(sys, sys->x, sys->region); }
+
+static void segment(LtiSystem *sys, int r, const double *x0, double s, double *x)
+{   /* x = the exact state after s in region r from x0, the inputs held: one exponential of
+       [[A, B u + e], [0, 0]] s */
+    const LtiModel *md = &sys->model;
+    const LtiRegion *rg = &md->region[r];
+    int n = md->n, m = md->m, a = n + 1, i, j;
+    double *aug = sys->work + 4 * a * a, *E = aug + a * a;
+    if (s <= 0.0) { memmove(x, x0, sizeof(double) * n); return; }
+    memset(aug, 0, sizeof(double) * a * a);
+    for (i = 0; i < n; i++) {
+        double b = rg->e[i];
+        for (j = 0; j < m; j++) b += rg->B[i * m + j] * sys->u[j];
+        for (j = 0; j < n; j++) aug[i * a + j] = rg->A[i * n + j] * s;
+        aug[i * a + n] = b * s;
+    }
+    if (expm(a, aug, E, sys->work) != 0) { for (i = 0; i < n; i++) x[i] = NAN; return; }
+    for (i = 0; i < n; i++) {
+        double v = E[i * a + n];
+        for (j = 0; j < n; j++) v += E[i * a + j] * x0[j];
+        x[i] = v;
+    }
+}
+
+static double along(LtiSystem *sys, int r, const double *x0, double s, double *x)
+{   /* region r's distance to its edges after s from x0 (the state there in x) */
+    segment(sys, r, x0, s, x);
+    return inside(&sys->model, r, switching_value(sys, x));
+}
+
+static double locate(LtiSystem *sys, int r, const double *x0, double b, double fa, double fb, double tol, double *x)
+{   /* the root in (0, b) of along(r, x0, .), fa > 0 > fb at the ends: Brent's method (zeroin,
+       Brent 1973, ch. 4), to 2 eps |s| + tol */
+    double a = 0.0, c = a, fc = fa, d = b - a, e = d;
+    for (;;) {
+        double tol1, xm, p, q, rr, s;
+        if (fabs(fc) < fabs(fb)) { a = b; b = c; c = a; fa = fb; fb = fc; fc = fa; }
+        tol1 = 2.0 * DBL_EPSILON * fabs(b) + 0.5 * tol;
+        xm = 0.5 * (c - b);
+        if (fabs(xm) <= tol1 || fb == 0.0) return b;
+        if (fabs(e) < tol1 || fabs(fa) <= fabs(fb)) {
+            d = e = xm;                                     /* bisection */
+        } else {
+            s = fb / fa;
+            if (a == c) { p = 2.0 * xm * s; q = 1.0 - s; }   /* secant */
+            else {                                          /* inverse quadratic interpolation */
+                q = fa / fc; rr = fb / fc;
+                p = s * (2.0 * xm * q * (q - rr) - (b - a) * (rr - 1.0));
+                q = (q - 1.0) * (rr - 1.0) * (s - 1.0);
+            }
+            if (p > 0.0) q = -q; else p = -p;
+            s = e; e = d;
+            if (2.0 * p < 3.0 * xm * q - fabs(tol1 * q) && p < fabs(0.5 * s * q)) d = p / q;
+            else d = e = xm;
+        }
+        a = b; fa = fb;
+        b += fabs(d) > tol1 ? d : (xm > 0.0 ? tol1 : -tol1);
+        fb = along(sys, r, x0, b, x);
+        if ((fb > 0.0 && fc > 0.0) || (fb <= 0.0 && fc <= 0.0)) { c = a; fc = fa; d = e = b - a; }
+    }
+}
+
+static int switching_step(LtiSystem *sys, double h, int r)
+{   /* a step with switches (as gustfmu_physics.freeplay.FreeplayStepper): the switching function
+       sampled at LTI_SUBDIVISIONS points of what remains of the step, each sign change located
+       by Brent's method on the exact solution, the motion continued in the region entered */
+    const LtiModel *md = &sys->model;
+    int n = md->n, a = n + 1, w = width(md), switches = 0, stalled = 0, j;
+    double remaining = h, tol = 1e-15 * fmax(h, 1.0);
+    double *base = sys->scratch + 3 * w + n * w, *x = base, *samples = x + a, *trial = samples + (size_t)(LTI_SUBDIVISIONS + 1) * a;
+    double values[LTI_SUBDIVISIONS + 1], times[LTI_SUBDIVISIONS + 1];
+    memcpy(x, sys->x, sizeof(double) * n);
+    for (;;) {
+        int first = -1;
+        double s;
+        /* samples[j]: the state at times[j] = remaining j / LTI_SUBDIVISIONS, each from the last */
+        times[0] = 0.0;
+        memcpy(samples, x, sizeof(double) * n);
+        values[0] = inside(md, r, switching_value(sys, x));
+        for (j = 1; j <= LTI_SUBDIVISIONS && first < 0; j++) {
+            times[j] = remaining * j / LTI_SUBDIVISIONS;
+            values[j] = along(sys, r, samples + (size_t)(j - 1) * a, times[j] - times[j - 1], samples + (size_t)j * a);
+            if (!isfinite(samples[(size_t)j * a])) return -1;
+            if (values[j] < 0.0) first = j;
+        }
+        if (first < 0) {
+            memcpy(sys->x, samples + (size_t)LTI_SUBDIVISIONS * a, sizeof(double) * n);
+            sys->region = r;
+            return 0;
+        }
+        if (values[first - 1] > 0.0) {
+            const double *lo = samples + (size_t)(first - 1) * a;
+            s = times[first - 1] + locate(sys, r, lo, times[first] - times[first - 1], values[first - 1],
+                                          values[first], tol, trial);
+            segment(sys, r, lo, s - times[first - 1], x);
+        } else if (first == 1 && stalled) {
+            /* a graze: the motion touches the edge and leaves each region at once; continue in the
+               region the rate points into, over the first sub-interval */
+            s = times[1];
+            memcpy(x, samples + a, sizeof(double) * n);
+        } else {
+            s = times[first - 1];
+            memcpy(x, samples + (size_t)(first - 1) * a, sizeof(double) * n);
+        }
+        remaining -= s;
+        stalled = s == 0.0;
+        r = entered(sys, r, x);
+        if (++switches > LTI_MAX_SWITCHES) return -2;
+        if (remaining <= 0.0) {
+            memcpy(sys->x, x, sizeof(double) * n);
+            sys->region = r;
+            return 0;
+        }
+    }
 }
 
 int lti_step(LtiSystem *sys, double h)
 {
     const LtiModel *md = &sys->model;
-    const double *M = step_matrix(sys, h);
-    int i, j, n = md->n, w = md->n + md->m;
-    if (M == NULL) return -1;
+    int i, n = md->n, w = width(md), r = lti_region(sys);
+    const LtiStepMatrix *step = step_matrix(sys, r, h);
+    if (step == NULL) return -1;
     memcpy(sys->operand, sys->x, sizeof(double) * n);
-    memcpy(sys->operand + n, sys->u, sizeof(double) * md->m);
-    for (i = 0; i < n; i++) {
-        double s = 0.0;
-        for (j = 0; j < w; j++) s += M[i * w + j] * sys->operand[j];
-        sys->x[i] = s;
+    memcpy(sys->operand + n, sys->u, sizeof(double) * (w - n)); /* u[m] is 1 */
+    if (md->nregions > 1) {
+        for (i = 0; i < LTI_SUBDIVISIONS; i++) {
+            double s = 0.0;
+            int j;
+            for (j = 0; j < w; j++) s += step->rows[(size_t)i * w + j] * sys->operand[j];
+            if (!(inside(md, r, s) >= 0.0)) return switching_step(sys, h, r);
+        }
+        sys->region = r;
     }
+    multiply(n, w, step->M, sys->operand, sys->x);
     return 0;
 }
 
@@ -161,17 +399,29 @@ static double row_value(const double *Cr, const double *Dr, const LtiSystem *sys
     return s;
 }
 
-double lti_output(const LtiSystem *sys, int i)
+static const LtiRegion *current(const LtiSystem *sys) { return &sys->model.region[lti_region(sys)]; }
+
+static double output(const LtiSystem *sys, const LtiRegion *rg, int i)
 {
     const LtiModel *md = &sys->model;
-    return row_value(md->C + (size_t)i * md->n, md->D + (size_t)i * md->m, sys);
+    double s = row_value(rg->C + (size_t)i * md->n, rg->D + (size_t)i * md->m, sys);
+    return rg->y0[i] != 0.0 ? s + rg->y0[i] : s;
 }
+
+static double deflection(const LtiSystem *sys, const LtiRegion *rg, int i)
+{   /* the quadratic output's square root, up to its factor */
+    const LtiModel *md = &sys->model;
+    double d = row_value(rg->Cq + (size_t)i * md->n, rg->Dq + (size_t)i * md->m, sys);
+    return rg->q0[i] != 0.0 ? d + rg->q0[i] : d;
+}
+
+double lti_output(const LtiSystem *sys, int i) { return output(sys, current(sys), i); }
 
 double lti_quadratic(const LtiSystem *sys, int i)
 {
-    const LtiModel *md = &sys->model;
-    double d = row_value(md->Cq + (size_t)i * md->n, md->Dq + (size_t)i * md->m, sys);
-    return 0.5 * md->kq[i] * d * d;
+    const LtiRegion *rg = current(sys);
+    double d = deflection(sys, rg, i);
+    return 0.5 * rg->kq[i] * d * d;
 }
 
 /* ------------------------------------------------- continuous time, partials */
@@ -187,23 +437,26 @@ void lti_set_states(LtiSystem *sys, const double *x)
     for (i = 0; i < sys->model.n; i++) sys->x[i] = x[i] / sys->model.scale[i];
 }
 
-static double derivative(const LtiSystem *sys, int i)
-{   /* (A x + B u)_i, unbalanced: scale_i (A' x' + B' u)_i */
+static double derivative(const LtiSystem *sys, const LtiRegion *rg, int i)
+{   /* (A x + B u + e)_i, unbalanced: scale_i (A' x' + B' u + e')_i */
     const LtiModel *md = &sys->model;
-    return md->scale[i] * row_value(md->A + (size_t)i * md->n, md->B + (size_t)i * md->m, sys);
+    double s = row_value(rg->A + (size_t)i * md->n, rg->B + (size_t)i * md->m, sys);
+    return md->scale[i] * (rg->e[i] != 0.0 ? s + rg->e[i] : s);
 }
 
 void lti_derivatives(const LtiSystem *sys, double *dx)
 {
+    const LtiRegion *rg = current(sys);
     int i;
-    for (i = 0; i < sys->model.n; i++) dx[i] = derivative(sys, i);
+    for (i = 0; i < sys->model.n; i++) dx[i] = derivative(sys, rg, i);
 }
 
 int lti_partial(const LtiSystem *sys, unsigned unknown, unsigned known, double *value)
 {   /* with x = S x': d/dx_j = (d/dx'_j) / s_j, and a state derivative is s_i times the balanced one */
     const LtiModel *md = &sys->model;
+    const LtiRegion *rg = current(sys);
     unsigned m = (unsigned)md->m, p = (unsigned)md->p, nq = (unsigned)md->nq, ns = (unsigned)md->ns;
-    unsigned states = m + p + nq + (unsigned)(md->nr + md->nb);
+    unsigned states = m + p + nq + (unsigned)md->nc;
     const double *Cr, *Dr;
     double factor = 1.0;
     int j;
@@ -211,14 +464,14 @@ int lti_partial(const LtiSystem *sys, unsigned unknown, unsigned known, double *
     else if (known >= states && known < states + ns) j = (int)(known - states);
     else return -2;
     if (unknown >= m && unknown < m + p) {
-        Cr = md->C + (size_t)(unknown - m) * md->n; Dr = md->D + (size_t)(unknown - m) * md->m;
+        Cr = rg->C + (size_t)(unknown - m) * md->n; Dr = rg->D + (size_t)(unknown - m) * md->m;
     } else if (unknown >= m + p && unknown < m + p + nq) {
         int i = (int)(unknown - m - p);
-        Cr = md->Cq + (size_t)i * md->n; Dr = md->Dq + (size_t)i * md->m;
-        factor = md->kq[i] * row_value(Cr, Dr, sys);                  /* d(k d^2 / 2) = k d dd */
+        Cr = rg->Cq + (size_t)i * md->n; Dr = rg->Dq + (size_t)i * md->m;
+        factor = rg->kq[i] * deflection(sys, rg, i);                  /* d(k d^2 / 2) = k d dd */
     } else if (unknown >= states + ns && unknown < states + 2 * ns) {
         int i = (int)(unknown - states - ns);
-        Cr = md->A + (size_t)i * md->n; Dr = md->B + (size_t)i * md->m;
+        Cr = rg->A + (size_t)i * md->n; Dr = rg->B + (size_t)i * md->m;
         factor = md->scale[i];
     } else {
         return -1;
@@ -236,21 +489,21 @@ int lti_bad_input(const LtiSystem *sys)
 }
 
 /* ---------------------------------------------------------- value references */
-static unsigned first_state(const LtiModel *md) { return (unsigned)(md->m + md->p + md->nq + md->nr + md->nb); }
+static unsigned first_state(const LtiModel *md) { return (unsigned)(md->m + md->p + md->nq + md->nc); }
 
 unsigned lti_variable_count(const LtiSystem *sys) { return first_state(&sys->model) + 2u * (unsigned)sys->model.ns; }
 
 int lti_get_real(const LtiSystem *sys, unsigned vr, double *value)
 {
     const LtiModel *md = &sys->model;
-    unsigned m = (unsigned)md->m, p = (unsigned)md->p, nq = (unsigned)md->nq, nr = (unsigned)md->nr;
+    unsigned m = (unsigned)md->m, p = (unsigned)md->p, nq = (unsigned)md->nq;
     unsigned states = first_state(md), ns = (unsigned)md->ns;
     if (vr < m) *value = sys->u[vr];
     else if (vr < m + p) *value = lti_output(sys, (int)(vr - m));
     else if (vr < m + p + nq) *value = lti_quadratic(sys, (int)(vr - m - p));
-    else if (vr < m + p + nq + nr) *value = md->real_constants[vr - m - p - nq];
+    else if (vr < states && !md->boolean[vr - m - p - nq]) *value = md->constants[vr - m - p - nq];
     else if (vr >= states && vr < states + ns) *value = md->scale[vr - states] * sys->x[vr - states];
-    else if (vr >= states + ns && vr < states + 2 * ns) *value = derivative(sys, (int)(vr - states - ns));
+    else if (vr >= states + ns && vr < states + 2 * ns) *value = derivative(sys, current(sys), (int)(vr - states - ns));
     else return -1;
     return 0;
 }
@@ -280,31 +533,34 @@ int lti_set_input(LtiSystem *sys, unsigned vr, double value)
 int lti_get_boolean(const LtiSystem *sys, unsigned vr, int *value)
 {
     const LtiModel *md = &sys->model;
-    unsigned base = first_state(md) - (unsigned)md->nb;
-    if (vr < base || vr >= base + (unsigned)md->nb) return -1;
-    *value = md->bool_constants[vr - base] != 0;
+    unsigned base = first_state(md) - (unsigned)md->nc;
+    if (vr < base || vr >= base + (unsigned)md->nc || !md->boolean[vr - base]) return -1;
+    *value = md->constants[vr - base] != 0.0;
     return 0;
 }
 
 /* ------------------------------------------------------------------ snapshots */
-#define LTI_STATE_MAGIC 0x4c544932u /* "LTI2" */
+#define LTI_STATE_MAGIC 0x4c544933u /* "LTI3" */
 
-size_t lti_snapshot_size(const LtiSystem *sys) { return (size_t)(2 + sys->model.n + sys->model.m); }
+size_t lti_snapshot_size(const LtiSystem *sys) { return (size_t)(3 + sys->model.n + sys->model.m); }
 
 void lti_save(const LtiSystem *sys, double time, int mode, double *snapshot)
 {
     snapshot[0] = time;
     snapshot[1] = (double)mode;
-    memcpy(snapshot + 2, sys->x, sizeof(double) * (size_t)sys->model.n);
-    memcpy(snapshot + 2 + sys->model.n, sys->u, sizeof(double) * (size_t)sys->model.m);
+    snapshot[2] = (double)sys->region;
+    memcpy(snapshot + 3, sys->x, sizeof(double) * (size_t)sys->model.n);
+    memcpy(snapshot + 3 + sys->model.n, sys->u, sizeof(double) * (size_t)sys->model.m);
 }
 
 void lti_restore(LtiSystem *sys, const double *snapshot, double *time, int *mode)
 {
+    int region = (int)snapshot[2];
     *time = snapshot[0];
     *mode = (int)snapshot[1];
-    memcpy(sys->x, snapshot + 2, sizeof(double) * (size_t)sys->model.n);
-    memcpy(sys->u, snapshot + 2 + sys->model.n, sizeof(double) * (size_t)sys->model.m);
+    sys->region = region >= 0 && region < sys->model.nregions ? region : 0;
+    memcpy(sys->x, snapshot + 3, sizeof(double) * (size_t)sys->model.n);
+    memcpy(sys->u, snapshot + 3 + sys->model.n, sizeof(double) * (size_t)sys->model.m);
 }
 
 size_t lti_serialized_size(const LtiSystem *sys) { return 3 * sizeof(unsigned) + sizeof(double) * lti_snapshot_size(sys); }
@@ -331,6 +587,9 @@ void lti_reset(LtiSystem *sys)
 {
     memset(sys->x, 0, sizeof(double) * sys->model.n);
     memcpy(sys->u, sys->model.u_start, sizeof(double) * sys->model.m);
+    sys->u[sys->model.m] = 1.0;
+    sys->region = 0;
+    sys->region = lti_region(sys);
 }
 
 /* ---------------------------------------------------------------- model file */
@@ -351,76 +610,123 @@ static int read_count(FILE *f, const char *key, int *out)
     return 0;
 }
 
+static double *vector(LtiSystem *sys, size_t count) { return sys->allocate(count + 1, sizeof(double)); } /* +1: no zero-size requests */
+
+static void free_region(LtiSystem *sys, LtiRegion *rg)
+{
+    sys->release(rg->A); sys->release(rg->B); sys->release(rg->e); sys->release(rg->C); sys->release(rg->D);
+    sys->release(rg->y0); sys->release(rg->Cq); sys->release(rg->Dq); sys->release(rg->q0); sys->release(rg->kq);
+}
+
 void lti_free(LtiSystem *sys)
 {
     LtiModel *md = &sys->model;
     int i;
     if (sys->release == NULL) return;
-    for (i = 0; i < LTI_CACHE_SIZE; i++) sys->release(sys->cache[i].M);
+    for (i = 0; i < LTI_CACHE_SIZE; i++) { sys->release(sys->cache[i].M); sys->release(sys->cache[i].rows); }
     sys->release(sys->x); sys->release(sys->u); sys->release(sys->operand); sys->release(sys->work);
-    sys->release(md->A); sys->release(md->B); sys->release(md->C); sys->release(md->D);
-    sys->release(md->Cq); sys->release(md->Dq); sys->release(md->kq); sys->release(md->scale); sys->release(md->u_start);
-    sys->release(md->real_constants); sys->release(md->bool_constants); sys->release(md->input_names);
+    sys->release(sys->scratch);
+    if (md->region != NULL)
+        for (i = 0; i < md->nregions; i++) free_region(sys, &md->region[i]);
+    sys->release(md->region); sys->release(md->switch_row); sys->release(md->edges);
+    sys->release(md->scale); sys->release(md->u_start);
+    sys->release(md->constants); sys->release(md->boolean); sys->release(md->input_names);
     memset(sys, 0, sizeof *sys);
+}
+
+static int read_region(LtiSystem *sys, FILE *f, int index, LtiRegion *rg)
+{
+    const LtiModel *md = &sys->model;
+    int n = md->n, m = md->m, p = md->p, nq = md->nq, i, k;
+    rg->A = vector(sys, (size_t)n * n); rg->B = vector(sys, (size_t)n * m); rg->e = vector(sys, (size_t)n);
+    rg->C = vector(sys, (size_t)p * n); rg->D = vector(sys, (size_t)p * m); rg->y0 = vector(sys, (size_t)p);
+    rg->Cq = vector(sys, (size_t)nq * n); rg->Dq = vector(sys, (size_t)nq * m);
+    rg->q0 = vector(sys, (size_t)nq); rg->kq = vector(sys, (size_t)nq);
+    if (!rg->A || !rg->B || !rg->e || !rg->C || !rg->D || !rg->y0 || !rg->Cq || !rg->Dq || !rg->q0 || !rg->kq) return -1;
+    if (read_count(f, "region", &k) || k != index) return -1;
+    if (read_doubles(f, "A", n * n, rg->A) || read_doubles(f, "B", n * m, rg->B) || read_doubles(f, "e", n, rg->e) ||
+        read_doubles(f, "C", p * n, rg->C) || read_doubles(f, "D", p * m, rg->D) || read_doubles(f, "y0", p, rg->y0) ||
+        read_doubles(f, "Cq", nq * n, rg->Cq) || read_doubles(f, "Dq", nq * m, rg->Dq) ||
+        read_doubles(f, "q0", nq, rg->q0) || read_doubles(f, "kq", nq, rg->kq))
+        return -1;
+    for (i = 0; i < n; i++)
+        if (rg->e[i] != 0.0) sys->model.affine = 1;
+    return 0;
+}
+
+static int read_constants(FILE *f, LtiModel *md)
+{
+    char word[64], kind[8];
+    int i;
+    if (fscanf(f, "%63s", word) != 1 || strcmp(word, "constant_values") != 0) return -1;
+    for (i = 0; i < md->nc; i++) {
+        if (fscanf(f, "%7s %lf", kind, &md->constants[i]) != 2) return -1;
+        if (strcmp(kind, "B") == 0) md->boolean[i] = 1;
+        else if (strcmp(kind, "R") != 0) return -1;
+    }
+    return 0;
 }
 
 const char *lti_load(LtiSystem *sys, const char *path, lti_allocate allocate, lti_release release)
 {
+    static const char *wrong_version = "not a model file of format " LTI_FORMAT_NAME " version "
+        LTI_VERSION_TEXT(LTI_FORMAT_VERSION) ", the version this FMU's core reads (export the FMU again)";
     FILE *f = fopen(path, "r");
     LtiModel *md = &sys->model;
     char word[64];
-    int version, i, n, m, p, nq, a;
+    const char *problem = "malformed model file";
+    int version, i, n, m, a, w;
     memset(sys, 0, sizeof *sys);
     sys->allocate = allocate;
     sys->release = release;
     if (f == NULL) return "cannot open the model file";
-    if (fscanf(f, "%63s %d", word, &version) != 2 || strcmp(word, "gustfmu-lti") != 0 || version != 3) goto bad;
+    if (fscanf(f, "%63s %d", word, &version) != 2 || strcmp(word, LTI_FORMAT_NAME) != 0 || version != LTI_FORMAT_VERSION) {
+        problem = wrong_version;
+        goto bad;
+    }
     if (fscanf(f, "%63s %127s", word, md->token) != 2 || strcmp(word, "token") != 0) goto bad;
     if (read_count(f, "states", &md->n) || read_count(f, "inputs", &md->m) || read_count(f, "outputs", &md->p) ||
-        read_count(f, "quadratic", &md->nq) || read_count(f, "real_constants", &md->nr) ||
-        read_count(f, "boolean_constants", &md->nb) || read_count(f, "state_variables", &md->ns) || md->n < 1 ||
-        (md->ns != 0 && md->ns != md->n))
+        read_count(f, "quadratic", &md->nq) || read_count(f, "constants", &md->nc) ||
+        read_count(f, "state_variables", &md->ns) || read_count(f, "regions", &md->nregions) || md->n < 1 ||
+        (md->ns != 0 && md->ns != md->n) || md->nregions < 1 || md->nregions > 64)
         goto bad;
-    n = md->n; m = md->m; p = md->p; nq = md->nq; a = n + 1;
-    /* +1 everywhere: no zero-size requests */
-    md->A = allocate((size_t)n * n, sizeof(double));
-    md->B = allocate((size_t)n * m + 1, sizeof(double));
-    md->C = allocate((size_t)p * n + 1, sizeof(double));
-    md->D = allocate((size_t)p * m + 1, sizeof(double));
-    md->Cq = allocate((size_t)nq * n + 1, sizeof(double));
-    md->Dq = allocate((size_t)nq * m + 1, sizeof(double));
-    md->kq = allocate((size_t)nq + 1, sizeof(double));
+    n = md->n; m = md->m; a = n + 1;
+    md->region = allocate((size_t)md->nregions, sizeof(LtiRegion));
+    md->switch_row = vector(sys, (size_t)(n + m));
+    md->edges = vector(sys, (size_t)md->nregions);
     md->scale = allocate((size_t)n, sizeof(double));
-    md->u_start = allocate((size_t)m + 1, sizeof(double));
-    md->real_constants = allocate((size_t)md->nr + 1, sizeof(double));
-    md->bool_constants = allocate((size_t)md->nb + 1, sizeof(int));
+    md->u_start = vector(sys, (size_t)m);
+    md->constants = vector(sys, (size_t)md->nc);
+    md->boolean = allocate((size_t)md->nc + 1, sizeof(int));
     md->input_names = allocate((size_t)m + 1, LTI_NAME_SIZE);
-    sys->x = allocate((size_t)n, sizeof(double));
-    sys->u = allocate((size_t)m + 1, sizeof(double));
-    sys->operand = allocate((size_t)(n + m), sizeof(double));
-    sys->work = allocate((size_t)6 * a * a, sizeof(double));
-    for (i = 0; i < LTI_CACHE_SIZE; i++) sys->cache[i].M = allocate((size_t)n * (n + m), sizeof(double));
-    if (!md->A || !md->B || !md->C || !md->D || !md->Cq || !md->Dq || !md->kq || !md->scale || !md->u_start ||
-        !md->real_constants || !md->bool_constants || !md->input_names || !sys->x || !sys->u || !sys->operand ||
-        !sys->work)
+    if (!md->region || !md->switch_row || !md->edges || !md->scale || !md->u_start || !md->constants || !md->boolean ||
+        !md->input_names)
         goto bad;
-    for (i = 0; i < LTI_CACHE_SIZE; i++)
-        if (!sys->cache[i].M) goto bad;
     if (fscanf(f, "%63s", word) != 1 || strcmp(word, "input_names") != 0) goto bad;
     for (i = 0; i < m; i++)
         if (fscanf(f, "%63s", md->input_names[i]) != 1) goto bad;
-    if (read_doubles(f, "A", n * n, md->A) || read_doubles(f, "B", n * m, md->B) ||
-        read_doubles(f, "C", p * n, md->C) || read_doubles(f, "D", p * m, md->D) ||
-        read_doubles(f, "Cq", nq * n, md->Cq) || read_doubles(f, "Dq", nq * m, md->Dq) ||
-        read_doubles(f, "kq", nq, md->kq) || read_doubles(f, "scale", n, md->scale) ||
-        read_doubles(f, "u_start", m, md->u_start) ||
-        read_doubles(f, "r", md->nr, md->real_constants))
+    if (read_doubles(f, "scale", n, md->scale) || read_doubles(f, "u_start", m, md->u_start) || read_constants(f, md) ||
+        read_doubles(f, "switch", n + m, md->switch_row) || read_doubles(f, "edges", md->nregions - 1, md->edges))
         goto bad;
     for (i = 0; i < n; i++)
         if (!(md->scale[i] > 0.0) || !isfinite(md->scale[i])) goto bad;
-    if (fscanf(f, "%63s", word) != 1 || strcmp(word, "b") != 0) goto bad;
-    for (i = 0; i < md->nb; i++)
-        if (fscanf(f, "%d", &md->bool_constants[i]) != 1) goto bad;
+    for (i = 1; i < md->nregions - 1; i++)
+        if (!(md->edges[i] > md->edges[i - 1])) goto bad;
+    for (i = 0; i < md->nregions; i++)
+        if (read_region(sys, f, i, &md->region[i]) != 0) goto bad;
+    w = width(md);
+    sys->x = allocate((size_t)n, sizeof(double));
+    sys->u = vector(sys, (size_t)m);
+    sys->operand = allocate((size_t)w, sizeof(double));
+    sys->work = allocate((size_t)6 * a * a, sizeof(double));
+    /* switching_rows: 3 w; a sub-step's matrix: n w; switching_step: LTI_SUBDIVISIONS + 3 states of a */
+    sys->scratch = allocate((size_t)(3 * w + n * w + (LTI_SUBDIVISIONS + 3) * a), sizeof(double));
+    if (!sys->x || !sys->u || !sys->operand || !sys->work || !sys->scratch) goto bad;
+    for (i = 0; i < LTI_CACHE_SIZE; i++) {
+        sys->cache[i].M = allocate((size_t)n * w, sizeof(double));
+        sys->cache[i].rows = allocate((size_t)LTI_SUBDIVISIONS * w, sizeof(double));
+        if (!sys->cache[i].M || !sys->cache[i].rows) goto bad;
+    }
     if (fscanf(f, "%63s", word) != 1 || strcmp(word, "warning") != 0) goto bad;
     if (fgets(md->warning, sizeof md->warning, f) == NULL) md->warning[0] = '\0';
     {   /* trim: the rest of the line after one blank */
@@ -435,5 +741,5 @@ const char *lti_load(LtiSystem *sys, const char *path, lti_allocate allocate, lt
 bad:
     fclose(f);
     lti_free(sys);
-    return "malformed model file";
+    return problem;
 }

@@ -25,6 +25,7 @@ from __future__ import annotations
 import dataclasses
 import hashlib
 import html
+import math
 import os
 import shutil
 import subprocess
@@ -35,7 +36,6 @@ from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
-from scipy import linalg
 
 import fmpy
 import gustfmu_native
@@ -45,8 +45,10 @@ from gustfmu_contract.crosscheck import reference_files
 from gustfmu_contract.controller import CONTROLLER_TEXT, controller_interface
 from gustfmu_contract.documentation import SECTION_TEXT, documentation_page
 from gustfmu_contract.interface import FmuInterface
-from gustfmu_contract.section import fmu_start_values, section_interface
+from gustfmu_contract.section import FREEPLAY, fmu_start_values, section_interface
+from gustfmu_native.model_file import Region, Switching, model_file
 from gustfmu_physics.flutter import stability_warning
+from gustfmu_physics.freeplay import FreeplayStepper
 from gustfmu_physics.lti import StateSpace
 from gustfmu_physics.model import build_model
 from gustfmu_physics.parameters import ModelOptions, SectionParameters, check_limit
@@ -160,90 +162,98 @@ def native_binary(fmi_version: int = 2, platform: str = "linux", cache: Path | N
     return target
 
 
-def _numbers(values: np.ndarray) -> str:
-    return " ".join(repr(float(v)) for v in np.ravel(values))
-
-
 def native_model_file(
     system: StateSpace,
     interface: FmuInterface,
     token: str,
     warning: str | None,
     quadratic: tuple[tuple[str, ...], np.ndarray, np.ndarray, np.ndarray] | None = None,
+    freeplay: FreeplayStepper | None = None,
 ) -> str:
-    """The core's model file (format in ``lti_core.c``) for ``system`` with ``interface``'s layout.
+    """The core's model file (:func:`gustfmu_native.model_file.model_file`) for ``system`` with
+    ``interface``'s layout.
 
     Parameters
     ----------
     system : StateSpace
         The linear part. The core needs at least one state: a static gain gets one inert
         state (``A = B = C = 0``), which changes no output. The file holds a balanced
-        realisation: the states scaled by powers of two, ``x = T x'`` (LAPACK's balancing,
-        scipy's ``matrix_balance``), so that the core's scaling and squaring works on a
-        matrix of its eigenvalues' size (the section's ``||A dt||`` drops 40-fold, an LQG
-        controller's 600-fold, and the FMUs then agree with the physics package's stepping
-        to 1e-11 instead of 1e-9 over 10^4 steps); the scaling is exact, the outputs the same.
+        realisation (the section's ``||A dt||`` drops 40-fold, an LQG controller's 600-fold,
+        and the FMUs then agree with the physics package's stepping to 1e-11 instead of 1e-9
+        over 10^4 steps).
     interface : FmuInterface
         Frozen (no parameters left). With continuous states (model exchange), they are
-        ``system``'s, in its order, and the core shows them unbalanced (``scale``).
+        ``system``'s, in its order, and the core shows them unbalanced.
     token : str
     warning : str or None
         Logged at initialisation.
     quadratic : (names, k, C_d, D_d), optional
         Quadratic outputs ``k_i (C_d x + D_d u)_i^2 / 2`` (the section's strain energies).
+    freeplay : FreeplayStepper, optional
+        The section ``system`` with hinge freeplay: three regions of the hinge spring's
+        deflection (below the band, in it, above it), each regime of the stepper an affine
+        system; the hinge's strain energy is ``K_beta dz(d)^2 / 2`` (none in the band).
 
     Raises
     ------
     ValueError
-        If the interface's variables are not in the core's value-reference layout
-        (inputs, linear outputs, quadratic outputs, Real constants, Boolean constants, then
-        the states and their derivatives, if any).
+        If the interface's variables are not in the native core's value-reference layout
+        (inputs, linear outputs, quadratic outputs, constants, then the states and their
+        derivatives, if any), or freeplay is asked for with model exchange.
     """
     names, k, C_d, D_d = quadratic or ((), np.zeros(0), np.zeros((0, system.n_states)), np.zeros((0, system.n_inputs)))
     state_variables = [v.name for v in interface.states] + [v.name for v in interface.derivatives]
     if state_variables and len(interface.states) != system.n_states:
         raise ValueError(f"the interface has {len(interface.states)} states, the system {system.n_states}")
+    if state_variables and freeplay is not None:
+        raise ValueError("the native freeplay FMU is co-simulation only: it has no event indicators for its switches")
     A, B, C = system.A, system.B, system.C
     if system.n_states == 0:
         A, B, C = np.zeros((1, 1)), np.zeros((1, system.n_inputs)), np.zeros((system.n_outputs, 1))
         C_d = np.zeros((len(names), 1))
-    _, (t, _) = linalg.matrix_balance(A, permute=False, separate=True)
-    A, B, C, C_d = A * t[None, :] / t[:, None], B / t[:, None], C * t[None, :], C_d * t[None, :]
     layout = [*system.input_names, *system.output_names, *names]
-    reals = [v for v in interface.variables if v.causality not in ("input", "output") and v.type == "Real"]
-    booleans = [v for v in interface.variables if v.type == "Boolean"]
-    reals = [v for v in reals if v.name not in state_variables]
-    if [v.name for v in interface.variables] != layout + [v.name for v in reals + booleans] + state_variables:
+    constants = [v for v in interface.variables if v.causality not in ("input", "output")
+                 and v.name not in state_variables]
+    if [v.name for v in interface.variables] != layout + [v.name for v in constants] + state_variables:
         raise ValueError("the interface's variables are not in the native core's value-reference layout")
+    values = [bool(v.start) if v.type == "Boolean" else float(v.start) for v in constants]
     u_start = [float(interface[name].start) for name in system.input_names]
-    lines = [
-        "gustfmu-lti 3", f"token {token}",
-        f"states {A.shape[0]}", f"inputs {system.n_inputs}", f"outputs {system.n_outputs}",
-        f"quadratic {len(names)}", f"real_constants {len(reals)}", f"boolean_constants {len(booleans)}",
-        f"state_variables {len(interface.states)}",
-        "input_names " + " ".join(system.input_names),
-        "A", _numbers(A), "B", _numbers(B), "C", _numbers(C), "D", _numbers(system.D),
-        "Cq", _numbers(C_d), "Dq", _numbers(D_d), "kq", _numbers(k), "scale", _numbers(t),
-        "u_start", _numbers(np.array(u_start)),
-        "r", _numbers(np.array([float(v.start) for v in reals])),
-        "b", " ".join("1" if v.start else "0" for v in booleans),
-        f"warning {warning or '-'}",
-    ]
-    return "\n".join(lines) + "\n"
+    linear = Region(A, B, C, system.D, Cq=C_d, Dq=D_d, kq=k)
+    if freeplay is None:
+        return model_file(token, system.input_names, [linear], u_start, values, len(interface.states), warning)
+    regions, switching = _freeplay_regions(freeplay, linear, names.index("E_beta"))
+    return model_file(token, system.input_names, regions, u_start, values, 0, warning, switching)
 
 
-def _configuration_digest(params: SectionParameters, options: ModelOptions) -> str:
-    """What a native FMU is made of: every parameter to the last bit, the options, and the physics
-    package's sources (which compute its matrices); a cached export is reused only on equality."""
-    h = hashlib.sha256(repr((sorted(params.as_dict().items()), options)).encode())
+def _freeplay_regions(freeplay: FreeplayStepper, linear: Region, hinge: int) -> tuple[list[Region], Switching]:
+    """The stepper's regimes as the core's regions, in the order of the deflection: below the
+    band (-1), in it (0), above it (+1); the hinge energy ``hinge`` acts on the excess only."""
+    m = freeplay.model.n_inputs
+    regions = []
+    for r in (-1, 0, 1):
+        regime = freeplay.regimes[r]
+        q0, kq = np.zeros(linear.kq.size), np.array(linear.kq, dtype=float)
+        q0[hinge] = -r * freeplay.delta
+        kq[hinge] = kq[hinge] if r else 0.0
+        regions.append(Region(regime.A, regime.B[:, :m], regime.C, regime.D[:, :m], e=regime.B[:, m],
+                              y0=regime.D[:, m], Cq=linear.Cq, Dq=linear.Dq, q0=q0, kq=kq))
+    return regions, Switching(freeplay.c, freeplay.du, (-freeplay.delta, freeplay.delta))
+
+
+def _configuration_digest(params: SectionParameters, options: ModelOptions, beta_freeplay: float = 0.0) -> str:
+    """What a native FMU is made of: every parameter to the last bit, the options, the freeplay, and
+    the physics package's sources (which compute its matrices); a cached export is reused only on equality."""
+    configuration = (sorted(params.as_dict().items()), options) + ((beta_freeplay,) if beta_freeplay else ())
+    h = hashlib.sha256(repr(configuration).encode())
     for path in sorted(Path(gustfmu_physics.__file__).parent.glob("*.py")):
         h.update(path.name.encode() + b"\0" + path.read_bytes())
     return h.hexdigest()[:16]
 
 
-def _summary(params: SectionParameters, options: ModelOptions) -> str:
+def _summary(params: SectionParameters, options: ModelOptions, beta_freeplay: float = 0.0) -> str:
     values = ", ".join(f"{k}={v:.6g}" for k, v in params.as_dict().items())
-    return f"{values}; hinge_gust_moment={options.hinge_gust_moment}; gust_moment_sign={options.gust_moment_sign}"
+    text = f"{values}; hinge_gust_moment={options.hinge_gust_moment}; gust_moment_sign={options.gust_moment_sign}"
+    return text + (f"; beta_freeplay={beta_freeplay:.6g}" if beta_freeplay else "")
 
 
 _INTERFACE_NAMES = {"cs": "co-simulation", "me": "model exchange", "both": "model exchange and co-simulation"}
@@ -355,7 +365,8 @@ def export_native(
     cache: Path | None = None,
     fmi_version: int = 2,
     platforms: tuple[str, ...] = tuple(PLATFORMS),
-    interface: str = "both",
+    interface: str | None = None,
+    beta_freeplay: float = 0.0,
 ) -> Path:
     """Write the native FMU of one configuration of the section (atomically).
 
@@ -372,38 +383,65 @@ def export_native(
     fmi_version : {2, 3}
     platforms : tuple of str
         Keys of :data:`PLATFORMS` to ship binaries for (default all: Linux and Windows).
-    interface : {"both", "cs", "me"}
+    interface : {"both", "cs", "me"}, optional
         The FMI interfaces of :data:`INTERFACES`: model exchange adds the continuous
-        states and their derivatives to the variables (after every other one).
+        states and their derivatives to the variables (after every other one). Default
+        ``both``, and ``cs`` with freeplay (the only one it offers).
+    beta_freeplay : float
+        The control-surface freeplay half-width [rad], frozen in as the constant
+        ``beta_freeplay`` (:class:`gustfmu_physics.freeplay.FreeplayStepper`: three regions
+        of the hinge spring's deflection, each switch located on the exact solution);
+        0 (the default) is the linear section, whose FMU lists no such variable.
 
     Returns
     -------
     Path
+
+    Raises
+    ------
+    ValueError
+        For a target, an interface or a freeplay out of range, and for model exchange with
+        freeplay (the FMU has no event indicators for the switches).
     """
     params = SectionParameters() if params is None else params
     options = ModelOptions() if options is None else options
+    if not (math.isfinite(beta_freeplay) and beta_freeplay >= 0.0):
+        raise ValueError(f"`beta_freeplay` = {beta_freeplay!r} is out of range: it must be finite and >= 0 [rad]")
+    freeplay = beta_freeplay > 0.0
+    interface = ("cs" if freeplay else "both") if interface is None else interface
     _check_target(fmi_version, platforms, interface)
+    if freeplay and interface != "cs":
+        raise ValueError(f"`interface` = {interface!r} is not available with `beta_freeplay` = {beta_freeplay:g}: the "
+                         "native freeplay FMU is co-simulation only (no event indicators for its switches); use cs")
     if options.dof != 3:
         raise ValueError("`dof` = 2 is not exported: the FMU's outputs include beta and M_beta")
     model = build_model(params, options)
-    summary = _summary(params, options)
-    token = _token(f"native-{interface}", fmi_version, _configuration_digest(params, options))
-    contract = section_interface(model, model_exchange=interface != "cs")
-    frozen = contract.frozen(fmu_start_values(params, options), _FROZEN)
+    summary = _summary(params, options, beta_freeplay)
+    token = _token(f"native-{interface}", fmi_version, _configuration_digest(params, options, beta_freeplay))
+    contract = section_interface(model, freeplay=freeplay, model_exchange=interface != "cs")
+    frozen = contract.frozen({**fmu_start_values(params, options), FREEPLAY.name: beta_freeplay}, _FROZEN)
     frozen = dataclasses.replace(frozen, model_name=MODEL_IDENTIFIER, description=(
         f"{contract.description}. Native (C) export, FROZEN configuration: {summary}"))
     model_file = native_model_file(model, frozen, token, stability_warning(params),
-                                   (model.energy_names, *model.spring_deflections()))
+                                   (model.energy_names, *model.spring_deflections()),
+                                   FreeplayStepper(model, beta_freeplay) if freeplay else None)
     frozen_text = ("The parameters are constants, not tunable parameters: to change one, export again "
                    "(<code>gustfmu export-native --set NAME=VALUE</code>). Its variables are those of the pythonfmu "
                    "FMU <code>GustSection</code> (names, units, descriptions, sign conventions), with the parameters "
-                   "frozen. It is linear: the pythonfmu FMU's control-surface freeplay <code>beta_freeplay</code> is "
-                   "not available here.")
+                   "frozen. " + (
+                       f"It has the control-surface freeplay <code>beta_freeplay</code> = {beta_freeplay:.6g} rad: "
+                       "three regions of the hinge spring's deflection (below the band, in it, above it), each an "
+                       "affine system stepped exactly, the switching function sampled at 8 points of each step and "
+                       "each switch located on the exact solution (Brent's method), as the pythonfmu FMU does; it "
+                       "offers co-simulation only, and no reference files (they are the linear section's)."
+                       if freeplay else
+                       "It is linear: export with <code>--set beta_freeplay=RAD</code> for the control-surface "
+                       "freeplay of the pythonfmu FMU."))
     page = _documentation(frozen, MODEL_IDENTIFIER, summary, frozen_text, fmi_version, platforms, SECTION_TEXT,
                           interface)
     out = DEFAULT_NATIVE_FMUS[fmi_version] if out is None else Path(out)
     return _write_fmu(out, frozen, token, model_file, page, fmi_version, platforms, cache,
-                      reference_files(model, MODEL_IDENTIFIER), interface)
+                      {} if freeplay else reference_files(model, MODEL_IDENTIFIER), interface)
 
 
 def export_controller(
@@ -444,8 +482,11 @@ def export_controller(
     return _write_fmu(Path(out), interface, token, model_file, page, fmi_version, platforms, cache, {})
 
 
-def native_fmu_for(params: SectionParameters, options: ModelOptions, folder: Path) -> Path:
-    """The native FMI 2.0 FMU (Linux binary) of a configuration in ``folder``, exported unless it is there."""
-    key = hashlib.sha256((_source_digest(2) + _configuration_digest(params, options)).encode()).hexdigest()[:16]
+def native_fmu_for(params: SectionParameters, options: ModelOptions, folder: Path, beta_freeplay: float = 0.0) -> Path:
+    """The native FMI 2.0 FMU (Linux binary) of a configuration in ``folder``, exported unless it is there
+    (co-simulation only with freeplay ``beta_freeplay`` > 0, both interfaces without)."""
+    digest = _configuration_digest(params, options, beta_freeplay)
+    key = hashlib.sha256((_source_digest(2) + digest).encode()).hexdigest()[:16]
     path = Path(folder) / f"{MODEL_IDENTIFIER}-{key}.fmu"
-    return path if path.is_file() else export_native(params, options, path, platforms=("linux",))
+    return path if path.is_file() else export_native(params, options, path, platforms=("linux",),
+                                                     beta_freeplay=beta_freeplay)
