@@ -444,18 +444,25 @@ def _cmd_paper(args: argparse.Namespace) -> int:
 
 
 def _cmd_export_native(args: argparse.Namespace) -> int:
+    from .configuration import FREEPLAY_NAME
     from .native_export import export_native
 
-    params, _ = apply_settings(parse_settings(args.set, case=args.case))
+    settings = parse_settings(args.set, case=args.case, freeplay=True)
+    delta = settings.pop(FREEPLAY_NAME, 0.0)
+    params, _ = apply_settings(settings)
     _warn_if_unstable(params, _options(args))
     platforms = ("linux",) if args.no_windows else ("linux", "windows")
+    interface = args.interface or ("cs" if delta else "both")
+    if delta and interface != "cs":
+        raise UsageError(f"--interface {interface} is not available with --set {FREEPLAY_NAME}={delta:g}: the native "
+                         "freeplay FMU is co-simulation only (no event indicators for its switches); use --interface cs")
     try:
         path = export_native(params, _options(args), args.out, fmi_version=args.fmi_version, platforms=platforms,
-                             interface=args.interface)
+                             interface=interface, beta_freeplay=delta)
     except RuntimeError as exc:  # a missing compiler: one line
         raise UsageError(str(exc).splitlines()[0] + ("" if args.no_windows else "; or export with --no-windows")) from None
     kinds = {"cs": "co-simulation", "me": "model exchange", "both": "model exchange and co-simulation"}
-    print(f"exported {path} ({path.stat().st_size / 1024:.0f} KiB): FMI {args.fmi_version}.0 {kinds[args.interface]}, "
+    print(f"exported {path} ({path.stat().st_size / 1024:.0f} KiB): FMI {args.fmi_version}.0 {kinds[interface]}, "
           "C sources and "
           f"{' and '.join(platforms)} binaries, configuration frozen")
     return 0
@@ -825,14 +832,14 @@ def build_parser() -> argparse.ArgumentParser:
     p.set_defaults(func=_cmd_simulate)
 
     p = sub.add_parser("export-native", help="export a native (C) FMU of one frozen configuration, no Python needed on the host")
-    _add_set(p, "parameter to freeze in (repeatable)")
+    _add_set(p, "parameter to freeze in (repeatable); beta_freeplay=RAD freezes in the freeplay half-width")
     _add_options(p)
     p.add_argument("-o", "--out", default=None, help="output FMU (default dist/GustSectionNative.fmu, with "
                    "--fmi-version 3 dist/GustSectionNative-fmi3.fmu)")
     p.add_argument("--fmi-version", type=int, choices=(2, 3), default=2, help="FMI 2.0 (default) or 3.0")
     p.add_argument("--no-windows", action="store_true", help="leave out the Windows DLL (no MinGW-w64 cross compiler)")
-    p.add_argument("--interface", choices=("cs", "me", "both"), default="both",
-                   help="co-simulation, model exchange, or both in one FMU (default %(default)s)")
+    p.add_argument("--interface", choices=("cs", "me", "both"), default=None,
+                   help="co-simulation, model exchange, or both in one FMU (default both; with freeplay cs, the only one)")
     p.set_defaults(func=_cmd_export_native)
 
     p = sub.add_parser("loads", help="design gust loads (CS-25.341): discrete gusts, continuous turbulence, MFT correlated loads")
