@@ -433,12 +433,13 @@ def export_native(
                        "three regions of the hinge spring's deflection (below the band, in it, above it), each an "
                        "affine system stepped exactly, the switching function sampled at 8 points of each step and "
                        "each switch located on the exact solution (Brent's method), as the pythonfmu FMU does; it "
-                       "offers co-simulation only, and no reference files (they are the linear section's)."
+                       "offers co-simulation only."
                        if freeplay else
                        "It is linear: export with <code>--set beta_freeplay=RAD</code> for the control-surface "
                        "freeplay of the pythonfmu FMU."))
-    page = _documentation(frozen, MODEL_IDENTIFIER, summary, frozen_text, fmi_version, platforms, SECTION_TEXT,
-                          interface)
+    model_text = (SECTION_TEXT[0], "<p>No reference result: the linear section's reference files do not apply "
+                  "with freeplay.</p>") if freeplay else SECTION_TEXT
+    page = _documentation(frozen, MODEL_IDENTIFIER, summary, frozen_text, fmi_version, platforms, model_text, interface)
     out = DEFAULT_NATIVE_FMUS[fmi_version] if out is None else Path(out)
     return _write_fmu(out, frozen, token, model_file, page, fmi_version, platforms, cache,
                       {} if freeplay else reference_files(model, MODEL_IDENTIFIER), interface)
