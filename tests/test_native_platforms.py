@@ -140,6 +140,35 @@ def test_windows_dll_under_wine_equals_the_linux_binary(fmus, hosts, version, tm
     assert rel(np.column_stack([result[n] for n in ALL_OUTPUTS]), linux) <= 1e-12
 
 
+@pytest.fixture(scope="module")
+def freeplay_fmus(native_cache, tmp_path_factory) -> dict[int, Path]:
+    """The native freeplay FMU (the Conner et al. 1997 section at 15 m/s), Linux and Windows binaries."""
+    from gustfmu.configuration import CASES, apply_settings
+    from gustfmu.native_export import export_native
+    from gustfmu_physics.parameters import ModelOptions
+
+    params, _ = apply_settings({**CASES["conner1997"].values, "U": 15.0})
+    folder = tmp_path_factory.mktemp("freeplay")
+    return {v: export_native(params, ModelOptions(), folder / f"fp{v}.fmu", native_cache, fmi_version=v,
+                             beta_freeplay=CASES["conner1997"].beta_freeplay) for v in (2, 3)}
+
+
+@pytest.mark.parametrize("version", [2, 3])
+def test_windows_freeplay_dll_under_wine_equals_the_linux_binary(freeplay_fmus, hosts, version, tmp_path):
+    """The piecewise-linear core in the DLL: the same switches, the Linux binary's outputs bit for bit."""
+    resources, library = _unzipped(freeplay_fmus[version], version, tmp_path / "fmu")
+    token = read_model_description(str(freeplay_fmus[version])).guid
+    steps, inputs = _inputs(1500, seed=20 + version)
+    inputs["beta_c"] *= 3.0  # through the band and back (|beta_c| up to ~0.2 rad, the band 0.037 rad)
+    table = _table(tmp_path / "inputs.csv", steps, inputs)
+    linux = _host_run(hosts["linux"], version, library["linux"], resources["linux"], token, table)
+    windows = _host_run(hosts["windows"], version, library["windows"], resources["windows"], token, table)
+    assert linux.shape == windows.shape == (1501, len(ALL_OUTPUTS))
+    assert np.array_equal(windows, linux)
+    energy = linux[:, ALL_OUTPUTS.index("E_beta")]
+    assert np.count_nonzero(np.diff(energy > 0.0)) > 100  # it switched
+
+
 @pytest.mark.parametrize("version", [2, 3])
 def test_windows_dll_model_exchange_under_wine_equals_the_linux_binary(fmus, hosts, version, tmp_path):
     """Model exchange of the DLL under Wine: the C host integrates the FMU's derivatives itself (the
