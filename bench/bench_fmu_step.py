@@ -12,6 +12,7 @@ Usage: python bench/bench_fmu_step.py [--steps 20000] [--repeats 5]
 from __future__ import annotations
 
 import argparse
+import ctypes
 import shutil
 import statistics
 import tempfile
@@ -69,26 +70,53 @@ def time_simulate_fmu(fmu: Path, steps: int, dt: float) -> float:
     return (time.perf_counter() - start) / steps
 
 
-def time_low_level(fmu: Path, steps: int, dt: float) -> float:
+def time_low_level(fmu: Path, steps: int, dt: float, gust: np.ndarray | None = None,
+                   start_values: dict[str, float] | None = None, raw: bool = False) -> float:
+    """Seconds per step of setReal w_G, doStep, getReal h/alpha/beta; ``gust`` (default a
+    small sawtooth) is w_G at each step, ``start_values`` are set in initialisation mode.
+    ``raw``: the binary's fmi2SetReal and fmi2DoStep through ctypes alone (no fmpy wrapper, no
+    getReal), the closest a Python loop comes to the FMU's own cost."""
     md = read_model_description(str(fmu))
     vr = {v.name: v.valueReference for v in md.modelVariables}
+    gust = 0.001 * (np.arange(steps) % 7) if gust is None else gust
     with tempfile.TemporaryDirectory() as tmp:
         slave = FMU2Slave(guid=md.guid, unzipDirectory=extract(str(fmu), tmp),
                           modelIdentifier=md.coSimulation.modelIdentifier, instanceName="bench")
         slave.instantiate()
         slave.setupExperiment(startTime=0.0)
         slave.enterInitializationMode()
+        if start_values:
+            slave.setReal([vr[n] for n in start_values], list(start_values.values()))
         slave.exitInitializationMode()
         w_in, outs = [vr["w_G"]], [vr["h"], vr["alpha"], vr["beta"]]
-        start = time.perf_counter()
-        for k in range(steps):
-            slave.setReal(w_in, [0.001 * (k % 7)])
-            slave.doStep(k * dt, dt)
-            slave.getReal(outs)
-        elapsed = time.perf_counter() - start
+        values = gust.tolist()
+        if raw:
+            elapsed = _raw_loop(slave, vr["w_G"], values, dt)
+        else:
+            start = time.perf_counter()
+            for k in range(steps):
+                slave.setReal(w_in, [values[k]])
+                slave.doStep(k * dt, dt)
+                slave.getReal(outs)
+            elapsed = time.perf_counter() - start
         slave.terminate()
         slave.freeInstance()
     return elapsed / steps
+
+
+def _raw_loop(slave: FMU2Slave, w_ref: int, values: list[float], dt: float) -> float:
+    """Seconds of the ``raw`` loop of :func:`time_low_level`."""
+    set_real, do_step = slave.dll.fmi2SetReal, slave.dll.fmi2DoStep
+    set_real.argtypes = [ctypes.c_void_p, ctypes.POINTER(ctypes.c_uint), ctypes.c_size_t, ctypes.POINTER(ctypes.c_double)]
+    do_step.argtypes = [ctypes.c_void_p, ctypes.c_double, ctypes.c_double, ctypes.c_int]
+    component, ref, value = slave.component, (ctypes.c_uint * 1)(w_ref), (ctypes.c_double * 1)()
+    start = time.perf_counter()
+    for k, w in enumerate(values):
+        value[0] = w
+        set_real(component, ref, 1, value)
+        if do_step(component, k * dt, dt, 1) != 0:
+            raise RuntimeError(f"fmi2DoStep failed at step {k}")
+    return time.perf_counter() - start
 
 
 def main() -> None:

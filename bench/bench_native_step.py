@@ -5,8 +5,13 @@
 * ecos (a native host): the wall time of two runs of different length, differenced,
   so that process start and FMU loading cancel. The pythonfmu FMU needs LD_PRELOAD of
   libpython there; the native one runs in a clean environment.
+* freeplay: the Conner et al. 1997 section at 15 m/s, a 1-cos gust, then the flap's limit
+  cycle (about 40 switches a second), in the low-level loop and in a bare ctypes loop of
+  fmi2SetReal and fmi2DoStep: the native freeplay FMU against the linear native FMU of the
+  same section and the pythonfmu freeplay FMU, from the same run (medians of alternating
+  repeats), as ratios.
 
-Usage: python bench/bench_native_step.py [--steps 20000] [--repeats 5]
+Usage: python bench/bench_native_step.py [--steps 20000] [--repeats 5] [--freeplay-only]
 """
 
 from __future__ import annotations
@@ -25,8 +30,12 @@ from pathlib import Path
 
 from bench_fmu_step import time_low_level, time_simulate_fmu
 
+import numpy as np
+
+from gustfmu.configuration import CASES, apply_settings
 from gustfmu.fmu_build import build_fmu
 from gustfmu.native_export import export_native
+from gustfmu_physics.parameters import ModelOptions
 
 
 def _ecos(folder: Path) -> Path:
@@ -58,31 +67,68 @@ def time_ecos(ecos: Path, fmu: Path, steps: int, env: dict[str, str], work: Path
     return (long - short) / (steps - steps // 10)
 
 
+def _medians(fmus: dict[str, Path], timer, repeats: int) -> dict[str, float]:
+    """Microseconds per step of each FMU: the median of ``repeats`` alternating runs of ``timer(name, fmu)``."""
+    samples: dict[str, list[float]] = {name: [] for name in fmus}
+    for _ in range(repeats):
+        for name, fmu in fmus.items():
+            samples[name].append(timer(name, fmu))
+    return {name: statistics.median(values) * 1e6 for name, values in samples.items()}
+
+
+def bench_freeplay(folder: Path, python_fmu: Path, steps: int, repeats: int) -> None:
+    """The freeplay block of the module notes."""
+    case = CASES["conner1997"]
+    params, _ = apply_settings({**case.values, "U": 15.0})
+    dt = 1e-3
+    t = np.arange(steps) * dt
+    gust = np.where(t < 0.2, 1.5 * (1.0 - np.cos(2 * np.pi * t / 0.2)), 0.0)
+    fmus = {"native linear": export_native(params, ModelOptions(), folder / "linear.fmu", platforms=("linux",),
+                                           interface="cs"),
+            "native freeplay": export_native(params, ModelOptions(), folder / "freeplay.fmu", platforms=("linux",),
+                                             beta_freeplay=case.beta_freeplay),
+            "pythonfmu freeplay": python_fmu}
+    start = {"pythonfmu freeplay": {**params.as_dict(), "beta_freeplay": case.beta_freeplay}}
+    print(f"freeplay: the Conner 1997 section at 15 m/s, a limit cycle over {steps * dt:g} s")
+    for label, raw in (("fmpy FMU2Slave", False), ("ctypes set+doStep", True)):
+        cost = _medians(fmus, lambda name, fmu, raw=raw: time_low_level(fmu, steps, dt, gust, start.get(name), raw),
+                        repeats)
+        print(f"{label:18s}: " + ", ".join(f"{name} {value:.2f} us/step" for name, value in cost.items()))
+        print(f"{'':18s}  native freeplay / native linear = {cost['native freeplay'] / cost['native linear']:.2f}, "
+              f"pythonfmu freeplay / native freeplay = {cost['pythonfmu freeplay'] / cost['native freeplay']:.1f}")
+
+
+def bench_linear(tmp: Path, python_fmu: Path, steps: int, repeats: int) -> None:
+    """The linear native FMU against the pythonfmu FMU, in fmpy and in ecos (the module notes)."""
+    fmus = {"native": export_native(out=tmp / "GustSectionNative.fmu"), "pythonfmu": python_fmu}
+    for label, timer in (("fmpy simulate_fmu", time_simulate_fmu), ("fmpy FMU2Slave", time_low_level)):
+        cost = _medians(fmus, lambda _name, fmu, timer=timer: timer(fmu, steps, 1e-3), repeats)
+        native, python = cost["native"], cost["pythonfmu"]
+        print(f"{label:18s}: native {native:7.2f} us/step, pythonfmu {python:7.2f} us/step, "
+              f"pythonfmu / native = {python / native:.1f}")
+    ecos = _ecos(tmp)
+    libpython = Path(sysconfig.get_config_var("LIBDIR")) / sysconfig.get_config_var("INSTSONAME")
+    envs = {
+        "native": {"PATH": "/usr/bin:/bin", "HOME": str(tmp)},
+        "pythonfmu": dict(os.environ, LD_PRELOAD=str(libpython), PATH=str(Path(sys.executable).parent) + os.pathsep + os.environ["PATH"]),
+    }
+    per_step = {name: time_ecos(ecos, fmus[name], steps, envs[name], tmp) * 1e6 for name in fmus}
+    print(f"{'ecos (native host)':18s}: native {per_step['native']:7.2f} us/step, pythonfmu {per_step['pythonfmu']:7.2f} us/step, "
+          f"pythonfmu / native = {per_step['pythonfmu'] / per_step['native']:.1f}")
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--steps", type=int, default=20000)
     parser.add_argument("--repeats", type=int, default=5)
+    parser.add_argument("--freeplay-only", action="store_true", help="only the freeplay block")
     args = parser.parse_args()
     with tempfile.TemporaryDirectory() as tmp:
         tmp = Path(tmp)
-        fmus = {"native": export_native(out=tmp / "GustSectionNative.fmu"), "pythonfmu": build_fmu(tmp / "GustSection.fmu")}
-        for label, timer in (("fmpy simulate_fmu", time_simulate_fmu), ("fmpy FMU2Slave", time_low_level)):
-            samples: dict[str, list[float]] = {name: [] for name in fmus}
-            for _ in range(args.repeats):
-                for name, fmu in fmus.items():
-                    samples[name].append(timer(fmu, args.steps, 1e-3))
-            native, python = (statistics.median(samples[n]) * 1e6 for n in ("native", "pythonfmu"))
-            print(f"{label:18s}: native {native:7.2f} us/step, pythonfmu {python:7.2f} us/step, "
-                  f"pythonfmu / native = {python / native:.1f}")
-        ecos = _ecos(tmp)
-        libpython = Path(sysconfig.get_config_var("LIBDIR")) / sysconfig.get_config_var("INSTSONAME")
-        envs = {
-            "native": {"PATH": "/usr/bin:/bin", "HOME": str(tmp)},
-            "pythonfmu": dict(os.environ, LD_PRELOAD=str(libpython), PATH=str(Path(sys.executable).parent) + os.pathsep + os.environ["PATH"]),
-        }
-        per_step = {name: time_ecos(ecos, fmus[name], args.steps, envs[name], tmp) * 1e6 for name in fmus}
-        print(f"{'ecos (native host)':18s}: native {per_step['native']:7.2f} us/step, pythonfmu {per_step['pythonfmu']:7.2f} us/step, "
-              f"pythonfmu / native = {per_step['pythonfmu'] / per_step['native']:.1f}")
+        python_fmu = build_fmu(tmp / "GustSection.fmu")
+        if not args.freeplay_only:
+            bench_linear(tmp, python_fmu, args.steps, args.repeats)
+        bench_freeplay(tmp, python_fmu, args.steps, args.repeats)
 
 
 if __name__ == "__main__":

@@ -253,14 +253,13 @@ static int classify(const LtiSystem *sys, const double *x, int previous)
 
 int lti_region(const LtiSystem *sys) { return classify(sys, sys->x, sys->region); }
 
-static void segment(LtiSystem *sys, int r, const double *x0, double s, double *x)
-{   /* x = the exact state after s in region r from x0, the inputs held: one exponential of
-       [[A, B u + e], [0, 0]] s */
+static int transition(LtiSystem *sys, int r, double s, double *E)
+{   /* E = expm([[A, B u + e], [0, 0]] s) of region r, the inputs held: the exact transition of
+       [x; 1] over s ((n + 1) x (n + 1)); 0 on success */
     const LtiModel *md = &sys->model;
     const LtiRegion *rg = &md->region[r];
     int n = md->n, m = md->m, a = n + 1, i, j;
-    double *aug = sys->work + 4 * a * a, *E = aug + a * a;
-    if (s <= 0.0) { memmove(x, x0, sizeof(double) * n); return; }
+    double *aug = sys->work + 4 * a * a;
     memset(aug, 0, sizeof(double) * a * a);
     for (i = 0; i < n; i++) {
         double b = rg->e[i];
@@ -268,12 +267,26 @@ static void segment(LtiSystem *sys, int r, const double *x0, double s, double *x
         for (j = 0; j < n; j++) aug[i * a + j] = rg->A[i * n + j] * s;
         aug[i * a + n] = b * s;
     }
-    if (expm(a, aug, E, sys->work) != 0) { for (i = 0; i < n; i++) x[i] = NAN; return; }
+    return expm(a, aug, E, sys->work);
+}
+
+static void advance(int n, const double *E, const double *x0, double *x)
+{   /* x = the state part of E [x0; 1] */
+    int a = n + 1, i, j;
     for (i = 0; i < n; i++) {
         double v = E[i * a + n];
         for (j = 0; j < n; j++) v += E[i * a + j] * x0[j];
         x[i] = v;
     }
+}
+
+static void segment(LtiSystem *sys, int r, const double *x0, double s, double *x)
+{   /* x = the exact state after s in region r from x0, the inputs held (x0 and x apart) */
+    int n = sys->model.n, i;
+    double *E = sys->work + 5 * (n + 1) * (n + 1);
+    if (s <= 0.0) { memcpy(x, x0, sizeof(double) * n); return; }
+    if (transition(sys, r, s, E) != 0) { for (i = 0; i < n; i++) x[i] = NAN; return; }
+    advance(n, E, x0, x);
 }
 
 static double along(LtiSystem *sys, int r, const double *x0, double s, double *x)
@@ -322,19 +335,24 @@ static int switching_step(LtiSystem *sys, double h, int r)
     int n = md->n, a = n + 1, w = width(md), switches = 0, stalled = 0, j;
     double remaining = h, tol = 1e-15 * fmax(h, 1.0);
     double *base = sys->scratch + 3 * w + n * w, *x = base, *samples = x + a, *trial = samples + (size_t)(LTI_SUBDIVISIONS + 1) * a;
+    double *E = trial + a; /* the transition over one sub-interval */
     double values[LTI_SUBDIVISIONS + 1], times[LTI_SUBDIVISIONS + 1];
     memcpy(x, sys->x, sizeof(double) * n);
     for (;;) {
         int first = -1;
         double s;
-        /* samples[j]: the state at times[j] = remaining j / LTI_SUBDIVISIONS, each from the last */
+        /* samples[j]: the state at times[j] = remaining j / LTI_SUBDIVISIONS, each from the last
+           by the one transition over remaining / LTI_SUBDIVISIONS */
+        if (transition(sys, r, remaining / LTI_SUBDIVISIONS, E) != 0) return -1;
         times[0] = 0.0;
         memcpy(samples, x, sizeof(double) * n);
         values[0] = inside(md, r, switching_value(sys, x));
         for (j = 1; j <= LTI_SUBDIVISIONS && first < 0; j++) {
+            double *sample = samples + (size_t)j * a;
             times[j] = remaining * j / LTI_SUBDIVISIONS;
-            values[j] = along(sys, r, samples + (size_t)(j - 1) * a, times[j] - times[j - 1], samples + (size_t)j * a);
-            if (!isfinite(samples[(size_t)j * a])) return -1;
+            advance(n, E, sample - a, sample);
+            if (!isfinite(sample[0])) return -1;
+            values[j] = inside(md, r, switching_value(sys, sample));
             if (values[j] < 0.0) first = j;
         }
         if (first < 0) {
@@ -719,8 +737,9 @@ const char *lti_load(LtiSystem *sys, const char *path, lti_allocate allocate, lt
     sys->u = vector(sys, (size_t)m);
     sys->operand = allocate((size_t)w, sizeof(double));
     sys->work = allocate((size_t)6 * a * a, sizeof(double));
-    /* switching_rows: 3 w; a sub-step's matrix: n w; switching_step: LTI_SUBDIVISIONS + 3 states of a */
-    sys->scratch = allocate((size_t)(3 * w + n * w + (LTI_SUBDIVISIONS + 3) * a), sizeof(double));
+    /* switching_rows: 3 w; a sub-step's matrix: n w; switching_step: LTI_SUBDIVISIONS + 3 states of a
+       and a transition, a x a */
+    sys->scratch = allocate((size_t)(3 * w + n * w + (LTI_SUBDIVISIONS + 3 + a) * a), sizeof(double));
     if (!sys->x || !sys->u || !sys->operand || !sys->work || !sys->scratch) goto bad;
     for (i = 0; i < LTI_CACHE_SIZE; i++) {
         sys->cache[i].M = allocate((size_t)n * w, sizeof(double));
