@@ -147,9 +147,20 @@ def test_an_overflowing_step_is_discarded_by_both_fmus(cache, tmp_path, fmu_sess
             assert np.isfinite(session.outputs()).all()
 
 
-def test_valgrind_native_host_has_no_errors_or_leaks(native, tmp_path):
+@pytest.mark.parametrize("config", ["paper", "freeplay"])
+def test_valgrind_native_host_has_no_errors_or_leaks(native, cache, tmp_path, config):
+    """The C host's run (steps, FMU state serialised and restored, a NaN input discarded) on the
+    linear FMU and on the freeplay FMU (the Conner et al. 1997 section at 15 m/s, whose flap switches)."""
+    if config == "paper":
+        fmu = native["paper"]
+    else:
+        from gustfmu.configuration import CASES, apply_settings
+
+        params, _ = apply_settings({**CASES["conner1997"].values, "U": 15.0})
+        fmu = export_native(params, ModelOptions(), tmp_path / "freeplay.fmu", cache, platforms=("linux",),
+                            beta_freeplay=CASES["conner1997"].beta_freeplay)
     unzipped = tmp_path / "fmu"
-    zipfile.ZipFile(native["paper"]).extractall(unzipped)
+    zipfile.ZipFile(fmu).extractall(unzipped)
     host = tmp_path / "native_host"
     subprocess.run(["gcc", "-std=c99", "-O1", "-g", f"-I{unzipped / 'sources'}", str(SCRIPTS / "native_host.c"), "-o", str(host), "-ldl", "-lm"],
                    check=True, capture_output=True)
