@@ -93,6 +93,22 @@ def test_native_freeplay_follows_variable_steps_and_a_flap_command(freeplay_fmus
         assert rel(native[name], python[name]) <= 1e-9, name
 
 
+@pytest.mark.parametrize("dt", [0.02, 0.05])
+def test_long_steps_switch_several_times_each(freeplay_fmus, fmu_session, dt):
+    """Steps of 20 and 50 ms, several switches in one step: the core's root search runs on the local
+    series of the exact solution (a sub-interval of 2.5 ms) or on exponentials (6.25 ms, where the
+    series is not used); both are the pythonfmu FMU's."""
+    n = int(round(8.0 / dt))
+    t = np.arange(n) * dt
+    inputs = {"w_G": np.where(t < 0.2, 1.5 * (1.0 - np.cos(2 * np.pi * t / 0.2)), 0.0)}
+    with FmuSession(freeplay_fmus[2], outputs=ALL_OUTPUTS) as session:
+        native = session.simulate(inputs, dt, START)
+    python = fmu_session.simulate(inputs, dt, START)
+    assert _switches(python) > 40
+    for name in ALL_OUTPUTS:
+        assert rel(native[name], python[name]) <= 1e-9, name  # measured 2e-12, 1e-12
+
+
 def test_an_fmu_state_restores_the_region(freeplay_fmus):
     """FMU state get/set inside a limit cycle: the continuation repeats to the last bit."""
     with FmuSession(freeplay_fmus[2], outputs=ALL_OUTPUTS) as session:

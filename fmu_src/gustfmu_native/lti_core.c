@@ -289,16 +289,69 @@ static void segment(LtiSystem *sys, int r, const double *x0, double s, double *x
     advance(n, E, x0, x);
 }
 
-static double along(LtiSystem *sys, int r, const double *x0, double s, double *x)
-{   /* region r's distance to its edges after s from x0 (the state there in x) */
-    segment(sys, r, x0, s, x);
-    return inside(&sys->model, r, switching_value(sys, x));
+/* Where a sign change is bracketed in a sub-interval of length L from x0, the exact solution
+ * there is x0 + sum_k w_k theta^k, theta = t / L, w_k = (A L)^(k-1) (A x0 + B u + e) L / k!
+ * (the Taylor series of the exponential, convergent for every L); with ||A L|| <= 1/2 a few
+ * terms reach far below rounding, and the root search evaluates a polynomial instead of an
+ * exponential. Longer sub-intervals take one exponential per evaluation. */
+#define SERIES_TERMS 24
+
+typedef struct {
+    LtiSystem *sys;
+    int r;
+    const double *x0;   /* the state at the bracket's left end */
+    double *x;          /* the state at the last evaluation (exponentials), or NULL (series) */
+    double L;           /* the bracket's length */
+    double s0;          /* the switching function at x0 */
+    const double *g;    /* c w_k, k = 1 .. terms */
+    int terms;
+} Bracket;
+
+static int expand(LtiSystem *sys, int r, const double *x0, double L, double *w, double *g)
+{   /* w (terms x n) and g = c w of the series above; the number of terms, 0 if ||A L|| > 1/2 */
+    const LtiModel *md = &sys->model;
+    const LtiRegion *rg = &md->region[r];
+    int n = md->n, m = md->m, i, j, k;
+    double nu = rg->norm * L, bound = 1.0;
+    if (!(nu <= 0.5)) return 0;
+    for (k = 1; k <= SERIES_TERMS; k++) {
+        double *wk = w + (size_t)(k - 1) * n;
+        for (i = 0; i < n; i++) {
+            double v = 0.0;
+            if (k == 1) {
+                v = rg->e[i];
+                for (j = 0; j < m; j++) v += rg->B[i * m + j] * sys->u[j];
+                for (j = 0; j < n; j++) v += rg->A[i * n + j] * x0[j];
+            } else {
+                for (j = 0; j < n; j++) v += rg->A[i * n + j] * wk[j - n];
+            }
+            wk[i] = v * L / k;
+        }
+        g[k - 1] = 0.0;
+        for (i = 0; i < n; i++) g[k - 1] += md->switch_row[i] * wk[i];
+        bound *= nu / (k + 1);   /* the rest beyond term k: at most 2 ||w_1|| nu^k / (k + 1)! */
+        if (bound <= 1e-18) return k;
+    }
+    return SERIES_TERMS;
 }
 
-static double locate(LtiSystem *sys, int r, const double *x0, double b, double fa, double fb, double tol, double *x)
-{   /* the root in (0, b) of along(r, x0, .), fa > 0 > fb at the ends: Brent's method (zeroin,
-       Brent 1973, ch. 4), to 2 eps |s| + tol */
-    double a = 0.0, c = a, fc = fa, d = b - a, e = d;
+static double bracket_value(Bracket *b, double t)
+{   /* region r's distance to its edges at t into the bracket */
+    const LtiModel *md = &b->sys->model;
+    double v = 0.0, theta = t / b->L;
+    int k;
+    if (b->x != NULL) {
+        segment(b->sys, b->r, b->x0, t, b->x);
+        return inside(md, b->r, switching_value(b->sys, b->x));
+    }
+    for (k = b->terms; k >= 1; k--) v = theta * (b->g[k - 1] + v);
+    return inside(md, b->r, b->s0 + v);
+}
+
+static double locate(Bracket *br, double fa, double fb, double tol)
+{   /* the root in (0, L) of bracket_value, fa > 0 > fb at the ends: Brent's method (zeroin,
+       Brent 1973, ch. 4), to 2 eps |t| + tol */
+    double a = 0.0, b = br->L, c = a, fc = fa, d = b - a, e = d;
     for (;;) {
         double tol1, xm, p, q, rr, s;
         if (fabs(fc) < fabs(fb)) { a = b; b = c; c = a; fa = fb; fb = fc; fc = fa; }
@@ -322,7 +375,7 @@ static double locate(LtiSystem *sys, int r, const double *x0, double b, double f
         }
         a = b; fa = fb;
         b += fabs(d) > tol1 ? d : (xm > 0.0 ? tol1 : -tol1);
-        fb = along(sys, r, x0, b, x);
+        fb = bracket_value(br, b);
         if ((fb > 0.0 && fc > 0.0) || (fb <= 0.0 && fc <= 0.0)) { c = a; fc = fa; d = e = b - a; }
     }
 }
@@ -336,6 +389,7 @@ static int switching_step(LtiSystem *sys, double h, int r)
     double remaining = h, tol = 1e-15 * fmax(h, 1.0);
     double *base = sys->scratch + 3 * w + n * w, *x = base, *samples = x + a, *trial = samples + (size_t)(LTI_SUBDIVISIONS + 1) * a;
     double *E = trial + a; /* the transition over one sub-interval */
+    double *series = E + a * a, *g = series + (size_t)SERIES_TERMS * n; /* a bracket's series */
     double values[LTI_SUBDIVISIONS + 1], times[LTI_SUBDIVISIONS + 1];
     memcpy(x, sys->x, sizeof(double) * n);
     for (;;) {
@@ -361,10 +415,25 @@ static int switching_step(LtiSystem *sys, double h, int r)
             return 0;
         }
         if (values[first - 1] > 0.0) {
-            const double *lo = samples + (size_t)(first - 1) * a;
-            s = times[first - 1] + locate(sys, r, lo, times[first] - times[first - 1], values[first - 1],
-                                          values[first], tol, trial);
-            segment(sys, r, lo, s - times[first - 1], x);
+            Bracket br;
+            double t;
+            br.sys = sys; br.r = r; br.x0 = samples + (size_t)(first - 1) * a; br.L = times[first] - times[first - 1];
+            br.s0 = switching_value(sys, br.x0); br.g = g;
+            br.terms = expand(sys, r, br.x0, br.L, series, g);
+            br.x = br.terms > 0 ? NULL : trial;
+            t = locate(&br, values[first - 1], values[first], tol);
+            s = times[first - 1] + t;
+            if (br.terms > 0) {  /* the state at the root from the same series */
+                double theta = t / br.L;
+                for (j = 0; j < n; j++) {
+                    double v = 0.0;
+                    int k;
+                    for (k = br.terms; k >= 1; k--) v = theta * (series[(size_t)(k - 1) * n + j] + v);
+                    x[j] = br.x0[j] + v;
+                }
+            } else {
+                segment(sys, r, br.x0, t, x);
+            }
         } else if (first == 1 && stalled) {
             /* a graze: the motion touches the edge and leaves each region at once; continue in the
                region the rate points into, over the first sub-interval */
@@ -667,8 +736,13 @@ static int read_region(LtiSystem *sys, FILE *f, int index, LtiRegion *rg)
         read_doubles(f, "Cq", nq * n, rg->Cq) || read_doubles(f, "Dq", nq * m, rg->Dq) ||
         read_doubles(f, "q0", nq, rg->q0) || read_doubles(f, "kq", nq, rg->kq))
         return -1;
-    for (i = 0; i < n; i++)
+    for (i = 0; i < n; i++) {
+        double row = 0.0;
+        int j;
+        for (j = 0; j < n; j++) row += fabs(rg->A[i * n + j]);
+        if (row > rg->norm) rg->norm = row;
         if (rg->e[i] != 0.0) sys->model.affine = 1;
+    }
     return 0;
 }
 
@@ -737,9 +811,10 @@ const char *lti_load(LtiSystem *sys, const char *path, lti_allocate allocate, lt
     sys->u = vector(sys, (size_t)m);
     sys->operand = allocate((size_t)w, sizeof(double));
     sys->work = allocate((size_t)6 * a * a, sizeof(double));
-    /* switching_rows: 3 w; a sub-step's matrix: n w; switching_step: LTI_SUBDIVISIONS + 3 states of a
-       and a transition, a x a */
-    sys->scratch = allocate((size_t)(3 * w + n * w + (LTI_SUBDIVISIONS + 3 + a) * a), sizeof(double));
+    /* switching_rows: 3 w; a sub-step's matrix: n w; switching_step: LTI_SUBDIVISIONS + 3 states of a,
+       a transition, a x a, and a bracket's series, SERIES_TERMS (n + 1) */
+    sys->scratch = allocate((size_t)(3 * w + n * w + (LTI_SUBDIVISIONS + 3 + a) * a + SERIES_TERMS * a),
+                            sizeof(double));
     if (!sys->x || !sys->u || !sys->operand || !sys->work || !sys->scratch) goto bad;
     for (i = 0; i < LTI_CACHE_SIZE; i++) {
         sys->cache[i].M = allocate((size_t)n * w, sizeof(double));

@@ -50,6 +50,7 @@ typedef struct {
     double *A, *B, *e;          /* row major: n x n, n x m, n */
     double *C, *D, *y0;         /* p x n, p x m, p */
     double *Cq, *Dq, *q0, *kq;  /* nq x n, nq x m, nq, nq */
+    double norm;                /* ||A||_inf, computed at load */
 } LtiRegion;
 
 typedef struct {
