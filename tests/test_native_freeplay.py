@@ -93,11 +93,11 @@ def test_native_freeplay_follows_variable_steps_and_a_flap_command(freeplay_fmus
         assert rel(native[name], python[name]) <= 1e-9, name
 
 
-@pytest.mark.parametrize("dt", [0.02, 0.05])
+@pytest.mark.parametrize("dt", [0.01, 0.05])
 def test_long_steps_switch_several_times_each(freeplay_fmus, fmu_session, dt):
-    """Steps of 20 and 50 ms, several switches in one step: the core's root search runs on the local
-    series of the exact solution (a sub-interval of 2.5 ms) or on exponentials (6.25 ms, where the
-    series is not used); both are the pythonfmu FMU's."""
+    """Steps of 10 and 50 ms, several switches in one step: the core's root search runs on the local
+    series of the exact solution (sub-intervals of 1.25 ms: ||A L|| <= 0.43 in every region) or on
+    exponentials (6.25 ms: ||A L|| up to 2.1, beyond the series' 1/2); both are the pythonfmu FMU's."""
     n = int(round(8.0 / dt))
     t = np.arange(n) * dt
     inputs = {"w_G": np.where(t < 0.2, 1.5 * (1.0 - np.cos(2 * np.pi * t / 0.2)), 0.0)}
@@ -106,7 +106,7 @@ def test_long_steps_switch_several_times_each(freeplay_fmus, fmu_session, dt):
     python = fmu_session.simulate(inputs, dt, START)
     assert _switches(python) > 40
     for name in ALL_OUTPUTS:
-        assert rel(native[name], python[name]) <= 1e-9, name  # measured 2e-12, 1e-12
+        assert rel(native[name], python[name]) <= 1e-9, name  # measured ~2e-12
 
 
 def test_an_fmu_state_restores_the_region(freeplay_fmus):
