@@ -2,9 +2,13 @@
 
 As in the Reference FMUs, the model's mathematics is apart from the FMI plumbing:
 
-* ``lti_core.h`` / ``lti_core.c``: a generic linear system, advanced exactly for held inputs
-  or differentiated for a host's integrator (linear algebra, the matrix exponential, the
-  partial derivatives, the model file). No physics, no FMI.
+* ``lti_core.h`` / ``lti_core.c``: a generic piecewise-linear system (regions of one scalar
+  switching function, each affine; one region is a linear system), advanced exactly for held
+  inputs with each switch located on the exact solution, or differentiated for a host's
+  integrator (linear algebra, the matrix exponential, the partial derivatives, the model
+  file). No physics, no FMI.
+* ``model_file.py``: the one Python writer of the model file the core reads, with the format's
+  name and version taken from ``lti_core.h``.
 * ``fmi_instance.h`` / ``fmi_instance.c``: the instance lifecycle FMI 2.0 and 3.0 share (model
   exchange and co-simulation), with the one table of the modes each FMI function is allowed in.
 * ``live_instances.h`` / ``live_instances.c``: the set of live instances, so that a second

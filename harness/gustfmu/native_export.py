@@ -3,11 +3,12 @@
 Each FMU offers co-simulation, model exchange or both (``interface``: ``cs``, ``me``,
 ``both``, the default), and exact directional derivatives in either.
 
-The C code (``fmu_src/gustfmu_native``) is a generic linear-system core
+The C code (``fmu_src/gustfmu_native``) is a generic piecewise-linear core
 (``lti_core.c``), the instance lifecycle FMI 2.0 and 3.0 share (``fmi_instance.c``)
 and the FMI glue beside it (``fmi2_glue.c``, ``fmi3_glue.c``); it holds no physics. At export time the physics package computes the state space of
-the chosen configuration, and this module writes it into the FMU as
-``resources/lti_model.txt``. The model description, the documentation page and the
+the chosen configuration (with freeplay, the three regimes of
+:class:`gustfmu_physics.freeplay.FreeplayStepper`), and this module writes it into the FMU as
+``resources/lti_model.txt`` through :func:`gustfmu_native.model_file.model_file`. The model description, the documentation page and the
 reference files come from the contract (:mod:`gustfmu_contract`), frozen at the
 configuration's values: the native FMU lists the pythonfmu FMU's variables with their
 names, units, causalities and descriptions, except that its parameters are
@@ -266,8 +267,9 @@ def _documentation(interface: FmuInterface, identifier: str, summary: str, froze
         "fmi3GetDirectionalDerivative and fmi3GetAdjointDerivative"
     sections = {
         "FROZEN configuration": f"<p>{frozen_text} {html.escape(summary)}</p>",
-        "The C code": f"""<p>A generic core, <code>lti_core.c</code> (a linear system advanced exactly for held
-inputs with a [6/6] Pade matrix exponential, or differentiated for the host's integrator; no physics, no FMI),
+        "The C code": f"""<p>A generic core, <code>lti_core.c</code> (a piecewise-linear system, regions of one
+switching function, advanced exactly for held inputs with a [6/6] Pade matrix exponential and each switch located on
+the exact solution, or differentiated for the host's integrator; no physics, no FMI),
 the instance lifecycle FMI 2.0 and 3.0 share, <code>fmi_instance.c</code> (one table of the modes every FMI
 function is allowed in; with <code>live_instances.c</code>, a second free of an instance is ignored), and the FMI {fmi_version}.0 glue <code>{gustfmu_native.GLUE_SOURCES[fmi_version].name}</code>
 beside them. The state space of the configuration above was computed by the gustfmu physics package at export and
