@@ -6,6 +6,8 @@ reader share (gustfmu_native.model_file, lti_core.c)."""
 from __future__ import annotations
 
 import math
+import subprocess
+import sys
 import zipfile
 from pathlib import Path
 
@@ -127,6 +129,9 @@ def test_an_fmu_state_restores_the_region(freeplay_fmus):
 def test_the_freeplay_fmu_validates_and_states_its_freeplay(freeplay_fmus):
     for version, path in freeplay_fmus.items():
         assert validate_fmu(str(path)) == []
+        fmutool = Path(sys.executable).with_name("fmutool")
+        proc = subprocess.run([str(fmutool), "-input", str(path), "-check"], capture_output=True, text=True, timeout=120)
+        assert f"No semantic error against the FMI-{version} standard" in proc.stdout + proc.stderr
         md = read_model_description(str(path))
         assert md.modelExchange is None and md.coSimulation is not None
         by_name = {v.name: v for v in md.modelVariables}
@@ -134,6 +139,25 @@ def test_the_freeplay_fmu_validates_and_states_its_freeplay(freeplay_fmus):
         page = zipfile.ZipFile(path).read("documentation/index.html").decode()
         assert "beta_freeplay</code> = 0.037001 rad" in page and "co-simulation only" in page
         assert "No reference result" in page and "documentation/GustSectionNative_ref.csv" not in zipfile.ZipFile(path).namelist()
+
+
+def test_directional_derivatives_are_those_of_the_current_region(freeplay_fmus):
+    """At rest the hinge is in the band; a flap command of 3 delta puts it below the band at once
+    (live feedthrough): the outputs' derivatives with respect to beta_c follow the region's D, and
+    the hinge energy's is k (d + delta) dd/dbeta_c = 2 k delta there (0 in the band)."""
+    stepper = FreeplayStepper(build_model(PARAMS, ModelOptions()), DELTA)
+    names = stepper.model.output_names
+    with FmuSession(freeplay_fmus[2], outputs=ALL_OUTPUTS) as session:
+        session.initialize(START)
+        refs = [session.variables[n].valueReference for n in (*names, "E_beta")]
+        known = [session.variables["beta_c"].valueReference]
+        band = session.fmu.getDirectionalDerivative(refs, known, [1.0])
+        session.set_inputs({"beta_c": 3.0 * DELTA})
+        below = session.fmu.getDirectionalDerivative(refs, known, [1.0])
+    for values, regime, energy in ((band, 0, 0.0), (below, -1, 2.0 * stepper.k * DELTA)):
+        np.testing.assert_allclose(values[:-1], stepper.regimes[regime].D[:, 1], rtol=1e-12, atol=1e-12)
+        assert values[-1] == pytest.approx(energy, rel=1e-12, abs=1e-300)
+    assert not np.allclose(band[:-1], below[:-1])
 
 
 def test_the_model_file_carries_the_cores_format_version(freeplay_fmus, tmp_path):
