@@ -9,7 +9,7 @@
   cycle (about 40 switches a second), in the low-level loop and in a bare ctypes loop of
   fmi2SetReal and fmi2DoStep: the native freeplay FMU against the linear native FMU of the
   same section and the pythonfmu freeplay FMU, from the same run (medians of alternating
-  repeats), as ratios.
+  repeats), as ratios; and the two native FMUs in ecos, where the host costs least.
 
 Usage: python bench/bench_native_step.py [--steps 20000] [--repeats 5] [--freeplay-only]
 """
@@ -96,6 +96,12 @@ def bench_freeplay(folder: Path, python_fmu: Path, steps: int, repeats: int) -> 
         print(f"{label:18s}: " + ", ".join(f"{name} {value:.2f} us/step" for name, value in cost.items()))
         print(f"{'':18s}  native freeplay / native linear = {cost['native freeplay'] / cost['native linear']:.2f}, "
               f"pythonfmu freeplay / native freeplay = {cost['pythonfmu freeplay'] / cost['native freeplay']:.1f}")
+    # ecos's scenario holds w_G = 1 m/s from t = 0 (the flap beats through the band too, ~875 switches in
+    # 20 s); the pythonfmu FMU's beta_freeplay cannot be set there, so only the native FMUs run
+    ecos, clean = _ecos(folder), {"PATH": "/usr/bin:/bin", "HOME": str(folder)}
+    native = {name: time_ecos(ecos, fmus[name], steps, clean, folder) * 1e6 for name in ("native linear", "native freeplay")}
+    print(f"{'ecos (native host)':18s}: " + ", ".join(f"{name} {value:.2f} us/step" for name, value in native.items())
+          + f"; native freeplay / native linear = {native['native freeplay'] / native['native linear']:.2f}")
 
 
 def bench_linear(tmp: Path, python_fmu: Path, steps: int, repeats: int) -> None:
