@@ -20,7 +20,7 @@ from gustfmu.configuration import CASES, apply_settings
 from gustfmu.fmu_file import FmuFileError
 from gustfmu.fmu_run import FmuSession
 from gustfmu.native_export import export_native
-from gustfmu_native.model_file import FORMAT_NAME, FORMAT_VERSION, Region, model_file
+from gustfmu_native.model_file import FORMAT_NAME, FORMAT_VERSION, Region, Switching, model_file
 from gustfmu_physics.freeplay import FreeplayStepper
 from gustfmu_physics.model import build_model
 from gustfmu_physics.parameters import ModelOptions
@@ -179,10 +179,13 @@ def test_the_model_file_carries_the_cores_format_version(freeplay_fmus, tmp_path
         FmuSession(older)
 
 
-def test_the_writer_refuses_regions_without_their_edges():
+def test_the_writer_refuses_regions_without_their_edges_or_of_other_shapes():
     one = Region(np.zeros((1, 1)), np.zeros((1, 1)), np.zeros((1, 1)), np.zeros((1, 1)))
     with pytest.raises(ValueError, match="2 regions need 1 edges of the switching function, not 0"):
         model_file("{x}", ["u"], [one, one], [0.0], [], 0, None)
+    other = Region(np.zeros((1, 1)), np.zeros((1, 1)), np.zeros((2, 1)), np.zeros((2, 1)))
+    with pytest.raises(ValueError, match="the regions' matrices must have the same shapes"):
+        model_file("{x}", ["u"], [one, other], [0.0], [], 0, None, Switching(np.ones(1), np.zeros(1), (0.0,)))
 
 
 def test_export_native_command_with_freeplay(tmp_path, capsys, monkeypatch, native_cache):

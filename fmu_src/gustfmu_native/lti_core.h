@@ -11,8 +11,9 @@
  * x+ = Phi x + Gamma [u; 1], Phi = expm(A_r h), Gamma = int_0^h expm(A_r s) ds [B_r, e_r].
  * With R > 1 the switching function is sampled at LTI_SUBDIVISIONS points of each step; a
  * sign change of the distance to the region's edges is located on the exact solution (Brent's
- * method on the augmented exponential, to near machine precision), the state there computed
- * exactly, and the step continues in the region the motion enters, which the switching
+ * method, to near machine precision, on its local Taylor series truncated far below rounding,
+ * or on the augmented exponential for a long sub-interval), the state there computed exactly,
+ * and the step continues in the region the motion enters, which the switching
  * function's rate decides (the systems agree on the edges: the vector field is continuous).
  * A switch and its return both inside one sub-interval (a graze shorter than h / 8) is not seen.
  *

@@ -16,7 +16,7 @@ from __future__ import annotations
 
 import re
 from collections.abc import Sequence
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
@@ -73,7 +73,7 @@ class Switching:
 
     row_x: np.ndarray
     row_u: np.ndarray
-    edges: tuple[float, ...] = field(default=())
+    edges: tuple[float, ...] = ()
 
 
 def _numbers(values: np.ndarray) -> str:
@@ -121,7 +121,8 @@ def model_file(
     Raises
     ------
     ValueError
-        If the number of regions does not match the edges, or the edges do not ascend.
+        If the number of regions does not match the edges, the edges do not ascend, or the
+        regions' matrices differ in shape.
     """
     edges = () if switching is None else tuple(float(v) for v in switching.edges)
     if len(regions) != len(edges) + 1:
@@ -130,6 +131,9 @@ def model_file(
     if any(b <= a for a, b in zip(edges, edges[1:])):
         raise ValueError(f"the switching function's edges {edges} must ascend")
     terms = [r.arrays() for r in regions]
+    shapes = [{key: np.shape(value) for key, value in a.items()} for a in terms]
+    if any(shape != shapes[0] for shape in shapes):
+        raise ValueError("the regions' matrices must have the same shapes")
     n, m, p, nq = terms[0]["A"].shape[0], terms[0]["B"].shape[1], terms[0]["C"].shape[0], terms[0]["kq"].size
     _, (t, _) = linalg.matrix_balance(terms[0]["A"], permute=False, separate=True)
     row_x = np.zeros(n) if switching is None else np.asarray(switching.row_x, dtype=float) * t
