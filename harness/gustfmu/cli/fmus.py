@@ -33,17 +33,24 @@ def _compiler_error(exc: RuntimeError, args: argparse.Namespace) -> UsageError:
 
 def export_native(args: argparse.Namespace) -> int:
     """``gustfmu export-native``."""
+    from ..configuration import FREEPLAY_NAME
     from ..native_export import export_native as export
 
-    params, _ = apply_settings(parse_settings(args.set, case=args.case))
+    settings = parse_settings(args.set, case=args.case, freeplay=True)
+    delta = settings.pop(FREEPLAY_NAME, 0.0)
+    params, _ = apply_settings(settings)
     warn_if_unstable(params, model_options(args))
     platforms = _platforms(args)
+    interface = args.interface or ("cs" if delta else "both")
+    if delta and interface != "cs":
+        raise UsageError(f"--interface {interface} is not available with --set {FREEPLAY_NAME}={delta:g}: the native "
+                         "freeplay FMU is co-simulation only (no event indicators for its switches); use --interface cs")
     try:
         path = export(params, model_options(args), args.out, fmi_version=args.fmi_version, platforms=platforms,
-                      interface=args.interface)
+                      interface=interface, beta_freeplay=delta)
     except RuntimeError as exc:
         raise _compiler_error(exc, args) from None
-    print(f"exported {path} ({path.stat().st_size / 1024:.0f} KiB): FMI {args.fmi_version}.0 {_KINDS[args.interface]}, "
+    print(f"exported {path} ({path.stat().st_size / 1024:.0f} KiB): FMI {args.fmi_version}.0 {_KINDS[interface]}, "
           f"C sources and {' and '.join(platforms)} binaries, configuration frozen")
     return 0
 

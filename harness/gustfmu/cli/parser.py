@@ -75,14 +75,14 @@ def _study(sub: _Sub) -> None:
 
 def _fmus(sub: _Sub) -> None:
     p = sub.add_parser("export-native", help="export a native (C) FMU of one frozen configuration, no Python needed on the host")
-    add_set(p, "parameter to freeze in (repeatable)")
+    add_set(p, "parameter to freeze in (repeatable); beta_freeplay=RAD freezes in the freeplay half-width")
     add_options(p)
     p.add_argument("-o", "--out", default=None, help="output FMU (default dist/GustSectionNative.fmu, with "
                    "--fmi-version 3 dist/GustSectionNative-fmi3.fmu)")
     p.add_argument("--fmi-version", type=int, choices=(2, 3), default=2, help="FMI 2.0 (default) or 3.0")
     p.add_argument("--no-windows", action="store_true", help="leave out the Windows DLL (no MinGW-w64 cross compiler)")
-    p.add_argument("--interface", choices=("cs", "me", "both"), default="both",
-                   help="co-simulation, model exchange, or both in one FMU (default %(default)s)")
+    p.add_argument("--interface", choices=("cs", "me", "both"), default=None,
+                   help="co-simulation, model exchange, or both in one FMU (default both; with freeplay cs, the only one)")
     runs(p, "fmus", "export_native")
 
     p = sub.add_parser("export-controller", help="export a controller file as a native (C) FMU")
