@@ -22,7 +22,7 @@ from gustfmu_physics.flight_point import flight_point
 from gustfmu_physics.identification import parabolic_peak
 from gustfmu_physics.lti import HeldInputStepper, StateSpace, first_order_hold_response, settling_time
 from gustfmu_physics.model import build_model
-from gustfmu_physics.parameters import GustParameters
+from gustfmu_physics.parameters import GustParameters, SectionParameters
 from gustfmu_physics.regulations import H_RANGE, turbulence_intensity
 from gustfmu_physics.turbulence import turbulence_response
 from gustfmu_physics.vonkarman import von_karman_prefilter, von_karman_psd
@@ -338,3 +338,43 @@ def test_the_impulse_response_covers_every_matched_excitation(built_fmu):
     for y, m in result.mft.items():
         assert m.peak == pytest.approx(m.K, rel=1e-6), y
     assert max(m.t_peak for m in result.mft.values()) > 100.0 > 40.0 == result.identification["duration"]
+
+
+def test_the_airspeed_as_EAS_or_Mach(capsys, native_cache, tmp_path):
+    """--EAS and --Mach give the same flight point as the TAS they convert to (with the section's rho and the
+    ISA's speed of sound), the JSON reports all three; two airspeeds, or a Mach number of 1, are one line."""
+    from gustfmu_physics.regulations import isa_density, isa_speed_of_sound
+
+    point = flight_point({}, altitude=3000.0, EAS=20.0)
+    assert point.EAS == pytest.approx(20.0, rel=1e-12) and point.params.U == pytest.approx(20.0 / np.sqrt(
+        point.params.rho / 1.225), rel=1e-4)
+    mach = flight_point({}, altitude=3000.0, Mach=point.Mach)
+    assert mach.params.U == pytest.approx(point.params.U, rel=1e-12)
+    assert isa_speed_of_sound(0.0) == pytest.approx(340.294, abs=1e-3)
+    with pytest.raises(ValueError, match="give one airspeed, not U and EAS"):
+        flight_point({"U": 30.0}, EAS=20.0)
+    with pytest.raises(ValueError, match=r"`Mach` = 1.0 is out of range: it must be in \(0, 1\)"):
+        flight_point({}, Mach=1.0)
+    # at sea level (the ISA's rho, the FMU's frozen one) EAS 28.6 m/s is the FMU's frozen TAS
+    fmu = export_native(SectionParameters().replace(rho=isa_density(0.0)), out=tmp_path / "sea.fmu", cache=native_cache,
+                        platforms=("linux",))
+    argv = ["loads", "--json", "--H-points", "2", "--fmu", str(fmu), "--EAS", "28.6"]
+    assert main(argv) == 0
+    doc = json.loads(capsys.readouterr().out)
+    fp = doc["flight_point"]
+    assert fp["EAS"] == pytest.approx(28.6, rel=1e-12) and fp["U"] == doc["parameters"]["U"]
+    assert fp["Mach"] == pytest.approx(fp["U"] / 340.294, rel=1e-5) and doc["units"]["flight_point"]["EAS"] == "m/s EAS"
+    assert main([*argv, "--Mach", "0.1"]) == 2
+    assert "give one airspeed, not EAS and Mach" in capsys.readouterr().err
+
+
+def test_quiet_loads_print_no_progress(capsys, native_fmu):
+    """--quiet: the same JSON, no progress line (a warning still comes: the paper's point is beyond 10 deg)."""
+    argv = ["loads", "--json", "--H-points", "2", "--set", "rho=1.2256", "--fmu", str(native_fmu)]
+    assert main([*argv, "--quiet"]) == 0
+    quiet = capsys.readouterr()
+    assert main(argv) == 0
+    loud = capsys.readouterr()
+    assert json.loads(quiet.out) == json.loads(loud.out)
+    assert "gustfmu loads:" in loud.err and "gustfmu loads:" not in quiet.err
+    assert quiet.err.startswith("gustfmu: warning: the largest gust angle"), quiet.err

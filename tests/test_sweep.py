@@ -210,7 +210,7 @@ def test_local_sweep_rows_progress_and_envelope(local_run):
     # ninth-order fit's A_bar of its column (and not equal to it)
     assert all(0 < abs(float(r["design_M_alpha"]) / (float(r["U_sigma"]) * float(r["A_bar_M_alpha"])) - 1) < 1e-2
                for r in ok)
-    assert "sweep [" in proc.stderr and "20/20 done, 1 failed" in proc.stderr and "cases/s" in proc.stderr
+    assert "sweep [" in proc.stderr and "20/20 done, 1 failed" in proc.stderr and "cases/min" in proc.stderr
     envelope = (folder / "local" / "envelope.md").read_text()
     top = max(ok, key=lambda r: float(r["design_lift"]))
     assert f"| lift | N/m | {float(top['design_lift']):.6g} | {top['case_id']} |" in envelope

@@ -44,6 +44,7 @@ __all__ = [
     "ALTITUDE_RANGE",
     "TURBULENCE_SCALE",
     "isa_density",
+    "isa_speed_of_sound",
     "tas_from_eas",
     "reference_gust_velocity",
     "flight_profile_alleviation_factor",
@@ -97,6 +98,19 @@ def isa_density(altitude: float) -> float:
 
     geometric = Atmosphere.geop2geom_height(_check_altitude(altitude))  # pressure altitudes are geopotential
     return float(Atmosphere(geometric).density[0])
+
+
+def isa_speed_of_sound(altitude: float) -> float:
+    """Speed of sound of the International Standard Atmosphere at the pressure altitude ``altitude`` [m/s].
+
+    Examples
+    --------
+    >>> round(isa_speed_of_sound(0.0), 2)
+    340.29
+    """
+    from ambiance import Atmosphere
+
+    return float(Atmosphere(Atmosphere.geop2geom_height(_check_altitude(altitude))).speed_of_sound[0])
 
 
 def tas_from_eas(eas: float, altitude: float) -> float:

@@ -46,7 +46,7 @@ import numpy as np
 
 from gustfmu_contract.section import fmu_start_values
 from gustfmu_physics.discrete_mft import energy_horizon, matched_excitation, sampled_sigma
-from gustfmu_physics.flight_point import FlightPoint
+from gustfmu_physics.flight_point import FLIGHT_POINT_UNITS, FlightPoint
 from gustfmu_physics.flutter import find_flutter
 from gustfmu_physics.gla import ACTUATOR_LIMITS, COMMAND, closed_loop, jacobi_loop
 from gustfmu_physics.lti import DiscreteStateSpace, StateSpace, held_discretisation, settling_time
@@ -197,7 +197,8 @@ class GlaResult:
                 "controller": self.controller, "reduction_percent": self.reduction_percent,
                 "reduction_note": self.reduction_note, "actuator": self.actuator, "warnings": self.warnings,
                 "convergence": self.convergence, "dt": self.dt, "altitude": self.point.altitude,
-                "F_g": self.point.F_g, "U_sigma": self.point.U_sigma, "parameters": self.point.params.as_dict(),
+                "F_g": self.point.F_g, "U_sigma": self.point.U_sigma, "flight_point": self.point.to_json(),
+                "units": {"flight_point": FLIGHT_POINT_UNITS}, "parameters": self.point.params.as_dict(),
                 "files": self.files}
 
 

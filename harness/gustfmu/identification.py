@@ -116,7 +116,11 @@ class BlackBox:
         self.steps = 0
         self._own = session is None
         self._session = FmuSession(self.fmu, outputs=self.outputs) if session is None else session
-        self._columns = [self._session.output_names.index(n) for n in self.outputs]
+        missing = [n for n in self.outputs if n not in self._session.output_names]
+        if missing:
+            raise ValueError(f"the FMU session records {', '.join(self._session.output_names) or 'no output'}, not "
+                             f"{', '.join(missing)}: open it with outputs= naming them (for the section's loads, "
+                             "gustfmu.loads.LOAD_OUTPUTS)")
         self._session.check_start_values(self.start_values)
 
     def run(self, u: np.ndarray, dt: float) -> np.ndarray:

@@ -50,7 +50,7 @@ from scipy import optimize
 
 from gustfmu_contract.section import fmu_start_values
 from gustfmu_physics.discrete_mft import matched_excitation
-from gustfmu_physics.flight_point import FlightPoint, flight_point
+from gustfmu_physics.flight_point import FLIGHT_POINT_UNITS, FlightPoint, flight_point
 from gustfmu_physics.flutter import stability_warning
 from gustfmu_physics.identification import convolve_held, energy_horizons, parabolic_peak, richardson
 from gustfmu_physics.model import linear_validity
@@ -114,22 +114,27 @@ def is_section_fmu(fmu: str | Path) -> bool:
 
 def black_box_point(fmu: str | Path, settings: dict[str, float], U: float | None, altitude: float = 0.0,
                     F_g: float | None = None, Z_mo: float | None = None, R1: float | None = None,
-                    R2: float | None = None, at_VD: bool = False) -> FlightPoint:
-    """The flight point of any FMU: the airspeed ``U``, else its ``U`` (parameter or constant, or in
-    ``settings``); ``rho`` of ``settings``, else the ISA's at ``altitude`` (:func:`flight_point`).
+                    R2: float | None = None, at_VD: bool = False, EAS: float | None = None,
+                    Mach: float | None = None) -> FlightPoint:
+    """The flight point of any FMU: the airspeed ``U`` (or ``EAS`` or ``Mach``), else its ``U`` (parameter
+    or constant, or in ``settings``); ``rho`` of ``settings``, else the ISA's at ``altitude`` (:func:`flight_point`).
 
     Raises
     ------
     ValueError
         If there is no airspeed (one line naming ``--U``).
     """
+    section = {k: v for k, v in settings.items() if k == "rho"}
+    if EAS is not None or Mach is not None:
+        given = {"U": U if U is not None else settings.get("U")}
+        return flight_point({**section, **{k: v for k, v in given.items() if v is not None}}, altitude, F_g, Z_mo, R1,
+                            R2, at_VD, EAS=EAS, Mach=Mach)
     if U is None and "U" not in settings:
         variable = {v.name: v for v in read_fmu_description(fmu, "--fmu").modelVariables}.get("U")
         if variable is None or variable.start is None or variable.type not in ("Real", "Float64"):
             raise ValueError(f"{Path(fmu).name} has no variable `U`: give the true airspeed with --U")
         U = float(variable.start)
     airspeed = float(settings["U"] if U is None else U)
-    section = {k: v for k, v in settings.items() if k == "rho"}
     return flight_point({**section, "U": airspeed}, altitude, F_g, Z_mo, R1, R2, at_VD)
 
 
@@ -527,8 +532,10 @@ class LoadsResult:
                                                       "correlated": m.correlated} for y, m in self.mft.items()},
             "altitude": self.point.altitude,
             "rho": self.point.params.rho,
-            "Fg": self.point.F_g,
+            "Fg": self.point.F_g,  # deprecated: flight_point's F_g
             "at_VD": self.point.at_VD,
+            "flight_point": self.point.to_json(),
+            "units": {"flight_point": FLIGHT_POINT_UNITS},
             "parameters": self.point.params.as_dict(),
             "identification": self.identification,
             "linear_validity": self.linear_validity,

@@ -41,8 +41,9 @@ def loads_markdown(result: LoadsResult) -> str:
     lines = [
         "# Design gust loads (CS-25.341)",
         "",
-        f"Altitude {j['altitude']:g} m, rho {j['rho']:.6g} kg/m3, U = {j['parameters']['U']:g} m/s TAS, "
-        f"F_g = {j['Fg']:.4g}{' (at V_D: half the reference gust velocities)' if j['at_VD'] else ''}.",
+        f"Altitude {j['altitude']:g} m, rho {j['rho']:.6g} kg/m3, U = {j['flight_point']['U']:.6g} m/s TAS "
+        f"= {j['flight_point']['EAS']:.6g} m/s EAS = Mach {j['flight_point']['Mach']:.4g}, "
+        f"F_g = {j['flight_point']['F_g']:.4g}{' (at V_D: half the reference gust velocities)' if j['at_VD'] else ''}.",
         "",
         *([f"**Warning:** {j['linear_validity']['warning']}.", ""] if j["linear_validity"]["warning"] else []),
         "## Discrete gusts, CS-25.341(a)",

@@ -67,15 +67,17 @@ __all__ = [
 
 #: The flight columns of a case matrix besides the parameters (``Fg`` or the three that give it).
 #: The flight columns and their units (the --set names' are in the parameter tables).
-FLIGHT_UNITS: dict[str, str] = {"altitude": "m", "Fg": "1", "Zmo": "m", "R1": "1", "R2": "1"}
+FLIGHT_UNITS: dict[str, str] = {"altitude": "m", "Fg": "1", "Zmo": "m", "R1": "1", "R2": "1", "EAS": "m/s EAS",
+                                 "Mach": "1"}
 FLIGHT_COLUMNS: tuple[str, ...] = tuple(FLIGHT_UNITS)
 _PROFILE = ("Zmo", "R1", "R2")
 #: The per-output result columns, ``<prefix>_<output>``.
 RESULT_PREFIXES: tuple[str, ...] = ("A_bar", "design", "discrete_max", "discrete_H", "mft_peak")
-#: The columns after the per-output ones: the design RMS gust velocity, the MFT points of the
+#: The columns after the per-output ones: the design RMS gust velocity, the airspeed three ways
+#: (:meth:`gustfmu_physics.flight_point.FlightPoint.to_json`), the MFT points of the
 #: correlated-load plane lift-M_alpha (per unit RMS gust velocity), the discrete gusts' largest gust
 #: angle and pitch [rad] (:func:`gustfmu_physics.model.linear_validity`), flutter.
-_TAIL = ("U_sigma", "mft_M_alpha_at_lift_peak", "mft_lift_at_M_alpha_peak", "gust_angle_max", "alpha_max",
+_TAIL = ("U_sigma", "TAS", "EAS", "Mach", "mft_M_alpha_at_lift_peak", "mft_lift_at_M_alpha_peak", "gust_angle_max", "alpha_max",
          "flutter_speed", "stable")
 _TEXT = ("case_id", "status", "error")
 #: Rows of results per second between two rewritings of the results during a sweep: writing
@@ -204,7 +206,9 @@ def _loads_row(result: LoadsResult) -> dict[str, float]:
         row.update({f"A_bar_{y}": c.A_bar[y], f"design_{y}": c.design[y], f"discrete_max_{y}": d.maximum[y].value,
                     f"discrete_H_{y}": d.maximum[y].H, f"mft_peak_{y}": m[y].peak})
     validity = result.linear_validity
-    row.update({"U_sigma": c.U_sigma, "mft_M_alpha_at_lift_peak": m["lift"].correlated["M_alpha"],
+    point = result.point.to_json()
+    row.update({"U_sigma": c.U_sigma, "TAS": point["U"], "EAS": point["EAS"], "Mach": point["Mach"],
+                "mft_M_alpha_at_lift_peak": m["lift"].correlated["M_alpha"],
                 "mft_lift_at_M_alpha_peak": m["M_alpha"].correlated["lift"],
                 "gust_angle_max": validity["gust_angle_max"], "alpha_max": validity["alpha_max"]})
     return row
@@ -240,7 +244,8 @@ def run_case(inputs: dict[str, float], fmus: SectionFmus, H_points: int, step: f
         settings = {k: v for k, v in inputs.items() if k in ALL_PARAMETER_NAMES}
         apply_settings(settings)  # the parameters' ranges
         point = flight_point(settings, inputs.get("altitude", 0.0), inputs.get("Fg"), inputs.get("Zmo"),
-                             inputs.get("R1"), inputs.get("R2"), options=ModelOptions())
+                             inputs.get("R1"), inputs.get("R2"), options=ModelOptions(), EAS=inputs.get("EAS"),
+                             Mach=inputs.get("Mach"))
         row["flutter_speed"] = find_flutter(point.params, point.options).flutter_speed
         row["stable"] = stability_warning(point.params, point.options) is None
         with worker_session(str(fmus.section(point.params, point.options)), LOAD_OUTPUTS) as session:
@@ -360,7 +365,7 @@ class SweepProgress:
         filled = int(self.width * self.done / self.total) if self.total else self.width
         bar = "#" * filled + "-" * (self.width - filled)
         eta = "-" if not math.isfinite(left) else time.strftime("%H:%M:%S", time.gmtime(left))
-        line = f"sweep [{bar}] {self.done}/{self.total} done, {self.failed} failed, {rate:.2f} cases/s, {eta} left"
+        line = f"sweep [{bar}] {self.done}/{self.total} done, {self.failed} failed, {60 * rate:.3g} cases/min, {eta} left"
         tty = self.stream.isatty()
         self.stream.write(("\r" + line + ("\n" if self.done == self.total else "")) if tty else line + "\n")
         self.stream.flush()

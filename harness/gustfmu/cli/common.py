@@ -22,7 +22,7 @@ from ..configuration import CASES, apply_settings, parse_settings
 if TYPE_CHECKING:
     from gustfmu_physics.flight_point import FlightPoint
 
-__all__ = ["UsageError", "Parser", "FMU_HELP", "add_set", "add_options", "add_flight_point", "add_common",
+__all__ = ["UsageError", "Parser", "FMU_HELP", "add_set", "add_options", "add_flight_point", "add_quiet", "add_common",
            "add_convention", "positive", "runs", "model_options", "flight_point", "section_fmu", "plot_path",
            "result_folder", "progress", "warn", "warn_if_unstable"]
 
@@ -63,6 +63,9 @@ def add_flight_point(p: argparse.ArgumentParser) -> None:
     p.add_argument("--R1", type=float, default=None, help="MLW / MTOW, for F_g")
     p.add_argument("--R2", type=float, default=None, help="MZFW / MTOW, for F_g")
     p.add_argument("--at-VD", action="store_true", help="at the design dive speed: half the reference gust velocities")
+    p.add_argument("--EAS", type=float, default=None, help="the airspeed as an equivalent airspeed [m/s] (instead of U)")
+    p.add_argument("--Mach", type=float, default=None, help="the airspeed as a Mach number (ISA speed of sound at "
+                   "--altitude; instead of U)")
 
 
 def add_common(p: argparse.ArgumentParser, json_help: str = "print one JSON object") -> None:
@@ -102,7 +105,8 @@ def flight_point(args: argparse.Namespace) -> FlightPoint:
 
     settings = parse_settings(args.set, case=args.case)
     apply_settings(settings)  # validates the names and values
-    return point(settings, args.altitude, args.Fg, args.Zmo, args.R1, args.R2, args.at_VD, model_options(args))
+    return point(settings, args.altitude, args.Fg, args.Zmo, args.R1, args.R2, args.at_VD, model_options(args),
+                 EAS=args.EAS, Mach=args.Mach)
 
 
 def section_fmu(args: argparse.Namespace, params: SectionParameters, options: ModelOptions) -> Path:
@@ -129,10 +133,16 @@ def result_folder(out: str | None, command: str, expected: Sequence[str] = ()) -
     return claimed(out, command, expected)
 
 
-def progress(command: str) -> Callable[[str], None]:
-    """The progress lines of ``command`` on stderr."""
+def add_quiet(p: argparse.ArgumentParser) -> None:
+    """``--quiet``: no progress lines (warnings and errors still come)."""
+    p.add_argument("--quiet", action="store_true", help="no progress lines on stderr (warnings and errors still)")
+
+
+def progress(command: str, quiet: bool = False) -> Callable[[str], None]:
+    """The progress lines of ``command`` on stderr; none when ``quiet``."""
     def say(message: str) -> None:
-        print(f"gustfmu {command}: {message}", file=sys.stderr, flush=True)
+        if not quiet:
+            print(f"gustfmu {command}: {message}", file=sys.stderr, flush=True)
 
     return say
 

@@ -87,7 +87,7 @@ def gla(args: argparse.Namespace) -> int:
     check_limit("H_points", args.H_points, "--H-points")
     controller = read_controller(args.controller)
     point = flight_point(args)
-    say = progress("gla")
+    say = progress("gla", args.quiet)
     summary = f"from {Path(args.controller).name}"
     with (result_folder(args.out, "gla", ("gla.json", "gla.md")) as folder,
           controller_fmu(controller, folder, summary) as control):

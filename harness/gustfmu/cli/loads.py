@@ -43,7 +43,7 @@ def _fmu_and_point(args: argparse.Namespace) -> tuple[Path, FlightPoint, dict[st
     if choice.user_file is not None and not is_section_fmu(choice.user_file):
         start_values = parse_settings(args.set, known_names=False)
         point = black_box_point(choice.user_file, start_values, args.U, args.altitude, args.Fg, args.Zmo, args.R1,
-                                args.R2, args.at_VD)
+                                args.R2, args.at_VD, args.EAS, args.Mach)
         return choice.user_file, point, start_values, False
     settings = parse_settings(args.set, known_names=False)
     start_values = {k: v for k, v in settings.items() if k not in ALL_PARAMETER_NAMES}  # beta_freeplay
@@ -56,8 +56,8 @@ def _fmu_and_point(args: argparse.Namespace) -> tuple[Path, FlightPoint, dict[st
 
 def _print(result: LoadsResult, point: FlightPoint, outputs: tuple[str, ...], out: dict[str, Any]) -> None:
     """The human summary: the discrete maxima and the continuous design loads."""
-    print(f"design gust loads at {point.altitude:g} m (rho {point.params.rho:.5g}, U {point.params.U:g} m/s TAS, "
-          f"F_g {point.F_g:.4g}); U_sigma {point.U_sigma:.4g} m/s:")
+    print(f"design gust loads at {point.altitude:g} m (rho {point.params.rho:.5g}, U {point.params.U:.5g} m/s TAS = "
+          f"{point.EAS:.5g} m/s EAS = Mach {point.Mach:.4g}, F_g {point.F_g:.4g}); U_sigma {point.U_sigma:.4g} m/s:")
     print(f"  {'output':8s} {'discrete max':>14s} {'H [m]':>8s} {'U_sigma A_bar':>14s}")
     for y in outputs:
         o = out["discrete"]["outputs"][y]
@@ -68,7 +68,7 @@ def _print(result: LoadsResult, point: FlightPoint, outputs: tuple[str, ...], ou
 def loads(args: argparse.Namespace) -> int:
     """``gustfmu loads``."""
     outputs = _check(args)
-    say = progress("loads")
+    say = progress("loads", args.quiet)
     with result_folder(args.out, "loads", ("loads.json", "loads.md")) as folder:
         fmu, point, start_values, section = _fmu_and_point(args)
         with FmuSession(fmu, outputs=outputs) as session:

@@ -11,8 +11,8 @@ import argparse
 from gustfmu_physics.parameters import ACTUATOR_LIMITS, CONVENTION_NAMES, FLUTTER_DEFAULTS
 
 from ..configuration import LCO_DEFAULTS
-from .common import (FMU_HELP, Parser, add_common, add_convention, add_flight_point, add_options, add_set, positive,
-                     runs)
+from .common import (FMU_HELP, Parser, add_common, add_convention, add_flight_point, add_options, add_quiet, add_set,
+                     positive, runs)
 
 __all__ = ["build_parser"]
 
@@ -118,6 +118,7 @@ def _loads(sub: _Sub) -> None:
     p.add_argument("--prefilter", choices=("rational9", "eq36"), default="rational9",
                    help="rational fit of the von Karman spectrum for A_bar and the MFT (default %(default)s, within "
                         "0.6 %% of eq 35; eq36: the paper's); the design values take eq 35 itself")
+    add_quiet(p)
     runs(p, "loads", "loads")
 
 
@@ -152,6 +153,7 @@ def _gla(sub: _Sub) -> None:
                    help="the flap actuator's rate limit [rad/s] (default %(default).4g, 60 deg/s)")
     p.add_argument("--out", default=None, help="folder for gla.json, gla.md, the figures, the controller FMU and gla.ssp")
     p.add_argument("--fmu", default=None, help=FMU_HELP)
+    add_quiet(p)
     runs(p, "gla", "gla")
 
 
