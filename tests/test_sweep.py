@@ -4,6 +4,7 @@ sweeps on a real Dask cluster (``dask scheduler`` and two ``dask worker`` proces
 from __future__ import annotations
 
 import csv
+import json
 import math
 import os
 import signal
@@ -516,3 +517,35 @@ def test_a_rerun_retries_the_failed_cases_unless_told_not_to(tmp_path, capsys, b
     assert list(_rows(tmp_path / "out")) == ["flutters"]
     assert main([*argv, "--no-retry-failed"]) == 0
     assert "1 cases: 1 done before, 0 run now" in capsys.readouterr().out
+
+
+def test_a_rerun_with_other_settings_is_refused_unless_force_new(tmp_path, capsys, built_fmu):
+    """The settings (--H-points, --step, the FMU's hash, gustfmu's version) are recorded in sweep-settings.json
+    and in the Parquet metadata; a rerun with another --H-points or another FMU file refuses in one line naming
+    what differs; --force-new drops the rows and runs every case; results without settings are refused too."""
+
+    from gustfmu.sweep import SETTINGS_FILE
+
+    cases = _write(tmp_path / "cases.csv", "case_id,U\na,20\n")
+    out = tmp_path / "out"
+    argv = ["sweep", str(cases), "--out", str(out), "--workers", "1", "--fmu", str(built_fmu), *FAST]
+    assert main(argv) == 0
+    capsys.readouterr()
+    settings = json.loads((out / SETTINGS_FILE).read_text())
+    assert settings["fmu"]["kind"] == "file" and len(settings["fmu"]["sha256"]) == 64 and settings["gustfmu"]
+    assert json.loads(pq.read_metadata(out / "results.parquet").metadata[b"gustfmu.sweep-settings"]) == settings
+    H_points = FAST[FAST.index("--H-points") + 1]
+    other = [*argv[:-len(FAST)], *[str(int(H_points) + 1) if v == H_points else v for v in FAST]]
+    assert main(other) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and f"H_points {int(H_points)} -> {int(H_points) + 1}" in err and "--force-new" in err
+    copy = tmp_path / "copy.fmu"
+    copy.write_bytes(built_fmu.read_bytes() + b"\0")  # another file: another hash (a zip with a trailing byte)
+    assert main([*argv[:-len(FAST) - 2], "--fmu", str(copy), *FAST]) == 2
+    assert "fmu {'kind': 'file', 'sha256'" in capsys.readouterr().err
+    assert main([*other, "--force-new"]) == 0
+    captured = capsys.readouterr()
+    assert "1 cases: 0 done before, 1 run now" in captured.out and "the 1 rows of other settings" in captured.err
+    assert json.loads((out / SETTINGS_FILE).read_text())["H_points"] == int(H_points) + 1
+    (out / SETTINGS_FILE).unlink()
+    assert main(other) == 2 and "has no readable sweep-settings.json" in capsys.readouterr().err

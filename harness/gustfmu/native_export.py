@@ -58,7 +58,7 @@ from .output_files import staged_output
 
 __all__ = [
     "MODEL_IDENTIFIER", "DEFAULT_NATIVE_FMUS", "FMI_VERSIONS", "INTERFACES", "PLATFORMS", "Platform", "native_binary",
-    "native_model_file", "export_native", "export_controller", "native_fmu_for", "CONTROLLER_IDENTIFIER",
+    "native_model_file", "export_native", "export_controller", "native_fmu_for", "CONTROLLER_IDENTIFIER", "source_digest",
 ]
 
 MODEL_IDENTIFIER = "GustSectionNative"
@@ -117,7 +117,8 @@ def _cache_dir() -> Path:
     return root / "gustfmu" / "native"
 
 
-def _source_digest(fmi_version: int) -> str:
+def source_digest(fmi_version: int) -> str:
+    """A digest of the native FMU's C sources for ``fmi_version`` (the key of every native cache)."""
     h = hashlib.sha256(f"fmi{fmi_version}".encode())
     for path in _source_files(fmi_version):
         h.update(path.name.encode() + b"\0" + path.read_bytes() + b"\0")
@@ -143,7 +144,7 @@ def native_binary(fmi_version: int = 2, platform: str = "linux", cache: Path | N
     """
     target_platform = PLATFORMS[platform]
     cache = _cache_dir() if cache is None else Path(cache)
-    target = cache / f"{MODEL_IDENTIFIER}-fmi{fmi_version}-{platform}-{_source_digest(fmi_version)}{target_platform.suffix}"
+    target = cache / f"{MODEL_IDENTIFIER}-fmi{fmi_version}-{platform}-{source_digest(fmi_version)}{target_platform.suffix}"
     if target.is_file():
         return target
     if shutil.which(target_platform.compiler[0]) is None:
@@ -323,7 +324,7 @@ def _check_target(fmi_version: int, platforms: tuple[str, ...], interfaces: str 
 
 
 def _token(kind: str, fmi_version: int, digest: str) -> str:
-    return "{" + str(uuid.uuid5(uuid.NAMESPACE_URL, f"gustfmu-{kind}:{_source_digest(fmi_version)}:{digest}")) + "}"
+    return "{" + str(uuid.uuid5(uuid.NAMESPACE_URL, f"gustfmu-{kind}:{source_digest(fmi_version)}:{digest}")) + "}"
 
 
 def _write_fmu(out: Path, interface: FmuInterface, token: str, model_file: str, page: str, fmi_version: int,
@@ -489,7 +490,7 @@ def native_fmu_for(params: SectionParameters, options: ModelOptions, folder: Pat
     """The native FMI 2.0 FMU (Linux binary) of a configuration in ``folder``, exported unless it is there
     (co-simulation only with freeplay ``beta_freeplay`` > 0, both interfaces without)."""
     digest = _configuration_digest(params, options, beta_freeplay)
-    key = hashlib.sha256((_source_digest(2) + digest).encode()).hexdigest()[:16]
+    key = hashlib.sha256((source_digest(2) + digest).encode()).hexdigest()[:16]
     path = Path(folder) / f"{MODEL_IDENTIFIER}-{key}.fmu"
     return path if path.is_file() else export_native(params, options, path, platforms=("linux",),
                                                      beta_freeplay=beta_freeplay)

@@ -18,6 +18,13 @@
   folder runs only the cases whose key has no row yet, and those whose row is an error
   (unless ``retry_failed`` is off). A task whose worker dies is run again
   by Dask; only cases in flight are lost when the sweep itself stops.
+* **Settings**: the rows hold only a case's inputs; the settings that change every result
+  (:func:`sweep_settings`: ``H_points``, ``step``, the loads' prefilter, the FMU by its content
+  hash, or the native sources' digest, and gustfmu's version) are written to
+  ``DIR/sweep-settings.json`` before the first case runs, and into the Parquet file's metadata.
+  A rerun with other settings, or into results without their settings (an older gustfmu), is
+  refused in one line naming what differs, unless ``force_new``: then the earlier rows are
+  dropped and every case runs again.
 """
 
 from __future__ import annotations
@@ -25,6 +32,7 @@ from __future__ import annotations
 import csv
 import hashlib
 import io
+import json
 import math
 import sys
 import time
@@ -44,7 +52,7 @@ from gustfmu_physics.regulations import H_RANGE
 
 from .configuration import ALL_PARAMETER_NAMES, apply_settings, parse_number
 from .engine import check_engine, dashboard_address, dask_client, exception_line, map_as_finished, worker_session
-from .loads import LOAD_OUTPUTS, LOADS_DEFAULTS, LoadsResult, run_loads
+from .loads import LOAD_OUTPUTS, LOADS_DEFAULTS, LOADS_PREFILTER, LoadsResult, run_loads
 from .file_text import csv_text, write_csv
 from .fmu_provider import SectionFmus
 from .input_files import open_input
@@ -63,6 +71,8 @@ __all__ = [
     "SweepProgress",
     "SweepSummary",
     "run_sweep",
+    "sweep_settings",
+    "SETTINGS_FILE",
 ]
 
 #: The flight columns of a case matrix besides the parameters (``Fg`` or the three that give it).
@@ -80,6 +90,9 @@ RESULT_PREFIXES: tuple[str, ...] = ("A_bar", "design", "discrete_max", "discrete
 _TAIL = ("U_sigma", "TAS", "EAS", "Mach", "mft_M_alpha_at_lift_peak", "mft_lift_at_M_alpha_peak", "gust_angle_max", "alpha_max",
          "flutter_speed", "stable")
 _TEXT = ("case_id", "status", "error")
+#: Where a sweep's settings are recorded (module notes): a file in DIR, a key of the Parquet metadata.
+SETTINGS_FILE = "sweep-settings.json"
+SETTINGS_METADATA = "gustfmu.sweep-settings"
 #: Rows of results per second between two rewritings of the results during a sweep: writing
 #: 100,000 rows took 5 s on 2 loaded cores, and are rewritten at most every 20 s.
 _ROWS_PER_SECOND = 5000
@@ -279,6 +292,8 @@ class SweepResults:
         ``DIR``; an earlier ``results.csv`` there is read (resume).
     inputs : sequence of str
         The matrix's input columns.
+    settings : dict, optional
+        The sweep's settings (:func:`sweep_settings`), written into the Parquet file's metadata.
 
     Raises
     ------
@@ -286,9 +301,10 @@ class SweepResults:
         If an earlier ``results.csv`` has other columns (another matrix: use another folder).
     """
 
-    def __init__(self, folder: str | Path, inputs: Sequence[str]) -> None:
+    def __init__(self, folder: str | Path, inputs: Sequence[str], settings: dict[str, Any] | None = None) -> None:
         self.folder = ensure_folder(folder)
         self.inputs = list(inputs)
+        self.settings = settings
         self.columns = result_columns(self.inputs)
         self.rows: dict[str, dict[str, Any]] = {}
         self._flushed = 0.0
@@ -337,6 +353,8 @@ class SweepResults:
         rows = list(self.rows.values())
         types = {c: pa.string() if c in _TEXT else pa.bool_() if c == "stable" else pa.float64() for c in self.columns}
         table = pa.table({c: pa.array([r[c] for r in rows], type=types[c]) for c in self.columns})
+        if self.settings is not None:
+            table = table.replace_schema_metadata({SETTINGS_METADATA: json.dumps(self.settings)})
         sink = pa.BufferOutputStream()
         pq.write_table(table, sink)
         return sink.getvalue().to_pybytes()
@@ -383,6 +401,48 @@ class SweepSummary:
     beyond_linear: list[str] = field(default_factory=list)
 
 
+def sweep_settings(fmus: SectionFmus, H_points: int, step: float) -> dict[str, Any]:
+    """The settings that change every case's result (module notes): the analysis options, the FMU
+    (the sha256 of its file, or the native sources' digest for native FMUs per case), gustfmu's version."""
+    from importlib.metadata import version
+
+    if fmus.per_configuration:
+        from .native_export import source_digest
+
+        fmu = {"kind": "native", "sources": source_digest(2)}
+    else:
+        fmu = {"kind": "file", "sha256": hashlib.sha256(Path(fmus.fmu).read_bytes()).hexdigest()}  # type: ignore[arg-type]
+    return {"H_points": int(H_points), "step": float(step), "prefilter": LOADS_PREFILTER, "fmu": fmu,
+            "gustfmu": version("gustfmu")}
+
+
+def _check_settings(folder: Path, settings: dict[str, Any], force_new: bool) -> bool:
+    """Whether the earlier rows in ``folder`` were made with ``settings`` (False: start again, ``force_new``).
+
+    Raises
+    ------
+    ValueError
+        If they were made with others, or without a record of them, and not ``force_new``.
+    """
+    if not (folder / "results.csv").is_file():
+        return True
+    path = folder / SETTINGS_FILE
+    try:
+        before = json.loads(path.read_text())
+    except (OSError, ValueError):
+        before = None
+    if before == settings:
+        return True
+    if force_new:
+        return False
+    if before is None:
+        raise ValueError(f"{folder / 'results.csv'} has no readable {SETTINGS_FILE} (an older gustfmu, or edited): its "
+                         "settings are unknown; give --force-new to run every case again, or another --out")
+    differ = [f"{k} {before.get(k)!r} -> {v!r}" for k, v in settings.items() if before.get(k) != v]
+    raise ValueError(f"{folder / 'results.csv'} was made with other settings ({'; '.join(differ)}): give the same "
+                     "ones to resume, --force-new to run every case again, or another --out")
+
+
 def run_sweep(
     cases_path: str | Path,
     out: str | Path,
@@ -394,6 +454,7 @@ def run_sweep(
     retry_failed: bool = True,
     say: Callable[[str], None] | None = None,
     stream: TextIO | None = None,
+    force_new: bool = False,
 ) -> SweepSummary:
     """Run the case matrix ``cases_path`` into ``out`` (module notes), then write its envelope.
 
@@ -413,6 +474,8 @@ def run_sweep(
     retry_failed : bool
         Run again the cases that failed in an earlier run into ``out`` (default), or count
         them as done.
+    force_new : bool
+        Drop the earlier rows of other settings (module notes) and run every case.
     say : callable, optional
         Receives the messages (default: stderr).
     stream : file, optional
@@ -427,8 +490,14 @@ def run_sweep(
         raise ValueError(f"`step` = {step!r} must be finite and > 0")
     check_engine(scheduler, workers)
     inputs = list(cases[0].inputs)
-    with claimed_folder(out, "sweep", ["results.csv", "results.parquet", *envelope_files(inputs)]):
-        results = SweepResults(out, inputs)
+    settings = sweep_settings(fmus, H_points, step)
+    with claimed_folder(out, "sweep", ["results.csv", "results.parquet", SETTINGS_FILE, *envelope_files(inputs)]):
+        same = _check_settings(Path(out), settings, force_new)
+        results = SweepResults(out, inputs, settings)
+        if not same:
+            say(f"--force-new: the {len(results.rows)} rows of other settings in {Path(out) / 'results.csv'} are dropped")
+            results.rows.clear()
+        write_output(results.folder / SETTINGS_FILE, json.dumps(settings, indent=1))
         failed_before = {k for k, row in results.rows.items() if row["status"] == "error"} if retry_failed else set()
         todo = [c for c in cases if c.key not in results.rows or c.key in failed_before]
         retried = sum(c.key in failed_before for c in todo)
@@ -455,7 +524,7 @@ def run_sweep(
                 if ran:
                     results.flush()
         done = {c.key for c in cases}
-        files = [results.folder / "results.csv", results.folder / "results.parquet"]
+        files = [results.folder / "results.csv", results.folder / "results.parquet", results.folder / SETTINGS_FILE]
         files += write_envelope([row for key, row in results.rows.items() if key in done], list(cases[0].inputs), results.folder)
         beyond = [str(row["case_id"]) for key, row in results.rows.items() if key in done and any(
             (row.get(k) or 0.0) > LINEAR_ANGLE_LIMIT for k in ("gust_angle_max", "alpha_max"))]

@@ -43,7 +43,7 @@ def sweep(args: argparse.Namespace) -> int:
     read_cases(args.cases)  # a bad matrix is refused before the FMU is built
     check_limit("H_points", args.H_points, "--H-points")
     summary = run_sweep(args.cases, args.out, section_fmus(FmuChoice.parse(args.fmu)), args.scheduler, args.workers,
-                        args.H_points, args.step, args.retry_failed)
+                        args.H_points, args.step, args.retry_failed, force_new=args.force_new)
     print(f"{summary.cases} cases: {summary.skipped} done before, {summary.ran} run now, {summary.failed} of them "
           f"failed; wrote {', '.join(p.name for p in summary.files)} in {args.out}")
     if summary.beyond_linear:

@@ -225,6 +225,8 @@ def _jobs(sub: _Sub) -> None:
     p.add_argument("--fmu", default=None, help=FMU_HELP.replace("of the configuration", "of each case's configuration"))
     p.add_argument("--retry-failed", action=argparse.BooleanOptionalAction, default=True,
                    help="run again the cases that failed in an earlier run into --out (default: yes)")
+    p.add_argument("--force-new", action="store_true", help="drop earlier results of other settings (--H-points, "
+                   "--step, the FMU, gustfmu's version) in --out and run every case again")
     runs(p, "jobs", "sweep")
 
     p = sub.add_parser("cross-check", help="write the FMI cross-check tree of every FMU the project makes")
