@@ -175,6 +175,8 @@ def test_an_unstable_loop_carries_no_reductions(tmp_path, capsys, native_fmu):
     assert doc["reduction_percent"] is None and "closed loop is unstable" in doc["reduction_note"]
     assert doc["closed"]["A_bar"] is None and doc["closed"]["discrete_max"] is None
     assert doc["open"]["A_bar"]["lift"] > 0  # the open loop's results stand
+    assert doc["units"]["outputs"] == {"lift": "N/m", "M_alpha": "N.m/m", "M_beta": "N.m/m", "beta": "rad", "beta_c": "rad"}
+    assert doc["flight_point"]["F_g"] == doc["F_g"] == 1.0 and doc["units"]["flight_point"]["EAS"] == "m/s EAS"
 
 
 def test_the_flap_is_checked_against_its_actuator(tmp_path, capsys, native_fmu, designed):

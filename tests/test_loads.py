@@ -286,6 +286,8 @@ def test_loads_command_json_and_files(tmp_path, capsys, native_fmu):
     assert set(j["continuous"]) >= {"U_sigma", "A_bar", "A_bar_exact_spectrum", "N0", "design", "design_spectrum",
                                     "correlation"}
     assert j["continuous"]["N0"]["lift"] is None and set(j["mft"]["lift"]) >= {"peak", "K", "correlated"}
+    assert j["units"]["outputs"]["lift"] == "N/m" and j["units"]["outputs"]["h_ddot"] == "m/s2"
+    assert j["units"]["H"] == "m" and j["units"]["flight_point"]["U"] == "m/s TAS"
     assert "gustfmu loads: linearity on 1 s" in captured.err and "by convolution" in captured.err
     assert "exact spectrum" in (out / "loads.md").read_text()
     assert json.loads((out / "loads.json").read_text())["rho"] == 1.2256

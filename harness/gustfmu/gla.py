@@ -50,7 +50,7 @@ from gustfmu_physics.flight_point import FLIGHT_POINT_UNITS, FlightPoint
 from gustfmu_physics.flutter import find_flutter
 from gustfmu_physics.gla import ACTUATOR_LIMITS, COMMAND, closed_loop, jacobi_loop
 from gustfmu_physics.lti import DiscreteStateSpace, StateSpace, held_discretisation, settling_time
-from gustfmu_physics.model import build_model, linear_validity
+from gustfmu_physics.model import INPUT_INFO, OUTPUT_INFO, build_model, linear_validity
 from gustfmu_physics.parameters import GustParameters, check_limit
 from gustfmu_physics.regulations import H_RANGE, TURBULENCE_SCALE
 from gustfmu_physics.turbulence import turbulence_covariance
@@ -198,7 +198,8 @@ class GlaResult:
                 "reduction_note": self.reduction_note, "actuator": self.actuator, "warnings": self.warnings,
                 "convergence": self.convergence, "dt": self.dt, "altitude": self.point.altitude,
                 "F_g": self.point.F_g, "U_sigma": self.point.U_sigma, "flight_point": self.point.to_json(),
-                "units": {"flight_point": FLIGHT_POINT_UNITS}, "parameters": self.point.params.as_dict(),
+                "units": {"outputs": {**{y: OUTPUT_INFO[y][0] for y in (*LOADS, "beta")}, COMMAND: INPUT_INFO[COMMAND][0]},
+                          "flight_point": FLIGHT_POINT_UNITS}, "parameters": self.point.params.as_dict(),
                 "files": self.files}
 
 

@@ -112,6 +112,8 @@ class BlackBox:
         self.declared_feedthrough: dict[str, bool | None] = {
             name: None if dependencies.get(name) is None else input in [v.name for v in dependencies[name]]
             for name in self.outputs}
+        #: Each output's unit as the FMU declares it ("" where it declares none).
+        self.units: dict[str, str] = {name: variables[name].unit or "" for name in self.outputs}
         self.runs = 0
         self.steps = 0
         self._own = session is None

@@ -503,6 +503,16 @@ class LoadsResult:
     mft: dict[str, CorrelatedLoad] | None
     outputs: tuple[str, ...] = LOAD_OUTPUTS
     identification: dict[str, Any] = field(default_factory=dict)
+    output_units: dict[str, str] = field(default_factory=dict)
+
+    @property
+    def units(self) -> dict[str, Any]:
+        """The ``units`` map of :meth:`to_json`: each output's unit (as the FMU declares it), and those of
+        the other values (``A_bar`` and the MFT values are per m/s of RMS gust velocity)."""
+        return {"outputs": {y: self.output_units.get(y, "") for y in self.outputs}, "H": "m", "U_ds": "m/s TAS",
+                "t_max": "s", "t_min": "s", "U_sigma": "m/s TAS", "A_bar": "output unit per m/s TAS",
+                "N0": "1/s", "design": "output unit", "correlation": "1", "t_peak": "s",
+                "mft_peak": "output unit per m/s TAS", "flight_point": FLIGHT_POINT_UNITS}
 
     @property
     def linear_validity(self) -> dict[str, Any]:
@@ -535,7 +545,7 @@ class LoadsResult:
             "Fg": self.point.F_g,  # deprecated: flight_point's F_g
             "at_VD": self.point.at_VD,
             "flight_point": self.point.to_json(),
-            "units": {"flight_point": FLIGHT_POINT_UNITS},
+            "units": self.units,
             "parameters": self.point.params.as_dict(),
             "identification": self.identification,
             "linear_validity": self.linear_validity,
@@ -605,7 +615,8 @@ def run_loads(
         progress(f"discrete gusts (direct): {box.runs} FMU runs, {box.steps} steps; continuous turbulence and "
                  "MFT skipped (no A_bar without superposition)")
         return LoadsResult(point, discrete, None, None, tuple(outputs), {
-            "direct": True, "dt": step, "fmu_runs": box.runs, "fmu_steps": box.steps, "max_runs": max_runs})
+            "direct": True, "dt": step, "fmu_runs": box.runs, "fmu_steps": box.steps, "max_runs": max_runs},
+            box.units)
     ident = identify(box, point.params.U, step, remedy=NONLINEAR_REMEDY, progress=progress, prefilter=prefilter)
     identified = {"runs": box.runs, "steps": box.steps}
     discrete = discrete_gust_loads(point, ident, box, H, progress=progress)
@@ -615,4 +626,4 @@ def run_loads(
     return LoadsResult(point, discrete, continuous, mft, tuple(outputs), {
         "dt": ident.dt, "duration": ident.duration, "impulse_response_length": int(ident.g.shape[0]),
         "U": ident.U, "checks": ident.checks, "identification_runs": identified["runs"],
-        "identification_steps": identified["steps"], "fmu_runs": box.runs, "fmu_steps": box.steps})
+        "identification_steps": identified["steps"], "fmu_runs": box.runs, "fmu_steps": box.steps}, box.units)
