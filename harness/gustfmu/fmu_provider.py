@@ -4,13 +4,17 @@ A job names its section FMU once, as an :class:`FmuChoice` (``--fmu PATH|native`
 at the command line's edge by :meth:`FmuChoice.parse`):
 
 * :attr:`FmuKind.BUILD` (no ``--fmu``): the project's pythonfmu build
-  (:mod:`gustfmu.fmu_build`) at the job's default place;
+  (:mod:`gustfmu.fmu_build`) at the job's default place; a job with freeplay
+  (``section_fmus(..., freeplay=True)``, e.g. ``loads --direct --set beta_freeplay=RAD``) gets
+  the native freeplay FMU of each configuration instead, exported once (the same answer to
+  1e-9, some 25 times cheaper a step);
 * :attr:`FmuKind.NATIVE` (``native``): the native (C) FMU of each configuration
   (:func:`gustfmu.native_export.native_fmu_for`), exported once per configuration;
 * :attr:`FmuKind.FILE` (a path): a user's file.
 
 :func:`section_fmus` turns the choice into :class:`SectionFmus`, which hands out the FMU of a
-configuration. One staleness rule: a project build (missing, or stamped with other sources)
+configuration, and :func:`linear_reference` the linear section (no freeplay) of a section FMU
+with freeplay (the reference a nonlinear worst case is designed on). One staleness rule: a project build (missing, or stamped with other sources)
 is built again, any other FMU is used as it is (:func:`gustfmu.fmu_build.ensure_fmu`); a
 native export is keyed by its configuration and the native sources. One cache: the user
 cache (:func:`user_cache`), or a job's own folder (``paper --out``). The controller FMU of
@@ -34,10 +38,14 @@ if TYPE_CHECKING:
     from gustfmu_physics.lti import StateSpace
     from gustfmu_physics.parameters import ModelOptions, SectionParameters
 
-__all__ = ["FmuKind", "FmuChoice", "SectionFmus", "user_cache", "section_fmus", "controller_fmu"]
+__all__ = ["SECTION_MODELS", "FmuKind", "FmuChoice", "SectionFmus", "user_cache", "section_fmus", "linear_reference",
+           "controller_fmu"]
 
 #: ``--fmu``'s word for the native FMU of the configuration.
 NATIVE_WORD = "native"
+
+#: The model identifiers of the section's FMUs (pythonfmu and native).
+SECTION_MODELS = ("GustSection", "GustSectionNative")
 
 
 class FmuKind(enum.Enum):
@@ -104,8 +112,11 @@ class SectionFmus:
         """True for native FMUs, one per configuration."""
         return self.fmu is None
 
-    def section(self, params: SectionParameters | None = None, options: ModelOptions | None = None) -> Path:
-        """The FMU of the configuration ``params``, ``options`` (default the paper's)."""
+    def section(self, params: SectionParameters | None = None, options: ModelOptions | None = None,
+                beta_freeplay: float = 0.0) -> Path:
+        """The FMU of the configuration ``params``, ``options`` (default the paper's) and the freeplay
+        half-width ``beta_freeplay`` [rad]: the one FMU (which takes ``beta_freeplay`` as a start
+        value, if it has it), or the native FMU with that freeplay frozen in."""
         if self.fmu is not None:
             return self.fmu
         from gustfmu_physics.parameters import ModelOptions, SectionParameters
@@ -113,10 +124,12 @@ class SectionFmus:
         from .native_export import native_fmu_for
 
         return native_fmu_for(SectionParameters() if params is None else params,
-                              ModelOptions() if options is None else options, Path(self.native_folder))  # type: ignore[arg-type]
+                              ModelOptions() if options is None else options, Path(self.native_folder),  # type: ignore[arg-type]
+                              beta_freeplay)
 
 
-def section_fmus(choice: FmuChoice, build: Path | None = None, native_folder: Path | None = None) -> SectionFmus:
+def section_fmus(choice: FmuChoice, build: Path | None = None, native_folder: Path | None = None,
+                 freeplay: bool = False) -> SectionFmus:
     """Resolve ``choice``: the build made (if missing or stale), or the native binary compiled, once.
 
     Parameters
@@ -128,13 +141,18 @@ def section_fmus(choice: FmuChoice, build: Path | None = None, native_folder: Pa
     native_folder : path, optional
         Where the native FMUs of the configurations are exported (default the user cache's
         ``native-fmus``).
+    freeplay : bool
+        The job runs the section with freeplay: without ``--fmu`` (:attr:`FmuKind.BUILD`) it gets
+        the native freeplay FMUs (:meth:`SectionFmus.section` with ``beta_freeplay``), not the
+        pythonfmu build. (``lco`` changes ``U`` between airspeeds in one instance, which only the
+        pythonfmu FMU allows: it asks for the build.)
 
     Raises
     ------
     ValueError
         If the FMU's path holds a file that is not an FMU (it is left alone).
     """
-    if choice.kind is FmuKind.NATIVE:
+    if choice.kind is FmuKind.NATIVE or (choice.kind is FmuKind.BUILD and freeplay):
         from .native_export import native_binary
 
         native_binary()  # compiled here once, not by every worker of a sweep at the same time
@@ -146,6 +164,47 @@ def section_fmus(choice: FmuChoice, build: Path | None = None, native_folder: Pa
     if build is None:
         build = Path(os.environ["GUSTFMU_FMU"]) if os.environ.get("GUSTFMU_FMU") else user_cache() / "GustSection.fmu"
     return SectionFmus(ensure_fmu(build))
+
+
+def linear_reference(fmu: str | Path, start_values: dict[str, float]) -> tuple[Path, dict[str, float]] | None:
+    """The linear section of a section FMU with freeplay: the same configuration, ``beta_freeplay`` = 0.
+
+    Parameters
+    ----------
+    fmu : path
+    start_values : dict
+        The parameters the job sets in ``fmu`` (they win over the FMU's own start values).
+
+    Returns
+    -------
+    tuple of (Path, dict) or None
+        The FMU and start values of the linear section: for the pythonfmu FMU the same FMU with
+        ``beta_freeplay`` = 0; for the native freeplay FMU (its configuration constants) the native
+        FMU of the same configuration without freeplay, exported once into the user cache. None
+        for any other FMU, and for a section FMU without freeplay.
+    """
+    from gustfmu_contract.section import model_options
+    from gustfmu_physics.parameters import SectionParameters
+
+    from .configuration import FREEPLAY_NAME
+    from .fmu_file import read_fmu_description
+
+    md = read_fmu_description(fmu, "--fmu")
+    variables = {v.name: v for v in md.modelVariables}
+    freeplay = variables.get(FREEPLAY_NAME)
+    if md.coSimulation is None or md.coSimulation.modelIdentifier not in SECTION_MODELS or freeplay is None:
+        return None
+    if float(start_values.get(FREEPLAY_NAME, freeplay.start or 0.0)) == 0.0:
+        return None
+    if freeplay.variability != "constant":
+        return Path(fmu), {**start_values, FREEPLAY_NAME: 0.0}
+    from .native_export import native_fmu_for
+
+    values = {name: (v.start == "true") if v.type == "Boolean" else float(v.start)
+              for name, v in variables.items() if v.variability == "constant" and v.start is not None}
+    params = SectionParameters(**{name: values[name] for name in SectionParameters().as_dict()})
+    options = model_options(values["hinge_gust_moment"], values["printed_gust_moment_sign"])
+    return native_fmu_for(params, options, user_cache() / "native-fmus"), {}
 
 
 @contextmanager

@@ -55,7 +55,7 @@ from gustfmu_physics.vonkarman import PrefilterFit, sampled_prefilter, von_karma
 from .fmu_file import read_fmu_description
 from .fmu_run import MAX_COMMUNICATION_STEPS, FmuSession
 
-__all__ = ["IDENTIFICATION_DEFAULTS", "NonlinearFmuError", "BlackBox", "Identification", "airspeed", "probe_gust",
+__all__ = ["IDENTIFICATION_DEFAULTS", "NonlinearFmuError", "RunBudget", "BlackBox", "Identification", "airspeed", "probe_gust",
            "check_linearity", "identify", "covering"]
 
 #: Defaults of the identification (module notes).
@@ -75,6 +75,29 @@ class NonlinearFmuError(ValueError):
     """The FMU fails the linearity check: superposition does not hold."""
 
 
+class RunBudget:
+    """A budget of FMU runs that black boxes share (``--max-runs``): it counts runs and steps, and
+    refuses the run beyond ``limit`` in one line (None: no limit)."""
+
+    def __init__(self, limit: int | None = None) -> None:
+        if limit is not None and limit < 1:
+            raise ValueError(f"`--max-runs` = {limit!r} must be >= 1")
+        self.limit, self.runs, self.steps = limit, 0, 0
+
+    def spend(self, steps: int) -> None:
+        """Count a run of ``steps`` steps.
+
+        Raises
+        ------
+        ValueError
+            If the budget is spent.
+        """
+        if self.limit is not None and self.runs >= self.limit:
+            raise ValueError(f"the budget of {self.limit} FMU runs is spent (--max-runs)")
+        self.runs += 1
+        self.steps += steps
+
+
 class BlackBox:
     """An FMU seen only through one Real input and some Real outputs, held over each step.
 
@@ -88,10 +111,12 @@ class BlackBox:
     session : FmuSession, optional
         An open session of ``fmu`` recording ``outputs`` (kept open by :meth:`close`); default:
         a new one.
+    budget : RunBudget, optional
+        Shared with other boxes; default a budget of its own without a limit.
     """
 
     def __init__(self, fmu: str | Path, input: str, outputs: Sequence[str], start_values: dict[str, float],
-                 session: FmuSession | None = None) -> None:
+                 session: FmuSession | None = None, budget: RunBudget | None = None) -> None:
         self.fmu = Path(fmu)
         md = read_fmu_description(self.fmu, "--fmu")
         variables = {v.name: v for v in md.modelVariables}
@@ -114,6 +139,7 @@ class BlackBox:
             for name in self.outputs}
         self.runs = 0
         self.steps = 0
+        self.budget = RunBudget() if budget is None else budget
         self._own = session is None
         self._session = FmuSession(self.fmu, outputs=self.outputs) if session is None else session
         self._columns = [self._session.output_names.index(n) for n in self.outputs]
@@ -124,6 +150,7 @@ class BlackBox:
         if u.size > MAX_COMMUNICATION_STEPS:
             raise ValueError(f"a run of {u.size} steps exceeds the limit of {MAX_COMMUNICATION_STEPS}: "
                              "raise the step or shorten the duration")
+        self.budget.spend(u.size)
         result = self._session.simulate({self.input: u}, dt, self.start_values)
         self.runs += 1
         self.steps += u.size

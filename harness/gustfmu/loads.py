@@ -58,6 +58,7 @@ from gustfmu_physics.regulations import H_RANGE
 from gustfmu_physics.vonkarman import PrefilterFit
 
 from .fmu_file import read_fmu_description
+from .fmu_provider import SECTION_MODELS
 from .fmu_run import FmuSession, SelfCheckError, check_run_length
 from .identification import BlackBox, Identification, covering, identify
 
@@ -101,10 +102,6 @@ Progress = Callable[[str], None]
 
 def _quiet(_: str) -> None:
     return None
-
-
-#: The model identifiers of the section's FMUs (pythonfmu and native).
-SECTION_MODELS = ("GustSection", "GustSectionNative")
 
 
 def is_section_fmu(fmu: str | Path) -> bool:

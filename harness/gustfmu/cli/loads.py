@@ -13,7 +13,7 @@ from gustfmu_physics.flight_point import FlightPoint
 from gustfmu_physics.parameters import check_limit
 from gustfmu_physics.regulations import H_RANGE
 
-from ..configuration import ALL_PARAMETER_NAMES, parse_settings
+from ..configuration import ALL_PARAMETER_NAMES, FREEPLAY_NAME, parse_settings
 from ..fmu_provider import FmuChoice, section_fmus
 from ..fmu_run import FmuSession
 from ..loads import LOAD_OUTPUTS, LoadsResult, black_box_point, is_section_fmu, run_loads
@@ -51,7 +51,12 @@ def _fmu_and_point(args: argparse.Namespace) -> tuple[Path, FlightPoint, dict[st
     if args.U is not None:
         args.set = [*args.set, f"U={args.U!r}"]
     point = flight_point(args)
-    return section_fmus(choice).section(point.params, point.options), point, start_values, True
+    # with freeplay and without --fmu: the native freeplay FMU of the configuration (fmu_provider)
+    beta_freeplay = start_values.get(FREEPLAY_NAME, 0.0)
+    fmus = section_fmus(choice, freeplay=beta_freeplay > 0)
+    if fmus.per_configuration:
+        start_values.pop(FREEPLAY_NAME, None)  # frozen into the native FMU
+    return fmus.section(point.params, point.options, beta_freeplay), point, start_values, True
 
 
 def _print(result: LoadsResult, point: FlightPoint, outputs: tuple[str, ...], out: dict[str, Any]) -> None:

@@ -192,7 +192,10 @@ def _worst_case(sub: _Sub) -> None:
     p.add_argument("--energy-fraction", type=positive, default=0.999, help="of each matched excitation (default %(default)s)")
     p.add_argument("--search", choices=("mfb", "ssb"), default=None, help="for a nonlinear FMU: matched-filter-based "
                    "search (mfb) or stochastic simulation (ssb)")
-    p.add_argument("--levels", default=None, help="mfb: intensities [m/s], comma-separated (default 0.1..10, 9 levels)")
+    p.add_argument("--levels", default=None, help="mfb: intensities [m/s], comma-separated (default U_sigma = "
+                   "27.43 m/s times 0.01, 0.03, 0.1, 0.3, 1, 2)")
+    p.add_argument("--max-runs", type=int, default=200, help="the budget of FMU runs (default %(default)s); the "
+                   "analysis states the runs it may take before the first")
     p.add_argument("--records", type=int, default=10, help="ssb: number of records (default %(default)s)")
     p.add_argument("--record-length", type=positive, default=60.0, help="ssb: record length [s] (default %(default)s)")
     p.add_argument("--intensity", type=positive, default=1.0, help="ssb: RMS gust velocity [m/s] (default %(default)s)")

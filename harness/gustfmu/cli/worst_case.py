@@ -13,7 +13,7 @@ from gustfmu_physics.parameters import ModelOptions
 
 from ..configuration import FREEPLAY_NAME, apply_settings, parse_number, parse_settings, parse_sweep
 from ..lco import LcoResult, lco_sweep
-from ..worst_case import worst_case as analyse, write_worst_case
+from ..worst_case import WorstCaseResult, worst_case as analyse, write_worst_case
 from .common import UsageError, progress, result_folder, section_fmu
 
 __all__ = ["worst_case", "lco"]
@@ -25,8 +25,33 @@ def _search_options(args: argparse.Namespace) -> dict[str, Any]:
         return {"records": args.records, "record_length": args.record_length, "intensity": args.intensity,
                 "seed": args.seed}
     if args.search == "mfb" and args.levels:
-        return {"levels": [parse_number("--levels", v) for v in args.levels.split(",")]}
+        return {"levels": [parse_number("--levels", v.strip()) for v in args.levels.split(",")]}
     return {}
+
+
+def _print_search(result: WorstCaseResult) -> None:
+    """The search's table: mfb per output and level, ssb per output."""
+    search = result.search
+    table = search.table  # type: ignore[union-attr]
+    if search.method == "mfb":  # type: ignore[union-attr]
+        print(f"  search mfb: the matched gust of each output at intensity s (design U_sigma "
+              f"{table['design_intensity']:.4g} m/s), through the FMU; "
+              f"{table['runs']} runs, {table['steps']} steps")
+        print(f"  {'output':10s} {'s [m/s]':>8s} {'s/U_sigma':>9s} {'peak |y|':>12s} {'linear s K':>12s} {'ratio':>8s}")
+        for y, o in table["outputs"].items():
+            for s, peak, ratio in zip(table["levels"], o["peak"], o["ratio_to_linear"]):
+                mark = "  <- worst per unit intensity" if s == o["worst_level"] else ""
+                print(f"  {y:10s} {s:8.4g} {s / table['design_intensity']:9.3g} {peak:12.6g} {s * o['linear_K']:12.6g} "
+                      f"{ratio:8.4g}{mark}")
+        return
+    percentile = next(k for k in next(iter(table["outputs"].values())) if k.startswith("percentile_"))
+    print(f"  search ssb: {table['records']} records of {table['record_length']:g} s, RMS {table['intensity']:g} m/s, "
+          f"seed {table['seed']}; {table['runs']} runs, {table['steps']} steps")
+    print(f"  {'output':10s} {'largest':>12s} {percentile.replace('percentile_', 'p'):>12s} {'RMS':>12s} "
+          f"{'linear RMS':>12s} {'RMS ratio':>9s} {'linear s K':>12s} {'peak ratio':>10s}")
+    for y, o in table["outputs"].items():
+        print(f"  {y:10s} {o['largest_peak']:12.6g} {o[percentile]:12.6g} {o['rms']:12.6g} {o['linear_rms']:12.6g} "
+              f"{o['rms_ratio_to_linear']:9.4g} {o['linear_mft_peak']:12.6g} {o['peak_ratio_to_linear_mft']:10.4g}")
 
 
 def worst_case(args: argparse.Namespace) -> int:
@@ -36,11 +61,13 @@ def worst_case(args: argparse.Namespace) -> int:
     if not outputs:
         raise UsageError("--output needs at least one output name")
     fmu = Path(args.fmu)  # checked by the analysis (gustfmu.fmu_file), before any FMU run
+    if args.max_runs < 1:
+        raise UsageError(f"--max-runs {args.max_runs!r} must be >= 1")
     search_options = _search_options(args)
     say = progress("worst-case")
     with result_folder(args.out, "worst-case", ("worst_case.json",)) as folder:
         result = analyse(fmu, args.input, outputs, settings, args.U, args.dt, args.duration, args.amplitude,
-                         args.energy_fraction, args.search, search_options, say)
+                         args.energy_fraction, args.search, search_options, say, args.max_runs)
         if folder is not None:
             paths = write_worst_case(result, args.input, folder)
     if folder is not None:
@@ -49,13 +76,15 @@ def worst_case(args: argparse.Namespace) -> int:
     if args.json:
         print(json.dumps(doc))
         return 0
-    print(f"{fmu.name}: {'linear' if result.linear else 'NOT linear'}, dt {result.dt:g} s, impulse response "
+    design = "" if result.reference is None else f", designed on its linear reference {result.reference}"
+    print(f"{fmu.name}: {'linear' if result.linear else 'NOT linear'}{design}, dt {result.dt:g} s, impulse response "
           f"{result.impulse_response_length} steps ({result.duration:g} s), U {result.U:g} m/s; "
-          f"{result.runs} FMU runs, {result.steps} steps")
+          f"{result.runs} FMU runs (at most {result.planned_runs['total']}, budget {result.max_runs}), "
+          f"{result.steps} steps")
     for y, o in result.outputs.items():
         print(f"  {y:10s} sigma {o.sigma:12.6g}  K {o.K:12.6g}  FMU peak {o.peak:12.6g} at {o.t_peak:.4g} s")
     if result.search is not None:
-        print(f"  search {result.search.method}: " + json.dumps(result.search.table["outputs"]))
+        _print_search(result)
     return 0
 
 
