@@ -595,7 +595,7 @@ def run_loads(
         progress(f"discrete gusts (direct): {box.runs} FMU runs, {box.steps} steps; continuous turbulence and "
                  "MFT skipped (no A_bar without superposition)")
         return LoadsResult(point, discrete, None, None, tuple(outputs), {
-            "direct": True, "dt": step, "fmu_runs": box.runs, "fmu_steps": box.steps, "max_runs": max_runs})
+            "direct": True, "fmu": session.path.name, "dt": step, "fmu_runs": box.runs, "fmu_steps": box.steps, "max_runs": max_runs})
     ident = identify(box, point.params.U, step, remedy=NONLINEAR_REMEDY, progress=progress, prefilter=prefilter)
     identified = {"runs": box.runs, "steps": box.steps}
     discrete = discrete_gust_loads(point, ident, box, H, progress=progress)
@@ -603,6 +603,7 @@ def run_loads(
     progress("continuous turbulence: A_bar, N0, correlations; the exact spectrum")
     mft = mft_correlated_loads(ident, box, progress=progress)
     return LoadsResult(point, discrete, continuous, mft, tuple(outputs), {
-        "dt": ident.dt, "duration": ident.duration, "impulse_response_length": int(ident.g.shape[0]),
+        "fmu": session.path.name, "dt": ident.dt, "duration": ident.duration,
+        "impulse_response_length": int(ident.g.shape[0]),
         "U": ident.U, "checks": ident.checks, "identification_runs": identified["runs"],
         "identification_steps": identified["steps"], "fmu_runs": box.runs, "fmu_steps": box.steps})

@@ -275,6 +275,7 @@ def worst_case(
     if search == "ssb":
         check_run_length(options.get("record_length", 60.0), probe, "--record-length or --dt")
     budget = RunBudget(max_runs)
+    _search_runs(search, len(outputs), options)  # the search's options, before the reference is made
     reference = linear_reference(fmu, start_values or {}) if search else None
     plan = planned_runs(len(outputs), dt, duration, search, options, reference is not None)
     if plan["total"] > max_runs:
@@ -333,7 +334,7 @@ def worst_case(
         if search == "mfb":
             result.search = mfb_search(box, result, progress=progress, **options)
         elif search == "ssb":
-            result.search = ssb_search(box, result, f, progress=progress, **options)
+            result.search = ssb_search(box, result, f, progress=progress, impulse=ident.g, **options)
         result.runs, result.steps = budget.runs, budget.steps
     return result
 
@@ -381,12 +382,21 @@ def mfb_search(box: BlackBox, result: WorstCaseResult, levels: Sequence[float] |
 
 def ssb_search(box: BlackBox, result: WorstCaseResult, prefilter: np.ndarray, records: int = 10,
                record_length: float = 60.0, intensity: float = 1.0, seed: int = 0, percentile: float = 99.0,
-               progress: Progress = _quiet) -> SearchResult:
+               progress: Progress = _quiet, impulse: np.ndarray | None = None) -> SearchResult:
     """Stochastic simulation: ``records`` seeded von Karman records of RMS ``intensity`` [m/s] and
     ``record_length`` [s]; per output the largest peak, the ``percentile`` of ``|y|``, the RMS and
-    the peak-to-RMS ratio, beside the linear ``intensity * sigma``; ``runs`` and ``steps`` of the
-    search. ``prefilter`` is the sampled prefilter's impulse response
-    (:meth:`gustfmu.identification.Identification.prefilter_impulse`)."""
+    the peak-to-RMS ratio, beside the linear ``intensity * sigma`` (stationary) and ``intensity * K``;
+    ``runs`` and ``steps`` of the search.
+
+    ``prefilter`` is the sampled prefilter's impulse response
+    (:meth:`gustfmu.identification.Identification.prefilter_impulse`). With ``impulse``, the design's
+    sampled impulse responses (shape (N, outputs): the linear reference's, where there is one), the
+    linear response to the same records comes by convolution, without a run, and the table adds
+    ``linear_rms_same_records``, ``linear_largest_peak_same_records`` and their ratios. They are the
+    fair comparison: each record starts from rest, and the prefilter's time constant ``L / U`` (42 s
+    at 18 m/s) is not short against a record, so a record's RMS is below the stationary ``sigma``
+    for the linear system too.
+    """
     check_limit("records", records, "--records")
     if not (np.isfinite(record_length) and record_length > 0) or not (intensity > 0):
         raise ValueError(f"`record_length` = {record_length!r} s and `intensity` = {intensity!r} m/s must be > 0")
@@ -394,10 +404,14 @@ def ssb_search(box: BlackBox, result: WorstCaseResult, prefilter: np.ndarray, re
     count = int(round(record_length / result.dt))
     rng = np.random.default_rng(seed)
     runs: list[np.ndarray] = []
+    linear: list[np.ndarray] = []
     first, steps = box.runs, box.steps
     for k in range(records):
         white = rng.standard_normal(count) / np.sqrt(result.dt)  # unit intensity, held
-        runs.append(box.run(intensity * convolve_held(white, prefilter, count), result.dt))
+        gust = intensity * convolve_held(white, prefilter, count)
+        runs.append(box.run(gust, result.dt))
+        if impulse is not None:
+            linear.append(convolve_held(gust, impulse, count))
         progress(f"ssb record {k + 1}/{records}: {count} steps, largest |{box.outputs[0]}| "
                  f"{float(np.max(np.abs(runs[-1][:, 0]))):.6g}")
     table: dict[str, Any] = {"records": records, "record_length": record_length, "intensity": intensity,
@@ -406,10 +420,16 @@ def ssb_search(box: BlackBox, result: WorstCaseResult, prefilter: np.ndarray, re
         values = np.concatenate([r[:, i] for r in runs])
         rms = float(np.sqrt(np.mean(values * values)))
         peak = float(np.max(np.abs(values)))
-        table["outputs"][y] = {"largest_peak": peak, f"percentile_{percentile:g}": float(np.percentile(np.abs(values), percentile)),
-                               "rms": rms, "peak_to_rms": peak / rms if rms > 0 else None,
-                               "linear_rms": intensity * o.sigma, "rms_ratio_to_linear": rms / (intensity * o.sigma),
-                               "linear_mft_peak": intensity * o.K, "peak_ratio_to_linear_mft": peak / (intensity * o.K)}
+        row = {"largest_peak": peak, f"percentile_{percentile:g}": float(np.percentile(np.abs(values), percentile)),
+               "rms": rms, "peak_to_rms": peak / rms if rms > 0 else None,
+               "linear_rms": intensity * o.sigma, "rms_ratio_to_linear": rms / (intensity * o.sigma),
+               "linear_mft_peak": intensity * o.K, "peak_ratio_to_linear_mft": peak / (intensity * o.K)}
+        if linear:
+            same = np.concatenate([r[:, i] for r in linear])
+            same_rms, same_peak = float(np.sqrt(np.mean(same * same))), float(np.max(np.abs(same)))
+            row.update(linear_rms_same_records=same_rms, rms_ratio_to_linear_same_records=rms / same_rms,
+                       linear_largest_peak_same_records=same_peak, peak_ratio_to_linear_same_records=peak / same_peak)
+        table["outputs"][y] = row
     return SearchResult("ssb", table)
 
 

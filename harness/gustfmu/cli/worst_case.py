@@ -46,12 +46,14 @@ def _print_search(result: WorstCaseResult) -> None:
         return
     percentile = next(k for k in next(iter(table["outputs"].values())) if k.startswith("percentile_"))
     print(f"  search ssb: {table['records']} records of {table['record_length']:g} s, RMS {table['intensity']:g} m/s, "
-          f"seed {table['seed']}; {table['runs']} runs, {table['steps']} steps")
+          f"seed {table['seed']}; {table['runs']} runs, {table['steps']} steps; linear: the design's response to the "
+          "same records (stationary: sigma and K above)")
     print(f"  {'output':10s} {'largest':>12s} {percentile.replace('percentile_', 'p'):>12s} {'RMS':>12s} "
-          f"{'linear RMS':>12s} {'RMS ratio':>9s} {'linear s K':>12s} {'peak ratio':>10s}")
+          f"{'linear RMS':>12s} {'RMS ratio':>9s} {'linear max':>12s} {'peak ratio':>10s}")
     for y, o in table["outputs"].items():
-        print(f"  {y:10s} {o['largest_peak']:12.6g} {o[percentile]:12.6g} {o['rms']:12.6g} {o['linear_rms']:12.6g} "
-              f"{o['rms_ratio_to_linear']:9.4g} {o['linear_mft_peak']:12.6g} {o['peak_ratio_to_linear_mft']:10.4g}")
+        print(f"  {y:10s} {o['largest_peak']:12.6g} {o[percentile]:12.6g} {o['rms']:12.6g} "
+              f"{o['linear_rms_same_records']:12.6g} {o['rms_ratio_to_linear_same_records']:9.4g} "
+              f"{o['linear_largest_peak_same_records']:12.6g} {o['peak_ratio_to_linear_same_records']:10.4g}")
 
 
 def worst_case(args: argparse.Namespace) -> int:
