@@ -39,12 +39,14 @@ spring inside the band), which at the airspeeds of interest is itself past its f
 limit cycles exist there): an impulse response measured inside the band grows into the limit
 cycle, and one measured at an amplitude large against the band decays into the band and then
 into the same limit cycle. Neither decays, at any duration (measured on the Conner case at
-18 m/s: a quarter of the energy beyond every doubling up to 2560 s), so neither can be the
-reference of a matched gust. The linear section is what the linear gust analysis designs on,
+18 m/s: with a pulse of 1 m/s over 10 ms a quarter of the energy lies beyond every doubling up to
+2560 s; with 1000 m/s the share beyond grows with each doubling, 6e-5 at 20 s to 3e-3 at 160 s),
+so neither can be the reference of a matched gust, and capping the length would design on a
+limit cycle. The linear section is what the linear gust analysis designs on,
 and the search then says what the freeplay does to that design. Any other nonlinear FMU is
-identified as it is, at ``amplitude`` (the impulse response must decay within the doublings of
-the identification: otherwise one line says to give ``--duration`` or a larger
-``--amplitude``).
+identified as it is, at ``amplitude`` (its impulse response must decay within the doublings of
+the identification, otherwise one line says to give ``--duration``, the cap the design is then
+made within).
 
 **Cost.** Every run is counted against one budget (``max_runs``, ``--max-runs``,
 :class:`gustfmu.identification.RunBudget`). Before the first run the analysis states the most
