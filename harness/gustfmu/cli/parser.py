@@ -108,7 +108,8 @@ def _loads(sub: _Sub) -> None:
     p.add_argument("--H-max", type=float, default=350 * 0.3048, help="largest H [m] (default 106.68, 350 ft)")
     p.add_argument("--step", type=positive, default=1e-3, help="communication step [s] (default %(default)s)")
     p.add_argument("--out", default=None, help="folder for loads.json, loads.md and the figures")
-    p.add_argument("--fmu", default=None, help=FMU_HELP + "; any FMU with a gust input (--input, --outputs, --U)")
+    p.add_argument("--fmu", default=None, help=FMU_HELP + "; any FMU with a gust input (--input, --outputs, --U); "
+                   "without it and with --set beta_freeplay=RAD: the native freeplay FMU of the configuration")
     p.add_argument("--input", default="w_G", help="the FMU's gust input [m/s] (default %(default)s)")
     p.add_argument("--outputs", default=None, help="outputs, comma-separated (default the section's loads)")
     p.add_argument("--U", type=positive, default=None, help="true airspeed [m/s] (default the FMU's U)")
