@@ -137,12 +137,18 @@ class BlackBox:
         self.declared_feedthrough: dict[str, bool | None] = {
             name: None if dependencies.get(name) is None else input in [v.name for v in dependencies[name]]
             for name in self.outputs}
+        #: Each output's unit as the FMU declares it ("" where it declares none).
+        self.units: dict[str, str] = {name: variables[name].unit or "" for name in self.outputs}
         self.runs = 0
         self.steps = 0
         self.budget = RunBudget() if budget is None else budget
         self._own = session is None
         self._session = FmuSession(self.fmu, outputs=self.outputs) if session is None else session
-        self._columns = [self._session.output_names.index(n) for n in self.outputs]
+        missing = [n for n in self.outputs if n not in self._session.output_names]
+        if missing:
+            raise ValueError(f"the FMU session records {', '.join(self._session.output_names) or 'no output'}, not "
+                             f"{', '.join(missing)}: open it with outputs= naming them (for the section's loads, "
+                             "gustfmu.loads.LOAD_OUTPUTS)")
         self._session.check_start_values(self.start_values)
 
     def run(self, u: np.ndarray, dt: float) -> np.ndarray:

@@ -11,8 +11,8 @@ import argparse
 from gustfmu_physics.parameters import ACTUATOR_LIMITS, CONVENTION_NAMES, FLUTTER_DEFAULTS
 
 from ..configuration import LCO_DEFAULTS
-from .common import (FMU_HELP, Parser, add_common, add_convention, add_flight_point, add_options, add_set, positive,
-                     runs)
+from .common import (FMU_HELP, Parser, add_common, add_convention, add_flight_point, add_options, add_quiet, add_set,
+                     positive, runs)
 
 __all__ = ["build_parser"]
 
@@ -119,6 +119,7 @@ def _loads(sub: _Sub) -> None:
     p.add_argument("--prefilter", choices=("rational9", "eq36"), default="rational9",
                    help="rational fit of the von Karman spectrum for A_bar and the MFT (default %(default)s, within "
                         "0.6 %% of eq 35; eq36: the paper's); the design values take eq 35 itself")
+    add_quiet(p)
     runs(p, "loads", "loads")
 
 
@@ -153,6 +154,7 @@ def _gla(sub: _Sub) -> None:
                    help="the flap actuator's rate limit [rad/s] (default %(default).4g, 60 deg/s)")
     p.add_argument("--out", default=None, help="folder for gla.json, gla.md, the figures, the controller FMU and gla.ssp")
     p.add_argument("--fmu", default=None, help=FMU_HELP)
+    add_quiet(p)
     runs(p, "gla", "gla")
 
 
@@ -227,6 +229,8 @@ def _jobs(sub: _Sub) -> None:
     p.add_argument("--fmu", default=None, help=FMU_HELP.replace("of the configuration", "of each case's configuration"))
     p.add_argument("--retry-failed", action=argparse.BooleanOptionalAction, default=True,
                    help="run again the cases that failed in an earlier run into --out (default: yes)")
+    p.add_argument("--force-new", action="store_true", help="drop earlier results of other settings (--H-points, "
+                   "--step, the FMU, gustfmu's version) in --out and run every case again")
     runs(p, "jobs", "sweep")
 
     p = sub.add_parser("cross-check", help="write the FMI cross-check tree of every FMU the project makes")
