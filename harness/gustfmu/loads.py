@@ -58,6 +58,7 @@ from gustfmu_physics.regulations import H_RANGE
 from gustfmu_physics.vonkarman import PrefilterFit
 
 from .fmu_file import read_fmu_description
+from .fmu_provider import SECTION_MODELS
 from .fmu_run import FmuSession, SelfCheckError, check_run_length
 from .identification import BlackBox, Identification, covering, identify
 
@@ -101,10 +102,6 @@ Progress = Callable[[str], None]
 
 def _quiet(_: str) -> None:
     return None
-
-
-#: The model identifiers of the section's FMUs (pythonfmu and native).
-SECTION_MODELS = ("GustSection", "GustSectionNative")
 
 
 def is_section_fmu(fmu: str | Path) -> bool:
@@ -615,8 +612,8 @@ def run_loads(
         progress(f"discrete gusts (direct): {box.runs} FMU runs, {box.steps} steps; continuous turbulence and "
                  "MFT skipped (no A_bar without superposition)")
         return LoadsResult(point, discrete, None, None, tuple(outputs), {
-            "direct": True, "dt": step, "fmu_runs": box.runs, "fmu_steps": box.steps, "max_runs": max_runs},
-            box.units)
+            "direct": True, "fmu": session.path.name, "dt": step, "fmu_runs": box.runs, "fmu_steps": box.steps,
+            "max_runs": max_runs}, box.units)
     ident = identify(box, point.params.U, step, remedy=NONLINEAR_REMEDY, progress=progress, prefilter=prefilter)
     identified = {"runs": box.runs, "steps": box.steps}
     discrete = discrete_gust_loads(point, ident, box, H, progress=progress)
@@ -624,6 +621,7 @@ def run_loads(
     progress("continuous turbulence: A_bar, N0, correlations; the exact spectrum")
     mft = mft_correlated_loads(ident, box, progress=progress)
     return LoadsResult(point, discrete, continuous, mft, tuple(outputs), {
-        "dt": ident.dt, "duration": ident.duration, "impulse_response_length": int(ident.g.shape[0]),
+        "fmu": session.path.name, "dt": ident.dt, "duration": ident.duration,
+        "impulse_response_length": int(ident.g.shape[0]),
         "U": ident.U, "checks": ident.checks, "identification_runs": identified["runs"],
         "identification_steps": identified["steps"], "fmu_runs": box.runs, "fmu_steps": box.steps}, box.units)
