@@ -71,6 +71,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from .dof import DEGREES_OF_FREEDOM, FLAP, GUST_INPUT, GUST_INPUT_INFO, degrees_of_freedom, input_names
 from .indicial import KUSSNER_JONES, WAGNER_JONES, IndicialFunction
 from .lti import StateSpace
 from .parameters import ModelOptions, SectionParameters
@@ -81,41 +82,27 @@ __all__ = ["INPUT_INFO", "OUTPUT_INFO", "STATE_INFO", "ENERGY_NAMES", "LINEAR_AN
 
 #: Unit and description of every input, in the order of :class:`SectionModel`'s inputs.
 INPUT_INFO: dict[str, tuple[str, str]] = {
-    "w_G": ("m/s", "vertical gust velocity, positive down (eqs 29, 33)"),
-    "beta_c": ("rad", "commanded control-surface angle, positive trailing edge down: the hinge spring "
-                      "I_beta omega_beta^2 acts on beta - beta_c"),
+    GUST_INPUT: GUST_INPUT_INFO,
+    **{d.command.name: (d.command.unit, d.command.description) for d in DEGREES_OF_FREEDOM if d.command is not None},
 }
 
 #: Unit and description of every output, in the order of :class:`SectionModel`'s outputs,
 #: then the strain energies (quadratic outputs, Fig. 8).
 OUTPUT_INFO: dict[str, tuple[str, str]] = {
-    "h": ("m", "plunge of the elastic axis, positive down"),
-    "alpha": ("rad", "pitch about the elastic axis, positive nose up"),
-    "beta": ("rad", "control-surface deflection about the hinge, positive trailing edge down"),
-    "h_dot": ("m/s", "plunge rate of the elastic axis, positive down"),
-    "alpha_dot": ("rad/s", "pitch rate, positive nose up"),
-    "beta_dot": ("rad/s", "control-surface rate, positive trailing edge down"),
+    **{d.name: (d.unit, d.description) for d in DEGREES_OF_FREEDOM},
+    **{d.rate: (d.rate_unit, d.rate_description) for d in DEGREES_OF_FREEDOM},
     "h_ddot": ("m/s2", "plunge acceleration of the elastic axis, positive down (an accelerometer there)"),
-    "lift": ("N/m", "aerodynamic force L^M + L^G of eq (18a) (motion plus gust), positive down"),
-    "M_alpha": ("N.m/m", "aerodynamic moment about the elastic axis (motion plus gust), positive nose up"),
-    "M_beta": ("N.m/m", "aerodynamic hinge moment (motion plus gust; not the actuator's torque), "
-                        "positive trailing edge down"),
-    "E_h": ("J/m", "plunge strain energy m_T omega_h^2 h^2 / 2"),
-    "E_alpha": ("J/m", "pitch strain energy I_alpha omega_alpha^2 alpha^2 / 2"),
-    "E_beta": ("J/m", "strain energy of the hinge spring I_beta omega_beta^2 (beta - beta_c)^2 / 2"),
+    **{d.load: (d.load_unit, d.load_description) for d in DEGREES_OF_FREEDOM},
+    **{d.energy: ("J/m", d.energy_description) for d in DEGREES_OF_FREEDOM},
 }
 
 #: The outputs that are quadratic in the state (:meth:`SectionModel.strain_energies`).
-ENERGY_NAMES: tuple[str, ...] = ("E_h", "E_alpha", "E_beta")
+ENERGY_NAMES: tuple[str, ...] = tuple(d.energy for d in DEGREES_OF_FREEDOM)
 
 #: Unit and description of every state of :class:`SectionModel`, and the unit of its derivative.
 STATE_INFO: dict[str, tuple[str, str, str]] = {
-    "h": ("m", "m/s", "plunge of the elastic axis, positive down"),
-    "alpha": ("rad", "rad/s", "pitch about the elastic axis, positive nose up"),
-    "beta": ("rad", "rad/s", "control-surface deflection about the hinge, positive trailing edge down"),
-    "h_dot": ("m/s", "m/s2", "plunge rate of the elastic axis, positive down"),
-    "alpha_dot": ("rad/s", "rad/s2", "pitch rate, positive nose up"),
-    "beta_dot": ("rad/s", "rad/s2", "control-surface rate, positive trailing edge down"),
+    **{d.name: (d.unit, d.rate_unit, d.description) for d in DEGREES_OF_FREEDOM},
+    **{d.rate: (d.rate_unit, d.acceleration_unit, d.rate_description) for d in DEGREES_OF_FREEDOM},
     **{f"wagner_{i}": ("m/s", "m/s2", f"Wagner lag state {i} of the downwash w_0.75c (eq 25)") for i in (1, 2)},
     **{f"kussner_{i}": ("m/s", "m/s2", f"Kussner lag state {i} of the gust w_G (eq 28)") for i in (1, 2)},
     **{f"hinge_gust_{i}": ("m/s", "m/s2", f"Wagner lag state {i} of the gust for the hinge moment M_beta^G (eq 34)")
@@ -291,7 +278,7 @@ class SectionModel(StateSpace):
     @property
     def energy_names(self) -> tuple[str, ...]:
         """Names of the strain energies, one per degree of freedom."""
-        return ENERGY_NAMES[: self.n_dof]
+        return tuple(d.energy for d in degrees_of_freedom(self.n_dof))
 
     def spring_deflections(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """``(k, C_d, D_d)``: the springs' stiffnesses and deflections ``d = C_d x + D_d u``.
@@ -303,8 +290,9 @@ class SectionModel(StateSpace):
         k = np.diag(self.params.structural_stiffness_matrix())[:n].copy()
         C_d = np.eye(n, self.n_states)
         D_d = np.zeros((n, self.n_inputs))
-        if "beta_c" in self.input_names:
-            D_d[2, self.input_names.index("beta_c")] = -1.0
+        for i, d in enumerate(degrees_of_freedom(n)):
+            if d.command is not None:
+                D_d[i, self.input_names.index(d.command.name)] = -1.0
         return k, C_d, D_d
 
     def strain_energies(self, x: np.ndarray, u: np.ndarray) -> np.ndarray:
@@ -369,7 +357,8 @@ def build_model(
     rbu = params.rho * params.b * params.U
     rate = params.U / params.b  # d/dt = (U/b) d/dtau
 
-    use_hinge_gust = n == 3 and options.hinge_gust_moment
+    dofs = degrees_of_freedom(n)
+    use_hinge_gust = FLAP in dofs and options.hinge_gust_moment  # eq (34) loads the flap
     wagner, kussner = WAGNER_JONES, KUSSNER_JONES
     n_w, n_k = len(wagner.b), len(kussner.b)
     n_g = n_w if use_hinge_gust else 0
@@ -392,14 +381,15 @@ def build_model(
         Fx[:, ig] = rbu * np.outer(g_W, wagner.b)
         Fu += rbu * wagner.initial_value * g_W
 
-    inputs = ("w_G", "beta_c")[: n - 1]  # the 2-DOF limit has no control surface to command
-    iu_w = 0
+    inputs = input_names(n)  # the 2-DOF limit has no control surface to command
+    iu_w = inputs.index(GUST_INPUT)
     A = np.zeros((ns, ns))
     B = np.zeros((ns, len(inputs)))
     # Actuator and hinge spring on beta - beta_c: the generalised force K_beta beta_c (module notes).
     F_act = np.zeros((n, len(inputs)))
-    if n == 3:
-        F_act[2, inputs.index("beta_c")] = params.structural_stiffness_matrix()[2, 2]
+    for i, d in enumerate(dofs):
+        if d.command is not None:
+            F_act[i, inputs.index(d.command.name)] = params.structural_stiffness_matrix()[i, i]
     A[iq, iv] = np.eye(n)
     M_inv = np.linalg.inv(M)
     A[iv, :] = M_inv @ Fx
@@ -429,8 +419,8 @@ def build_model(
     C = np.vstack([np.eye(2 * n, ns), A[n : n + 1, :], C_loads])
     D = np.vstack([np.zeros((2 * n, len(inputs))), B[n : n + 1, :], D_loads])
 
-    q_names = ("h", "alpha", "beta")[:n]
-    rate_names = tuple(f"{name}_dot" for name in q_names)
+    q_names = tuple(d.name for d in dofs)
+    rate_names = tuple(d.rate for d in dofs)
     state_names = (
         q_names
         + rate_names
@@ -438,5 +428,5 @@ def build_model(
         + tuple(f"kussner_{i + 1}" for i in range(n_k))
         + tuple(f"hinge_gust_{i + 1}" for i in range(n_g))
     )
-    output_names = q_names + rate_names + ("h_ddot",) + ("lift", "M_alpha", "M_beta")[:n]
+    output_names = q_names + rate_names + ("h_ddot",) + tuple(d.load for d in dofs)
     return SectionModel(A, B, C, D, inputs, output_names, params=params, options=options, state_names=state_names, M=M)
