@@ -22,8 +22,8 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-__all__ = ["GUST_INPUT", "GUST_INPUT_INFO", "Command", "DegreeOfFreedom", "DEGREES_OF_FREEDOM", "FLAP", "degrees_of_freedom",
-           "dof_index", "input_names", "check_complete"]
+__all__ = ["GUST_INPUT", "GUST_INPUT_INFO", "Command", "DegreeOfFreedom", "FLAP_COMMAND", "DEGREES_OF_FREEDOM", "FLAP",
+           "degrees_of_freedom", "dof_index", "input_names", "check_complete"]
 
 #: The gust input (eqs 29, 33); the inputs of the section are it, then the commands.
 GUST_INPUT: str = "w_G"
@@ -84,6 +84,10 @@ class DegreeOfFreedom:
         return f"{self.name}_dot"
 
 
+#: The control surface's command (the actuator in series with its hinge spring).
+FLAP_COMMAND: Command = Command("beta_c", "rad", "commanded control-surface angle, positive trailing edge down: the "
+                                                 "hinge spring I_beta omega_beta^2 acts on beta - beta_c")
+
 #: The degrees of freedom of eq (18), in the order of ``q``: plunge, pitch, control surface.
 #: The 2-DOF limit (``ModelOptions(dof=2)``) keeps the first two.
 DEGREES_OF_FREEDOM: tuple[DegreeOfFreedom, ...] = (
@@ -101,12 +105,12 @@ DEGREES_OF_FREEDOM: tuple[DegreeOfFreedom, ...] = (
                     "M_beta", "N.m/m", "aerodynamic hinge moment (motion plus gust; not the actuator's torque), "
                                        "positive trailing edge down",
                     "E_beta", "strain energy of the hinge spring I_beta omega_beta^2 (beta - beta_c)^2 / 2",
-                    Command("beta_c", "rad", "commanded control-surface angle, positive trailing edge down: the hinge "
-                                             "spring I_beta omega_beta^2 acts on beta - beta_c")),
+                    FLAP_COMMAND),
 )
 
-#: The control surface: its hinge has the freeplay (:mod:`gustfmu_physics.freeplay`), its command is the
-#: gust-load alleviation's (:data:`gustfmu_physics.gla.COMMAND`), and its gust hinge moment is eq (34).
+#: The control surface: its hinge has the freeplay (:mod:`gustfmu_physics.freeplay`), its command
+#: :data:`FLAP_COMMAND` is the gust-load alleviation's (:data:`gustfmu_physics.gla.COMMAND`), and its gust
+#: hinge moment is eq (34).
 FLAP: DegreeOfFreedom = DEGREES_OF_FREEDOM[2]
 
 

@@ -39,6 +39,7 @@ from dataclasses import dataclass
 import numpy as np
 from scipy import linalg
 
+from .dof import FLAP, FLAP_COMMAND, degrees_of_freedom, dof_index
 from .lti import held_input_matrices
 from .model import SectionModel
 
@@ -54,10 +55,12 @@ def hinge_force_column(model: SectionModel) -> np.ndarray:
     With the hinge spring's stiffness ``k`` and deflection row ``c_d`` (:meth:`SectionModel.spring_deflections`),
     ``A + (1 - kappa) k b_f c_d`` is the section whose hinge spring is ``kappa k``.
     """
-    if model.n_dof != 3 or "beta_c" not in model.input_names:
-        raise ValueError("freeplay needs the 3-DOF section with the input beta_c")
+    n = model.n_dof
+    if FLAP not in degrees_of_freedom(n) or FLAP_COMMAND.name not in model.input_names:
+        raise ValueError(f"freeplay needs the section with the control surface {FLAP.name} and its input "
+                         f"{FLAP_COMMAND.name} (`dof` = 3)")
     b_f = np.zeros(model.n_states)
-    b_f[3:6] = np.linalg.solve(model.M, np.eye(3)[2])
+    b_f[n : 2 * n] = np.linalg.solve(model.M, np.eye(n)[dof_index(FLAP)])
     return b_f
 
 
@@ -94,14 +97,15 @@ class FreeplayStepper:
             raise ValueError(f"`beta_freeplay` = {delta!r} must be finite and > 0 [rad] (0 is the linear section)")
         self.model, self.delta = model, float(delta)
         k, C_d, D_d = model.spring_deflections()
-        self.k = float(k[2])
-        self.c, self.du = C_d[2], D_d[2]
+        hinge, dofs = dof_index(FLAP), degrees_of_freedom(model.n_dof)
+        self.k = float(k[hinge])
+        self.c, self.du = C_d[hinge], D_d[hinge]
         n, m = model.n_states, model.n_inputs
-        unit = b_f[3:6]  # accelerations of a unit force on beta
+        unit = b_f[len(dofs) : 2 * len(dofs)]  # accelerations of a unit force on beta
         e_y = np.zeros(model.n_outputs)
         e_y[model.output_names.index("h_ddot")] = unit[0]
-        loads = [model.output_names.index(n) for n in ("lift", "M_alpha", "M_beta")]
-        e_y[loads] = model.params.structural_mass_matrix() @ unit - np.eye(3)[2]
+        loads = [model.output_names.index(d.load) for d in dofs]
+        e_y[loads] = model.params.structural_mass_matrix() @ unit - np.eye(len(dofs))[hinge]
         ks = self.k
 
         def regime(force_per_state: np.ndarray, force_per_input: np.ndarray, constant: float) -> _Regime:

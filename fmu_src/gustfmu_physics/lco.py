@@ -38,6 +38,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from .dof import FLAP, dof_index
 from .freeplay import hinge_force_column
 from .model import build_model
 from .parameters import ModelOptions, SectionParameters
@@ -113,7 +114,8 @@ def _family(params: SectionParameters, options: ModelOptions | None) -> tuple[np
     """``(A(1), dA/dkappa)``: ``A(kappa) = A(1) + (kappa - 1) dA`` with ``dA = -K_beta b_f c_d``."""
     model = build_model(params, options)
     k, C_d, _ = model.spring_deflections()
-    dA = -k[2] * np.outer(hinge_force_column(model), C_d[2])
+    hinge = dof_index(FLAP)
+    dA = -k[hinge] * np.outer(hinge_force_column(model), C_d[hinge])
     return model.A, dA
 
 

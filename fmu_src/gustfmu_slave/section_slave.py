@@ -62,6 +62,7 @@ from pythonfmu.enums import Fmi2Status
 from gustfmu_contract import fmi2
 from gustfmu_contract.interface import MAX_STEP_SIZE, Variable
 from gustfmu_contract.section import OPTION_INFO, model_options, section_interface
+from gustfmu_physics.dof import FLAP
 from gustfmu_physics.flutter import stability_warning
 from gustfmu_physics.freeplay import FreeplayStepper
 from gustfmu_physics.lti import HeldInputStepper
@@ -285,7 +286,7 @@ class SectionSlave(Fmi2Slave):
             energies.append(0.5 * k * deflection**2)
         if self._freeplay is not None:
             x, u_point = self._point()
-            energies[2] = self._freeplay.hinge_energy(x, u_point)
+            energies[ENERGY_NAMES.index(FLAP.energy)] = self._freeplay.hinge_energy(x, u_point)
         return energies
 
     def _refresh(self) -> None:
