@@ -14,6 +14,7 @@ import math
 import numpy as np
 
 from gustfmu_physics.discrete_gust import OneMinusCosineGust
+from gustfmu_physics.dof import FLAP_COMMAND, GUST_INPUT, check_complete
 from gustfmu_physics.lti import HeldInputStepper
 from gustfmu_physics.model import INPUT_INFO, OUTPUT_INFO, STATE_INFO, SectionModel
 from gustfmu_physics.parameters import (
@@ -145,8 +146,7 @@ def section_interface(model: SectionModel, freeplay: bool = False, model_exchang
     >>> len(me.states), me["h"].depends_on, me["der(x.h)"].depends_on
     (12, ('x.h',), ('x.h_dot',))
     """
-    if model.n_dof != 3:
-        raise ValueError("`model` must be 3-DOF: the FMU's outputs include beta and M_beta")
+    check_complete(model.n_dof, "the FMU")
     if freeplay and model_exchange:
         raise ValueError("`freeplay` and `model_exchange` exclude each other: the freeplay back-end is co-simulation")
     variables: list[Variable] = []
@@ -191,8 +191,9 @@ def reference_inputs() -> tuple[np.ndarray, dict[str, np.ndarray]]:
     r = REFERENCE
     t = np.arange(int(round(r["stop_time"] / r["step_size"])) + 1) * r["step_size"]
     return t, {
-        "w_G": OneMinusCosineGust(r["gust_length"], 0.5 * r["gust_peak"]).value(t - r["gust_start"]),
-        "beta_c": OneMinusCosineGust(r["command_length"], 0.5 * r["command_peak"]).value(t - r["command_start"]),
+        GUST_INPUT: OneMinusCosineGust(r["gust_length"], 0.5 * r["gust_peak"]).value(t - r["gust_start"]),
+        FLAP_COMMAND.name: OneMinusCosineGust(r["command_length"], 0.5 * r["command_peak"]).value(
+            t - r["command_start"]),
     }
 
 

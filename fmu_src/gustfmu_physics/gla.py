@@ -53,6 +53,7 @@ from dataclasses import dataclass
 import numpy as np
 from scipy import linalg
 
+from .dof import FLAP_COMMAND, GUST_INPUT
 from .lti import DiscreteStateSpace, StateSpace, held_discretisation
 from .model import build_model
 from .parameters import ACTUATOR_LIMITS, GustParameters, ModelOptions, SectionParameters
@@ -73,8 +74,9 @@ __all__ = [
     "design_lqg",
 ]
 
-#: The controller's one output and the section's input it drives.
-COMMAND = "beta_c"
+#: The controller's one output and the section's input it drives: the flap's command
+#: (:data:`gustfmu_physics.dof.FLAP_COMMAND`).
+COMMAND: str = FLAP_COMMAND.name
 #: Defaults of :func:`design_lqg`: the sensors, the weights (outputs and ``beta_c``, module
 #: notes) and the sensor noise fraction ``nu``.
 GLA_DEFAULTS: dict[str, object] = {
@@ -274,7 +276,7 @@ def design_lqg(
     A_bar = turbulence_response(params, options, L=L).A_bar
     prefilter = von_karman_prefilter(GustParameters(L=L, sigma_g=1.0), params.U)
     # The design plant: white noise n -> prefilter -> w_G; inputs (n, beta_c).
-    iw, ib = section.input_names.index("w_G"), section.input_names.index(COMMAND)
+    iw, ib = section.input_names.index(GUST_INPUT), section.input_names.index(COMMAND)
     nf, ns = prefilter.n_states, section.n_states
     A = np.block([[prefilter.A, np.zeros((nf, ns))], [section.B[:, [iw]] @ prefilter.C, section.A]])
     B_n = np.vstack([prefilter.B, np.zeros((ns, 1))])
@@ -371,7 +373,7 @@ def loop_summary(section: StateSpace, controller: StateSpace, U: float, L: float
     broken = controller.series(plant)  # beta_c -> sensors -> beta_c
     L_s = control.ss(broken.A, broken.B, -broken.C, -broken.D)
     gain_margin, phase_margin, vector_margin, _, crossover, _ = control.stability_margins(L_s)
-    open_cov = turbulence_covariance(section.select(inputs="w_G"), U, L)
+    open_cov = turbulence_covariance(section.select(inputs=GUST_INPUT), U, L)
     closed_cov = turbulence_covariance(loop, U, L)
     names = section.output_names
     return LoopSummary(poles, float(gain_margin), float(phase_margin), float(vector_margin),

@@ -46,6 +46,7 @@ import numpy as np
 
 from gustfmu_contract.section import fmu_start_values
 from gustfmu_physics.discrete_mft import energy_horizon, matched_excitation, sampled_sigma
+from gustfmu_physics.dof import DEGREES_OF_FREEDOM, FLAP, GUST_INPUT
 from gustfmu_physics.flight_point import FlightPoint
 from gustfmu_physics.flutter import find_flutter
 from gustfmu_physics.gla import ACTUATOR_LIMITS, COMMAND, closed_loop, jacobi_loop
@@ -68,7 +69,7 @@ __all__ = ["GLA_RUN_DEFAULTS", "LOADS", "LoopResult", "GlaResult", "run_gla"]
 GLA_RUN_DEFAULTS: dict[str, float] = {"dt": 5e-3, "energy_fraction": 0.999, "H_points": 20, "mft_rtol": 1e-9,
                                       "max_steps": 200_000, **ACTUATOR_LIMITS}
 #: The loads whose discrete-gust maxima and reductions are reported.
-LOADS: tuple[str, ...] = ("lift", "M_alpha", "M_beta")
+LOADS: tuple[str, ...] = tuple(d.load for d in DEGREES_OF_FREEDOM)
 #: The gust whose time histories and co-simulation deviations are reported.
 FIGURE_OUTPUT = "M_alpha"
 
@@ -221,7 +222,7 @@ def _relative_deviation(a: dict[str, np.ndarray], b: dict[str, np.ndarray]) -> f
 
 def _sampled_loop(section: StateSpace, controller: StateSpace | None, dt: float) -> DiscreteStateSpace:
     if controller is None:
-        return held_discretisation(section.select(inputs="w_G"), dt)
+        return held_discretisation(section.select(inputs=GUST_INPUT), dt)
     return jacobi_loop([section, controller], dt)
 
 
@@ -235,7 +236,7 @@ def _loop_result(point: FlightPoint, controller: StateSpace | None, dt: float, f
                  label: str, max_steps: int) -> tuple[LoopResult, DiscreteStateSpace | None]:
     params = point.params
     section = build_model(params, point.options)
-    continuous = section.select(inputs="w_G") if controller is None else closed_loop(section, controller)
+    continuous = section.select(inputs=GUST_INPUT) if controller is None else closed_loop(section, controller)
     flutter = find_flutter(params, point.options, controller=controller)
     stable = bool(np.max(continuous.eigenvalues.real) < 0.0)
     result = LoopResult(stable, None if stable else _describe_mode(continuous.A), flutter.flutter_speed,
@@ -277,8 +278,8 @@ def _loop_result(point: FlightPoint, controller: StateSpace | None, dt: float, f
             value = float(np.max(np.abs(histories[y])))
             if y not in best or value > best[y][0]:
                 best[y] = (value, float(H), {"time": np.arange(1, gust.size + 1) * dt, "w_G": gust, **histories})
-        beta = max(beta, float(np.max(np.abs(histories["beta"]))))
-        beta_rate = max(beta_rate, float(np.max(np.abs(histories["beta_dot"]))))
+        beta = max(beta, float(np.max(np.abs(histories[FLAP.name]))))
+        beta_rate = max(beta_rate, float(np.max(np.abs(histories[FLAP.rate]))))
         alpha = max(alpha, float(np.max(np.abs(histories["alpha"]))))
         gust_ratio = max(gust_ratio, float(np.max(np.abs(gust))) / params.U)
         beta_c = max(beta_c, float(np.max(np.abs(histories[COMMAND])))) if COMMAND in histories else 0.0

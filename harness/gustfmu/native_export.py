@@ -48,6 +48,7 @@ from gustfmu_contract.documentation import SECTION_TEXT, documentation_page
 from gustfmu_contract.interface import FmuInterface
 from gustfmu_contract.section import FREEPLAY, fmu_start_values, section_interface
 from gustfmu_native.model_file import Region, Switching, model_file
+from gustfmu_physics.dof import FLAP, check_complete
 from gustfmu_physics.flutter import stability_warning
 from gustfmu_physics.freeplay import FreeplayStepper
 from gustfmu_physics.lti import StateSpace
@@ -222,7 +223,7 @@ def native_model_file(
     linear = Region(A, B, C, system.D, Cq=C_d, Dq=D_d, kq=k)
     if freeplay is None:
         return model_file(token, system.input_names, [linear], u_start, values, len(interface.states), warning)
-    regions, switching = _freeplay_regions(freeplay, linear, names.index("E_beta"))
+    regions, switching = _freeplay_regions(freeplay, linear, names.index(FLAP.energy))
     return model_file(token, system.input_names, regions, u_start, values, 0, warning, switching)
 
 
@@ -415,8 +416,7 @@ def export_native(
     if freeplay and interface != "cs":
         raise ValueError(f"`interface` = {interface!r} is not available with `beta_freeplay` = {beta_freeplay:g}: the "
                          "native freeplay FMU is co-simulation only (no event indicators for its switches); use cs")
-    if options.dof != 3:
-        raise ValueError("`dof` = 2 is not exported: the FMU's outputs include beta and M_beta")
+    check_complete(options.dof, "a native export")
     model = build_model(params, options)
     summary = _summary(params, options, beta_freeplay)
     token = _token(f"native-{interface}", fmi_version, _configuration_digest(params, options, beta_freeplay))
