@@ -1,13 +1,24 @@
 r"""The frequency-domain form of the paper: ``A(p) x_bar = w_G_bar b`` (eq 39).
 
 ``p`` is the Laplace variable of the reduced time ``tau = U t / b``; the physical
-Laplace variable is ``s = U p / b``. The entries are those of the Appendix, written
-here one by one from eqs (18)-(22), (25), (28)-(34), independently of the state
-space of :mod:`gustfmu_physics.model` (the tests compare the two).
+Laplace variable is ``s = U p / b``. ``A(p)`` and ``b`` are built from the same
+aerodynamic operators as the time-domain model
+(:func:`gustfmu_physics.model.aerodynamic_operators`): with ``r = U / b``,
+
+.. math::
+
+    A(p) = (M_s + M_a) r^2 p^2 + (D_s + D_a) r p + K_s + K_a
+           - \rho b U\, C\, s_C (c_q + r p\, c_{\dot q})^T,
+
+    b(p) = \rho b U\, (g_K\, p \bar\psi(p) + g_W\, p \bar\phi(p)),
+
+where ``C = p phi_bar`` is Theodorsen's function (R.T. Jones' approximation, eq 25, unless
+given) and ``p psi_bar``, ``p phi_bar`` the transforms of the Duhamel integrals of eqs (28)
+and (25). The tests hold the Appendix as printed (corrected, entry by entry) against it.
 
 Every ``phi_bar`` of the Appendix appears multiplied by ``p`` once the Duhamel
 integrals are transformed (``p phi_bar`` is the Jones approximation of ``C(k)`` at
-``p = i k``), so the entries below are written with ``C = p phi_bar``.
+``p = i k``), so the Appendix's entries read with ``C = p phi_bar``.
 
 Deviations of the printed Appendix
 ----------------------------------
@@ -24,6 +35,9 @@ Deviations of the printed Appendix
   eq (22) gives ``T11 T12 phi_bar / 2`` (the ``betadot`` part of ``w_0.75c`` carries
   ``T11``).
 * Eq (30)'s sign, in ``b_2``: see :mod:`gustfmu_physics.model`.
+* Beyond the paper: the plunge mass ``m_T`` in ``a11`` and the structural damping ``D_s``
+  (:meth:`~gustfmu_physics.parameters.SectionParameters.structural_damping_matrix`); at
+  their defaults the paper's entries.
 """
 
 from __future__ import annotations
@@ -31,9 +45,8 @@ from __future__ import annotations
 import numpy as np
 
 from .indicial import KUSSNER_JONES, WAGNER_JONES
-from .model import build_model
+from .model import aerodynamic_operators, build_model
 from .parameters import ModelOptions, SectionParameters
-from .theodorsen import theodorsen_coefficients
 
 __all__ = ["appendix_matrix", "gust_load_vector", "transfer_function", "frequency_response"]
 
@@ -41,11 +54,7 @@ __all__ = ["appendix_matrix", "gust_load_vector", "transfer_function", "frequenc
 def appendix_matrix(
     p: np.ndarray | complex, params: SectionParameters, C: np.ndarray | complex | None = None
 ) -> np.ndarray:
-    """The 3x3 matrix ``A(p)`` of eq (39) (Appendix, "Matrix A"), corrected.
-
-    Beyond the paper: the plunge mass ``m_T`` in ``a11`` and the structural damping
-    ``D_s`` (:meth:`~gustfmu_physics.parameters.SectionParameters.structural_damping_matrix`,
-    ``(U/b) D_s p`` on the diagonal); at their defaults the paper's entries.
+    """The matrix ``A(p)`` of eq (39) (Appendix, "Matrix A", corrected; module notes), of every degree of freedom.
 
     Parameters
     ----------
@@ -59,64 +68,32 @@ def appendix_matrix(
     Returns
     -------
     ndarray of complex, shape (n, 3, 3)
+        The 2-DOF limit is its leading 2x2 block.
+
+    Examples
+    --------
+    >>> A = appendix_matrix(0.0, SectionParameters(rho=1e-12))   # in near vacuum and at rest: the springs
+    >>> bool(np.allclose(A[0], SectionParameters().structural_stiffness_matrix()))
+    True
     """
     p = np.atleast_1d(np.asarray(p, dtype=complex))
     C = WAGNER_JONES.duhamel_transfer(p) if C is None else np.broadcast_to(np.asarray(C, complex), p.shape)
-    b, e, a, rho, U = params.b, params.e, params.a, params.rho, params.U
-    T = theodorsen_coefficients(a, e)
-    pi = np.pi
-    q = U * U / (b * b)  # the structural inertia terms: d^2/dt^2 = (U/b)^2 d^2/dtau^2
-    p2 = p * p
-    c = params.static_coupling
-    rbu2 = rho * b * U * U
-    rb2u2 = rho * b * b * U * U
-    out = np.empty(p.shape + (3, 3), dtype=complex)
-    m_T = params.m_T
-    D_s = np.diag(params.structural_damping_matrix()) * U / b  # d/dt = (U/b) d/dtau
-    out[..., 0, 0] = (m_T * q * p2 + D_s[0] * p + m_T * params.omega_h**2
-                      + pi * rho * U * U * (p2 + 2.0 * C * p))
-    out[..., 0, 1] = (
-        params.S_alpha * q * p2 + pi * rbu2 * (p + 2.0 * C) + pi * rbu2 * ((1.0 - 2.0 * e) * C * p - e * p2)
-    )
-    # a13: the printed bracket (2 T10 phi_bar - T4) lacks the factor p (module notes).
-    out[..., 0, 2] = params.S_beta * q * p2 + rbu2 * (2.0 * T.T10 * C - T.T4 * p) + rbu2 * (T.T11 * C * p - T.T1 * p2)
-    out[..., 1, 0] = params.S_alpha * q * p2 - pi * rbu2 * ((1.0 + 2.0 * e) * C * p + e * p2)
-    out[..., 1, 1] = (
-        params.I_alpha * q * p2
-        + D_s[1] * p
-        + params.I_alpha * params.omega_alpha**2
-        + pi * rb2u2 * ((0.5 - e) * p - (1.0 + 2.0 * e) * C)
-        + pi * rb2u2 * ((0.125 + e * e) * p2 - (0.5 - 2.0 * e * e) * C * p)
-    )
-    out[..., 1, 2] = (
-        c * q * p2
-        + rb2u2 * (T.T4 + T.T10)
-        + rb2u2 * (-(1.0 + 2.0 * e) * T.T10 * C + (T.T1 - T.T8 - (a - e) * T.T4 + 0.5 * T.T11) * p)
-        + rb2u2 * (-(0.5 + e) * T.T11 * C * p - (T.T7 + (a - e) * T.T1) * p2)
-    )
-    out[..., 2, 0] = params.S_beta * q * p2 + rbu2 * (T.T12 * C * p - T.T1 * p2)
-    out[..., 2, 1] = (
-        c * q * p2
-        + rb2u2 * (T.T12 * C - (2.0 * T.T9 + T.T1 + (0.5 - e) * T.T4) * p)
-        + rb2u2 * ((0.5 - e) * T.T12 * C * p + 2.0 * T.T13 * p2)
-    )
-    # a33: the printed second bracket lacks the factor p, and its last term has T10
-    # where eq (21) with eq (22) gives T11 (module notes).
-    out[..., 2, 2] = (
-        params.I_beta * q * p2
-        + D_s[2] * p
-        + params.I_beta * params.omega_beta**2
-        + rb2u2 / pi * (T.T5 - T.T4 * T.T10)
-        + rb2u2 / pi * (T.T10 * T.T12 * C - 0.5 * T.T4 * T.T11 * p)
-        + rb2u2 / pi * (0.5 * T.T11 * T.T12 * C * p - T.T3 * p2)
-    )
-    return out
+    aero = aerodynamic_operators(params, ModelOptions())  # the gust options do not enter A(p)
+    rate = params.U / params.b  # d/dt = (U/b) d/dtau
+    rbu = params.rho * params.b * params.U
+    M = params.structural_mass_matrix() + aero.M_a
+    D = params.structural_damping_matrix() + aero.D_a
+    K = params.structural_stiffness_matrix() + aero.K_a
+    # the circulatory load rho b U s_C C(p) w_0.75c, with w_0.75c = c_q q + c_qdot dq/dt (eq 22)
+    circ_q, circ_qdot = rbu * np.outer(aero.s_C, aero.c_q), rbu * rate * np.outer(aero.s_C, aero.c_qdot)
+    pp, CC = p[:, None, None], C[:, None, None]
+    return rate * rate * M * (pp * pp) + rate * D * pp + K - CC * (circ_q + circ_qdot * pp)
 
 
 def gust_load_vector(
     p: np.ndarray | complex, params: SectionParameters, options: ModelOptions | None = None
 ) -> np.ndarray:
-    """The gust load vector ``b`` of eq (39): ``(L^G, M_alpha^G, M_beta^G) / w_G_bar``.
+    """The gust load vector ``b`` of eq (39): ``(L^G, M_alpha^G, M_beta^G) / w_G_bar`` (module notes).
 
     From eqs (29), (30) and (34) with the Kussner approximation (28) and Wagner's (25):
     ``b_1 = 2 pi rho b U p psi_bar``, ``b_2 = -/+ (1/2 + e) b b_1`` (consistent/printed
@@ -134,14 +111,9 @@ def gust_load_vector(
     """
     options = ModelOptions() if options is None else options
     p = np.atleast_1d(np.asarray(p, dtype=complex))
-    b, e, rho, U = params.b, params.e, params.rho, params.U
-    T = theodorsen_coefficients(params.a, e)
-    out = np.zeros(p.shape + (3,), dtype=complex)
-    out[..., 0] = 2.0 * np.pi * rho * b * U * KUSSNER_JONES.duhamel_transfer(p)
-    out[..., 1] = options.gust_moment_factor * (0.5 + e) * b * out[..., 0]
-    if options.hinge_gust_moment:
-        out[..., 2] = rho * T.T12 * b * b * U * WAGNER_JONES.duhamel_transfer(p)
-    return out
+    aero = aerodynamic_operators(params, options)
+    rbu = params.rho * params.b * params.U
+    return rbu * (np.outer(KUSSNER_JONES.duhamel_transfer(p), aero.g_K) + np.outer(WAGNER_JONES.duhamel_transfer(p), aero.g_W))
 
 
 def transfer_function(
