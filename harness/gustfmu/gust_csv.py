@@ -25,6 +25,7 @@ from pathlib import Path
 import numpy as np
 
 from gustfmu_physics.discrete_gust import TabulatedGust
+from gustfmu_physics.dof import DEGREES_OF_FREEDOM, GUST_INPUT, input_names
 from gustfmu_physics.parameters import ANALYSIS_LIMITS
 
 from .configuration import parse_number
@@ -33,8 +34,9 @@ from .file_text import write_csv
 
 __all__ = ["GustFileError", "read_gust_csv", "read_gust_shape", "write_response_csv"]
 
-REQUIRED = ("time", "w_G")
-OPTIONAL = ("beta_c",)
+REQUIRED = ("time", GUST_INPUT)
+#: The optional columns: the commands of the section (:mod:`gustfmu_physics.dof`).
+OPTIONAL = input_names(len(DEGREES_OF_FREEDOM))[1:]
 
 
 class GustFileError(ValueError):

@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import argparse
 
+from gustfmu_physics.dof import DEGREES_OF_FREEDOM, GUST_INPUT, input_names
 from gustfmu_physics.parameters import ACTUATOR_LIMITS, CONVENTION_NAMES, FLUTTER_DEFAULTS
 
 from ..configuration import LCO_DEFAULTS
@@ -32,8 +33,9 @@ def _stability(sub: _Sub) -> None:
 
     p = sub.add_parser("frequency-response", help="|H| of eq (41) and |G H| of eq (42) (Fig 4), or the response to beta_c")
     add_common(p)
-    p.add_argument("--input", choices=("w_G", "beta_c"), default="w_G",
-                   help="the input: the gust w_G (default) or the control-surface command beta_c")
+    inputs = input_names(len(DEGREES_OF_FREEDOM))
+    p.add_argument("--input", choices=inputs, default=GUST_INPUT,
+                   help=f"the input: the gust {GUST_INPUT} (default) or the control-surface command {', '.join(inputs[1:])}")
     p.add_argument("--plot", metavar="FILE.png", help="draw Fig 4")
     add_convention(p)
     p.add_argument("--omega-min", type=positive, default=1.0, help="[rad/s] (default %(default)s)")

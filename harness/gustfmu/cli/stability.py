@@ -9,6 +9,7 @@ import sys
 import numpy as np
 
 from gustfmu_physics.conventions import get_convention
+from gustfmu_physics.dof import input_names
 from gustfmu_physics.parameters import PARAMETER_INFO as SECTION_NAMES
 from gustfmu_physics.parameters import ModelOptions, check_limit
 
@@ -71,8 +72,8 @@ def frequency_response(args: argparse.Namespace) -> int:
     if not args.omega_max > args.omega_min:
         raise UsageError(f"--omega-max {args.omega_max!r} must be > --omega-min {args.omega_min!r}")
     check_limit("frequency_points", args.points, "--points")
-    if args.input == "beta_c" and args.dof == 2:
-        raise UsageError("--input beta_c needs the control surface: it does not go with --dof 2")
+    if args.input not in input_names(args.dof):
+        raise UsageError(f"--input {args.input} needs the control surface: it does not go with --dof {args.dof}")
     warn_if_unstable(params, convention.model_options(dof=args.dof))
     omega = np.geomspace(args.omega_min, args.omega_max, args.points)
     analysis = analyse_frequency_response(params, gust, convention, args.dof, args.input, omega)
