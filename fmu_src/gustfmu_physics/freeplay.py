@@ -58,7 +58,7 @@ def hinge_force_column(model: SectionModel) -> np.ndarray:
     n = model.n_dof
     if FLAP not in degrees_of_freedom(n) or FLAP_COMMAND.name not in model.input_names:
         raise ValueError(f"freeplay needs the section with the control surface {FLAP.name} and its input "
-                         f"{FLAP_COMMAND.name} (`dof` = 3)")
+                         f"{FLAP_COMMAND.name} (`dof` >= {dof_index(FLAP) + 1})")
     b_f = np.zeros(model.n_states)
     b_f[n : 2 * n] = np.linalg.solve(model.M, np.eye(n)[dof_index(FLAP)])
     return b_f

@@ -152,7 +152,7 @@ def describing_function(
     lo, hi = DF_DEFAULTS["kappa_min"], DF_DEFAULTS["kappa_max"]
     grid = np.unique(np.concatenate([np.geomspace(lo, 0.05, kappa_points // 4),
                                      np.linspace(0.05, hi, kappa_points - kappa_points // 4)]))
-    dof = 3
+    dof = (options or ModelOptions()).dof  # one oscillatory mode per degree of freedom
     points: list[DescribingFunctionPoint] = []
     for speed in np.asarray(U, dtype=float):
         A1, dA = _family(params.replace(U=float(speed)), options)

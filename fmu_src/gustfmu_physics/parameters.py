@@ -45,10 +45,13 @@ from typing import Any, Literal
 
 import numpy as np
 
+from .dof import DEGREES_OF_FREEDOM
+
 __all__ = [
     "SectionParameters",
     "GustParameters",
     "ModelOptions",
+    "DOF_CHOICES",
     "PARAMETER_INFO",
     "GUST_PARAMETER_INFO",
     "PARAMETER_RANGES",
@@ -399,6 +402,9 @@ class GustParameters:
 
 
 GustMomentSign = Literal["consistent", "printed"]
+#: The allowed ``ModelOptions.dof``: the leading degrees of freedom of :data:`gustfmu_physics.dof.DEGREES_OF_FREEDOM`,
+#: from plunge and pitch (the 2-DOF limit) to all of them.
+DOF_CHOICES: tuple[int, ...] = tuple(range(2, len(DEGREES_OF_FREEDOM) + 1))
 
 
 @dataclass(frozen=True)
@@ -425,8 +431,8 @@ class ModelOptions:
     gust_moment_sign: GustMomentSign = "consistent"
 
     def __post_init__(self) -> None:
-        if self.dof not in (2, 3):
-            raise ValueError(f"`dof` = {self.dof!r} is not allowed: it must be 2 or 3")
+        if self.dof not in DOF_CHOICES:
+            raise ValueError(f"`dof` = {self.dof!r} is not allowed: it must be {' or '.join(map(str, DOF_CHOICES))}")
         if not isinstance(self.hinge_gust_moment, bool):
             raise ValueError(f"`hinge_gust_moment` must be True or False, got {self.hinge_gust_moment!r}")
         if self.gust_moment_sign not in ("consistent", "printed"):

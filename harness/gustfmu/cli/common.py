@@ -15,7 +15,7 @@ from typing import TYPE_CHECKING, ContextManager, NoReturn
 
 import numpy as np
 
-from gustfmu_physics.parameters import CONVENTION_NAMES, ModelOptions, SectionParameters
+from gustfmu_physics.parameters import CONVENTION_NAMES, DOF_CHOICES, ModelOptions, SectionParameters
 
 from ..configuration import CASES, apply_settings, parse_settings
 
@@ -68,7 +68,8 @@ def add_flight_point(p: argparse.ArgumentParser) -> None:
 def add_common(p: argparse.ArgumentParser, json_help: str = "print one JSON object") -> None:
     p.add_argument("--json", action="store_true", help=json_help)
     add_set(p)
-    p.add_argument("--dof", type=int, choices=(2, 3), default=3, help="3 (default) or 2: the omega_beta -> infinity limit")
+    p.add_argument("--dof", type=int, choices=DOF_CHOICES, default=ModelOptions().dof,
+                   help="3 (default) or 2: the omega_beta -> infinity limit")
 
 
 def add_convention(p: argparse.ArgumentParser) -> None:
