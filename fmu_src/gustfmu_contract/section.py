@@ -14,7 +14,7 @@ import math
 import numpy as np
 
 from gustfmu_physics.discrete_gust import OneMinusCosineGust
-from gustfmu_physics.dof import FLAP_COMMAND, GUST_INPUT, check_complete
+from gustfmu_physics.dof import DEGREES_OF_FREEDOM, FLAP_COMMAND, GUST_INPUT, check_complete, input_names
 from gustfmu_physics.lti import HeldInputStepper
 from gustfmu_physics.model import INPUT_INFO, OUTPUT_INFO, STATE_INFO, SectionModel
 from gustfmu_physics.parameters import (
@@ -184,17 +184,18 @@ def section_interface(model: SectionModel, freeplay: bool = False, model_exchang
 
 
 def reference_inputs() -> tuple[np.ndarray, dict[str, np.ndarray]]:
-    """``(time, {input: samples})`` of the reference experiment (:data:`REFERENCE`).
+    """``(time, {input: samples})`` of the reference experiment (:data:`REFERENCE`): a gust, then a
+    command of the flap; any other command of :data:`gustfmu_physics.dof.DEGREES_OF_FREEDOM` rests at 0.
 
     ``samples[k]`` is held from ``time[k]`` to ``time[k + 1]``.
     """
     r = REFERENCE
     t = np.arange(int(round(r["stop_time"] / r["step_size"])) + 1) * r["step_size"]
-    return t, {
-        GUST_INPUT: OneMinusCosineGust(r["gust_length"], 0.5 * r["gust_peak"]).value(t - r["gust_start"]),
-        FLAP_COMMAND.name: OneMinusCosineGust(r["command_length"], 0.5 * r["command_peak"]).value(
-            t - r["command_start"]),
-    }
+    samples = {name: np.zeros_like(t) for name in input_names(len(DEGREES_OF_FREEDOM))}
+    samples[GUST_INPUT] = OneMinusCosineGust(r["gust_length"], 0.5 * r["gust_peak"]).value(t - r["gust_start"])
+    samples[FLAP_COMMAND.name] = OneMinusCosineGust(r["command_length"], 0.5 * r["command_peak"]).value(
+        t - r["command_start"])
+    return t, samples
 
 
 def reference_result(model: SectionModel) -> tuple[np.ndarray, dict[str, np.ndarray], dict[str, np.ndarray]]:
