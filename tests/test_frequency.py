@@ -134,15 +134,15 @@ _SECTIONS = [SectionParameters(), SectionParameters(zeta_h=0.01, zeta_alpha=0.02
 @pytest.mark.parametrize("params", _SECTIONS, ids=lambda p: f"U{p.U:.3g}-b{p.b:.3g}")
 def test_appendix_from_the_operators_equals_the_printed_appendix(params):
     """A(p) and b(p), built from the time-domain model's aerodynamic operators, agree with the
-    corrected Appendix written entry by entry to rounding (measured: a few 1e-16), with Jones'
-    C(k) and with the exact one."""
-    assert _relative_deviation(appendix_matrix(_P, params), _appendix_as_printed(
+    corrected Appendix written entry by entry to rounding (measured: at most 3.4e-14 entrywise), with Jones'
+    C(k) and with the exact one (the Appendix's block: h, alpha, beta)."""
+    assert _relative_deviation(appendix_matrix(_P, params)[:, :3, :3], _appendix_as_printed(
         _P, params, WAGNER_JONES.duhamel_transfer(_P))) < 1e-12
     k = np.geomspace(1e-3, 30.0, 40)
     C = theodorsen_function(k)
-    assert _relative_deviation(appendix_matrix(1j * k, params, C), _appendix_as_printed(1j * k, params, C)) < 1e-12
+    assert _relative_deviation(appendix_matrix(1j * k, params, C)[:, :3, :3], _appendix_as_printed(1j * k, params, C)) < 1e-12
     for options in (ModelOptions(), ModelOptions(gust_moment_sign="printed"), ModelOptions(hinge_gust_moment=False)):
-        assert _relative_deviation(gust_load_vector(_P, params, options),
+        assert _relative_deviation(gust_load_vector(_P, params, options)[:, :3],
                                    _gust_vector_as_printed(_P, params, options)) < 1e-12
 
 
@@ -154,4 +154,4 @@ def test_printed_appendix_oracle_sees_a_wrong_entry(paper_params):
     T = theodorsen_coefficients(paper_params.a, paper_params.e)
     rbu2 = paper_params.rho * paper_params.b * paper_params.U**2
     oracle[:, 0, 2] += rbu2 * (2.0 * T.T10 * C / p - T.T4) - rbu2 * (2.0 * T.T10 * C - T.T4 * p)
-    assert _relative_deviation(appendix_matrix(p, paper_params), oracle) > 0.1
+    assert _relative_deviation(appendix_matrix(p, paper_params)[:, :3, :3], oracle) > 0.1

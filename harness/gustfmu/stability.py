@@ -17,6 +17,7 @@ from scipy import optimize
 from scipy.signal import argrelmax
 
 from gustfmu_physics.conventions import Convention
+from gustfmu_physics.dof import DEGREES_OF_FREEDOM, degrees_of_freedom
 from gustfmu_physics.flutter import FlutterResult, find_flutter, flutter_exact_theodorsen, flutter_sweep, modal_branches
 from gustfmu_physics.frequency import frequency_response
 from gustfmu_physics.parameters import GustParameters, ModelOptions, SectionParameters
@@ -24,7 +25,8 @@ from gustfmu_physics.parameters import GustParameters, ModelOptions, SectionPara
 __all__ = ["FlutterAnalysis", "FlutterSweepAnalysis", "FrequencyResponseAnalysis", "analyse_flutter",
            "analyse_flutter_sweep", "analyse_frequency_response", "local_peaks"]
 
-_MODE_NAMES = ("h_over_b", "alpha", "beta")
+#: The flutter mode's entries: the plunge per half-chord (as the flutter search scales it), then the angles.
+_MODE_NAMES = (f"{DEGREES_OF_FREEDOM[0].name}_over_b", *(d.name for d in DEGREES_OF_FREEDOM[1:]))
 
 
 def _mode_json(mode: np.ndarray | None) -> dict[str, list[float]] | None:
@@ -165,7 +167,7 @@ class FrequencyResponseAnalysis:
     @property
     def names(self) -> tuple[str, ...]:
         """The degrees of freedom."""
-        return ("h", "alpha", "beta")[: self.options.dof]
+        return tuple(d.name for d in degrees_of_freedom(self.options.dof))
 
     @property
     def peaks(self) -> tuple[dict[str, list[list[float]]], str]:
@@ -213,7 +215,7 @@ def analyse_frequency_response(params: SectionParameters, gust: GustParameters, 
     ``omega`` under ``convention``."""
     options = convention.model_options(dof=dof)
     H = frequency_response(omega, params, input_name, options)
-    names = ("h", "alpha", "beta")[:dof]
+    names = tuple(d.name for d in degrees_of_freedom(dof))
     H_peaks = {name: local_peaks(lambda w, n=name: abs(frequency_response(w, params, input_name, options)[n][0]),
                                  omega, np.abs(H[name])) for name in names}
     H_q = GH = GH_peaks = None

@@ -64,8 +64,10 @@ def _study(sub: _Sub) -> None:
             p.add_argument("--H", type=positive, default=None, help="plain gust: gradient distance [m] (with --peak-velocity)")
             p.add_argument("--peak-velocity", type=float, default=None, help="plain gust: peak velocity [m/s]")
 
-    p = sub.add_parser("simulate", help="run a gust history (CSV: time, w_G[, beta_c]) through the FMU")
-    p.add_argument("--gust", required=True, help="input CSV with columns time [s], w_G [m/s], optionally beta_c [rad]")
+    optional = "".join(f"[, {name}]" for name in input_names(len(DEGREES_OF_FREEDOM))[1:])
+    p = sub.add_parser("simulate", help=f"run a gust history (CSV: time, {GUST_INPUT}{optional}) through the FMU")
+    commands = ", ".join(f"{d.command.name} [{d.command.unit}]" for d in DEGREES_OF_FREEDOM if d.command is not None)
+    p.add_argument("--gust", required=True, help=f"input CSV with columns time [s], {GUST_INPUT} [m/s], optionally {commands}")
     p.add_argument("--out", required=True, help="output CSV: time and the outputs")
     p.add_argument("--outputs", metavar="NAME,...", default=None, help="outputs to write (default: every output of the FMU)")
     p.add_argument("--plot", metavar="FILE.png", default=None, help="draw the inputs and the outputs against time")
