@@ -264,7 +264,7 @@ def _loop_result(point: FlightPoint, controller: StateSpace | None, dt: float, f
             raise SelfCheckError(f"{label} loop: the co-simulated MFT peak of {y} is {out[y][N]:.12g}, the "
                                     f"sampled-data loop's K is {mft.K:.12g} (tolerance {GLA_RUN_DEFAULTS['mft_rtol']:g})")
         if y == FIGURE_OUTPUT:
-            result.histories["mft"] = {"time": np.arange(N + 1) * dt, "w_G": np.append(gust, 0.0), **out}
+            result.histories["mft"] = {"time": np.arange(N + 1) * dt, GUST_INPUT: np.append(gust, 0.0), **out}
         progress(f"{label} loop: MFT of {y} ({i + 1}/{len(names)}), peak {mft.K:.6g}")
 
     settle = settling_time(continuous)
@@ -277,7 +277,7 @@ def _loop_result(point: FlightPoint, controller: StateSpace | None, dt: float, f
         for y in LOADS:
             value = float(np.max(np.abs(histories[y])))
             if y not in best or value > best[y][0]:
-                best[y] = (value, float(H), {"time": np.arange(1, gust.size + 1) * dt, "w_G": gust, **histories})
+                best[y] = (value, float(H), {"time": np.arange(1, gust.size + 1) * dt, GUST_INPUT: gust, **histories})
         beta = max(beta, float(np.max(np.abs(histories[FLAP.name]))))
         beta_rate = max(beta_rate, float(np.max(np.abs(histories[FLAP.rate]))))
         alpha = max(alpha, float(np.max(np.abs(histories["alpha"]))))
@@ -373,10 +373,10 @@ def run_gla(
 
         def open_run(gust: np.ndarray, names: tuple[str, ...]) -> dict[str, np.ndarray]:
             with FmuSession(section_fmu, outputs=names) as session:
-                return dict(session.simulate({"w_G": gust}, dt, start).outputs)
+                return dict(session.simulate({GUST_INPUT: gust}, dt, start).outputs)
 
         def closed_run(gust: np.ndarray, names: tuple[str, ...]) -> dict[str, np.ndarray]:
-            return cosimulate(components, {"w_G": gust}, dt, record=names).outputs
+            return cosimulate(components, {GUST_INPUT: gust}, dt, record=names).outputs
 
         opened, _ = _loop_result(point, None, dt, energy_fraction, H_points, open_run, progress, "open", max_steps)
         closed, loop = _loop_result(point, controller, dt, energy_fraction, H_points, closed_run, progress, "closed",
@@ -386,7 +386,7 @@ def run_gla(
         files: dict[str, str] = {}
         if loop is not None:
             history = closed.histories["mft"]
-            gust = history["w_G"][:-1]
+            gust = history[GUST_INPUT][:-1]
             fmpy_run = {n: history[n][1:] for n in loop.output_names}
             exact = dict(zip(loop.output_names, loop.simulate(gust).T))
             cosim["fmpy_vs_exact"] = _relative_deviation(fmpy_run, exact)
@@ -395,7 +395,7 @@ def run_gla(
                 files = {"controller_fmu": Path(controller_fmu).name, "ssp": ssp.name}
             if libcosim:
                 section_names = [n for n in loop.output_names if n != COMMAND]
-                lib = cosimulate_libcosim(ssp, {"w_G": ("section", gust)}, dt,
+                lib = cosimulate_libcosim(ssp, {GUST_INPUT: ("section", gust)}, dt,
                                           {"section": section_names, "controller": [COMMAND]}).outputs
                 lib = {n: v[1:] for n, v in lib.items()}
                 cosim["libcosim_vs_exact"] = _relative_deviation(lib, exact)
