@@ -169,12 +169,12 @@ def test_no_function_of_the_command_line_is_over_60_lines():
 
 
 def test_help_imports_neither_scipy_nor_the_fmu_machinery():
-    """`gustfmu --help` builds the parser from constants alone; each command group's module (and
-    scipy, the model, fmpy) is imported when its command runs."""
+    """`gustfmu --help` builds the parser from constants alone (the parameter and degree-of-freedom tables);
+    each command group's module (and scipy, the model, fmpy) is imported when its command runs."""
     code = ("import sys\nfrom gustfmu.cli import main\ntry:\n    main(['--help'])\nexcept SystemExit:\n    pass\n"
             "heavy = ('scipy', 'fmpy', 'matplotlib', 'distributed', 'gustfmu_contract')\n"
             "print(sorted(m for m in sys.modules if m.split('.')[0] in heavy or m.startswith('gustfmu_physics.')\n"
-            "             and m != 'gustfmu_physics.parameters' or m.startswith('gustfmu.cli.')\n"
+            "             and m not in ('gustfmu_physics.parameters', 'gustfmu_physics.dof') or m.startswith('gustfmu.cli.')\n"
             "             and m.split('.')[2] not in ('common', 'main', 'parser')), file=sys.stderr)\n"
             "import gustfmu.cli.stability\n"
             "print('scipy' in sys.modules, file=sys.stderr)\n")

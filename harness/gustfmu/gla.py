@@ -46,6 +46,7 @@ import numpy as np
 
 from gustfmu_contract.section import fmu_start_values
 from gustfmu_physics.discrete_mft import energy_horizon, matched_excitation, sampled_sigma
+from gustfmu_physics.dof import DEGREES_OF_FREEDOM, FLAP, GUST_INPUT
 from gustfmu_physics.flight_point import FLIGHT_POINT_UNITS, FlightPoint
 from gustfmu_physics.flutter import find_flutter
 from gustfmu_physics.gla import ACTUATOR_LIMITS, COMMAND, closed_loop, jacobi_loop
@@ -68,7 +69,7 @@ __all__ = ["GLA_RUN_DEFAULTS", "LOADS", "LoopResult", "GlaResult", "run_gla"]
 GLA_RUN_DEFAULTS: dict[str, float] = {"dt": 5e-3, "energy_fraction": 0.999, "H_points": 20, "mft_rtol": 1e-9,
                                       "max_steps": 200_000, **ACTUATOR_LIMITS}
 #: The loads whose discrete-gust maxima and reductions are reported.
-LOADS: tuple[str, ...] = ("lift", "M_alpha", "M_beta")
+LOADS: tuple[str, ...] = tuple(d.load for d in DEGREES_OF_FREEDOM)
 #: The gust whose time histories and co-simulation deviations are reported.
 FIGURE_OUTPUT = "M_alpha"
 
@@ -198,7 +199,7 @@ class GlaResult:
                 "reduction_note": self.reduction_note, "actuator": self.actuator, "warnings": self.warnings,
                 "convergence": self.convergence, "dt": self.dt, "altitude": self.point.altitude,
                 "F_g": self.point.F_g, "U_sigma": self.point.U_sigma, "flight_point": self.point.to_json(),
-                "units": {"outputs": {**{y: OUTPUT_INFO[y][0] for y in (*LOADS, "beta")}, COMMAND: INPUT_INFO[COMMAND][0]},
+                "units": {"outputs": {**{y: OUTPUT_INFO[y][0] for y in (*LOADS, FLAP.name)}, COMMAND: INPUT_INFO[COMMAND][0]},
                           "flight_point": FLIGHT_POINT_UNITS}, "parameters": self.point.params.as_dict(),
                 "files": self.files}
 
@@ -223,7 +224,7 @@ def _relative_deviation(a: dict[str, np.ndarray], b: dict[str, np.ndarray]) -> f
 
 def _sampled_loop(section: StateSpace, controller: StateSpace | None, dt: float) -> DiscreteStateSpace:
     if controller is None:
-        return held_discretisation(section.select(inputs="w_G"), dt)
+        return held_discretisation(section.select(inputs=GUST_INPUT), dt)
     return jacobi_loop([section, controller], dt)
 
 
@@ -237,7 +238,7 @@ def _loop_result(point: FlightPoint, controller: StateSpace | None, dt: float, f
                  label: str, max_steps: int) -> tuple[LoopResult, DiscreteStateSpace | None]:
     params = point.params
     section = build_model(params, point.options)
-    continuous = section.select(inputs="w_G") if controller is None else closed_loop(section, controller)
+    continuous = section.select(inputs=GUST_INPUT) if controller is None else closed_loop(section, controller)
     flutter = find_flutter(params, point.options, controller=controller)
     stable = bool(np.max(continuous.eigenvalues.real) < 0.0)
     result = LoopResult(stable, None if stable else _describe_mode(continuous.A), flutter.flutter_speed,
@@ -265,7 +266,7 @@ def _loop_result(point: FlightPoint, controller: StateSpace | None, dt: float, f
             raise SelfCheckError(f"{label} loop: the co-simulated MFT peak of {y} is {out[y][N]:.12g}, the "
                                     f"sampled-data loop's K is {mft.K:.12g} (tolerance {GLA_RUN_DEFAULTS['mft_rtol']:g})")
         if y == FIGURE_OUTPUT:
-            result.histories["mft"] = {"time": np.arange(N + 1) * dt, "w_G": np.append(gust, 0.0), **out}
+            result.histories["mft"] = {"time": np.arange(N + 1) * dt, GUST_INPUT: np.append(gust, 0.0), **out}
         progress(f"{label} loop: MFT of {y} ({i + 1}/{len(names)}), peak {mft.K:.6g}")
 
     settle = settling_time(continuous)
@@ -278,9 +279,9 @@ def _loop_result(point: FlightPoint, controller: StateSpace | None, dt: float, f
         for y in LOADS:
             value = float(np.max(np.abs(histories[y])))
             if y not in best or value > best[y][0]:
-                best[y] = (value, float(H), {"time": np.arange(1, gust.size + 1) * dt, "w_G": gust, **histories})
-        beta = max(beta, float(np.max(np.abs(histories["beta"]))))
-        beta_rate = max(beta_rate, float(np.max(np.abs(histories["beta_dot"]))))
+                best[y] = (value, float(H), {"time": np.arange(1, gust.size + 1) * dt, GUST_INPUT: gust, **histories})
+        beta = max(beta, float(np.max(np.abs(histories[FLAP.name]))))
+        beta_rate = max(beta_rate, float(np.max(np.abs(histories[FLAP.rate]))))
         alpha = max(alpha, float(np.max(np.abs(histories["alpha"]))))
         gust_ratio = max(gust_ratio, float(np.max(np.abs(gust))) / params.U)
         beta_c = max(beta_c, float(np.max(np.abs(histories[COMMAND])))) if COMMAND in histories else 0.0
@@ -374,10 +375,10 @@ def run_gla(
 
         def open_run(gust: np.ndarray, names: tuple[str, ...]) -> dict[str, np.ndarray]:
             with FmuSession(section_fmu, outputs=names) as session:
-                return dict(session.simulate({"w_G": gust}, dt, start).outputs)
+                return dict(session.simulate({GUST_INPUT: gust}, dt, start).outputs)
 
         def closed_run(gust: np.ndarray, names: tuple[str, ...]) -> dict[str, np.ndarray]:
-            return cosimulate(components, {"w_G": gust}, dt, record=names).outputs
+            return cosimulate(components, {GUST_INPUT: gust}, dt, record=names).outputs
 
         opened, _ = _loop_result(point, None, dt, energy_fraction, H_points, open_run, progress, "open", max_steps)
         closed, loop = _loop_result(point, controller, dt, energy_fraction, H_points, closed_run, progress, "closed",
@@ -387,7 +388,7 @@ def run_gla(
         files: dict[str, str] = {}
         if loop is not None:
             history = closed.histories["mft"]
-            gust = history["w_G"][:-1]
+            gust = history[GUST_INPUT][:-1]
             fmpy_run = {n: history[n][1:] for n in loop.output_names}
             exact = dict(zip(loop.output_names, loop.simulate(gust).T))
             cosim["fmpy_vs_exact"] = _relative_deviation(fmpy_run, exact)
@@ -396,7 +397,7 @@ def run_gla(
                 files = {"controller_fmu": Path(controller_fmu).name, "ssp": ssp.name}
             if libcosim:
                 section_names = [n for n in loop.output_names if n != COMMAND]
-                lib = cosimulate_libcosim(ssp, {"w_G": ("section", gust)}, dt,
+                lib = cosimulate_libcosim(ssp, {GUST_INPUT: ("section", gust)}, dt,
                                           {"section": section_names, "controller": [COMMAND]}).outputs
                 lib = {n: v[1:] for n, v in lib.items()}
                 cosim["libcosim_vs_exact"] = _relative_deviation(lib, exact)

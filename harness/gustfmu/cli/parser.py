@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import argparse
 
+from gustfmu_physics.dof import DEGREES_OF_FREEDOM, GUST_INPUT, input_names
 from gustfmu_physics.parameters import ACTUATOR_LIMITS, CONVENTION_NAMES, FLUTTER_DEFAULTS
 
 from ..configuration import LCO_DEFAULTS
@@ -32,8 +33,9 @@ def _stability(sub: _Sub) -> None:
 
     p = sub.add_parser("frequency-response", help="|H| of eq (41) and |G H| of eq (42) (Fig 4), or the response to beta_c")
     add_common(p)
-    p.add_argument("--input", choices=("w_G", "beta_c"), default="w_G",
-                   help="the input: the gust w_G (default) or the control-surface command beta_c")
+    inputs = input_names(len(DEGREES_OF_FREEDOM))
+    p.add_argument("--input", choices=inputs, default=GUST_INPUT,
+                   help=f"the input: the gust {GUST_INPUT} (default) or the control-surface command {', '.join(inputs[1:])}")
     p.add_argument("--plot", metavar="FILE.png", help="draw Fig 4")
     add_convention(p)
     p.add_argument("--omega-min", type=positive, default=1.0, help="[rad/s] (default %(default)s)")
@@ -62,8 +64,10 @@ def _study(sub: _Sub) -> None:
             p.add_argument("--H", type=positive, default=None, help="plain gust: gradient distance [m] (with --peak-velocity)")
             p.add_argument("--peak-velocity", type=float, default=None, help="plain gust: peak velocity [m/s]")
 
-    p = sub.add_parser("simulate", help="run a gust history (CSV: time, w_G[, beta_c]) through the FMU")
-    p.add_argument("--gust", required=True, help="input CSV with columns time [s], w_G [m/s], optionally beta_c [rad]")
+    optional = "".join(f"[, {name}]" for name in input_names(len(DEGREES_OF_FREEDOM))[1:])
+    p = sub.add_parser("simulate", help=f"run a gust history (CSV: time, {GUST_INPUT}{optional}) through the FMU")
+    commands = ", ".join(f"{d.command.name} [{d.command.unit}]" for d in DEGREES_OF_FREEDOM if d.command is not None)
+    p.add_argument("--gust", required=True, help=f"input CSV with columns time [s], {GUST_INPUT} [m/s], optionally {commands}")
     p.add_argument("--out", required=True, help="output CSV: time and the outputs")
     p.add_argument("--outputs", metavar="NAME,...", default=None, help="outputs to write (default: every output of the FMU)")
     p.add_argument("--plot", metavar="FILE.png", default=None, help="draw the inputs and the outputs against time")
