@@ -1,4 +1,4 @@
-"""Shared fixtures: the paper's parameters, and the FMUs built once per session: the pythonfmu
+"""Shared fixtures: the paper's parameters and flight point, and the FMUs built once per session: the pythonfmu
 FMU and the native FMU of the paper's configuration, also as one fixture parametrised over
 the back-ends (the contract suite)."""
 
@@ -19,6 +19,14 @@ collect_ignore = ["scripts"]
 @pytest.fixture
 def paper_params() -> SectionParameters:
     return SectionParameters()
+
+
+@pytest.fixture(scope="module")
+def point():
+    """The paper's section at sea level: the flight point of no settings."""
+    from gustfmu_physics.flight_point import flight_point
+
+    return flight_point({})
 
 
 @pytest.fixture(scope="session")

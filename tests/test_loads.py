@@ -32,11 +32,6 @@ GRID = np.linspace(*H_RANGE, 8)
 
 
 @pytest.fixture(scope="module")
-def point():
-    return flight_point({})
-
-
-@pytest.fixture(scope="module")
 def native_point_fmu(point, native_cache, tmp_path_factory):
     return export_native(point.params, out=tmp_path_factory.mktemp("loads") / "point.fmu", cache=native_cache,
                          platforms=("linux",))
@@ -111,17 +106,6 @@ def test_the_identification_equals_the_model_based_loads(backend_result, point):
     print(name, table)
     assert table["discrete"] <= 1e-6 and table["H"] <= 1e-3, table
     assert table["A_bar"] <= 3e-3 and table["correlation"] <= 1e-3, table
-
-
-def test_flight_point_follows_the_altitude(point):
-    assert point.params.rho == pytest.approx(1.225, rel=1e-6) and point.F_g == 1.0
-    assert flight_point({"rho": 1.2256}).params.rho == 1.2256  # set by the user: kept
-    high = flight_point({}, altitude=6000.0, Z_mo=12000.0, R1=0.8, R2=0.7)
-    assert high.params.rho == pytest.approx(0.65970, rel=1e-4) and 0.7778 < high.F_g < 1.0  # ICAO table
-    U_ref = (44 - (6000 - 4572) / (18288 - 4572) * (44 - 20.86)) * 0.3048  # EAS, CS-25.341(a)(5)
-    assert high.U_ds(106.68) == pytest.approx(high.F_g * U_ref * (1.225 / high.params.rho) ** 0.5, rel=1e-6)  # TAS
-    with pytest.raises(ValueError, match="give `F_g` or `Z_mo`, `R1`, `R2`, not both"):
-        flight_point({}, F_g=0.9, Z_mo=1000.0)
 
 
 def test_refinement_finds_the_grids_extreme_or_better(result):
@@ -317,15 +301,6 @@ def test_loads_bad_input_is_one_line_and_exit_2(capsys, native_fmu, argv, messag
     assert err.count("\n") == 1 and message in err, err
 
 
-def test_a_set_density_converts_the_gust_with_it():
-    """EAS to TAS with the density the aerodynamics use: set rho = 0.4 at sea level and U_ds (TAS)
-    grows by sqrt(1.225 / 0.4), as the ISA gives it at the altitude of that density."""
-    from gustfmu_physics.regulations import design_gust_velocity
-
-    point = flight_point({"rho": 0.4})
-    assert point.U_ds(106.68) == pytest.approx(design_gust_velocity(106.68, 0.0, 1.0) * (1.225 / 0.4) ** 0.5, rel=1e-6)
-
-
 def test_the_impulse_response_covers_every_matched_excitation(built_fmu):
     """At omega_beta = 80 the FMU's impulse response decays within 40 s, but the matched excitations
     (the prefilter's L / U) last some 170 s: the response is measured again over them, and every
@@ -340,21 +315,11 @@ def test_the_impulse_response_covers_every_matched_excitation(built_fmu):
     assert max(m.t_peak for m in result.mft.values()) > 100.0 > 40.0 == result.identification["duration"]
 
 
-def test_the_airspeed_as_EAS_or_Mach(capsys, native_cache, tmp_path):
-    """--EAS and --Mach give the same flight point as the TAS they convert to (with the section's rho and the
-    ISA's speed of sound), the JSON reports all three; two airspeeds, or a Mach number of 1, are one line."""
-    from gustfmu_physics.regulations import isa_density, isa_speed_of_sound
+def test_the_airspeed_as_EAS_or_Mach_on_the_command_line(capsys, native_cache, tmp_path):
+    """--EAS gives the flight point of the TAS it converts to (test_flight_point.py checks the
+    conversions), the JSON reports all three airspeeds; two airspeeds are one line."""
+    from gustfmu_physics.regulations import isa_density
 
-    point = flight_point({}, altitude=3000.0, EAS=20.0)
-    assert point.EAS == pytest.approx(20.0, rel=1e-12) and point.params.U == pytest.approx(20.0 / np.sqrt(
-        point.params.rho / 1.225), rel=1e-4)
-    mach = flight_point({}, altitude=3000.0, Mach=point.Mach)
-    assert mach.params.U == pytest.approx(point.params.U, rel=1e-12)
-    assert isa_speed_of_sound(0.0) == pytest.approx(340.294, abs=1e-3)
-    with pytest.raises(ValueError, match="give one airspeed, not U and EAS"):
-        flight_point({"U": 30.0}, EAS=20.0)
-    with pytest.raises(ValueError, match=r"`Mach` = 1.0 is out of range: it must be in \(0, 1\)"):
-        flight_point({}, Mach=1.0)
     # at sea level (the ISA's rho, the FMU's frozen one) EAS 28.6 m/s is the FMU's frozen TAS
     fmu = export_native(SectionParameters().replace(rho=isa_density(0.0)), out=tmp_path / "sea.fmu", cache=native_cache,
                         platforms=("linux",))
