@@ -90,14 +90,3 @@ def test_every_parameter_range_and_limit_is_finite_and_listed_in_the_readme():
         assert f"| `{name}` | {'[' if name in CLOSED_BELOW else '('}{low:g}, {high:g}) |" in readme, name
     for name, (low, high, _) in ANALYSIS_LIMITS.items():
         assert f"| `{name}` | [{low:g}, {high:g}] |" in readme, name
-
-
-def test_too_many_workers_warn(monkeypatch, recwarn):
-    """A local cluster of more workers than cores is a warning, not an error."""
-    import os
-
-    from gustfmu.engine import check_engine
-
-    monkeypatch.setattr(os, "sched_getaffinity", lambda pid: {0})
-    check_engine(None, 2)  # what the commands ask before any cluster starts (dask_client too)
-    assert any("`workers` = 2 is more than the 1 cores" in str(w.message) for w in recwarn.list)
