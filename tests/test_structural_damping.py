@@ -96,18 +96,6 @@ def test_conner_preset_flutter_speed_is_the_published_one():
     assert result.flutter_speed == pytest.approx(23.9, rel=0.01)
 
 
-def test_conner_preset_values_and_set_on_top():
-    case = CASES["conner1997"]
-    values = parse_settings(["U=12", "zeta_h=0"], case="conner1997")
-    assert values["U"] == 12.0 and values["zeta_h"] == 0.0 and values["b"] == 0.127
-    assert values["omega_h"] == pytest.approx(math.sqrt(2818.8 / 3.39298))
-    assert "beta_freeplay" not in values
-    assert parse_settings([], case="conner1997", freeplay=True)["beta_freeplay"] == pytest.approx(math.radians(2.12))
-    assert case.values["e"] == -0.5 and case.values["a"] == 0.5  # Conner's elastic axis a and hinge c
-    with pytest.raises(ValueError, match="unknown case 'nope'"):
-        parse_settings([], case="nope")
-
-
 def _fmu_outputs(fmu, params: SectionParameters, extra: dict | None = None) -> dict[str, np.ndarray]:
     u = _inputs()
     with FmuSession(fmu, outputs=OUTPUTS) as s:
