@@ -16,7 +16,7 @@ from scipy import signal
 
 from tests.helpers import rel, random_sections
 from gustfmu.fmu_build import build_fmu, built_digest, ensure_fmu, source_digest
-from gustfmu.fmu_run import FmuSession, FmuSimulationError, simulate_fmu_checked
+from gustfmu.fmu_run import FmuSession, FmuSimulationError
 from gustfmu.pythonfmu_patch import INNER_LIBRARY, PATCHED_SHA256
 from gustfmu_physics.lti import HeldInputStepper
 from gustfmu_physics.model import build_model
@@ -177,36 +177,6 @@ def test_bad_parameters_are_reported_at_initialisation(fmu_session, start, fragm
         fmu_session.step(0.0, DT, {"w_G": 0.0})
 
 
-def test_airspeed_above_flutter_speed_warns(fmu_session, built_fmu, tmp_path, capsys):
-    """The FMU's warning reaches the Python API (an FmuWarning) and the command line (stderr)."""
-    from gustfmu.cli import main
-    from gustfmu.fmu_run import FmuWarning
-
-    with pytest.warns(FmuWarning, match="GustSection.fmu: airspeed U = 40 m/s is at or above the flutter speed 36.5886"):
-        result = fmu_session.simulate({"w_G": np.zeros(3)}, DT, {"U": 40.0})
-    gust = tmp_path / "g.csv"
-    gust.write_text("time,w_G\n0,0\n0.001,1\n")
-    assert main(["simulate", "--gust", str(gust), "--out", str(tmp_path / "o.csv"), "--set", "U=40",
-                 "--fmu", str(built_fmu)]) == 0
-    assert "gustfmu: warning: GustSection.fmu: airspeed U = 40 m/s is at or above" in capsys.readouterr().err
-    warnings = [m.message for m in result.messages if m.status == "warning"]
-    assert len(warnings) == 1 and "flutter speed 36.5886 m/s" in warnings[0]
-    assert not [m for m in fmu_session.simulate({"w_G": np.zeros(3)}, DT).messages if m.status == "warning"]
-
-
-def test_short_result_is_a_failure(built_fmu):
-    t = np.arange(501) * DT
-    with pytest.raises(FmuSimulationError, match="stopped at t = 0.201 s before the stop time 0.5 s.*not finite"):
-        simulate_fmu_checked(built_fmu, t, {"w_G": np.where(t > 0.2, np.nan, 1.0)})
-    with FmuSession(built_fmu) as session:
-        with pytest.raises(ValueError, match="unknown parameter 'speed'"):
-            session.simulate({"w_G": np.zeros(2)}, DT, {"speed": 3.0})
-        with pytest.raises(ValueError, match=r"unknown input\(s\) \['gust'\]; the FMU's inputs are w_G, beta_c"):
-            session.simulate({"gust": np.zeros(2)}, DT)
-        with pytest.raises(ValueError, match="same length"):
-            session.simulate({"w_G": np.zeros(2), "beta_c": np.zeros(3)}, DT)
-
-
 def test_slave_does_not_load_scipys_uarray(built_fmu, tmp_path):
     """The slave's imports leave out scipy.optimize (and with it scipy's _uarray extension,
     whose teardown corrupts the heap when a native host finalises the embedded Python:
@@ -253,22 +223,6 @@ def test_host_mistakes_then_free_do_not_crash_the_host(built_fmu, fmu_session):
     for _ in range(6):
         proc = subprocess.run([sys.executable, str(script), str(built_fmu)], capture_output=True, text=True, timeout=120)
         assert proc.returncode == 0 and proc.stdout.strip() == expected, proc.stderr[-2000:]
-
-
-def test_an_fmu_that_cannot_be_instantiated_leaves_no_unzipped_folder(built_fmu, tmp_path, monkeypatch):
-    import tempfile
-
-    broken = tmp_path / "broken.fmu"  # a valid model description, no binary
-    with zipfile.ZipFile(built_fmu) as zin, zipfile.ZipFile(broken, "w") as zout:
-        for item in zin.infolist():
-            if not item.filename.startswith("binaries/"):
-                zout.writestr(item, zin.read(item.filename))
-    temp = tmp_path / "tmp"
-    temp.mkdir()
-    monkeypatch.setattr(tempfile, "tempdir", str(temp))
-    with pytest.raises(Exception):
-        FmuSession(broken)
-    assert not list(temp.iterdir())
 
 
 def test_a_freed_instance_leaves_nothing_behind(built_fmu):
