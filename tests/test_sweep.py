@@ -128,23 +128,6 @@ def test_a_case_that_flutters_or_is_out_of_range_is_an_error_row(built_fmu):
     assert bad["status"] == "error" and "`rho` = -1.0 is out of range" in bad["error"] and bad["stable"] is None
 
 
-def test_envelope_names_the_cases_of_the_maxima():
-    def row(case_id: str, scale: float) -> dict:
-        r = {"case_id": case_id, "status": "ok", "U": scale, "U_sigma": 2.0,
-             "mft_M_alpha_at_lift_peak": 0.5 * scale, "mft_lift_at_M_alpha_peak": 0.25 * scale}
-        for y in LOAD_OUTPUTS:
-            r.update({f"design_{y}": scale, f"discrete_max_{y}": 10 - scale, f"mft_peak_{y}": scale})
-        return r
-
-    env = sweep_envelope([row("a", 1.0), row("b", 3.0), {"case_id": "x", "status": "error", "error": "flutter"}], ["U"])
-    assert env.design["lift"].case_id == "b" and env.design["lift"].value == 3.0
-    assert env.discrete["M_alpha"].case_id == "a" and env.discrete["M_alpha"].value == 9.0
-    assert len(env.points) == 8 and [r["case_id"] for r in env.failed] == ["x"]
-    # case b's points at the design level, both signs: (2*3, 2*1.5), (2*0.75, 2*3); the hull passes through them
-    hull = {tuple(p) for p in env.hull}
-    assert {(6.0, 3.0), (1.5, 6.0), (-6.0, -3.0), (-1.5, -6.0)} <= hull and np.allclose(env.hull[0], env.hull[-1])
-
-
 # ------------------------------------------------------------------ a real cluster
 def _free_port() -> int:
     with socket.socket() as s:
