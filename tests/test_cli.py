@@ -120,7 +120,7 @@ def test_frequency_response_to_the_control_surface_command(capsys, tmp_path):
 
 def test_unstable_airspeeds_warn_on_stderr(capsys, tmp_path):
     """An airspeed at or above the flutter speed: one warning line with the flutter speed, from
-    every command that computes at that airspeed (simulate's comes from the FMU: test_fmu.py)."""
+    every command that computes at that airspeed (simulate's comes from the FMU: test_fmu_run.py)."""
     for argv in (["flutter", "--set", "U=200"], ["frequency-response", "--set", "U=200"],
                  ["export-native", "--set", "U=200", "--no-windows", "-o", str(tmp_path / "n.fmu")]):
         assert main(argv) == 0
