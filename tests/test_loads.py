@@ -345,3 +345,16 @@ def test_quiet_loads_print_no_progress(capsys, native_fmu):
     assert json.loads(quiet.out) == json.loads(loud.out)
     assert "gustfmu loads:" in loud.err and "gustfmu loads:" not in quiet.err
     assert quiet.err.startswith("gustfmu: warning: the largest gust angle"), quiet.err
+
+
+def test_a_cases_freeplay_reaches_loads_direct(capsys):
+    """--case conner1997 brings its freeplay to `loads --direct` (the native freeplay FMU of the case, without
+    --fmu); --set beta_freeplay=0 on top gives the linear section, whose flap moves less at the same gusts."""
+    argv = ["loads", "--case", "conner1997", "--set", "U=18", "--direct", "--H-points", "2", "--step", "0.01", "--json"]
+    assert main(argv) == 0
+    freeplay = json.loads(capsys.readouterr().out)
+    assert main([*argv, "--set", "beta_freeplay=0"]) == 0
+    linear = json.loads(capsys.readouterr().out)
+    assert freeplay["identification"]["fmu"] != linear["identification"]["fmu"]
+    beta = [d["discrete"]["outputs"]["beta"]["max"] for d in (freeplay, linear)]
+    assert beta[0] > beta[1] > 0, beta

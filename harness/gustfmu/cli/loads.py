@@ -45,7 +45,7 @@ def _fmu_and_point(args: argparse.Namespace) -> tuple[Path, FlightPoint, dict[st
         point = black_box_point(choice.user_file, start_values, args.U, args.altitude, args.Fg, args.Zmo, args.R1,
                                 args.R2, args.at_VD, args.EAS, args.Mach)
         return choice.user_file, point, start_values, False
-    settings = parse_settings(args.set, known_names=False)
+    settings = parse_settings(args.set, known_names=False, case=args.case)  # a case's freeplay too
     start_values = {k: v for k, v in settings.items() if k not in ALL_PARAMETER_NAMES}  # beta_freeplay
     args.set = [item for item in args.set if item.split("=", 1)[0].strip() not in start_values]
     if args.U is not None:
