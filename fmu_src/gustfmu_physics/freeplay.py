@@ -22,18 +22,23 @@ damping and the spring's actual moment, so they gain ``M_s M^-1 e_beta f_c - e_b
 :class:`FreeplayStepper` advances this piecewise-linear system over a step with the
 inputs held, without fixed-step error: inside each regime the solution is the exact
 exponential; the regime's switching function (its distance to the band's edge, a
-linear function of the state) is sampled at ``subdivisions`` points of the step, and a
-sign change is located by Brent's method on the exact solution (the deflection in modal
-closed form, ``d(s) = d_eq + sum_i w_i e^{lambda_i s}``, where the regime's matrix is
-diagonalisable and regular), the state at the switch by one exponential; the integration
-then continues from the switch in the regime entered, which the deflection's rate
-decides (the hinge force is continuous at the edge). A switch and its return both inside
-one sub-interval (a graze shorter than ``dt / subdivisions``) is not seen.
+linear function of the state) is sampled at ``subdivisions`` points of the step (one
+cached product where the step has no switch). Where it has one, the held-input solution
+of the regime is taken in modal closed form, ``x(s) = x_eq + V e^{Lambda s} V^-1 (x_0 - x_eq)``
+(the modes of the balanced matrix, far better conditioned than the raw ones, where the
+regime's matrix is diagonalisable and regular; else one exponential per evaluation): the
+deflection at all the sub-samples is one product, a sign change is located by Brent's
+method on the closed-form deflection ``d(s) = d_eq + sum_i w_i e^{lambda_i s}`` and the state
+at the switch is the same closed form; the integration then continues from the switch in
+the regime entered, which the deflection's rate decides (the hinge force is continuous at
+the edge). A switch and its return both inside one sub-interval (a graze shorter than
+``dt / subdivisions``) is not seen.
 """
 
 from __future__ import annotations
 
 from collections import OrderedDict
+from collections.abc import Callable
 from dataclasses import dataclass
 
 import numpy as np
@@ -199,14 +204,17 @@ class FreeplayStepper:
             return Phi @ x + Gamma @ v, r
         return self._switching_step(x, u, v, h, r)
 
-    def _modal(self, r: int) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray] | None:
-        """``(lambda, c V, V^-1, A^-1 B)`` of regime ``r`` (None where ``A`` is too close to singular or
-        defective): the deflection along a held-input solution in closed form, for root finding."""
+    def _modal(self, r: int) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray] | None:
+        """``(lambda, V, c V, V^-1, A^-1 B)`` of regime ``r`` (None where ``A`` is too close to singular or
+        defective): the held-input solution in closed form, for root finding and the state at a switch."""
         if r not in self._modes:
             reg = self.regimes[r]
-            lam, V = np.linalg.eig(reg.A)
+            balanced, scale = linalg.matrix_balance(reg.A, permute=False, separate=True)
+            scale = scale[0]
+            lam, W = np.linalg.eig(balanced)  # the modes of the balanced matrix are far better conditioned
+            V = scale[:, None] * W
             ok = np.linalg.cond(V) < 1e10 and np.linalg.cond(reg.A) < 1e12
-            self._modes[r] = (lam, self.c @ V, np.linalg.inv(V), np.linalg.solve(reg.A, reg.B)) if ok else None
+            self._modes[r] = (lam, V, self.c @ V, np.linalg.inv(W) / scale, np.linalg.solve(reg.A, reg.B)) if ok else None
         return self._modes[r]
 
     def _segment(self, r: int, x0: np.ndarray, v: np.ndarray, s: float) -> np.ndarray:
@@ -220,33 +228,53 @@ class FreeplayStepper:
         E = linalg.expm(aug * s)
         return E[:n, :n] @ x0 + E[:n, n]
 
+    def _solution(self, r: int, x0: np.ndarray, u: np.ndarray, v: np.ndarray) -> tuple[
+            Callable[[np.ndarray | float], np.ndarray], Callable[[float], np.ndarray]]:
+        """The deflection at times ``s`` (an array, or one time) and the state at one time along the exact
+        held-input solution of regime ``r`` from ``x0``: in modal closed form where the regime allows
+        (``x(s) = x_eq + V e^{Lambda s} V^-1 (x0 - x_eq)``, a few products), else by exponentials."""
+        modal = self._modal(r)
+        if modal is None:
+            def state(s: float) -> np.ndarray:
+                return self._segment(r, x0, v, s)
+
+            def deflection(s: np.ndarray | float) -> np.ndarray:
+                return np.array([self.deflection(state(t), u) for t in np.ravel(s)]).reshape(np.shape(s))
+
+            return deflection, state
+        lam, V, cV, V_inv, AinvB = modal
+        x_eq = -AinvB @ v
+        z = V_inv @ (x0 - x_eq)
+        weights, base = cV * z, float(self.c @ x_eq + self.du @ u)
+
+        def deflection(s: np.ndarray | float) -> np.ndarray:
+            return base + np.real(np.exp(np.multiply.outer(s, lam)) @ weights)
+
+        def state(s: float) -> np.ndarray:
+            return x0 if s <= 0.0 else x_eq + np.real(V @ (np.exp(lam * s) * z))
+
+        return deflection, state
+
     def _switching_step(self, x: np.ndarray, u: np.ndarray, v: np.ndarray, h: float, r: int) -> tuple[np.ndarray, int]:
-        """A step with switches: each located by Brent's method on the exact solution of its regime
-        (in modal closed form where the regime's matrix allows, else by exponentials)."""
+        """A step with switches: the sub-samples of each regime's stretch in one evaluation, each switch
+        located by Brent's method on the exact solution (:meth:`_solution`)."""
         from scipy import optimize  # see gustfmu_physics.flutter: the FMU loads it only with freeplay
 
         remaining, switches, stalled = float(h), 0, False
         count = FREEPLAY_DEFAULTS["subdivisions"]
-        offset = float(self.du @ u)
+        fractions = np.arange(1, count + 1) / count
         while True:
-            modal = self._modal(r)
-            if modal is not None:
-                lam, cV, V_inv, AinvB = modal
-                x_eq = -AinvB @ v
-                weights = cV * (V_inv @ (x - x_eq))
-                base = float(self.c @ x_eq) + offset
-
-                def along(s: float, r: int = r, lam: np.ndarray = lam, w: np.ndarray = weights, b: float = base) -> float:
-                    return float(self._inside(r, np.array(b + np.real(np.sum(w * np.exp(lam * s))))))
-            else:
-                def along(s: float, r: int = r, x0: np.ndarray = x) -> float:
-                    return float(self._inside(r, np.array(self.deflection(self._segment(r, x0, v, s), u))))
-
-            times = remaining * np.arange(1, count + 1) / count
-            first = next((j for j, t in enumerate(times) if along(t) < 0.0), None)
-            if first is None:
-                return self._segment(r, x, v, remaining), r
+            deflection, state = self._solution(r, x, u, v)
+            times = remaining * fractions
+            outside = np.flatnonzero(self._inside(r, deflection(times)) < 0.0)
+            if outside.size == 0:
+                return state(remaining), r
+            first = int(outside[0])
             lo = times[first - 1] if first else 0.0
+
+            def along(s: float, r: int = r, deflection: Callable[[float], np.ndarray] = deflection) -> float:
+                return float(self._inside(r, deflection(s)))
+
             if along(lo) > 0.0:
                 s = optimize.brentq(along, lo, times[first], xtol=1e-15 * max(h, 1.0), rtol=4 * np.finfo(float).eps)
             elif lo == 0.0 and stalled:
@@ -255,7 +283,7 @@ class FreeplayStepper:
                 s = times[0]
             else:
                 s = lo
-            x = self._segment(r, x, v, s)
+            x = state(s)
             remaining -= s
             stalled = s == 0.0
             r = self._entered(r, x, u, v)
