@@ -10,8 +10,13 @@
   fmi2SetReal and fmi2DoStep: the native freeplay FMU against the linear native FMU of the
   same section and the pythonfmu freeplay FMU, from the same run (medians of alternating
   repeats), as ratios; and the two native FMUs in ecos, where the host costs least.
+* physics stepper: the cost of a step of ``gustfmu_physics.freeplay.FreeplayStepper`` (what the
+  pythonfmu freeplay FMU runs) against the linear ``HeldInputStepper``'s of the same section,
+  from the same run (best of alternating repeats): the Conner section at 18 m/s, 5 ms steps,
+  a 1-cos gust, 20 s of limit cycle (about a fifth of the steps switch). ``--stepper-only``
+  runs this block alone (no FMU is built).
 
-Usage: python bench/bench_native_step.py [--steps 20000] [--repeats 5] [--freeplay-only]
+Usage: python bench/bench_native_step.py [--steps 20000] [--repeats 5] [--freeplay-only | --stepper-only]
 """
 
 from __future__ import annotations
@@ -35,6 +40,9 @@ import numpy as np
 from gustfmu.configuration import CASES, apply_settings
 from gustfmu.fmu_build import build_fmu
 from gustfmu.native_export import export_native
+from gustfmu_physics.freeplay import FreeplayStepper
+from gustfmu_physics.lti import HeldInputStepper
+from gustfmu_physics.model import build_model
 from gustfmu_physics.parameters import ModelOptions
 
 
@@ -104,6 +112,41 @@ def bench_freeplay(folder: Path, python_fmu: Path, steps: int, repeats: int) -> 
           + f"; native freeplay / native linear = {native['native freeplay'] / native['native linear']:.2f}")
 
 
+def bench_physics_stepper(repeats: int) -> None:
+    """The physics stepper block of the module notes."""
+    case = CASES["conner1997"]
+    params, _ = apply_settings({**case.values, "U": 18.0})
+    model = build_model(params, ModelOptions())
+    dt, steps = 5e-3, 4000
+    t = np.arange(steps) * dt
+    inputs = np.column_stack([np.where(t < 0.2, 1.5 * (1.0 - np.cos(2 * np.pi * t / 0.2)), 0.0), np.zeros(steps)])
+    n = model.n_states
+
+    def freeplay() -> float:
+        stepper = FreeplayStepper(model, case.beta_freeplay)
+        x, r = np.zeros(n), 0
+        start = time.perf_counter()
+        for u in inputs:
+            x, r = stepper.step(x, u, dt, r)
+        return time.perf_counter() - start
+
+    def linear() -> float:
+        stepper = HeldInputStepper(model)
+        x = np.zeros(n)
+        start = time.perf_counter()
+        for u in inputs:
+            x = (stepper.step_matrix(dt) @ np.concatenate([x, u]))[:n]
+        return time.perf_counter() - start
+
+    cost = {"freeplay": [], "linear": []}
+    for _ in range(repeats):
+        cost["freeplay"].append(freeplay())
+        cost["linear"].append(linear())
+    fp, lin = (min(cost[name]) / steps * 1e6 for name in ("freeplay", "linear"))
+    print(f"physics stepper: the Conner 1997 section at 18 m/s, 5 ms steps, {steps * dt:g} s: FreeplayStepper "
+          f"{fp:.1f} us/step, HeldInputStepper {lin:.1f} us/step, freeplay / linear = {fp / lin:.1f}")
+
+
 def bench_linear(tmp: Path, python_fmu: Path, steps: int, repeats: int) -> None:
     """The linear native FMU against the pythonfmu FMU, in fmpy and in ecos (the module notes)."""
     fmus = {"native": export_native(out=tmp / "GustSectionNative.fmu"), "pythonfmu": python_fmu}
@@ -127,8 +170,13 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--steps", type=int, default=20000)
     parser.add_argument("--repeats", type=int, default=5)
-    parser.add_argument("--freeplay-only", action="store_true", help="only the freeplay block")
+    only = parser.add_mutually_exclusive_group()
+    only.add_argument("--freeplay-only", action="store_true", help="only the freeplay and physics stepper blocks")
+    only.add_argument("--stepper-only", action="store_true", help="only the physics stepper block")
     args = parser.parse_args()
+    bench_physics_stepper(args.repeats)
+    if args.stepper_only:
+        return
     with tempfile.TemporaryDirectory() as tmp:
         tmp = Path(tmp)
         python_fmu = build_fmu(tmp / "GustSection.fmu")

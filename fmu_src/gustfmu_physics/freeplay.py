@@ -49,6 +49,8 @@ from .model import SectionModel
 
 __all__ = ["FREEPLAY_DEFAULTS", "hinge_force_column", "FreeplayStepper"]
 
+_ONE = np.ones(1)
+
 #: Sub-samples of a step that the switching function is checked at; the most switches in one step.
 FREEPLAY_DEFAULTS: dict[str, int] = {"subdivisions": 8, "max_switches": 64}
 
@@ -120,7 +122,7 @@ class FreeplayStepper:
         self.regimes = {0: regime(ks * self.c, ks * self.du, 0.0),
                         1: regime(zero_x, zero_u, ks * self.delta),
                         -1: regime(zero_x, zero_u, -ks * self.delta)}
-        self._cache: OrderedDict[tuple[int, float], tuple[np.ndarray, ...]] = OrderedDict()
+        self._cache: OrderedDict[tuple[int, float], np.ndarray] = OrderedDict()
         self._modes: dict[int, tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray] | None] = {}
 
     # ----------------------------------------------------------------- pieces
@@ -153,9 +155,9 @@ class FreeplayStepper:
         excess = max(abs(d) - self.delta, 0.0)
         return 0.5 * self.k * excess * excess
 
-    def _step_data(self, r: int, h: float) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
-        """``Phi, Gamma`` of a step ``h`` in regime ``r``, and the rows giving the deflection at the
-        step's sub-points ``j h / subdivisions`` from ``[x; u; 1]`` (cached for a few ``(r, h)``)."""
+    def _step_data(self, r: int, h: float) -> np.ndarray:
+        """``[Phi, Gamma]`` of a step ``h`` in regime ``r`` stacked on the rows giving the deflection at the
+        step's sub-points ``j h / subdivisions``, both from ``[x; u; 1]`` (cached for a few ``(r, h)``)."""
         key = (r, h)
         if key not in self._cache:
             reg = self.regimes[r]
@@ -168,7 +170,7 @@ class FreeplayStepper:
                 rows_x.append(self.c @ P)
                 rows_v.append(self.c @ G + np.append(self.du, 0.0))
             Phi, Gamma = held_input_matrices(reg.A, reg.B, h)
-            self._cache[key] = (Phi, Gamma, np.array(rows_x), np.array(rows_v))
+            self._cache[key] = np.block([[Phi, Gamma], [np.array(rows_x), np.array(rows_v)]])
             while len(self._cache) > 12:
                 self._cache.popitem(last=False)
         return self._cache[key]
@@ -196,12 +198,13 @@ class FreeplayStepper:
         RuntimeError
             If the motion switches more than :data:`FREEPLAY_DEFAULTS` ``max_switches`` times in one step.
         """
-        v = np.append(np.asarray(u, dtype=float), 1.0)
-        x = np.asarray(x, dtype=float)
+        x, u = np.asarray(x, dtype=float), np.asarray(u, dtype=float)
+        v = np.concatenate((u, _ONE))
         r = self.regime(x, u, r)
-        Phi, Gamma, rows_x, rows_v = self._step_data(r, h)
-        if np.all(self._inside(r, rows_x @ x + rows_v @ v) >= 0.0):  # no switch in this step: one product
-            return Phi @ x + Gamma @ v, r
+        n = x.size
+        ahead = self._step_data(r, h) @ np.concatenate((x, v))  # the state after h, the sub-points' deflections
+        if self._inside(r, ahead[n:]).min() >= 0.0:  # no switch in this step: one product
+            return ahead[:n], r
         return self._switching_step(x, u, v, h, r)
 
     def _modal(self, r: int) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray] | None:
@@ -248,7 +251,7 @@ class FreeplayStepper:
         weights, base = cV * z, float(self.c @ x_eq + self.du @ u)
 
         def deflection(s: np.ndarray | float) -> np.ndarray:
-            return base + np.real(np.exp(np.multiply.outer(s, lam)) @ weights)
+            return base + (np.exp(np.multiply.outer(s, lam)) @ weights).real
 
         def state(s: float) -> np.ndarray:
             return x0 if s <= 0.0 else x_eq + np.real(V @ (np.exp(lam * s) * z))
