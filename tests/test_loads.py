@@ -325,7 +325,7 @@ def test_the_airspeed_as_EAS_or_Mach_on_the_command_line(capsys, native_cache, t
     # at sea level (the ISA's rho, the FMU's frozen one) EAS 28.6 m/s is the FMU's frozen TAS
     fmu = export_native(SectionParameters().replace(rho=isa_density(0.0)), out=tmp_path / "sea.fmu", cache=native_cache,
                         platforms=("linux",))
-    argv = ["loads", "--json", "--H-points", "2", "--fmu", str(fmu), "--EAS", "28.6"]
+    argv = ["loads", "--json", "--H-points", "2", "--step", "0.01", "--fmu", str(fmu), "--EAS", "28.6"]
     assert main(argv) == 0
     doc = json.loads(capsys.readouterr().out)
     fp = doc["flight_point"]
@@ -337,7 +337,7 @@ def test_the_airspeed_as_EAS_or_Mach_on_the_command_line(capsys, native_cache, t
 
 def test_quiet_loads_print_no_progress(capsys, native_fmu):
     """--quiet: the same JSON, no progress line (a warning still comes: the paper's point is beyond 10 deg)."""
-    argv = ["loads", "--json", "--H-points", "2", "--set", "rho=1.2256", "--fmu", str(native_fmu)]
+    argv = ["loads", "--json", "--H-points", "2", "--step", "0.01", "--set", "rho=1.2256", "--fmu", str(native_fmu)]
     assert main([*argv, "--quiet"]) == 0
     quiet = capsys.readouterr()
     assert main(argv) == 0

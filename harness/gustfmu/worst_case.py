@@ -284,11 +284,12 @@ def worst_case(
         raise ValueError(f"`--max-runs` = {max_runs} is below the {plan['total']} FMU runs the analysis may take "
                          f"({plan['identification']} identification, {plan['design']} design, {plan['search']} search)")
     what = "the FMU" if reference is None else f"its linear reference {reference[0].name} (beta_freeplay = 0)"
-    progress(f"at most {plan['total']} FMU runs (budget {max_runs}): {plan['identification']} to identify {what}, "
-             f"{plan['design']} to check the design" + (f", {plan['search']} for the {search} search" if search else ""))
     remedy = None if search else "the exact MFT needs a linear model; use --search mfb or --search ssb"
     with ExitStack() as stack:
+        # the FMU and its start values are checked here: a bad one is the one line, before any progress
         box = stack.enter_context(BlackBox(fmu, input, outputs, start_values or {}, budget=budget))
+        progress(f"at most {plan['total']} FMU runs (budget {max_runs}): {plan['identification']} to identify {what}, "
+                 f"{plan['design']} to check the design" + (f", {plan['search']} for the {search} search" if search else ""))
         design = box
         linearity = None
         if reference is not None:  # the FMU's own linearity, then the design on the linear section
