@@ -56,7 +56,7 @@ from scipy import linalg
 from .dof import FLAP_COMMAND, GUST_INPUT
 from .lti import DiscreteStateSpace, StateSpace, held_discretisation
 from .model import build_model
-from .parameters import ACTUATOR_LIMITS, GustParameters, ModelOptions, SectionParameters
+from .parameters import GustParameters, ModelOptions, SectionParameters
 from .regulations import TURBULENCE_SCALE
 from .turbulence import turbulence_response
 from .vonkarman import von_karman_prefilter
@@ -64,7 +64,6 @@ from .vonkarman import von_karman_prefilter
 __all__ = [
     "COMMAND",
     "GLA_DEFAULTS",
-    "ACTUATOR_LIMITS",
     "LoopSummary",
     "loop_summary",
     "check_controller",

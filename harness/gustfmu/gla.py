@@ -49,10 +49,10 @@ from gustfmu_physics.discrete_mft import energy_horizon, matched_excitation, sam
 from gustfmu_physics.dof import DEGREES_OF_FREEDOM, FLAP, GUST_INPUT
 from gustfmu_physics.flight_point import FLIGHT_POINT_UNITS, FlightPoint
 from gustfmu_physics.flutter import find_flutter
-from gustfmu_physics.gla import ACTUATOR_LIMITS, COMMAND, closed_loop, jacobi_loop
+from gustfmu_physics.gla import COMMAND, closed_loop, jacobi_loop
 from gustfmu_physics.lti import DiscreteStateSpace, StateSpace, held_discretisation, settling_time
 from gustfmu_physics.model import INPUT_INFO, OUTPUT_INFO, build_model, linear_validity
-from gustfmu_physics.parameters import GustParameters, check_limit
+from gustfmu_physics.parameters import ACTUATOR_LIMITS, GustParameters, check_limit
 from gustfmu_physics.regulations import H_RANGE, TURBULENCE_SCALE
 from gustfmu_physics.turbulence import turbulence_covariance
 from gustfmu_physics.vonkarman import sampled_prefilter
@@ -65,7 +65,7 @@ __all__ = ["GLA_RUN_DEFAULTS", "LOADS", "LoopResult", "GlaResult", "run_gla"]
 
 #: Defaults: the communication step [s], the captured energy of each MFT excitation,
 #: the H grid, the self-check tolerance of the MFT peaks, and the actuator's limits
-#: (:data:`gustfmu_physics.gla.ACTUATOR_LIMITS`).
+#: (:data:`gustfmu_physics.parameters.ACTUATOR_LIMITS`).
 GLA_RUN_DEFAULTS: dict[str, float] = {"dt": 5e-3, "energy_fraction": 0.999, "H_points": 20, "mft_rtol": 1e-9,
                                       "max_steps": 200_000, **ACTUATOR_LIMITS}
 #: The loads whose discrete-gust maxima and reductions are reported.

@@ -48,7 +48,7 @@ from gustfmu_physics.parameters import SectionParameters
 from .configuration import LCO_DEFAULTS
 from .fmu_run import FmuSession, FmuSimulationError, check_run_length
 
-__all__ = ["LCO_DEFAULTS", "LcoKind", "LcoPoint", "LcoResult", "classify", "lco_sweep"]
+__all__ = ["LcoKind", "LcoPoint", "LcoResult", "classify", "lco_sweep"]
 
 
 LcoKind = Literal["decay", "lco_symmetric", "lco_asymmetric", "lco_period_n", "not_settled"]
