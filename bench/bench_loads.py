@@ -4,7 +4,8 @@ For each FMU (pythonfmu and native, the paper's configuration) it times, in the 
 each as a command (a fresh process: interpreter, FMU load and all), one `gustfmu mft --json`
 call and one `gustfmu loads --json` call, and prints the loads' cost in seconds and as a
 ratio to the MFT call, with the FMU runs and steps the loads took (its `identification`).
-Printed, not asserted: the machine's load moves both figures; the ratio less.
+Printed, not asserted: the machine's load moves both figures; the ratio less, and the CPU times
+least.
 
 Usage: python bench/bench_loads.py [--H-points 20] [--repeat 1]
 """
@@ -13,6 +14,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import resource
 import subprocess
 import sys
 import tempfile
@@ -23,11 +25,14 @@ from gustfmu.fmu_build import build_fmu
 from gustfmu.native_export import export_native
 
 
-def _timed(argv: list[str]) -> tuple[float, dict]:
-    """Wall time of one `gustfmu` command and its JSON output."""
-    start = time.perf_counter()
+def _timed(argv: list[str]) -> tuple[float, float, dict]:
+    """Wall time and CPU time (user and system, less moved by other jobs on the machine) of one
+    `gustfmu` command, and its JSON output."""
+    start, before = time.perf_counter(), resource.getrusage(resource.RUSAGE_CHILDREN)
     proc = subprocess.run([sys.executable, "-m", "gustfmu.cli", *argv], capture_output=True, text=True, check=True)
-    return time.perf_counter() - start, json.loads(proc.stdout)
+    after = resource.getrusage(resource.RUSAGE_CHILDREN)
+    cpu = after.ru_utime - before.ru_utime + after.ru_stime - before.ru_stime
+    return time.perf_counter() - start, cpu, json.loads(proc.stdout)
 
 
 def main() -> None:
@@ -40,12 +45,14 @@ def main() -> None:
                 "native": export_native(out=Path(tmp) / "n.fmu", platforms=("linux",))}
         print("one flight point of `gustfmu loads` (paper's point) against one `gustfmu mft --json` call")
         for name, fmu in fmus.items():
-            mft = min(_timed(["mft", "--json", "--fmu", str(fmu)])[0] for _ in range(args.repeat))
+            mft, mft_cpu, _ = min((_timed(["mft", "--json", "--fmu", str(fmu)]) for _ in range(args.repeat)),
+                                  key=lambda r: r[0])
             runs = [_timed(["loads", "--json", "--fmu", str(fmu), "--set", "rho=1.2256", "--H-points",
                             str(args.H_points)]) for _ in range(args.repeat)]
-            loads, doc = min(runs, key=lambda r: r[0])
+            loads, loads_cpu, doc = min(runs, key=lambda r: r[0])
             ident = doc["identification"]
-            print(f"  {name:10s} loads {loads:7.2f} s = {loads / mft:5.2f} x mft ({mft:.2f} s); "
+            print(f"  {name:10s} loads {loads:7.2f} s = {loads / mft:5.2f} x mft ({mft:.2f} s); CPU {loads_cpu:.2f} s = "
+                  f"{loads_cpu / mft_cpu:5.2f} x mft ({mft_cpu:.2f} s); "
                   f"{ident['fmu_runs']} FMU runs, {ident['fmu_steps']} steps "
                   f"(identification {ident['identification_runs']} runs, {ident['identification_steps']} steps), "
                   f"dt {ident['dt']:g} s")

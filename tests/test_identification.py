@@ -1,5 +1,6 @@
-"""The math of one identification (gustfmu_physics.identification), on its own: convolution of held
-inputs, Richardson, the sampled cascade's statistics and the exact-spectrum quadrature."""
+"""The math of one identification (gustfmu_physics.identification), on its own: the exact realization of
+a sampled impulse response, convolution of held inputs, Richardson, the sampled cascade's statistics and
+the exact-spectrum quadrature."""
 
 from __future__ import annotations
 
@@ -9,13 +10,16 @@ from scipy import linalg
 
 from gustfmu_physics.discrete_mft import energy_horizon, sampled_sigma
 from gustfmu_physics.identification import (
+    RealizationError,
     cascade_impulse,
     cascade_statistics,
     convolve_held,
     decaying_impulse_response,
+    realize,
     richardson,
     spectral_covariance,
 )
+from gustfmu_physics.model import build_model
 from gustfmu_physics.lti import StateSpace, held_discretisation
 from gustfmu_physics.parameters import GustParameters
 from gustfmu_physics.turbulence import turbulence_covariance
@@ -29,6 +33,54 @@ def _system() -> StateSpace:
     A = np.array([[0.0, 1.0], [-25.0, -1.0]])
     return StateSpace(A, np.array([[0.0], [1.0]]), np.array([[1.0, 0.0], [-25.0, -1.0]]), np.array([[0.0], [1.0]]),
                       ("w",), ("x", "x_ddot"))
+
+
+def test_the_realization_of_the_sections_sampled_impulse_response_is_the_section():
+    """From 20 s of the paper section's held-input impulse response at 10 ms (what the FMU gives), the
+    realization has the section's order (12), its poles (to 1e-13 but for the two Wagner and Kussner
+    lags near -1.13 1/s, 0.6 % apart, which are ill-conditioned as a pair: 8e-9), its frequency
+    response to 1e-9, and the section's impulse response at 1 ms over 30 s to 1e-10: another step
+    and a longer record than it was made from."""
+    section = build_model().select(inputs="w_G")
+    g = held_discretisation(section, DT).impulse_response(2000)
+    system = realize(g, DT, section.output_names, "w_G")
+    assert system.n_states == 12 and system.output_names == section.output_names
+    poles = np.sort_complex(section.eigenvalues)
+    found = np.sort_complex(system.eigenvalues)
+    assert all(np.min(np.abs(poles - p)) <= 1e-7 * abs(p) for p in found)
+    omega = np.array([0.3, 29.0, 80.0, 130.0])
+    expected = np.array([section.transfer(1j * w)[:, 0] for w in omega])
+    assert np.max(np.abs(np.array([system.transfer(1j * w)[:, 0] for w in omega]) / expected - 1)) <= 1e-9
+    fine = held_discretisation(section, 1e-3).impulse_response(30_000)
+    error = np.max(np.abs(held_discretisation(system, 1e-3).impulse_response(30_000) - fine), axis=0)
+    assert np.max(error / np.max(np.abs(fine), axis=0)) <= 1e-10
+
+
+def test_a_mode_beyond_the_nyquist_frequency_is_aliased():
+    """The samples at 10 ms cannot tell a 400 rad/s mode from its alias below pi / dt = 314 rad/s: the
+    realization reproduces them, yet misses the response at 1 ms. This is why the identification
+    checks it at the step it is used at."""
+    A = np.array([[0.0, 1.0], [-400.0**2, -8.0]])
+    fast = StateSpace(A, np.array([[0.0], [1.0]]), np.eye(2)[:1], np.zeros((1, 1)))
+    system = realize(held_discretisation(fast, DT).impulse_response(300), DT)
+    assert np.max(np.abs(system.eigenvalues.imag)) < np.pi / DT < 400.0
+    fine = held_discretisation(fast, 1e-3).impulse_response(1000)
+    assert np.max(np.abs(held_discretisation(system, 1e-3).impulse_response(1000) - fine)) > 0.1 * np.max(np.abs(fine))
+
+
+def test_what_has_no_exact_realization_is_refused():
+    rng = np.random.default_rng(3)
+    with pytest.raises(RealizationError, match="no gap"):
+        realize(rng.standard_normal((500, 2)), DT)  # noise: no low order
+    growing = StateSpace(np.array([[0.5]]), np.eye(1), np.eye(1), np.zeros((1, 1)))
+    with pytest.raises(RealizationError, match="not stable"):
+        realize(held_discretisation(growing, DT).impulse_response(200), DT)
+    with pytest.raises(RealizationError, match="shape"):
+        realize(np.ones(5), DT)
+    negative = held_discretisation(StateSpace(-np.eye(1), np.eye(1), np.eye(1), np.zeros((1, 1))), DT)
+    flipped = negative.impulse_response(50) * (-1.0) ** np.arange(50)[:, None]  # a pole of Phi at -0.99
+    with pytest.raises(RealizationError, match="real logarithm"):
+        realize(flipped, DT)
 
 
 def test_convolution_of_held_inputs_equals_stepping():

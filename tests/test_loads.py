@@ -116,9 +116,10 @@ def test_refinement_finds_the_grids_extreme_or_better(result):
         assert H_RANGE[0] <= d.maximum[y].H <= H_RANGE[1]
         # a linear section: the gust of the other sign mirrors the extreme
         assert d.minimum[y].value == pytest.approx(-d.maximum[y].value, rel=1e-9)
-    # 11 runs identify (4 linearity, 5 length, 2 steps), at most two critical gusts and one MFT run per output
-    assert result.identification["identification_runs"] == 11
-    assert result.identification["fmu_runs"] <= 11 + 3 * len(LOAD_OUTPUTS)
+    # 6 runs identify (4 linearity, the realization's record and its check at the loads' step; the
+    # length and the step are the realization's), at most two critical gusts and one MFT run per output
+    assert result.identification["identification_runs"] == 6
+    assert result.identification["fmu_runs"] <= 6 + 3 * len(LOAD_OUTPUTS)
 
 
 def _fine_reference(point, y: str, H: float, fine: float) -> float:

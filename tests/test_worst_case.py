@@ -9,6 +9,7 @@ import numpy as np
 import pytest
 
 from gustfmu.cli import main
+from gustfmu.identification import IDENTIFICATION_DEFAULTS, BlackBox, identify
 from gustfmu.native_export import export_controller, export_native
 from gustfmu.worst_case import NonlinearFmuError, OutputWorstCase, WorstCaseResult, worst_case, write_worst_case
 from gustfmu_contract.section import fmu_start_values
@@ -56,6 +57,22 @@ def test_default_step_follows_the_response(native_fmu):
     for y in model.output_names:
         assert result.outputs[y].sigma == pytest.approx(A_bar[y], rel=3e-3), y
     assert result.runs <= 20 + len(model.output_names) - 1  # at most 20 runs for one output, one more per output
+
+
+def test_the_identification_uses_a_checked_realization_or_measures(native_fmu, monkeypatch):
+    """The identification's impulse responses are its realization's (6 FMU runs: 4 for linearity, the
+    realization's record and its check at the final step) and equal the FMU's to 1e-10; where the check
+    fails they are measured (2 more runs: at the step and twice it), as the FMU gives them."""
+    with BlackBox(native_fmu, "w_G", OUTPUTS, {}) as box:
+        realized = identify(box, dt=5e-3, duration=20.0)
+        assert realized.checks["realization"]["used"] and box.runs == 6
+        assert realized.checks["realization"]["check"]["error"] <= 1e-10
+        monkeypatch.setitem(IDENTIFICATION_DEFAULTS, "realization_rtol", 0.0)
+        measured = identify(box, dt=5e-3, duration=20.0)
+        assert not measured.checks["realization"]["used"] and measured.realization is None and box.runs == 6 + 8
+    scale = np.max(np.abs(measured.g), axis=0)
+    assert np.max(np.abs(realized.g - measured.g) / scale) <= 1e-10
+    assert np.max(np.abs(realized.g_coarse - measured.g_coarse) / scale) <= 1e-10
 
 
 def test_freeplay_fails_the_linearity_check_and_mfb_runs(built_fmu, tmp_path, capsys):

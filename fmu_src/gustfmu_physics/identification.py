@@ -24,6 +24,17 @@ They converge as ``dt^2`` (as ``dt`` for an output with direct feedthrough, wher
 input lags the continuous one by half a step); :func:`richardson` estimates the error from
 two steps.
 
+**An exact reduced model.** The sampled impulse response of an FMU that is a linear ODE
+with held inputs is that of the sampled system ``z_{k+1} = Phi z_k + Gamma u_k``,
+``o_k = C z_{k+1} + D u_k``: ``o_0 = C Gamma + D`` and ``o_k = C Phi^k Gamma``. The
+eigensystem realization algorithm (ERA, python-control's ``eigensys_realization``) recovers
+``(Phi, Gamma, C Phi, C Gamma + D)`` up to a change of state from a few hundred samples, its
+order from the gap in the Hankel matrix's singular values, and the held-input sampling is
+inverted by one matrix logarithm, ``log [[Phi, Gamma], [0, 1]] = [[A, B], [0, 0]] dt``
+(:func:`realize`). The continuous ``(A, B, C, D)`` then gives the impulse response at any
+step and of any length without the FMU, exact as long as no mode lies beyond the Nyquist
+frequency ``pi / dt`` of the measured step (a sample at another step shows it).
+
 **The exact spectrum.** The sampled output is a continuous filter of ``w`` whose kernel
 is ``g_j / dt`` on ``(j dt, (j+1) dt)`` before the sampling instant (the step average,
 then the hold), with the frequency response
@@ -44,12 +55,101 @@ from collections.abc import Callable
 from dataclasses import dataclass
 
 import numpy as np
-from scipy import fft, integrate, signal
+from scipy import fft, integrate, linalg, signal
 
-from .lti import DiscreteStateSpace
+from .lti import DiscreteStateSpace, StateSpace, held_discretisation
 
-__all__ = ["convolve_held", "richardson", "parabolic_peak", "cascade_impulse", "decaying_impulse_response", "energy_horizons", "CascadeStatistics",
+__all__ = ["RealizationError", "realize", "convolve_held", "richardson", "parabolic_peak", "cascade_impulse", "decaying_impulse_response", "energy_horizons", "CascadeStatistics",
            "cascade_statistics", "spectral_covariance"]
+
+
+class RealizationError(ValueError):
+    """A sampled impulse response has no exact low-order realization (:func:`realize`)."""
+
+
+#: :func:`realize`'s defaults: the Hankel matrix's block rows (and columns), the singular values
+#: kept (relative to the largest; the round-off floor of an exact system is near 1e-16), and how
+#: closely the realization must reproduce every sample (relative to each output's largest).
+REALIZATION_DEFAULTS: dict[str, float] = {"hankel": 100, "order_rtol": 1e-11, "rtol": 1e-10}
+
+
+def realize(g: np.ndarray, dt: float, output_names: tuple[str, ...] | None = None,
+            input_name: str | None = None, hankel: int = int(REALIZATION_DEFAULTS["hankel"]),
+            order_rtol: float = REALIZATION_DEFAULTS["order_rtol"],
+            rtol: float = REALIZATION_DEFAULTS["rtol"]) -> StateSpace:
+    """The continuous system whose held-input sampling at ``dt`` has the impulse response ``g`` (module notes).
+
+    Parameters
+    ----------
+    g : ndarray, shape (N, p)
+        ``o_0 .. o_{N-1}`` for a unit input over the first step (:meth:`DiscreteStateSpace.impulse_response`).
+    dt : float
+        The step of ``g`` [s].
+    output_names, input_name : optional
+        The signals' names in the result.
+    hankel : int
+        Block rows and columns of the Hankel matrix (it uses ``2 hankel + 1`` samples; the rest of
+        ``g`` checks the result).
+    order_rtol : float
+        The order is the number of Hankel singular values above ``order_rtol`` times the largest.
+    rtol : float
+        Every sample of ``g`` must be reproduced to ``rtol`` times its output's largest value.
+
+    Returns
+    -------
+    StateSpace
+        ``(A, B, C, D)`` with ``held_discretisation(result, dt).impulse_response(N) == g`` to ``rtol``.
+
+    Raises
+    ------
+    RealizationError
+        If the singular values show no gap (no realization of order below ``hankel``), no real
+        logarithm exists, the realization is unstable, or it misses a sample by more than ``rtol``.
+
+    Examples
+    --------
+    >>> lag = StateSpace(-np.eye(1), np.eye(1), np.eye(1), np.zeros((1, 1)))
+    >>> g = held_discretisation(lag, 0.1).impulse_response(50)
+    >>> float(realize(g, 0.1).A[0, 0]).__round__(9)
+    -1.0
+    """
+    import control  # python-control's ERA; imported here, where it is used, as by the GLA design
+
+    g = np.asarray(g, dtype=float)
+    if g.ndim != 2 or g.shape[0] < 8 or not np.all(np.isfinite(g)):
+        raise RealizationError(f"the impulse response (shape {g.shape}) must be finite, of shape (N >= 8, p)")
+    scale = np.max(np.abs(g), axis=0)
+    scale[scale == 0.0] = 1.0
+    blocks = int(min(hankel, (g.shape[0] - 1) // 2))
+    markov = (g / scale).T[:, None, :]
+    with np.errstate(all="ignore"):  # the first call only reads the singular values
+        _, singular = control.eigensys_realization(markov, 1, m=blocks, n=blocks, dt=True)
+    order = int(np.count_nonzero(singular > order_rtol * singular[0]))
+    if order == 0:
+        raise RealizationError("the impulse response vanishes after its first sample: nothing to realize")
+    if order >= blocks:
+        raise RealizationError(f"the Hankel singular values show no gap below {order_rtol:g} within order {blocks}: "
+                               "no low-order realization")
+    era, _ = control.eigensys_realization(markov, order, m=blocks, n=blocks, dt=True)
+    Phi, Gamma = np.asarray(era.A), np.asarray(era.B)
+    C = np.asarray(era.C) @ np.linalg.inv(Phi) * scale[:, None]
+    D = np.asarray(era.D) * scale[:, None] - C @ Gamma
+    augmented = np.block([[Phi, Gamma], [np.zeros((1, order)), np.ones((1, 1))]])
+    logarithm = linalg.logm(augmented) / dt
+    if np.max(np.abs(np.imag(logarithm))) > 1e-8 * max(np.max(np.abs(logarithm)), 1e-300):
+        raise RealizationError("the sampled system has no real logarithm (an eigenvalue of Phi on the negative "
+                               "real axis): no continuous realization at this step")
+    logarithm = np.real(logarithm)
+    system = StateSpace(logarithm[:order, :order], logarithm[:order, order:], C, D,
+                        None if input_name is None else (input_name,), output_names)
+    growth = float(np.max(np.real(system.eigenvalues))) if order else -1.0
+    if growth >= 0.0:
+        raise RealizationError(f"the realization is not stable (an eigenvalue with real part {growth:.3g} 1/s)")
+    error = np.max(np.abs(held_discretisation(system, dt).impulse_response(g.shape[0]) - g), axis=0) / scale
+    if float(np.max(error)) > rtol:
+        raise RealizationError(f"the order-{order} realization misses the impulse response by {np.max(error):.2e} "
+                               f"(relative; limit {rtol:g})")
+    return system
 
 
 def convolve_held(u: np.ndarray, g: np.ndarray, count: int | None = None) -> np.ndarray:

@@ -541,15 +541,27 @@ class DiscreteStateSpace:
         return out
 
     def impulse_response(self, count: int, input: int | str = 0) -> np.ndarray:
-        """``o_0 .. o_{count-1}`` (shape (count, p)) for ``u_0 = 1`` on ``input`` and zero after."""
+        """``o_0 .. o_{count-1}`` (shape (count, p)) for ``u_0 = 1`` on ``input`` and zero after.
+
+        The states ``z_1 .. z_b`` of a block of ``b`` steps are one matrix, and each next block is
+        ``F^b`` times it: a long response (an identified FMU's, 10^5 steps and more) costs
+        ``count / b`` products rather than ``count`` Python steps.
+        """
         (j,) = _indices(input, self.input_names, "input")
         out = np.empty((count, self.H.shape[0]))
         if count:
             out[0] = self.J[:, j]
+        block = max(min(count - 1, 2048), 1)
+        Z = np.empty((self.n_states, block))
         z = self.G[:, j].copy()
-        for k in range(1, count):
-            out[k] = self.H @ z
+        for k in range(block):
+            Z[:, k] = z
             z = self.F @ z
+        jump = np.linalg.matrix_power(self.F, block)
+        for start in range(1, count, block):
+            k = min(block, count - start)
+            out[start:start + k] = (self.H @ Z[:, :k]).T
+            Z = jump @ Z
         return out
 
 

@@ -13,15 +13,26 @@ this order:
    and the pulse ``p``, each to ``linearity_rtol`` of the largest response. A nonlinear
    FMU is refused here, within seconds, in one line naming what to do instead
    (:class:`NonlinearFmuError`); a search for nonlinear FMUs may go on.
-2. **Length.** At the starting step (or the given one, if coarser) the impulse response is measured over a doubling
+2. **Realization.** The impulse response measured at the starting step over
+   ``duration_start`` seconds is realized exactly by a continuous system of low order
+   (:func:`gustfmu_physics.identification.realize`: ERA, then the held-input sampling
+   inverted). From then on the impulse responses of every step and length are the
+   realization's, not the FMU's: a lightly damped section needs 320 s of response at 1 ms
+   (320,000 steps at each of two steps) where the realization needs 2,000 steps at 10 ms.
+   Before it is used, one record of ``realization_check`` seconds at the final step is
+   measured and must equal the realization's to ``realization_rtol`` (a mode beyond the
+   starting step's Nyquist frequency would show there). Where either fails (a nonlinear FMU
+   identified as it is, a high-order or delayed one) the responses below are measured, as
+   the FMU gives them, and the reason is in ``checks["realization"]``.
+3. **Length.** At the starting step (or the given one, if coarser) the impulse response is measured over a doubling
    duration until the energy beyond it, estimated as the square of its last half's share
    (an exponential decay loses as much again), is below ``tail``.
-3. **Step.** Without a given step it is halved until ``A_bar`` of every output (the
+4. **Step.** Without a given step it is halved until ``A_bar`` of every output (the
    sampled cascade of the von Karman prefilter of the airspeed, eq 36 or another fit
    (``prefilter``, :data:`~gustfmu_physics.vonkarman.VON_KARMAN_FITS`), and the FMU) agrees with the previous step's to ``step_rtol`` after Richardson's estimate of
    its error: the step follows the response. With a given step the response is also
    measured at twice that step, for the same estimate.
-4. **Feedthrough** (``N0``, Rice, is then infinite): as the FMU's ModelStructure declares
+5. **Feedthrough** (``N0``, Rice, is then infinite): as the FMU's ModelStructure declares
    it (the dependencies of each output). Where it declares nothing, from the response:
    ``g_0`` of an output without direct feedthrough vanishes with the step (as ``dt`` or
    faster), with feedthrough it tends to ``D``, so an output whose ``g_0`` shrinks by
@@ -42,12 +53,15 @@ from scipy import fft
 
 from gustfmu_physics.identification import (
     CascadeStatistics,
+    RealizationError,
     cascade_statistics,
     convolve_held,
     decaying_impulse_response,
+    realize,
     richardson,
     spectral_covariance,
 )
+from gustfmu_physics.lti import StateSpace, held_discretisation
 from gustfmu_physics.parameters import GustParameters
 from gustfmu_physics.regulations import TURBULENCE_SCALE
 from gustfmu_physics.vonkarman import PrefilterFit, sampled_prefilter, von_karman_psd
@@ -62,6 +76,7 @@ __all__ = ["IDENTIFICATION_DEFAULTS", "NonlinearFmuError", "RunBudget", "BlackBo
 IDENTIFICATION_DEFAULTS: dict[str, float] = {
     "dt_start": 0.01, "duration_start": 20.0, "tail": 1e-9, "step_rtol": 5e-4, "dt_min": 1e-4,
     "linearity_rtol": 1e-9, "linearity_record": 1.0, "amplitude": 1.0, "max_doublings": 8,
+    "realization_check": 2.0, "realization_rtol": 1e-10,
 }
 
 Progress = Callable[[str], None]
@@ -272,6 +287,9 @@ class Identification:
         ``linearity``, ``tail_energy`` (when measured), ``step`` (when chosen), ``tolerances``.
     prefilter : {"eq36", "rational9"}
         The rational fit of the von Karman spectrum in the cascade (MFT, ``A_bar``).
+    realization : StateSpace or None
+        The continuous system whose sampling gives ``g`` (module notes, step 2); None where the
+        responses were measured.
     """
 
     outputs: tuple[str, ...]
@@ -284,6 +302,7 @@ class Identification:
     linear: bool
     checks: dict[str, Any]
     prefilter: PrefilterFit = "eq36"
+    realization: StateSpace | None = None
     _transforms: dict[tuple[int, int], np.ndarray] = field(default_factory=dict, repr=False)
 
     def index(self, output: str) -> int:
@@ -322,6 +341,21 @@ class Identification:
         return tuple(spectral_covariance(g, dt, lambda w: von_karman_psd(w, gust, self.U), corner)
                      for g, dt in ((self.g, self.dt), (self.g_coarse, 2 * self.dt)))
 
+    def resampled(self, dt: float) -> Identification:
+        """The same identification at the step ``dt``, from the realization (no FMU run).
+
+        Raises
+        ------
+        ValueError
+            Without a realization (measured responses exist at their own step only).
+        """
+        if self.realization is None:
+            raise ValueError("only an identification with a realization can be resampled to another step")
+        return Identification(self.outputs, self.U, float(dt), self.duration,
+                              _realized(self.realization, dt, self.duration),
+                              _realized(self.realization, 2 * dt, self.duration), self.feedthrough, self.linear,
+                              self.checks, self.prefilter, self.realization)
+
     def predict(self, u: np.ndarray, count: int | None = None) -> np.ndarray:
         """Every output (shape (count, p)) for the held input ``u`` (shape (n,)), by convolution.
 
@@ -348,18 +382,61 @@ def covering(ident: Identification, box: BlackBox, count: int, amplitude: float 
     if count <= ident.g.shape[0]:
         return ident
     duration = ident.duration * 2 ** int(np.ceil(np.log2(count / ident.g.shape[0])))
-    progress(f"impulse response over {duration:g} s, to cover {count} steps")
-    g, g_coarse = (_impulse(box, ident.dt, duration, amplitude), _impulse(box, 2 * ident.dt, duration, amplitude))
+    impulse = _impulse_source(box, amplitude, ident.realization)
+    progress(f"impulse response over {duration:g} s, to cover {count} steps"
+             + (" (the realization's)" if ident.realization is not None else ""))
+    g, g_coarse = impulse(ident.dt, duration), impulse(2 * ident.dt, duration)
     return Identification(ident.outputs, ident.U, ident.dt, float(duration), g, g_coarse, ident.feedthrough,
-                          ident.linear, ident.checks, ident.prefilter)
+                          ident.linear, ident.checks, ident.prefilter, ident.realization)
 
 
-def _length(box: BlackBox, dt: float, amplitude: float, progress: Progress) -> tuple[float, float]:
-    """The doubling duration of step 2 (module notes) and the energy estimated beyond it."""
+Impulse = Callable[[float, float], np.ndarray]
+
+
+def _impulse_source(box: BlackBox, amplitude: float, realization: StateSpace | None) -> Impulse:
+    """``impulse(dt, duration)``: the impulse responses at a step over a duration, the realization's
+    (module notes, step 2) or, without one, measured through the FMU."""
+    if realization is None:
+        return lambda dt, duration: _impulse(box, dt, duration, amplitude)
+    return lambda dt, duration: _realized(realization, dt, duration)
+
+
+def _realized(realization: StateSpace, dt: float, duration: float) -> np.ndarray:
+    """The realization's sampled impulse responses at ``dt`` over ``duration``."""
+    return held_discretisation(realization, dt).impulse_response(int(round(duration / dt)))
+
+
+def _realization(box: BlackBox, dt: float, amplitude: float, progress: Progress) -> tuple[StateSpace | None,
+                                                                                          dict[str, Any]]:
+    """The realization of the impulse response measured at ``dt`` over ``duration_start`` (module notes,
+    step 2), or None and the reason."""
+    duration = IDENTIFICATION_DEFAULTS["duration_start"]
+    try:
+        system = realize(_impulse(box, dt, duration, amplitude), dt, box.outputs, box.input)
+    except RealizationError as exc:
+        progress(f"no exact realization ({exc}): the impulse responses are measured")
+        return None, {"used": False, "reason": str(exc)}
+    progress(f"realization of order {system.n_states} from {duration:g} s at dt {dt:g} s")
+    return system, {"used": True, "order": system.n_states, "dt": dt, "record": duration}
+
+
+def _check_realization(box: BlackBox, realization: StateSpace, dt: float, amplitude: float,
+                       progress: Progress) -> tuple[bool, dict[str, Any]]:
+    """Whether the FMU's impulse response over ``realization_check`` seconds at ``dt`` is the realization's."""
+    d = IDENTIFICATION_DEFAULTS
+    record = max(int(round(d["realization_check"] / dt)), 10) * dt
+    measured = _impulse(box, dt, record, amplitude)
+    error = _deviation(measured - _impulse_source(box, amplitude, realization)(dt, record), measured)
+    progress(f"realization checked at dt {dt:g} s over {record:g} s: {error:.2e} (tolerance {d['realization_rtol']:g})")
+    return error <= d["realization_rtol"], {"dt": dt, "record": record, "error": error}
+
+
+def _length(impulse: Impulse, dt: float, progress: Progress) -> tuple[float, float]:
+    """The doubling duration of step 3 (module notes) and the energy estimated beyond it."""
     d = IDENTIFICATION_DEFAULTS
     duration = d["duration_start"]
     for _ in range(int(d["max_doublings"])):
-        g = _impulse(box, dt, duration, amplitude)
+        g = impulse(dt, duration)
         energy = np.sum(g * g, axis=0)
         late = np.sum(g[g.shape[0] // 2:] ** 2, axis=0)
         tail = float(np.max(late / np.maximum(energy, 1e-300))) ** 2
@@ -420,12 +497,16 @@ def identify(
     checks["linearity"] = linearity
     progress(f"linearity on {linearity['record']:g} s: scaling {linearity['scaling']:.2e}, superposition "
              f"{linearity['superposition']:.2e} (tolerance {d['linearity_rtol']:g})")
+    measured_step = max(probe, d["dt_start"])
+    realization, checks["realization"] = (_realization(box, measured_step, amplitude, progress) if linearity["passed"]
+                                          else (None, {"used": False, "reason": "the FMU is not linear"}))
+    impulse = _impulse_source(box, amplitude, realization)
     if duration is None:  # at the coarse starting step: the decay does not depend on it
-        duration, checks["tail_energy"] = _length(box, max(probe, d["dt_start"]), amplitude, progress)
+        duration, checks["tail_energy"] = _length(impulse, measured_step, progress)
     if dt is None:
         step, previous = probe, None
         while True:
-            g = _impulse(box, step, duration, amplitude)
+            g = impulse(step, duration)
             prefilter_impulse = decaying_impulse_response(sampled_prefilter(U, step, fit=prefilter))
             A_bar = cascade_statistics(convolve_held(prefilter_impulse, g), step).A_bar
             if previous is not None:
@@ -439,11 +520,16 @@ def identify(
             previous, step = (g, A_bar), step / 2
         dt, g_coarse = step, previous[0]
     else:
-        g, g_coarse = _impulse(box, dt, duration, amplitude), _impulse(box, 2 * dt, duration, amplitude)
+        g, g_coarse = impulse(dt, duration), impulse(2 * dt, duration)
+    if realization is not None:
+        agrees, checks["realization"]["check"] = _check_realization(box, realization, dt, amplitude, progress)
+        if not agrees:  # measured after all (module notes, step 2)
+            checks["realization"]["used"], realization = False, None
+            g, g_coarse = _impulse(box, dt, duration, amplitude), _impulse(box, 2 * dt, duration, amplitude)
     with np.errstate(divide="ignore", invalid="ignore"):
         shrink = np.abs(g_coarse[0] / g[0])
     measured = (g[0] != 0.0) & (shrink < 1.5)
     declared = [box.declared_feedthrough[y] for y in box.outputs]
     feedthrough = np.array([m if d is None else d for m, d in zip(measured, declared)])
     return Identification(box.outputs, U, float(dt), float(duration), g, g_coarse, feedthrough,
-                          bool(linearity["passed"]), checks, prefilter)
+                          bool(linearity["passed"]), checks, prefilter, realization)

@@ -14,8 +14,9 @@ they are exact: the response to any held input is their convolution
   once: the system is linear). Each output's largest and smallest value over all ``H``
   is then refined by a bounded 1-D optimisation (Brent) between the grid neighbours of
   its grid extreme, on the convolution. Each output's critical gusts (max and min) then
-  run through the FMU once: its value is reported, and it must equal the prediction to
-  ``fmu_rtol`` or the analysis fails, naming the output.
+  run through the FMU once, until a second after the predicted extreme: its value is
+  reported, and it must equal the prediction to ``fmu_rtol`` or the analysis fails, naming
+  the output.
 * **Continuous turbulence** (CS-25.341(b)): ``A_bar``, ``N0`` and the correlations of the
   sampled cascade of a rational prefilter (the MFT's; by default the ninth-order fit
   ``rational9``, within 0.6 % of the spectrum up to ``omega L / U = 10^5``, not eq 36,
@@ -29,10 +30,15 @@ they are exact: the response to any held input is their convolution
   approximation of it, labelled ``prefilter``.
 * **Time-correlated loads** by matched filter theory, from the cascade's impulse
   responses: for each output ``y`` its matched excitation of unit energy (unit RMS
-  turbulence), turned into a gust by the prefilter, runs through the FMU, whose peak
-  must equal ``K`` to ``peak_rtol``; every other output ``z`` is read at the time of
-  ``y``'s peak. As the energy captured goes to 1,
-  ``z(t_peak) / y_peak -> rho_yz A_bar_z / A_bar_y``.
+  turbulence), turned into a gust by the prefilter, gives ``y``'s peak ``K`` and every
+  other output ``z`` at the time of ``y``'s peak. As the energy captured goes to 1,
+  ``z(t_peak) / y_peak -> rho_yz A_bar_z / A_bar_y``. Each output's matched gust runs
+  through the FMU, whose peak must equal ``K`` to ``peak_rtol`` (``fmu_check``). Where the
+  identification has a realization (:mod:`gustfmu.identification`, step 2) the values are
+  the realization's at the loads' step and the matched gust designed at the measured step
+  (10 ms: a tenth of the steps, some 17,000 for the section) runs through the FMU, a check
+  of the realization on the longest input the loads use; else the matched gust at the
+  loads' step runs through the FMU and the values are the FMU's.
 
 With ``direct`` (:func:`direct_discrete_gust_loads`) the discrete gusts run through the FMU
 one by one, without superposition: the certification route for a nonlinear FMU.
@@ -49,7 +55,7 @@ import numpy as np
 from scipy import optimize
 
 from gustfmu_contract.section import fmu_start_values
-from gustfmu_physics.discrete_mft import matched_excitation
+from gustfmu_physics.discrete_mft import DiscreteMatchedExcitation, matched_excitation
 from gustfmu_physics.flight_point import FLIGHT_POINT_UNITS, FlightPoint, flight_point
 from gustfmu_physics.flutter import stability_warning
 from gustfmu_physics.identification import convolve_held, energy_horizons, parabolic_peak, richardson
@@ -273,12 +279,14 @@ def discrete_gust_loads(
                     value, t = parabolic_peak(time, np.concatenate([[0.0], sign * predicted]), largest)
                     if best is None or (value > best[0] if largest else value < best[0]):
                         best = (value, h, sign, t)
-            value, h, sign, _ = best
-            key = (h, sign, record)
+            value, h, sign, t = best
+            # the FMU runs until a second after the predicted extreme (its value is what is checked)
+            checked = min(record, int(np.ceil(t / dt)) + max(int(round(1.0 / dt)), 10))
+            key = (h, sign, checked)
             if key not in runs:
                 count = _gust_count(point, h, dt) + 1
                 gust = _gust(point, h, sign, dt, count)
-                runs[key] = box.run(np.concatenate([gust, np.zeros(max(record - count, 0))])[:record], dt)
+                runs[key] = box.run(np.concatenate([gust, np.zeros(max(checked - count, 0))])[:checked], dt)
             run = _history(dt, outputs, runs[key])
             fmu_value, fmu_time = parabolic_peak(run["time"], run[y], largest)
             if abs(fmu_value - value) > LOADS_DEFAULTS["fmu_rtol"] * abs(value):
@@ -447,12 +455,16 @@ class CorrelatedLoad:
         [s].
     correlated : dict of str to float
         Every output at ``t_peak``.
+    fmu_check : dict
+        ``{"dt", "K", "fmu_peak"}``: the step at which the matched gust ran through the FMU, its
+        designed peak there and the FMU's (module notes).
     """
 
     peak: float
     K: float
     t_peak: float
     correlated: dict[str, float]
+    fmu_check: dict[str, float] = field(default_factory=dict)
 
 
 def mft_correlated_loads(
@@ -468,21 +480,35 @@ def mft_correlated_loads(
     SelfCheckError
         If an FMU's peak differs from ``K`` by more than ``peak_rtol`` (naming the output).
     """
-    while max(energy_horizons(ident.cascade(), energy_fraction)) > ident.g.shape[0]:
-        # the FMU's g must reach the end of each excitation
-        ident = covering(ident, box, max(energy_horizons(ident.cascade(), energy_fraction)), progress=progress)
-    c, f, dt = ident.cascade(), ident.prefilter_impulse(), ident.dt
+    def covered(ident: Identification) -> Identification:
+        # g must reach the end of each excitation
+        while max(energy_horizons(ident.cascade(), energy_fraction)) > ident.g.shape[0]:
+            ident = covering(ident, box, max(energy_horizons(ident.cascade(), energy_fraction)), progress=progress)
+        return ident
+
+    def matched_gust(ident: Identification, i: int, N: int) -> tuple[DiscreteMatchedExcitation, np.ndarray]:
+        check_run_length(N * ident.dt, ident.dt, "--step or `U` (the MFT excitation follows L / U)")
+        mft = matched_excitation(ident.cascade()[:N, i], ident.dt)
+        return mft, convolve_held(mft.u, ident.prefilter_impulse(), N)
+
+    ident = covered(ident)
+    realized = ident.realization is not None
+    checked = covered(ident.resampled(ident.checks["realization"]["dt"])) if realized else ident
     out: dict[str, CorrelatedLoad] = {}
-    for i, (y, N) in enumerate(zip(ident.outputs, energy_horizons(c, energy_fraction))):
-        check_run_length(N * dt, dt, "--step or `U` (the MFT excitation follows L / U)")
-        mft = matched_excitation(c[:N, i], dt)
-        response = box.run(convolve_held(mft.u, f, N), dt)[N - 1]
-        peak = float(response[i])
-        if abs(peak - mft.K) > LOADS_DEFAULTS["peak_rtol"] * mft.K:
-            raise SelfCheckError(f"self-check failed for {y}: the FMU's MFT peak {peak:.12g} differs from the designed "
-                               f"K {mft.K:.12g} by more than {LOADS_DEFAULTS['peak_rtol']:g} (relative)")
-        out[y] = CorrelatedLoad(peak, mft.K, mft.t_peak, {z: float(response[j]) for j, z in enumerate(ident.outputs)})
-        progress(f"MFT correlated loads: {y}")
+    for i, (y, N, M) in enumerate(zip(ident.outputs, energy_horizons(ident.cascade(), energy_fraction),
+                                      energy_horizons(checked.cascade(), energy_fraction))):
+        mft, gust = matched_gust(ident, i, N)
+        response = ident.predict(gust, N)[N - 1] if realized else box.run(gust, ident.dt)[N - 1]
+        check, check_gust = matched_gust(checked, i, M) if realized else (mft, gust)
+        fmu_peak = float(box.run(check_gust, checked.dt)[M - 1, i]) if realized else float(response[i])
+        if abs(fmu_peak - check.K) > LOADS_DEFAULTS["peak_rtol"] * check.K:
+            raise SelfCheckError(f"self-check failed for {y}: the FMU's MFT peak {fmu_peak:.12g} at dt "
+                                 f"{checked.dt:g} s differs from the designed K {check.K:.12g} by more than "
+                                 f"{LOADS_DEFAULTS['peak_rtol']:g} (relative)")
+        out[y] = CorrelatedLoad(float(response[i]), mft.K, mft.t_peak,
+                                {z: float(response[j]) for j, z in enumerate(ident.outputs)},
+                                {"dt": checked.dt, "K": check.K, "fmu_peak": fmu_peak})
+        progress(f"MFT correlated loads: {y}, its matched gust through the FMU at dt {checked.dt:g} s")
     return out
 
 
@@ -509,7 +535,7 @@ class LoadsResult:
         return {"outputs": {y: self.output_units.get(y, "") for y in self.outputs}, "H": "m", "U_ds": "m/s TAS",
                 "t_max": "s", "t_min": "s", "U_sigma": "m/s TAS", "A_bar": "output unit per m/s TAS",
                 "N0": "1/s", "design": "output unit", "correlation": "1", "t_peak": "s",
-                "mft_peak": "output unit per m/s TAS", "flight_point": FLIGHT_POINT_UNITS}
+                "mft_peak": "output unit per m/s TAS", "fmu_check": {"dt": "s", "K": "output unit per m/s TAS", "fmu_peak": "output unit per m/s TAS"}, "flight_point": FLIGHT_POINT_UNITS}
 
     @property
     def linear_validity(self) -> dict[str, Any]:
@@ -536,7 +562,8 @@ class LoadsResult:
             },
             "continuous": continuous,
             "mft": None if self.mft is None else {y: {"peak": m.peak, "K": m.K, "t_peak": m.t_peak,
-                                                      "correlated": m.correlated} for y, m in self.mft.items()},
+                                                      "correlated": m.correlated, "fmu_check": m.fmu_check}
+                                                  for y, m in self.mft.items()},
             "altitude": self.point.altitude,
             "rho": self.point.params.rho,
             "Fg": self.point.F_g,  # deprecated: flight_point's F_g

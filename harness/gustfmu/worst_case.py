@@ -194,14 +194,15 @@ def planned_runs(outputs: int, dt: float | None, duration: float | None, search:
     -------
     dict
         ``{"identification", "design", "search", "total"}``: the identification's bound (the
-        linearity checks, the length's doublings, the step's halvings, the re-measurements that
+        linearity checks, the realization's record and check, the length's doublings, the step's halvings, the re-measurements that
         cover the excitations), one design check per output, the search's runs.
     """
     i = IDENTIFICATION_DEFAULTS
     linearity = 4 * (2 if reference else 1)
     length = 0 if duration is not None else int(i["max_doublings"])
     step = 2 if dt is not None else int(np.floor(np.log2(i["dt_start"] / i["dt_min"]))) + 1
-    identification = linearity + length + step + 2 * int(WORST_CASE_DEFAULTS["covering_rounds"])
+    realization = 2  # its record, and its check at the final step (measured instead where either fails)
+    identification = linearity + realization + length + step + 2 * int(WORST_CASE_DEFAULTS["covering_rounds"])
     searched = _search_runs(search, outputs, search_options or {})
     return {"identification": identification, "design": outputs, "search": searched,
             "total": identification + outputs + searched}
