@@ -19,8 +19,9 @@ from fmpy.validation import validate_fmu
 from gustfmu.configuration import CASES, apply_settings
 from gustfmu.fmu_file import FmuFileError
 from gustfmu.fmu_run import FmuSession
-from gustfmu.native_export import export_native
+from gustfmu.native_export import FREEPLAY_REGIMES, export_native
 from gustfmu_native.model_file import FORMAT_NAME, FORMAT_VERSION, Region, Switching, model_file
+from gustfmu_native.saved_state import STATE_MAGIC, STATE_VERSION, SavedState
 from gustfmu_physics.freeplay import FreeplayStepper
 from gustfmu_physics.model import build_model
 from gustfmu_physics.parameters import ModelOptions
@@ -124,6 +125,52 @@ def test_an_fmu_state_restores_the_region(freeplay_fmus):
     for name in ALL_OUTPUTS:
         assert np.array_equal(first[name], again[name]), name
     assert _switches(first) > 5
+
+
+def test_the_serialised_state_is_the_models_own_and_moves_to_another_airspeed(freeplay_fmus, native_cache, tmp_path):
+    """The serialised state's layout (gustfmu_native.saved_state, lti_core.h): after a gust, its ``x`` is the
+    physics stepper's state (unbalanced) and its region the stepper's regime; deserialised into the native FMU
+    at 18 m/s (another balancing), the motion continues as the physics at 18 m/s does from that state; a
+    state of another layout version is refused, by the reader and by the core."""
+    n = 1500
+    physics = FreeplayStepper(build_model(PARAMS, ModelOptions()), DELTA)
+    x, r = np.zeros(physics.model.n_states), 0
+    for w in _gust(n):
+        x, r = physics.step(x, np.array([w, 0.0]), DT, r)
+    faster, _ = apply_settings({**CASE.values, "U": 18.0})
+    other = export_native(faster, ModelOptions(), tmp_path / "fp18.fmu", native_cache, platforms=("linux",),
+                          beta_freeplay=DELTA)
+    with FmuSession(freeplay_fmus[2], outputs=ALL_OUTPUTS) as session:
+        session.initialize(START)
+        session.advance({"w_G": _gust(n)}, DT)
+        state = session.get_state()
+        blob = session.serialize_state(state)
+        session.free_state(state)
+    saved = SavedState.from_bytes(blob)
+    assert (saved.regions, saved.time, FREEPLAY_REGIMES[saved.region]) == (3, pytest.approx(n * DT), r)
+    assert rel(saved.x, x) <= 1e-9 and abs(x[2]) > DELTA  # measured 1.6e-13; outside the band
+    assert saved.to_bytes() == blob  # the writer's bytes are the core's
+    stepper = FreeplayStepper(build_model(faster, ModelOptions()), DELTA)
+    expected = []
+    for _ in range(500):
+        x, r = stepper.step(x, np.zeros(2), DT, r)
+        expected.append(x[2])
+    with FmuSession(other, outputs=ALL_OUTPUTS) as session:
+        session.initialize({**faster.as_dict(), "beta_freeplay": DELTA})
+        restored = session.deserialize_state(blob)
+        session.set_state(restored)
+        session.free_state(restored)
+        moved = session.advance({"w_G": np.zeros(500)}, DT, n * DT)
+        assert rel(moved["beta"][1:], np.array(expected)) <= 1e-9  # measured 8.6e-13
+        newer = bytearray(blob)
+        newer[4:8] = (STATE_VERSION + 1).to_bytes(4, sys.byteorder)
+        with pytest.raises(Exception):
+            session.deserialize_state(bytes(newer))
+        assert "another layout version" in session.messages[-1].message
+    assert int.from_bytes(blob[:4], sys.byteorder) == STATE_MAGIC
+    with pytest.raises(ValueError, match=f"version {STATE_VERSION + 1}; the native core's layout is magic "
+                                         f"{STATE_MAGIC:#x}, version {STATE_VERSION}"):
+        SavedState.from_bytes(bytes(newer))
 
 
 def test_the_freeplay_fmu_validates_and_states_its_freeplay(freeplay_fmus):

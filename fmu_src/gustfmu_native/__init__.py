@@ -9,6 +9,9 @@ As in the Reference FMUs, the model's mathematics is apart from the FMI plumbing
   file). No physics, no FMI.
 * ``model_file.py``: the one Python writer of the model file the core reads, with the format's
   name and version taken from ``lti_core.h``.
+* ``saved_state.py``: the one Python reader and writer of the core's serialised FMU state (its
+  layout version and magic number taken from ``lti_core.h``), through which a state moves
+  between native FMUs of the same layout (the section at another airspeed).
 * ``fmi_instance.h`` / ``fmi_instance.c``: the instance lifecycle FMI 2.0 and 3.0 share (model
   exchange and co-simulation), with the one table of the modes each FMI function is allowed in.
 * ``live_instances.h`` / ``live_instances.c``: the set of live instances, so that a second
@@ -18,6 +21,7 @@ As in the Reference FMUs, the model's mathematics is apart from the FMI plumbing
 The physics is computed at export by :mod:`gustfmu_physics` (see ``gustfmu.native_export``).
 """
 
+import re
 from pathlib import Path
 
 _HERE = Path(__file__).parent
@@ -27,3 +31,12 @@ CORE_SOURCES = (_HERE / "lti_core.h", _HERE / "lti_core.c", _HERE / "fmi_instanc
                 _HERE / "live_instances.h", _HERE / "live_instances.c")
 #: The FMI glue of each FMI version, by version.
 GLUE_SOURCES = {2: _HERE / "fmi2_glue.c", 3: _HERE / "fmi3_glue.c"}
+
+
+def header_define(name: str) -> str:
+    """The value of ``#define name VALUE`` in ``lti_core.h`` (quotes stripped): the numbers the
+    Python readers and writers of the core's files share with the C code."""
+    found = re.search(rf"^#define {name} (\S+)", (_HERE / "lti_core.h").read_text(), re.MULTILINE)
+    if found is None:
+        raise RuntimeError(f"lti_core.h defines no {name}")
+    return found.group(1).strip('"')

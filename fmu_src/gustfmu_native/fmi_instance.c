@@ -489,7 +489,8 @@ Status instance_deserialize(Instance *inst, const unsigned char *bytes, size_t s
     if (problem != 0) {
         if (*state == NULL) inst->host.release(s);
         instance_log(inst, STATUS_ERROR, problem == -1 ? "serialised state has %lu bytes, expected %lu"
-                     : "serialised state of %lu bytes belongs to another model (expected %lu bytes of this one)",
+                     : "serialised state of %lu bytes is of another layout version or another model's states, "
+                       "inputs or regions (expected %lu bytes of this one, lti_core.h)",
                      (unsigned long)size, (unsigned long)lti_serialized_size(&inst->sys));
         return STATUS_ERROR;
     }

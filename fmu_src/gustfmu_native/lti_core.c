@@ -627,7 +627,7 @@ int lti_get_boolean(const LtiSystem *sys, unsigned vr, int *value)
 }
 
 /* ------------------------------------------------------------------ snapshots */
-#define LTI_STATE_MAGIC 0x4c544933u /* "LTI3" */
+#define LTI_STATE_HEAD 5 /* unsigned ints: magic, version, n, m, R */
 
 size_t lti_snapshot_size(const LtiSystem *sys) { return (size_t)(3 + sys->model.n + sys->model.m); }
 
@@ -650,23 +650,41 @@ void lti_restore(LtiSystem *sys, const double *snapshot, double *time, int *mode
     memcpy(sys->u, snapshot + 3 + sys->model.n, sizeof(double) * (size_t)sys->model.m);
 }
 
-size_t lti_serialized_size(const LtiSystem *sys) { return 3 * sizeof(unsigned) + sizeof(double) * lti_snapshot_size(sys); }
+static void state_head(const LtiSystem *sys, unsigned *head)
+{
+    head[0] = LTI_STATE_MAGIC; head[1] = LTI_STATE_VERSION;
+    head[2] = (unsigned)sys->model.n; head[3] = (unsigned)sys->model.m; head[4] = (unsigned)sys->model.nregions;
+}
+
+size_t lti_serialized_size(const LtiSystem *sys)
+{
+    return LTI_STATE_HEAD * sizeof(unsigned) + sizeof(double) * lti_snapshot_size(sys);
+}
 
 void lti_serialize(const LtiSystem *sys, const double *snapshot, unsigned char *bytes)
-{
-    unsigned head[3];
-    head[0] = LTI_STATE_MAGIC; head[1] = (unsigned)sys->model.n; head[2] = (unsigned)sys->model.m;
+{   /* the states unbalanced, x = scale x' (exact: powers of two) */
+    unsigned head[LTI_STATE_HEAD];
+    int i, n = sys->model.n;
+    state_head(sys, head);
     memcpy(bytes, head, sizeof head);
-    memcpy(bytes + sizeof head, snapshot, sizeof(double) * lti_snapshot_size(sys));
+    bytes += sizeof head;
+    memcpy(bytes, snapshot, sizeof(double) * lti_snapshot_size(sys));
+    for (i = 0; i < n; i++) {
+        double x = sys->model.scale[i] * snapshot[3 + i];
+        memcpy(bytes + sizeof(double) * (size_t)(3 + i), &x, sizeof x);
+    }
 }
 
 int lti_deserialize(const LtiSystem *sys, const unsigned char *bytes, size_t size, double *snapshot)
-{
-    unsigned head[3];
+{   /* back to the balanced states, x' = x / scale */
+    unsigned head[LTI_STATE_HEAD], mine[LTI_STATE_HEAD];
+    int i;
     if (size != lti_serialized_size(sys)) return -1;
     memcpy(head, bytes, sizeof head);
-    if (head[0] != LTI_STATE_MAGIC || head[1] != (unsigned)sys->model.n || head[2] != (unsigned)sys->model.m) return -2;
+    state_head(sys, mine);
+    if (memcmp(head, mine, sizeof head) != 0) return -2;
     memcpy(snapshot, bytes + sizeof head, sizeof(double) * lti_snapshot_size(sys));
+    for (i = 0; i < sys->model.n; i++) snapshot[3 + i] /= sys->model.scale[i];
     return 0;
 }
 

@@ -140,14 +140,27 @@ int lti_get_boolean(const LtiSystem *sys, unsigned vr, int *value);
 /* The number of value references (the first one past the layout). */
 unsigned lti_variable_count(const LtiSystem *sys);
 
-/* Snapshots of the state for FMU state get/set: the glue's time and mode, the region, then x and u. */
+/* Snapshots of the state for FMU state get/set: the glue's time and mode, the region, then x' and u. */
 size_t lti_snapshot_size(const LtiSystem *sys);  /* in doubles */
 void lti_save(const LtiSystem *sys, double time, int mode, double *snapshot);
 void lti_restore(LtiSystem *sys, const double *snapshot, double *time, int *mode);
-/* Serialised snapshots: a header (magic, n, m) that a restore checks, then the doubles. */
+
+/* Serialised snapshots, layout version LTI_STATE_VERSION (gustfmu_native.saved_state reads and
+ * writes it; both take the numbers here), in the host's byte order:
+ *
+ *     5 unsigned int   LTI_STATE_MAGIC, LTI_STATE_VERSION, n, m, R
+ *     3 + n + m double time, mode, region (0 .. R - 1, in the order of the switching function's
+ *                      intervals), x (n, UNBALANCED: the model's own states), u (m, the inputs in force)
+ *
+ * The states are stored as the model defines them, not in the file's balanced coordinates, so a
+ * state serialised by one model deserialises into any model of the same layout (n, m, R): the same
+ * system at other constants, e.g. the section at another airspeed (the region carried only decides
+ * on an edge; the core classifies the state before every step and output). */
+#define LTI_STATE_MAGIC 0x4c544953u /* "SITL" in memory on a little-endian host */
+#define LTI_STATE_VERSION 2
 size_t lti_serialized_size(const LtiSystem *sys);
 void lti_serialize(const LtiSystem *sys, const double *snapshot, unsigned char *bytes);
-/* 0 on success, -1 for a wrong size, -2 for another model's state. */
+/* 0 on success, -1 for a wrong size, -2 for a state of another layout version or another (n, m, R). */
 int lti_deserialize(const LtiSystem *sys, const unsigned char *bytes, size_t size, double *snapshot);
 
 #endif

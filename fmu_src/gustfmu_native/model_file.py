@@ -14,28 +14,20 @@ edges of one scalar switching function ``s = c x + d u``.
 
 from __future__ import annotations
 
-import re
 from collections.abc import Sequence
 from dataclasses import dataclass
-from pathlib import Path
 
 import numpy as np
 from scipy import linalg
 
+from . import header_define
+
 __all__ = ["FORMAT_NAME", "FORMAT_VERSION", "Region", "Switching", "model_file"]
 
 
-def _header_define(name: str) -> str:
-    text = (Path(__file__).parent / "lti_core.h").read_text()
-    found = re.search(rf"^#define {name} (\S+)$", text, re.MULTILINE)
-    if found is None:
-        raise RuntimeError(f"lti_core.h defines no {name}")
-    return found.group(1).strip('"')
-
-
 #: The model file's format name and version, as ``lti_core.h`` defines them.
-FORMAT_NAME: str = _header_define("LTI_FORMAT_NAME")
-FORMAT_VERSION: int = int(_header_define("LTI_FORMAT_VERSION"))
+FORMAT_NAME: str = header_define("LTI_FORMAT_NAME")
+FORMAT_VERSION: int = int(header_define("LTI_FORMAT_VERSION"))
 
 
 @dataclass(frozen=True)

@@ -60,9 +60,13 @@ from .output_files import staged_output
 __all__ = [
     "MODEL_IDENTIFIER", "DEFAULT_NATIVE_FMUS", "FMI_VERSIONS", "INTERFACES", "PLATFORMS", "Platform", "native_binary",
     "native_model_file", "export_native", "export_controller", "native_fmu_for", "CONTROLLER_IDENTIFIER", "source_digest",
+    "FREEPLAY_REGIMES",
 ]
 
 MODEL_IDENTIFIER = "GustSectionNative"
+#: The freeplay FMU's regions of the core, in the order of the hinge deflection: the regimes of
+#: :class:`gustfmu_physics.freeplay.FreeplayStepper` below the band, in it, above it.
+FREEPLAY_REGIMES = (-1, 0, 1)
 #: The model identifier of controller FMUs (:func:`export_controller`).
 CONTROLLER_IDENTIFIER = "GustController"
 #: Where :func:`export_native` writes by default, by FMI version: one name each, so that an FMI 3.0
@@ -230,10 +234,11 @@ def native_model_file(
 
 def _freeplay_regions(freeplay: FreeplayStepper, linear: Region, hinge: int) -> tuple[list[Region], Switching]:
     """The stepper's regimes as the core's regions, in the order of the deflection: below the
-    band (-1), in it (0), above it (+1); the hinge energy ``hinge`` acts on the excess only."""
+    band (-1), in it (0), above it (+1) (:data:`FREEPLAY_REGIMES`); the hinge energy ``hinge`` acts
+    on the excess only."""
     m = freeplay.model.n_inputs
     regions = []
-    for r in (-1, 0, 1):
+    for r in FREEPLAY_REGIMES:
         regime = freeplay.regimes[r]
         q0, kq = np.zeros(linear.kq.size), np.array(linear.kq, dtype=float)
         q0[hinge] = -r * freeplay.delta
