@@ -1,16 +1,19 @@
 """Limit cycles of the freeplay section: homogeneity, the energy balance of a cycle, the describing
-function against time marching through the FMU, and ``gustfmu lco``."""
+function against time marching through the FMU, the native sweep against the pythonfmu sweep, and
+``gustfmu lco``."""
 
 from __future__ import annotations
 
 import json
 import math
+import shutil
 
 import numpy as np
 import pytest
 
 from gustfmu.cli import main
 from gustfmu.configuration import CASES, apply_settings, parse_settings
+from gustfmu.fmu_provider import SectionFmus, user_cache
 from gustfmu.lco import classify, lco_sweep
 from gustfmu_physics.freeplay import FreeplayStepper
 from gustfmu_physics.lco import amplitude_ratio, dead_zone_gain, describing_function
@@ -22,6 +25,17 @@ DT = 2e-3
 
 def _conner(U: float):
     return apply_settings(parse_settings([f"U={U}"], case="conner1997"))[0]
+
+
+@pytest.fixture(scope="module")
+def native_fmus(native_cache, tmp_path_factory):
+    """The native freeplay FMUs of the configurations, exported into a user cache that holds the compiled
+    binary (the command line's default finds them there too)."""
+    root = tmp_path_factory.mktemp("xdg")
+    shutil.copytree(native_cache, root / "gustfmu" / "native")
+    with pytest.MonkeyPatch.context() as mp:
+        mp.setenv("XDG_CACHE_HOME", str(root))
+        yield SectionFmus(native_folder=user_cache() / "native-fmus")
 
 
 def _march(stepper: FreeplayStepper, x: np.ndarray, dt: float, count: int) -> tuple[np.ndarray, np.ndarray, int]:
@@ -129,10 +143,10 @@ def test_describing_function_of_the_conner_section():
         assert len(stable) == 1 and 1.0 < stable[0].beta_over_delta < 3.0
 
 
-def test_describing_function_agrees_with_time_marching_through_the_fmu(built_fmu):
+def test_describing_function_agrees_with_time_marching_through_the_fmu(native_fmus):
     """The main branch at 15 and 18 m/s: the FMU's limit cycle within 10 % of the harmonic balance."""
     params = _conner(15.0)
-    result = lco_sweep(built_fmu, params, DELTA, [15.0, 18.0], "up")
+    result = lco_sweep(native_fmus, params, DELTA, [15.0, 18.0], "up")
     assert result.flutter_speed == pytest.approx(23.9, rel=0.01)
     for point in result.points:
         assert point.kind == "lco_symmetric"
@@ -146,24 +160,50 @@ def test_describing_function_agrees_with_time_marching_through_the_fmu(built_fmu
     assert set(doc["points"][0]["amplitude"]) == {"h", "alpha", "beta"}
 
 
-def test_the_sweep_continues_from_the_previous_state(built_fmu):
+def test_the_sweep_continues_from_the_previous_state(native_fmus):
     """Rest is stable at 5 m/s but a limit cycle exists there: the up sweep from rest-like motion decays,
     the down sweep from the cycle at 8 m/s keeps cycling (hysteresis)."""
     params = _conner(5.0)
-    result = lco_sweep(built_fmu, params, DELTA, [5.0, 8.0], "both", initial={"beta": 0.5 * DELTA})
+    result = lco_sweep(native_fmus, params, DELTA, [5.0, 8.0], "both", initial={"beta": 0.5 * DELTA})
     kinds = [(p.U, p.direction, p.kind) for p in result.points]
     assert kinds[0] == (5.0, "up", "decay")
     assert kinds[1][2].startswith("lco") and kinds[2][2].startswith("lco")
     assert kinds[3][:2] == (5.0, "down") and kinds[3][2].startswith("lco")
 
 
-def test_cli_lco_json(built_fmu, capsys, tmp_path):
+def test_the_native_sweep_equals_the_pythonfmu_sweep(native_fmus, built_fmu):
+    """The Conner section up and down over 5 and 8 m/s, short windows: a decay, a limit cycle and unsettled
+    motions, each airspeed continued from the last, through the native FMU of each airspeed (the state moved
+    between instances) and through one pythonfmu FMU (``U`` set in each instance): the same kinds, and the
+    amplitudes, frequencies and means to 1e-9 (measured 7e-14)."""
+    params, quick = _conner(5.0), {"window": 0.5, "time_limit": 4.0}
+    native, python = (lco_sweep(fmus, params, DELTA, [5.0, 8.0], "both", initial={"beta": 0.5 * DELTA},
+                                settings=quick) for fmus in (native_fmus, SectionFmus(built_fmu)))
+    assert (native.fmu_model, python.fmu_model) == ("GustSectionNative", "GustSection")
+    assert len(native.fmu_files) == 2 and python.fmu_files == [str(built_fmu)]
+    kinds = [p.kind for p in native.points]
+    assert kinds == [p.kind for p in python.points] and {"decay", "lco_symmetric"} <= set(kinds)
+    for a, b in zip(native.points, python.points):
+        assert (a.U, a.direction, a.steps, a.period) == (b.U, b.direction, b.steps, b.period)
+        for name in ("h", "alpha", "beta"):
+            assert a.amplitude[name] == pytest.approx(b.amplitude[name], rel=1e-9, abs=0.0), (a.U, name)
+            assert abs(a.mean[name] - b.mean[name]) <= 1e-9 * b.amplitude[name], (a.U, name)
+        assert (a.frequency is None) == (b.frequency is None)
+        if a.frequency is not None:
+            assert a.frequency == pytest.approx(b.frequency, rel=1e-9)
+
+
+def test_cli_lco_json(native_fmus, capsys, tmp_path):
+    """Without --fmu: the native freeplay FMU of the airspeed, named in the JSON and the progress."""
     status = main(["lco", "--case", "conner1997", "--U", "15:15:1", "--direction", "up", "--json",
-                   "--fmu", str(built_fmu), "--out", str(tmp_path / "lco")])
+                   "--out", str(tmp_path / "lco")])
     assert status == 0
-    doc = json.loads(capsys.readouterr().out)
+    out, err = capsys.readouterr()
+    doc = json.loads(out)
     assert doc["case"] == "conner1997" and doc["delta"] == pytest.approx(math.radians(2.12))
     assert doc["points"][0]["kind"] == "lco_symmetric"
+    assert doc["fmu"]["model"] == "GustSectionNative" and len(doc["fmu"]["files"]) == 1
+    assert doc["fmu"]["files"][0].startswith(str(native_fmus.native_folder)) and "(GustSectionNative-" in err
     assert {p.name for p in (tmp_path / "lco").iterdir() if not p.name.startswith(".gustfmu")} == {
         "lco.json", "bifurcation.png", "history_lco_symmetric.png", "phase_lco_symmetric.png"}
 

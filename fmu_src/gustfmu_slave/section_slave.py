@@ -34,9 +34,11 @@ is a use-after-free; so no exception leaves this module's callbacks):
 * an airspeed at or above the flutter speed: a warning at initialisation.
 
 FMU state: get/set FMU state saves the parameters, the point ``[x; u; y]``, the inputs and the
-freeplay regime; serialised, it is JSON. ``gustfmu.lco`` relies on that to continue a limit
-cycle at another airspeed: it changes the saved ``U`` and restores the state, which rebuilds
-the model and keeps ``x``.
+freeplay regime; serialised, it is JSON, with ``_point`` (``x`` first, in the model's state
+order) and ``_regime`` (-1, 0, +1). ``gustfmu.section_state`` relies on these two keys to move
+the state into another instance (``gustfmu.lco``: the section at the next airspeed): it puts
+``x`` and the regime into that instance's own serialised state and restores it; the outputs
+are then computed again from ``x``.
 
 Freeplay: ``beta_freeplay > 0`` makes the hinge spring a dead zone
 (:class:`gustfmu_physics.freeplay.FreeplayStepper`, piecewise-linear and integrated

@@ -5,8 +5,8 @@ at the command line's edge by :meth:`FmuChoice.parse`):
 
 * :attr:`FmuKind.BUILD` (no ``--fmu``): the project's pythonfmu build
   (:mod:`gustfmu.fmu_build`) at the job's default place; a job with freeplay
-  (``section_fmus(..., freeplay=True)``, e.g. ``loads --direct --set beta_freeplay=RAD``) gets
-  the native freeplay FMU of each configuration instead, exported once (the same answer to
+  (``section_fmus(..., freeplay=True)``: ``lco``, ``loads --direct --set beta_freeplay=RAD``)
+  gets the native freeplay FMU of each configuration instead, exported once (the same answer to
   1e-9, some 25 times cheaper a step);
 * :attr:`FmuKind.NATIVE` (``native``): the native (C) FMU of each configuration
   (:func:`gustfmu.native_export.native_fmu_for`), exported once per configuration;
@@ -144,8 +144,7 @@ def section_fmus(choice: FmuChoice, build: Path | None = None, native_folder: Pa
     freeplay : bool
         The job runs the section with freeplay: without ``--fmu`` (:attr:`FmuKind.BUILD`) it gets
         the native freeplay FMUs (:meth:`SectionFmus.section` with ``beta_freeplay``), not the
-        pythonfmu build. (``lco`` changes ``U`` between airspeeds in one instance, which only the
-        pythonfmu FMU allows: it asks for the build.)
+        pythonfmu build.
 
     Raises
     ------

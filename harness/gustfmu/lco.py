@@ -1,18 +1,23 @@
 """Limit-cycle oscillations of the section with control-surface freeplay: the bifurcation diagram through the FMU.
 
-:func:`lco_sweep` marches the freeplay FMU (the pythonfmu FMU's ``beta_freeplay``) in time at each
-airspeed of a sweep, with no input, starting each airspeed from the last state of the one before
-(so that the up and the down sweeps show hysteresis), and classifies the steady motion it settles
-to (:func:`classify`). Beside it the describing-function prediction of the physics package
+:func:`lco_sweep` marches the freeplay FMU in time at each airspeed of a sweep, with no input,
+starting each airspeed from the last state of the one before (so that the up and the down sweeps
+show hysteresis), and classifies the steady motion it settles to (:func:`classify`). Beside it the
+describing-function prediction of the physics package
 (:func:`gustfmu_physics.lco.describing_function`) and the linear flutter speed.
 
-Continuation. The FMU's parameters are fixed after initialisation, and FMI has no call that sets
-a state; the section FMU's saved state (FMI get/set FMU state, serialised) is the project's own
-JSON document (``gustfmu_slave.section_slave``: the parameters, the point ``[x; u; y]``, the
-regime). To continue at a new airspeed the saved state's ``U`` is changed: restoring it rebuilds
-the model at that airspeed and keeps the state ``x`` (the aerodynamic lag states are velocities
-in m/s, meaningful at any airspeed). The first airspeed's initial state (``initial``, by state
-name: ``h, alpha, beta, h_dot, alpha_dot, beta_dot``) is written into the point the same way.
+FMUs. The sweep is handed its FMUs (:class:`gustfmu.fmu_provider.SectionFmus`) and asks for the
+one of each airspeed: by default (``section_fmus(choice, freeplay=True)``) the native freeplay
+FMU of that airspeed, ``U`` and ``beta_freeplay`` frozen in, exported once per configuration; or
+one FMU for all (``--fmu PATH``: the pythonfmu FMU, whose ``U`` and ``beta_freeplay`` are set at
+initialisation).
+
+Continuation. Each airspeed runs in an instance of its own FMU; the state moves from the instance
+at one airspeed into the next (:mod:`gustfmu.section_state`: the states ``x``, whose aerodynamic
+lag states are velocities in m/s, meaningful at any airspeed, and the freeplay regime, carried
+through each back-end's documented serialised FMU state). The first airspeed starts at rest with
+``initial`` (by state name: ``h, alpha, beta, h_dot, alpha_dot, beta_dot``) put in the same way.
+One code path for both back-ends: only the reading and writing of the serialised state differ.
 
 Settling. The motion is recorded in windows of ``window`` seconds. Each window's half
 peak-to-peak amplitude of ``h, alpha, beta`` (each extreme refined by a parabola through its
@@ -25,17 +30,18 @@ airspeed where rest is unstable shows its limit cycle in the up sweep. After ``t
 seconds, or a growing amplitude beyond ``1e3 delta`` (a divergence), the motion is ``not_settled``.
 
 Cost. Each airspeed takes at most ``time_limit / dt`` FMU steps; the sweep at most that times the
-airspeeds (both directions: twice), stated on the progress stream before it starts.
+airspeeds (both directions: twice), stated on the progress stream before it starts. The native
+FMUs march a sweep some 7 times faster than the pythonfmu FMU (``bench/bench_native_step.py
+--lco-only`` times one sweep on each); an instance per airspeed costs some 50 ms to open.
 """
 
 from __future__ import annotations
 
-import json
+import dataclasses
 import math
 import time
 from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field
-from pathlib import Path
 from typing import Literal
 
 import numpy as np
@@ -43,10 +49,12 @@ import numpy as np
 from gustfmu_physics.flutter import find_flutter
 from gustfmu_physics.lco import DescribingFunctionPoint, describing_function
 from gustfmu_physics.model import build_model
-from gustfmu_physics.parameters import SectionParameters
+from gustfmu_physics.parameters import ModelOptions, SectionParameters
 
-from .configuration import LCO_DEFAULTS
-from .fmu_run import FmuSession, FmuSimulationError, check_run_length
+from .configuration import FREEPLAY_NAME, LCO_DEFAULTS
+from .fmu_provider import SectionFmus
+from .fmu_run import FmuSession, check_run_length
+from .section_state import SectionState, load, save
 
 __all__ = ["LcoKind", "LcoPoint", "LcoResult", "classify", "lco_sweep"]
 
@@ -127,7 +135,12 @@ class LcoResult:
     runs, steps : int
         FMU runs (one per airspeed) and steps taken.
     seconds : float
-        Wall time of the marching [s].
+        Wall time of the marching, with opening each airspeed's instance (and exporting a native
+        FMU not yet in the cache) [s].
+    fmu_model : str
+        The model identifier of the FMUs marched (``GustSectionNative`` or ``GustSection``).
+    fmu_files : list of str
+        The FMU files, in the order first used (one per configuration for the native FMUs).
     """
 
     case: str | None
@@ -139,6 +152,8 @@ class LcoResult:
     runs: int
     steps: int
     seconds: float
+    fmu_model: str
+    fmu_files: list[str]
 
     def onset(self, direction: Direction) -> float | None:
         """The lowest airspeed of ``direction`` with a limit cycle (any ``lco_*`` kind) [m/s]."""
@@ -146,7 +161,7 @@ class LcoResult:
         return min(speeds) if speeds else None
 
     def to_json(self) -> dict:
-        """``{"case", "delta", "flutter_speed", "points", "describing_function", ...}`` (SI units, Hz)."""
+        """``{"case", "delta", "flutter_speed", "points", "describing_function", "fmu", ...}`` (SI units, Hz)."""
         return {
             "case": self.case,
             "delta": self.delta,
@@ -155,6 +170,7 @@ class LcoResult:
             "points": [p.to_json(self.delta) for p in self.points],
             "describing_function": [p.to_json() for p in self.describing_function],
             "cost": {"runs": self.runs, "steps": self.steps, "seconds": self.seconds},
+            "fmu": {"model": self.fmu_model, "files": self.fmu_files},
             "parameters": self.params.as_dict(),
         }
 
@@ -238,27 +254,6 @@ def classify(t: np.ndarray, window: Mapping[str, np.ndarray], delta: float,
     return "lco_symmetric", amplitude, mean, frequency, period
 
 
-# ---------------------------------------------------------------------------- the FMU's state
-def _restore(session: FmuSession, U: float, initial: Mapping[int, float] | None = None) -> None:
-    """Change the saved state's airspeed to ``U`` (and set ``initial`` entries of ``x``), restore it (module notes)."""
-    saved = session.get_state()
-    try:
-        blob = session.serialize_state(saved)
-    finally:
-        session.free_state(saved)
-    document = json.loads(blob.decode("utf-8"))
-    document["U"] = float(U)
-    for index, value in (initial or {}).items():
-        document["_point"][index] = float(value)
-    restored = session.deserialize_state(json.dumps(document).encode("utf-8"))
-    try:
-        session.set_state(restored)
-    finally:
-        session.free_state(restored)
-    if any(m.status in ("error", "fatal") for m in session.messages):
-        raise FmuSimulationError(f"the FMU did not take the state at U = {U:g} m/s", list(session.messages))
-
-
 # ---------------------------------------------------------------------------- one airspeed
 def _march(session: FmuSession, U: float, direction: Direction, delta: float, clock: float,
            settings: Mapping[str, float]) -> LcoPoint:
@@ -310,7 +305,7 @@ def _march(session: FmuSession, U: float, direction: Direction, delta: float, cl
 
 # ---------------------------------------------------------------------------- the sweep
 def lco_sweep(
-    fmu: str | Path,
+    fmus: SectionFmus,
     params: SectionParameters,
     delta: float,
     speeds: Sequence[float],
@@ -324,8 +319,10 @@ def lco_sweep(
 
     Parameters
     ----------
-    fmu : path
-        The section FMU with the parameter ``beta_freeplay`` (the pythonfmu FMU).
+    fmus : SectionFmus
+        The section FMUs (:func:`gustfmu.fmu_provider.section_fmus` with ``freeplay=True``): the
+        native freeplay FMU of each airspeed, or one FMU with the parameters ``U`` and
+        ``beta_freeplay`` (the pythonfmu FMU).
     params : SectionParameters
         The section (its ``U`` is each airspeed's).
     delta : float
@@ -347,7 +344,8 @@ def lco_sweep(
     Raises
     ------
     ValueError
-        For a bad ``delta``, ``direction``, airspeed, initial-state name or setting.
+        For a bad ``delta``, ``direction``, airspeed, initial-state name or setting, or an FMU that
+        is not a section FMU with freeplay (or is frozen at another airspeed or freeplay).
     """
     say = progress or (lambda _message: None)
     options = dict(LCO_DEFAULTS)
@@ -370,7 +368,9 @@ def lco_sweep(
     if bad:
         raise ValueError(f"unknown initial state(s) {sorted(bad)}; valid: {', '.join(INITIAL_NAMES)}")
     states = build_model(params).state_names
-    first = {states.index(name): value for name, value in initial.items()}
+    x0 = np.zeros(len(states))
+    for name, value in initial.items():
+        x0[states.index(name)] = float(value)
 
     plan: list[tuple[float, Direction]] = []
     if direction in ("up", "both"):
@@ -389,20 +389,25 @@ def lco_sweep(
 
     start = time.perf_counter()
     points: list[LcoPoint] = []
-    clock = 0.0
-    with FmuSession(fmu, outputs=RECORDED) as session:
-        if "beta_freeplay" not in session.variables:
-            raise ValueError(f"{Path(fmu).name} has no parameter beta_freeplay: limit cycles need the freeplay "
-                             "(pythonfmu) section FMU")
-        session.initialize({**params.as_dict(), "U": plan[0][0], "beta_freeplay": delta})
-        for k, (U, way) in enumerate(plan):
-            _restore(session, U, first if k == 0 else None)
+    files: list[str] = []
+    clock, state, model = 0.0, SectionState(x0), ""
+    for k, (U, way) in enumerate(plan):
+        at_U = dataclasses.replace(params, U=U)
+        fmu = fmus.section(at_U, ModelOptions(), delta)
+        with FmuSession(fmu, outputs=RECORDED) as session:
+            if FREEPLAY_NAME not in session.variables:
+                raise ValueError(f"{fmu.name} has no parameter {FREEPLAY_NAME}: limit cycles need a freeplay section FMU")
+            session.initialize({**at_U.as_dict(), FREEPLAY_NAME: delta})
+            load(session, state)
             point = _march(session, U, way, delta, clock, options)
-            clock += point.time
-            points.append(point)
-            frequency = f"{point.frequency:.4g} Hz" if point.frequency is not None else "-"
-            say(f"[{k + 1}/{len(plan)}] U {U:g} m/s {way}: {point.kind}, beta/delta "
-                f"{point.amplitude['beta'] / delta:.4g}, {frequency}, {point.time:g} s simulated")
+            state = save(session, len(states))
+            model = session.model_description.coSimulation.modelIdentifier
+        files += [str(fmu)] if str(fmu) not in files else []
+        clock += point.time
+        points.append(point)
+        frequency = f"{point.frequency:.4g} Hz" if point.frequency is not None else "-"
+        say(f"[{k + 1}/{len(plan)}] U {U:g} m/s {way} ({fmu.name}): {point.kind}, beta/delta "
+            f"{point.amplitude['beta'] / delta:.4g}, {frequency}, {point.time:g} s simulated")
     return LcoResult(case=case, delta=float(delta), params=params, flutter_speed=flutter.flutter_speed, points=points,
                      describing_function=prediction, runs=len(plan), steps=sum(p.steps for p in points),
-                     seconds=time.perf_counter() - start)
+                     seconds=time.perf_counter() - start, fmu_model=model, fmu_files=files)

@@ -179,8 +179,8 @@ def _lco(sub: _Sub) -> None:
                    help="simulated time at most per airspeed [s] (default %(default)s)")
     p.add_argument("--json", action="store_true", help="print one JSON object")
     p.add_argument("--out", default=None, help="folder for lco.json, bifurcation.png, time histories and phase planes")
-    p.add_argument("--fmu", default=None, help="the freeplay (pythonfmu) section FMU (default $GUSTFMU_FMU or "
-                   "~/.cache/gustfmu/GustSection.fmu, built if missing or stale)")
+    p.add_argument("--fmu", default=None, help="the section FMU with freeplay: default (or 'native') the native "
+                   "freeplay FMU of each airspeed, exported once; or the path of the pythonfmu FMU")
     runs(p, "worst_case", "lco")
 
 

@@ -9,12 +9,11 @@ from typing import Any
 
 import numpy as np
 
-from gustfmu_physics.parameters import ModelOptions
-
 from ..configuration import FREEPLAY_NAME, apply_settings, parse_number, parse_settings, parse_sweep
+from ..fmu_provider import FmuChoice, section_fmus
 from ..lco import LcoResult, lco_sweep
 from ..worst_case import WorstCaseResult, worst_case as analyse, write_worst_case
-from .common import UsageError, progress, result_folder, section_fmu
+from .common import UsageError, progress, result_folder
 
 __all__ = ["worst_case", "lco"]
 
@@ -94,7 +93,7 @@ def _print_lco(result: LcoResult, delta: float, onset: dict[str, float | None]) 
     """The human summary: the bifurcation points, the onsets and the describing function's limit cycles."""
     flutter = f"{result.flutter_speed:.4g} m/s" if result.flutter_speed is not None else "none below 400 m/s"
     print(f"freeplay half-width delta {delta:.6g} rad ({np.degrees(delta):.4g} deg), linear flutter speed {flutter}; "
-          f"{result.runs} airspeeds, {result.steps} FMU steps in {result.seconds:.1f} s")
+          f"{result.runs} airspeeds, {result.steps} FMU steps ({result.fmu_model}) in {result.seconds:.1f} s")
     print(f"  {'U':>6s} {'sweep':5s} {'kind':15s} {'beta/delta':>10s} {'f [Hz]':>8s} {'mean beta/delta':>15s}")
     for p in result.points:
         f = f"{p.frequency:8.4g}" if p.frequency is not None else f"{'-':>8s}"
@@ -120,8 +119,10 @@ def lco(args: argparse.Namespace) -> int:
     say = progress("lco")
     marching = {"dt": args.dt, "window": args.window, "time_limit": args.time_limit}
     with result_folder(args.out, "lco", ("lco.json", "bifurcation.png")) as folder:
-        result = lco_sweep(section_fmu(args, params, ModelOptions()), params, delta, speeds.tolist(), args.direction,
-                           initial or None, args.case, marching, say)
+        # without --fmu: the native freeplay FMU of each airspeed (fmu_provider)
+        fmus = section_fmus(FmuChoice.parse(args.fmu), freeplay=True)
+        result = lco_sweep(fmus, params, delta, speeds.tolist(), args.direction, initial or None, args.case, marching,
+                           say)
         if folder is not None:
             from ..lco_report import write_lco
 
