@@ -15,13 +15,20 @@
   from the same run (best of alternating repeats): the Conner section at 18 m/s, 5 ms steps,
   a 1-cos gust, 20 s of limit cycle (about a fifth of the steps switch). ``--stepper-only``
   runs this block alone (no FMU is built).
+* lco: one sweep of ``gustfmu.lco.lco_sweep`` (the Conner section, 5, 8, 15 and 18 m/s up and
+  down, 2 ms steps, windows of 1 s, at most 10 s per airspeed) through the native freeplay FMUs
+  (one per airspeed, exported before the timing) and through the pythonfmu FMU, alternating, best
+  of the repeats, as a ratio, with the largest relative difference of their amplitudes. (Not 12
+  m/s: the motion there is chaotic, a difference of 1e-12 grows some 50 times every 3 s, in either
+  FMU alone too.) ``--lco-only`` runs this block alone.
 
-Usage: python bench/bench_native_step.py [--steps 20000] [--repeats 5] [--freeplay-only | --stepper-only]
+Usage: python bench/bench_native_step.py [--steps 20000] [--repeats 5] [--freeplay-only | --stepper-only | --lco-only]
 """
 
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import os
 import shutil
 import stat
@@ -39,6 +46,8 @@ import numpy as np
 
 from gustfmu.configuration import CASES, apply_settings
 from gustfmu.fmu_build import build_fmu
+from gustfmu.fmu_provider import SectionFmus
+from gustfmu.lco import lco_sweep
 from gustfmu.native_export import export_native
 from gustfmu_physics.freeplay import FreeplayStepper
 from gustfmu_physics.lti import HeldInputStepper
@@ -147,6 +156,35 @@ def bench_physics_stepper(repeats: int) -> None:
           f"{fp:.1f} us/step, HeldInputStepper {lin:.1f} us/step, freeplay / linear = {fp / lin:.1f}")
 
 
+def bench_lco(folder: Path, python_fmu: Path, repeats: int) -> None:
+    """The lco block of the module notes."""
+    case = CASES["conner1997"]
+    params, _ = apply_settings({**case.values, "U": 5.0})
+    speeds, settings = [5.0, 8.0, 15.0, 18.0], {"window": 1.0, "time_limit": 10.0}
+    fmus = {"native": SectionFmus(native_folder=folder / "native-fmus"), "pythonfmu": SectionFmus(python_fmu)}
+    for speed in speeds:  # exported here, not in the timing
+        fmus["native"].section(dataclasses.replace(params, U=speed), ModelOptions(), case.beta_freeplay)
+    seconds: dict[str, list[float]] = {name: [] for name in fmus}
+    marching: dict[str, list[float]] = {name: [] for name in fmus}
+    results = {}
+    for _ in range(repeats):
+        for name, section in fmus.items():
+            start = time.perf_counter()
+            results[name] = lco_sweep(section, params, case.beta_freeplay, speeds, "both", settings=settings)
+            seconds[name].append(time.perf_counter() - start)
+            marching[name].append(results[name].seconds)
+    native, python = results["native"], results["pythonfmu"]
+    worst = max(abs(a.amplitude[k] - b.amplitude[k]) / b.amplitude[k] for a, b in zip(native.points, python.points)
+                for k in ("h", "alpha", "beta"))
+    print(f"lco: one sweep of the Conner 1997 section, {len(native.points)} airspeeds "
+          f"({', '.join(p.kind for p in native.points)}), {native.steps} FMU steps; "
+          f"largest relative amplitude difference {worst:.1e}")
+    for label, times in (("the call", seconds), ("the marching", marching)):
+        best = {name: min(values) for name, values in times.items()}
+        print(f"  {label:12s}: native {best['native']:.3f} s, pythonfmu {best['pythonfmu']:.3f} s, "
+              f"pythonfmu / native = {best['pythonfmu'] / best['native']:.1f}")
+
+
 def bench_linear(tmp: Path, python_fmu: Path, steps: int, repeats: int) -> None:
     """The linear native FMU against the pythonfmu FMU, in fmpy and in ecos (the module notes)."""
     fmus = {"native": export_native(out=tmp / "GustSectionNative.fmu"), "pythonfmu": python_fmu}
@@ -173,16 +211,20 @@ def main() -> None:
     only = parser.add_mutually_exclusive_group()
     only.add_argument("--freeplay-only", action="store_true", help="only the freeplay and physics stepper blocks")
     only.add_argument("--stepper-only", action="store_true", help="only the physics stepper block")
+    only.add_argument("--lco-only", action="store_true", help="only the lco block")
     args = parser.parse_args()
-    bench_physics_stepper(args.repeats)
+    if not args.lco_only:
+        bench_physics_stepper(args.repeats)
     if args.stepper_only:
         return
     with tempfile.TemporaryDirectory() as tmp:
         tmp = Path(tmp)
         python_fmu = build_fmu(tmp / "GustSection.fmu")
-        if not args.freeplay_only:
+        if not (args.freeplay_only or args.lco_only):
             bench_linear(tmp, python_fmu, args.steps, args.repeats)
-        bench_freeplay(tmp, python_fmu, args.steps, args.repeats)
+        if not args.lco_only:
+            bench_freeplay(tmp, python_fmu, args.steps, args.repeats)
+        bench_lco(tmp, python_fmu, args.repeats)
 
 
 if __name__ == "__main__":
