@@ -208,6 +208,15 @@ def test_cli_lco_json(native_fmus, capsys, tmp_path):
         "lco.json", "bifurcation.png", "history_lco_symmetric.png", "phase_lco_symmetric.png"}
 
 
+def test_cli_lco_refuses_a_native_fmu_of_another_airspeed(native_fmus, capsys):
+    """A native FMU given by path is frozen at its airspeed: the sweep at another is a one-line error."""
+    fmu = native_fmus.section(_conner(15.0), beta_freeplay=DELTA)
+    assert main(["lco", "--case", "conner1997", "--U", "5:5:1", "--fmu", str(fmu)]) == 2
+    errors = [line for line in capsys.readouterr().err.splitlines() if "error" in line]
+    assert len(errors) == 1 and errors[0].startswith("gustfmu: error: parameter 'U' is frozen at 15.0 in "), errors
+    assert errors[0].endswith("(requested 5.0); export a native FMU with --set U=5.0")
+
+
 @pytest.mark.parametrize("argv, message", [
     (["lco", "--U", "5:10:1"], "lco needs the freeplay half-width"),
     (["lco", "--case", "conner1997", "--U", "10:5:1"], "STOP = 5.0 must be >= START = 10.0"),

@@ -93,14 +93,16 @@ def _write_native(template: bytes, state: SectionState) -> bytes:
     return saved.with_states(state.x, _regimes(saved).index(state.regime)).to_bytes()
 
 
-#: Per model identifier: how its serialised state is read (bytes, n) and written (template, state).
-_CODECS: dict[str, tuple[Callable[[bytes, int], SectionState], Callable[[bytes, SectionState], bytes]]] = {
+#: How a back-end's serialised state is read (bytes, n) and written (template, state).
+_Codec = tuple[Callable[[bytes, int], SectionState], Callable[[bytes, SectionState], bytes]]
+#: The codec of each section FMU, by model identifier.
+_CODECS: dict[str, _Codec] = {
     PYTHONFMU_IDENTIFIER: (_read_json, _write_json),
     NATIVE_IDENTIFIER: (_read_native, _write_native),
 }
 
 
-def _codec(session: FmuSession) -> tuple[Callable[[bytes, int], SectionState], Callable[[bytes, SectionState], bytes]]:
+def _codec(session: FmuSession) -> _Codec:
     identifier = session.model_description.coSimulation.modelIdentifier
     if identifier not in _CODECS:
         raise ValueError(f"{session.path.name} is the FMU {identifier!r}: a section state moves only between the "
