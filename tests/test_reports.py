@@ -115,7 +115,8 @@ def _lco_point(U: float, kind: str, amplitude: float) -> LcoPoint:
 def test_the_lco_files_are_the_json_the_diagram_and_one_history_per_kind(tmp_path):
     result = LcoResult("conner1997", 0.037, SectionParameters(), 23.9,
                        [_lco_point(5.0, "decay", 1e-4), _lco_point(10.0, "lco_symmetric", 0.04),
-                        _lco_point(12.0, "lco_symmetric", 0.05)], [], 3, 3000, 1.0)
+                        _lco_point(12.0, "lco_symmetric", 0.05)], [], 3, 3000, 1.0, "GustSectionNative",
+                       ["GustSectionNative-0.fmu"])
     paths = write_lco(result, tmp_path)
     assert [p.name for p in paths] == ["lco.json", "bifurcation.png", "history_decay.png", "phase_decay.png",
                                        "history_lco_symmetric.png", "phase_lco_symmetric.png"]
