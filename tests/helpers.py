@@ -124,3 +124,34 @@ class ModelExchange:
     def free(self) -> None:
         self.fmu.terminate()
         self.fmu.freeInstance()
+
+
+
+def check_document(document: str, doc: dict, convention: str | None = None) -> None:
+    """Names and units (:mod:`gustfmu.document_keys`): the ``units`` map covers every number of ``doc``, and
+    each deprecated key of ``document`` for ``convention`` carries its canonical key's number (which is there).
+
+    For ``"paper"`` (``results.json``) the deprecated keys of its parts (``paper mft``, ...) are checked in
+    each convention's part."""
+    from gustfmu.document_keys import uncovered
+
+    assert uncovered(doc) == []
+    if document != "paper":
+        _check_aliases(document, doc, convention)
+        return
+    for name, res in doc["conventions"].items():
+        for part, docs in {"paper mft": [res["mft"]], "paper one-minus-cosine": [res["one_minus_cosine"]],
+                           "paper energy row": res["omega_beta_sweep"]["rows"]}.items():
+            for d in docs:
+                _check_aliases(part, d, name)
+
+
+def _check_aliases(document: str, doc: dict, convention: str | None) -> None:
+    from gustfmu.document_keys import DEPRECATED_KEYS
+
+    for d in DEPRECATED_KEYS:
+        if d.document == document and d.convention in (None, convention):
+            canonical = doc
+            for key in d.new.split("."):
+                canonical = canonical[key]
+            assert doc[d.old] == canonical, (document, d)

@@ -12,7 +12,7 @@ import numpy as np
 import pytest
 
 from gustfmu.cli import main
-from tests.helpers import ALL_OUTPUTS
+from tests.helpers import ALL_OUTPUTS, check_document
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -168,6 +168,7 @@ def test_paper_job_writes_figures_report_and_json(tmp_path, built_fmu):
     assert "[36/36]" in proc.stderr  # progress on the terminal
     results = json.loads((out / "results.json").read_text())
     assert all(c["passed"] for c in results["checks"]) and len(results["checks"]) > 30
+    check_document("paper", results)
     paper, consistent = results["conventions"]["paper"], results["conventions"]["consistent"]
     assert paper["mft"]["peak"] == pytest.approx(0.0167, rel=0.01)
     assert paper["one_minus_cosine"]["n_tuned"] == pytest.approx(1.1, rel=0.1)

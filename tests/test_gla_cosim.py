@@ -18,6 +18,7 @@ from gustfmu.native_export import export_controller
 from gustfmu_physics.gla import design_lqg, jacobi_loop
 from gustfmu_physics.lti import StateSpace, held_discretisation
 from gustfmu_physics.model import build_model
+from tests.helpers import check_document
 
 GAIN = StateSpace(np.zeros((0, 0)), np.zeros((0, 2)), np.zeros((1, 0)), np.array([[-0.002, 0.03]]),
                   ("h_ddot", "alpha_dot"), ("beta_c",))
@@ -126,6 +127,7 @@ def test_gla_command_reports_open_against_closed(tmp_path, capsys, native_fmu, d
     assert doc["cosim"]["fmpy_vs_exact"] < 1e-10 and doc["cosim"]["libcosim_vs_exact"] < 1e-10
     assert doc["cosim"]["fmpy_vs_libcosim"] < 1e-12
     assert [row["dt"] for row in doc["convergence"]] == [5e-3, 2.5e-3, 1.25e-3]
+    check_document("gla", doc)
     assert {p.name for p in (tmp_path / "out").iterdir()} >= {"gla.json", "gla.md", "gla_bars.png", "gla.ssp",
                                                                "GustController.fmu", "gla_mft_M_alpha.png"}
 
@@ -154,7 +156,9 @@ def test_gla_above_the_open_loops_flutter_speed_reports_the_closed_loop(tmp_path
 def test_design_and_export_commands(tmp_path, capsys):
     assert main(["design-gla", "-o", str(tmp_path / "c.json"), "--weight", "M_beta=0.5"]) == 0
     c = read_controller(tmp_path / "c.json")
-    assert json.loads((tmp_path / "c.json").read_text())["design"]["weights"]["M_beta"] == 0.5
+    written = json.loads((tmp_path / "c.json").read_text())
+    assert written["design"]["weights"]["M_beta"] == 0.5 and written["units"]["outputs"]["h_ddot"] == "m/s2"
+    check_document("controller", written)
     assert main(["export-controller", str(tmp_path / "c.json"), "-o", str(tmp_path / "c.fmu"), "--no-windows",
                  "--fmi-version", "3"]) == 0
     assert validate_fmu(str(tmp_path / "c.fmu")) == [] and c.n_states == 15

@@ -26,6 +26,7 @@ from gustfmu_physics.parameters import GustParameters, SectionParameters
 from gustfmu_physics.regulations import H_RANGE, turbulence_intensity
 from gustfmu_physics.turbulence import turbulence_response
 from gustfmu_physics.vonkarman import von_karman_prefilter, von_karman_psd
+from tests.helpers import check_document
 
 STEP = 1e-3
 GRID = np.linspace(*H_RANGE, 8)
@@ -272,6 +273,7 @@ def test_loads_command_json_and_files(tmp_path, capsys, native_fmu):
     assert j["continuous"]["N0"]["lift"] is None and set(j["mft"]["lift"]) >= {"peak", "K", "correlated"}
     assert j["units"]["outputs"]["lift"] == "N/m" and j["units"]["outputs"]["h_ddot"] == "m/s2"
     assert j["units"]["H"] == "m" and j["units"]["flight_point"]["U"] == "m/s TAS"
+    check_document("loads", j)
     assert "gustfmu loads: linearity on 1 s" in captured.err and "by convolution" in captured.err
     assert "exact spectrum" in (out / "loads.md").read_text()
     assert json.loads((out / "loads.json").read_text())["rho"] == 1.2256

@@ -48,13 +48,13 @@ def test_black_box_K_equals_the_model_based_K(backend, name, built_fmu, native_c
 
 
 def test_default_step_follows_the_response(native_fmu):
-    """At the step it chooses, sigma is within 0.3 % of the continuous A_bar for every output."""
+    """At the step it chooses, A_bar is within 0.3 % of the continuous A_bar for every output."""
     model = build_model()
     result = worst_case(native_fmu, "w_G", model.output_names)
     A_bar = turbulence_response(model.params).A_bar
     assert result.dt < 0.01 and result.checks["step"]["estimated_sigma_error"] < 5e-4
     for y in model.output_names:
-        assert result.outputs[y].sigma == pytest.approx(A_bar[y], rel=3e-3), y
+        assert result.outputs[y].A_bar == pytest.approx(A_bar[y], rel=3e-3), y
     assert result.runs <= 20 + len(model.output_names) - 1  # at most 20 runs for one output, one more per output
 
 

@@ -4,7 +4,7 @@
 
     {"inputs": ["h_ddot", "alpha_dot"], "outputs": ["beta_c"],
      "A": [[...], ...], "B": [[...], ...], "C": [[...]], "D": [[...]],
-     "description": "optional text", "design": {"optional": "how it was made"}}
+     "description": "optional text", "design": {"optional": "how it was made"}, "units": {"optional": "..."}}
 
 ``dx/dt = A x + B y``, ``beta_c = C x + D y``, with ``y`` the section outputs named in
 ``inputs`` (any of the section's linear outputs) in their SI units. An empty ``A``
@@ -23,16 +23,17 @@ import numpy as np
 
 from gustfmu_physics.gla import COMMAND
 from gustfmu_physics.lti import StateSpace
-from gustfmu_physics.model import build_model
+from gustfmu_physics.model import INPUT_INFO, OUTPUT_INFO, build_model
 from gustfmu_physics.parameters import check_limit
 
+from .document_keys import document_units
 from .input_files import InputFileError, open_input
 from .output_files import write_output
 
 __all__ = ["ControllerFileError", "controller_from_json", "read_controller", "controller_to_json", "write_controller"]
 
 _KEYS = ("inputs", "outputs", "A", "B", "C", "D")
-_OPTIONAL = ("description", "design")
+_OPTIONAL = ("description", "design", "units")
 #: The sensors a controller may read: the section's linear outputs.
 SENSORS: tuple[str, ...] = build_model().output_names
 
@@ -144,6 +145,9 @@ def controller_to_json(controller: StateSpace, description: str = "", design: di
         doc["description"] = description
     if design:
         doc["design"] = design
+    signals = (*controller.input_names, *controller.output_names)
+    doc["units"] = document_units("controller", {name: OUTPUT_INFO.get(name, INPUT_INFO.get(name, ("",)))[0]
+                                                 for name in signals})
     return doc
 
 

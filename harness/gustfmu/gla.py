@@ -47,7 +47,7 @@ import numpy as np
 from gustfmu_contract.section import fmu_start_values
 from gustfmu_physics.discrete_mft import energy_horizon, matched_excitation, sampled_sigma
 from gustfmu_physics.dof import DEGREES_OF_FREEDOM, FLAP, GUST_INPUT
-from gustfmu_physics.flight_point import FLIGHT_POINT_UNITS, FlightPoint
+from gustfmu_physics.flight_point import FlightPoint
 from gustfmu_physics.flutter import find_flutter
 from gustfmu_physics.gla import COMMAND, closed_loop, jacobi_loop
 from gustfmu_physics.lti import DiscreteStateSpace, StateSpace, held_discretisation, settling_time
@@ -58,6 +58,7 @@ from gustfmu_physics.turbulence import turbulence_covariance
 from gustfmu_physics.vonkarman import sampled_prefilter
 
 from .cosim import Component, cosimulate, cosimulate_libcosim, write_ssp
+from .document_keys import document_units
 from .fmu_run import FmuSession, SelfCheckError
 from .loads import discrete_gust_history
 
@@ -199,8 +200,9 @@ class GlaResult:
                 "reduction_note": self.reduction_note, "actuator": self.actuator, "warnings": self.warnings,
                 "convergence": self.convergence, "dt": self.dt, "altitude": self.point.altitude,
                 "F_g": self.point.F_g, "U_sigma": self.point.U_sigma, "flight_point": self.point.to_json(),
-                "units": {"outputs": {**{y: OUTPUT_INFO[y][0] for y in (*LOADS, FLAP.name)}, COMMAND: INPUT_INFO[COMMAND][0]},
-                          "flight_point": FLIGHT_POINT_UNITS}, "parameters": self.point.params.as_dict(),
+                "units": document_units("gla", {**{y: OUTPUT_INFO[y][0] for y in (*LOADS, FLAP.name)},
+                                                COMMAND: INPUT_INFO[COMMAND][0]}),
+                "parameters": self.point.params.as_dict(),
                 "files": self.files}
 
 

@@ -50,13 +50,14 @@ from scipy import optimize
 
 from gustfmu_contract.section import fmu_start_values
 from gustfmu_physics.discrete_mft import matched_excitation
-from gustfmu_physics.flight_point import FLIGHT_POINT_UNITS, FlightPoint, flight_point
+from gustfmu_physics.flight_point import FlightPoint, flight_point
 from gustfmu_physics.flutter import stability_warning
 from gustfmu_physics.identification import convolve_held, energy_horizons, parabolic_peak, richardson
 from gustfmu_physics.model import linear_validity
 from gustfmu_physics.regulations import H_RANGE
 from gustfmu_physics.vonkarman import PrefilterFit
 
+from .document_keys import document_units, with_deprecated_keys
 from .fmu_file import read_fmu_description
 from .fmu_provider import SECTION_MODELS
 from .fmu_run import FmuSession, SelfCheckError, check_run_length
@@ -504,12 +505,10 @@ class LoadsResult:
 
     @property
     def units(self) -> dict[str, Any]:
-        """The ``units`` map of :meth:`to_json`: each output's unit (as the FMU declares it), and those of
-        the other values (``A_bar`` and the MFT values are per m/s of RMS gust velocity)."""
-        return {"outputs": {y: self.output_units.get(y, "") for y in self.outputs}, "H": "m", "U_ds": "m/s TAS",
-                "t_max": "s", "t_min": "s", "U_sigma": "m/s TAS", "A_bar": "output unit per m/s TAS",
-                "N0": "1/s", "design": "output unit", "correlation": "1", "t_peak": "s",
-                "mft_peak": "output unit per m/s TAS", "flight_point": FLIGHT_POINT_UNITS}
+        """The ``units`` map of :meth:`to_json` (:func:`gustfmu.document_keys.document_units`): each output's
+        unit (as the FMU declares it), and those of the other values (``A_bar`` and the MFT values are per
+        m/s of RMS gust velocity)."""
+        return document_units("loads", {y: self.output_units.get(y, "") for y in self.outputs})
 
     @property
     def linear_validity(self) -> dict[str, Any]:
@@ -526,7 +525,7 @@ class LoadsResult:
             "design": c.design, "design_spectrum": c.design_spectrum, "prefilter": c.prefilter,
             "correlation": c.correlation,
             "estimated_error": c.estimated_error}
-        return {
+        doc = {
             "discrete": {
                 "H": d.H.tolist(),
                 "U_ds": d.U_ds.tolist(),
@@ -539,7 +538,6 @@ class LoadsResult:
                                                       "correlated": m.correlated} for y, m in self.mft.items()},
             "altitude": self.point.altitude,
             "rho": self.point.params.rho,
-            "Fg": self.point.F_g,  # deprecated: flight_point's F_g
             "at_VD": self.point.at_VD,
             "flight_point": self.point.to_json(),
             "units": self.units,
@@ -547,6 +545,7 @@ class LoadsResult:
             "identification": self.identification,
             "linear_validity": self.linear_validity,
         }
+        return with_deprecated_keys("loads", doc)
 
 
 def run_loads(

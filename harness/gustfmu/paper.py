@@ -25,13 +25,16 @@ from scipy import optimize
 from gustfmu_physics.conventions import CONVENTIONS, get_convention
 from gustfmu_physics.flutter import find_flutter, flutter_exact_theodorsen, flutter_sweep, modal_branches
 from gustfmu_physics.matched_filter import sigma_frequency, sigma_impulse
+from gustfmu_physics.model import OUTPUT_INFO
 from gustfmu_physics.parameters import GustParameters, ModelOptions, SectionParameters
 from gustfmu_physics.vonkarman import von_karman_psd
 
+from .document_keys import document_units, with_deprecated_keys
 from .engine import as_finished, dask_client, submit, worker_session
 from .fmu_provider import FmuChoice, FmuKind, section_fmus
 from .output_files import result_folder, write_output
-from .study import N_GRID, STUDY_OUTPUTS, GustStudy, StudyConfig, bracket_around_peak, dof_energies
+from .study import (N_GRID, STUDY_OUTPUTS, GustStudy, StudyConfig, bracket_around_peak, dof_energies, study_times,
+                    working_key)
 
 __all__ = ["PUBLISHED", "SWEEP", "run_paper", "fmu_outputs"]
 
@@ -79,28 +82,29 @@ def _task_detail(study: GustStudy) -> dict[str, Any]:
     peaks = np.array([r.peak.value for r in sweep])
     tuned = study.tune_n(energy, bracket_around_peak(SWEEP["n"], peaks))
     x_prime = study.pre_image_energy(tuned.n, tuned.amplitude)
+    c, params = study.config.convention, study.config.params
     out: dict[str, Any] = {
-        "mft": {
+        "mft": with_deprecated_keys("paper mft", {
             "sigma_hy": sigmas,
             "K": d.K,
-            "tau0": d.tau0,
+            **study_times(c, params, tau0=d.tau0),
             "energy_fraction": d.energy_fraction,
             "peak": mft.peak.value,
-            "tau_peak": mft.peak.time,
+            **study_times(c, params, tau_peak=mft.peak.time),
             "R": d.R,
             "energy": dof_energies(mft.peak),
-        },
-        "one_minus_cosine": {
+        }, c.name),
+        "one_minus_cosine": with_deprecated_keys("paper one-minus-cosine", {
             "n_tuned": tuned.n,
             "peak": tuned.peak.value,
-            "tau_peak": tuned.peak.time,
+            **study_times(c, params, tau_peak=tuned.peak.time),
             "peak_gust_velocity": 2 * tuned.amplitude,
             "gust_energy": tuned.energy,
             "energy": dof_energies(tuned.peak),
             "x_prime_energy": x_prime,
             "peak_per_unit_x_prime": tuned.peak.value / np.sqrt(x_prime),
             "n_sweep": {"n": SWEEP["n"].tolist(), "peak": peaks.tolist()},
-        },
+        }, c.name),
         "step": study.config.step,
         "series": {
             "mft_time": mft.time, "x": d.x, "w_g": d.w_g, "mft_response": mft.response,
@@ -117,21 +121,20 @@ def _task_detail(study: GustStudy) -> dict[str, Any]:
 
 def _task_energy(study: GustStudy) -> dict[str, Any]:
     """Fig. 8 at one omega_beta: energies at the maximum of the MFT and the tuned 1-cos responses."""
-    omega_beta = study.config.params.omega_beta
+    c, params = study.config.convention, study.config.params
     mft = study.mft()
     tuned = study.tune_n(mft.design.R**2)
-    return {
-        "omega_beta": omega_beta,
+    return with_deprecated_keys("paper energy row", {
+        "omega_beta": params.omega_beta,
         "mft_peak": mft.peak.value,
         "K": mft.design.K,
-        "tau_peak": mft.peak.time,
-        "tau0": mft.design.tau0,
+        **study_times(c, params, tau_peak=mft.peak.time, tau0=mft.design.tau0),
         "step": study.config.step,
         "n_tuned": tuned.n,
         "cos_peak": tuned.peak.value,
         "mft_energy": dof_energies(mft.peak),
         "cos_energy": dof_energies(tuned.peak),
-    }
+    }, c.name)
 
 
 # --------------------------------------------------------------------- helpers
@@ -199,11 +202,13 @@ def _checks(conventions: dict[str, Any]) -> list[dict[str, Any]]:
     for name, res in conventions.items():
         m = res["mft"]
         s = m["sigma_hy"]
+        t0, t_peak = (working_key(get_convention(name), suffix) for suffix in ("0", "_peak"))
         spread = max(abs(s["impulse"] / s["lyapunov"] - 1), abs(s["frequency"] / s["lyapunov"] - 1))
         checks.append({"name": f"{name}: sigma_hy three ways agree to 1e-6", "passed": bool(spread <= 1e-6), "detail": f"largest relative difference {spread:.2e}"})
-        for row in [{"omega_beta": f"{res['omega_beta']:g} (detail)", "mft_peak": m["peak"], "K": m["K"], "tau_peak": m["tau_peak"], "tau0": m["tau0"], "step": res["step"]}] + res["omega_beta_sweep"]["rows"]:
+        for row in [{"omega_beta": f"{res['omega_beta']:g} (detail)", "mft_peak": m["peak"], "K": m["K"], "step": res["step"], t_peak: m[t_peak],
+                     t0: m[t0]}] + res["omega_beta_sweep"]["rows"]:
             err = abs(row["mft_peak"] / row["K"] - 1)
-            late = abs(row["tau_peak"] - row["tau0"])
+            late = abs(row[t_peak] - row[t0])
             checks.append({
                 "name": f"{name}, omega_beta = {row['omega_beta']}: FMU's MFT peak equals K at tau0",
                 "passed": bool(err <= 0.005 and late <= row["step"]),
@@ -376,6 +381,7 @@ def _run_paper_in(
         "conventions": results,
         "published": PUBLISHED,
         "checks": _checks(results),
+        "units": document_units("paper", {"h": OUTPUT_INFO["h"][0]}),
     }
     document["elapsed_seconds"] = time.perf_counter() - started
     clean = _jsonable(document)
@@ -396,7 +402,8 @@ def _detail_figures(out: Path, name: str, res: dict[str, Any]) -> None:
     figures.save(figures.plot_gradient_sweep(SWEEP["n"], np.array(c["n_sweep"]["peak"]), c["n_tuned"], c["peak"],
                                              "h [m]", name), out / f"fig6_{name}.png")
     figures.save(figures.plot_gust_responses(s["mft_time"], s["x"], s["w_g"], s["mft_response"], s["cos_time"],
-                                             s["cos_gust"], s["cos_response"], res["mft"]["tau0"], unit, "h [m]", name),
+                                             s["cos_gust"], s["cos_response"], res["mft"][working_key(get_convention(name), "0")],
+                                             unit, "h [m]", name),
                  out / f"fig7_{name}.png")
 
 
@@ -428,7 +435,8 @@ def _report(doc: dict[str, Any]) -> str:
     U, wb = doc["parameters"]["U"], doc["parameters"]["omega_beta"]
     row(f"flutter-free at U = {U:g} m/s above omega_beta [rad/s]", _fmt(pub["flutter_free_above_omega_beta"]), same(_fmt(f["flutter_free_above_omega_beta"], ".2f")))
     row(f"MFT peak = K at omega_beta = {wb:g} [m]", _fmt(pub["mft_peak"]), [f"{conv[n]['mft']['peak']:.5g} (K {conv[n]['mft']['K']:.5g}, sigma_hy {conv[n]['mft']['sigma_hy']['lyapunov']:.5g})" for n in names])
-    row("shift tau0", _fmt(pub["tau0"]), [f"{conv[n]['mft']['tau0']:g} {'tau' if n == 'paper' else 's'}" for n in names])
+    row("shift tau0", _fmt(pub["tau0"]), [f"{conv[n]['mft'][working_key(get_convention(n), '0')]:g} "
+                                           f"{get_convention(n).time_unit}" for n in names])
     row("tuned gradient distance n [chords]", _fmt(pub["n_tuned"]), [f"{conv[n]['one_minus_cosine']['n_tuned']:.4f}" for n in names])
     row(f"MFT / 1-cos plunge energy at omega_beta = {wb:g}", "about 2", [f"{conv[n]['energy_ratio_h']:.3f}" for n in names])
     trends = []

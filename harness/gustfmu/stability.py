@@ -20,7 +20,10 @@ from gustfmu_physics.conventions import Convention
 from gustfmu_physics.dof import DEGREES_OF_FREEDOM, degrees_of_freedom
 from gustfmu_physics.flutter import FlutterResult, find_flutter, flutter_exact_theodorsen, flutter_sweep, modal_branches
 from gustfmu_physics.frequency import frequency_response
-from gustfmu_physics.parameters import GustParameters, ModelOptions, SectionParameters
+from gustfmu_physics.model import INPUT_INFO, OUTPUT_INFO
+from gustfmu_physics.parameters import PARAMETER_INFO, GustParameters, ModelOptions, SectionParameters
+
+from .document_keys import document_units
 
 __all__ = ["FlutterAnalysis", "FlutterSweepAnalysis", "FrequencyResponseAnalysis", "analyse_flutter",
            "analyse_flutter_sweep", "analyse_frequency_response", "local_peaks"]
@@ -67,6 +70,7 @@ class FlutterAnalysis:
             "dof": self.options.dof,
             "search": self.search,
             "parameters": self.params.as_dict(),
+            "units": document_units("flutter"),
         }
 
     def plot(self, path: str | Path) -> Path:
@@ -106,6 +110,7 @@ class FlutterSweepAnalysis:
             "dof": self.options.dof,
             "search": self.search,
             "parameters": self.params.as_dict(),
+            "units": document_units("flutter", **{self.name: PARAMETER_INFO[self.name][0]}),
         }
 
     def plot(self, path: str | Path) -> Path:
@@ -188,12 +193,12 @@ class FrequencyResponseAnalysis:
             "dof": self.options.dof,
             "parameters": self.params.as_dict(),
             "gust": self.gust.as_dict(),
+            "units": document_units("frequency-response", {name: OUTPUT_INFO[name][0] for name in self.H},
+                                    input=INPUT_INFO[self.input][0]),
         }
 
     def plot(self, path: str | Path) -> Path:
         """Fig 4 (the gust), or the response to ``beta_c``: magnitudes and phases, loads included."""
-        from gustfmu_physics.model import OUTPUT_INFO
-
         from .figures import gust_response_curves, plot_frequency_response, save
 
         gust = self.input == "w_G"

@@ -37,9 +37,11 @@ from gustfmu_physics.conventions import CONSISTENT, Convention, get_convention
 from gustfmu_physics.discrete_gust import OneMinusCosineGust, one_minus_cosine
 from gustfmu_contract.section import fmu_start_values
 from gustfmu_physics.lti import StateSpace, first_order_hold_response
+from gustfmu_physics.model import OUTPUT_INFO
 from gustfmu_physics.matched_filter import MFT_DEFAULTS, MatchedFilter, default_shift, design_matched_filter
 from gustfmu_physics.parameters import GustParameters, SectionParameters
 
+from .document_keys import document_units, with_deprecated_keys
 from .fmu_run import FmuSession, SelfCheckError, check_run_length
 
 __all__ = [
@@ -59,6 +61,8 @@ __all__ = [
     "OneMinusCosineReport",
     "run_mft",
     "run_one_minus_cosine",
+    "study_times",
+    "working_key",
 ]
 
 #: Responses and their output index.
@@ -434,17 +438,39 @@ class GustStudy:
 STUDY_OUTPUTS = ("h", "alpha", "beta", *_ENERGIES)
 
 
+def study_times(convention: Convention, params: SectionParameters, **times: float) -> dict[str, float]:
+    """Times of working time in a JSON document (:mod:`gustfmu.document_keys`, *Names*): each ``tau<x>``
+    of ``times`` as ``t<x>`` [s], and as ``tau<x>`` itself where the working time is reduced time (the
+    paper's tau_0); under ``consistent`` :func:`~gustfmu.document_keys.with_deprecated_keys` adds ``tau<x>``."""
+    seconds = convention.seconds_per_unit(params)
+    out = {"t" + name.removeprefix("tau"): value * seconds for name, value in times.items()}
+    return {**out, **times} if convention.reduced_time else out
+
+
+def working_key(convention: Convention, suffix: str) -> str:
+    """The key of :func:`study_times` whose value is in ``convention``'s working time: ``tau<suffix>``
+    under reduced time, else ``t<suffix>`` (seconds)."""
+    return ("tau" if convention.reduced_time else "t") + suffix
+
+
 def _peak_json(config: StudyConfig, peak: Peak) -> dict[str, Any]:
     """The keys ``mft`` and ``one-minus-cosine`` share: the FMU's peak and the configuration."""
     return {
         "response": config.response,
         "peak": peak.value,
-        "tau_peak": peak.time,
+        **study_times(config.convention, config.params, tau_peak=peak.time),
         "time_unit": config.convention.time_unit,
         "energy": dof_energies(peak),
         "parameters": config.params.as_dict(),
         "gust": config.gust.as_dict(),
     }
+
+
+def _study_document(document: str, config: StudyConfig, doc: dict[str, Any]) -> dict[str, Any]:
+    """``doc`` with its deprecated keys and its ``units`` map (the response's unit as the contract declares it)."""
+    units = document_units(document, {config.response: OUTPUT_INFO[config.response][0]},
+                           config.convention.time_unit)
+    return {**with_deprecated_keys(document, doc, config.convention.name), "units": units}
 
 
 @dataclass(frozen=True)
@@ -462,9 +488,10 @@ class MftReport:
 
     def to_json(self) -> dict[str, Any]:
         """The JSON document of ``gustfmu mft --json``."""
-        d = self.result.design
-        return {"convention": self.config.convention.name, "sigma_hy": d.sigma_hy, "K": d.K, "tau0": d.tau0, "R": d.R,
-                **_peak_json(self.config, self.result.peak)}
+        d, c = self.result.design, self.config
+        return _study_document("mft", c, {
+            "convention": c.convention.name, "A_bar": d.sigma_hy / c.gust.sigma_g, "sigma_hy": d.sigma_hy, "K": d.K,
+            **study_times(c.convention, c.params, tau0=d.tau0), "R": d.R, **_peak_json(c, self.result.peak)})
 
 
 def run_mft(config: StudyConfig, fmu: str | Path, tau0: float | None = None) -> MftReport:
@@ -518,10 +545,11 @@ class OneMinusCosineReport:
         """The JSON document of ``gustfmu one-minus-cosine --json`` (the same keys in every kind, null where one
         does not apply)."""
         r = self.result
-        return {"convention": self.config.convention.name, "n_tuned": r.n if self.kind == "tuned" else None,
-                "R": self.R, "H": self.H, "peak_velocity": self.peak_velocity, "x_prime_energy": self.x_prime_energy,
-                "peak_per_unit_x_prime": self.peak_per_unit_x_prime, "peak_gust_velocity": 2 * r.amplitude, "n": r.n,
-                **_peak_json(self.config, r.peak)}
+        return _study_document("one-minus-cosine", self.config, {
+            "convention": self.config.convention.name, "n_tuned": r.n if self.kind == "tuned" else None,
+            "R": self.R, "H": self.H, "peak_velocity": self.peak_velocity, "x_prime_energy": self.x_prime_energy,
+            "peak_per_unit_x_prime": self.peak_per_unit_x_prime, "peak_gust_velocity": 2 * r.amplitude, "n": r.n,
+            **_peak_json(self.config, r.peak)})
 
 
 def run_one_minus_cosine(config: StudyConfig, fmu: str | Path, tau0: float | None = None, n: float | None = None,

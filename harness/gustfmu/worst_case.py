@@ -26,7 +26,7 @@ offered that need no formula:
   intensity, and the statistics of their peaks.
 
 Both compare the nonlinear response with the linear prediction at the same energy:
-``s K`` for the matched gust of intensity ``s``, ``s sigma`` for the RMS of turbulence.
+``s K`` for the matched gust of intensity ``s``, ``s A_bar`` for the RMS of turbulence.
 
 **The linear reference of a search** must be a decaying linear system, identified within a
 stated number of runs. For the section's FMUs with freeplay (the pythonfmu FMU with
@@ -70,6 +70,7 @@ from gustfmu_physics.identification import convolve_held, energy_horizons
 from gustfmu_physics.parameters import check_limit
 from gustfmu_physics.regulations import turbulence_intensity
 
+from .document_keys import document_units, with_deprecated_keys
 from .file_text import file_stem, write_csv
 from .fmu_provider import linear_reference
 from .fmu_run import SelfCheckError, check_run_length
@@ -111,9 +112,9 @@ def _quiet(_: str) -> None:
 
 @dataclass
 class OutputWorstCase:
-    """The matched-filter worst case of one output (unit RMS gust velocity)."""
+    """The matched-filter worst case of one output (unit RMS gust velocity): ``A_bar``, the RMS response."""
 
-    sigma: float
+    A_bar: float
     K: float
     peak: float
     t_peak: float
@@ -149,12 +150,14 @@ class WorstCaseResult:
     #: :func:`planned_runs`, and the budget.
     planned_runs: dict[str, int] | None = None
     max_runs: int | None = None
+    #: Each output's unit, as the FMU declares it.
+    output_units: dict[str, str] = field(default_factory=dict)
 
     def to_json(self) -> dict[str, Any]:
-        """``{"linear", "sigma", "K", "peak", "t_peak", "dt", "impulse_response_length", "checks", ...,
-        "reference", "planned_runs", "max_runs"}`` (``sigma``, ``K``, ``peak``, ``t_peak`` by output:
-        of the design, the linear reference's where there is one)."""
-        per = {key: {y: getattr(o, key) for y, o in self.outputs.items()} for key in ("sigma", "K", "peak", "t_peak")}
+        """``{"linear", "A_bar", "K", "peak", "t_peak", "dt", "impulse_response_length", "checks", ...,
+        "reference", "planned_runs", "max_runs", "units"}`` (``A_bar``, ``K``, ``peak``, ``t_peak`` by output:
+        of the design, the linear reference's where there is one; ``sigma``, deprecated, is ``A_bar``)."""
+        per = {key: {y: getattr(o, key) for y, o in self.outputs.items()} for key in ("A_bar", "K", "peak", "t_peak")}
         doc: dict[str, Any] = {"linear": self.linear, **per, "dt": self.dt, "duration": self.duration,
                                "impulse_response_length": self.impulse_response_length, "U": self.U,
                                "checks": self.checks, "fmu_runs": self.runs, "fmu_steps": self.steps,
@@ -162,7 +165,7 @@ class WorstCaseResult:
                                "max_runs": self.max_runs}
         if self.search is not None:
             doc["search"] = {"method": self.search.method, **self.search.table}
-        return doc
+        return {**with_deprecated_keys("worst-case", doc), "units": document_units("worst-case", self.output_units)}
 
 
 def _search_runs(search: str | None, outputs: int, options: dict[str, Any]) -> int:
@@ -321,10 +324,10 @@ def worst_case(
             gust = convolve_held(mft.u, f, N)
             response = design.run(gust, dt)[:, i]
             peak = float(response[N - 1])
-            sigma_y = float(np.sqrt(energy[-1] / dt))
-            results[y] = OutputWorstCase(sigma_y, mft.K, peak, mft.t_peak, mft.u, gust, response)
+            A_bar = float(np.sqrt(energy[-1] / dt))
+            results[y] = OutputWorstCase(A_bar, mft.K, peak, mft.t_peak, mft.u, gust, response)
             peak_checks[y] = abs(peak - mft.K) / mft.K
-            progress(f"{y}: sigma {sigma_y:.6g}, K {mft.K:.6g}, FMU peak {peak:.6g} at {mft.t_peak:g} s")
+            progress(f"{y}: A_bar {A_bar:.6g}, K {mft.K:.6g}, FMU peak {peak:.6g} at {mft.t_peak:g} s")
         checks["peak_vs_K"] = peak_checks
         if ident.linear:
             bad = {y: v for y, v in peak_checks.items() if v > d["peak_rtol"]}
@@ -333,7 +336,7 @@ def worst_case(
                                    f"(tolerance {d['peak_rtol']:g})")
         result = WorstCaseResult(linear, float(dt), float(duration), count, U, results, checks, 0, 0,
                                  reference=None if reference is None else reference[0].name, planned_runs=plan,
-                                 max_runs=max_runs)
+                                 max_runs=max_runs, output_units=box.units)
         if search == "mfb":
             result.search = mfb_search(box, result, progress=progress, **options)
         elif search == "ssb":
@@ -388,7 +391,7 @@ def ssb_search(box: BlackBox, result: WorstCaseResult, prefilter: np.ndarray, re
                progress: Progress = _quiet, impulse: np.ndarray | None = None) -> SearchResult:
     """Stochastic simulation: ``records`` seeded von Karman records of RMS ``intensity`` [m/s] and
     ``record_length`` [s]; per output the largest peak, the ``percentile`` of ``|y|``, the RMS and
-    the peak-to-RMS ratio, beside the linear ``intensity * sigma`` (stationary) and ``intensity * K``;
+    the peak-to-RMS ratio, beside the linear ``intensity * A_bar`` (stationary) and ``intensity * K``;
     ``runs`` and ``steps`` of the search.
 
     ``prefilter`` is the sampled prefilter's impulse response
@@ -397,7 +400,7 @@ def ssb_search(box: BlackBox, result: WorstCaseResult, prefilter: np.ndarray, re
     linear response to the same records comes by convolution, without a run, and the table adds
     ``linear_rms_same_records``, ``linear_largest_peak_same_records`` and their ratios. They are the
     fair comparison: each record starts from rest, and the prefilter's time constant ``L / U`` (42 s
-    at 18 m/s) is not short against a record, so a record's RMS is below the stationary ``sigma``
+    at 18 m/s) is not short against a record, so a record's RMS is below the stationary ``A_bar``
     for the linear system too.
     """
     check_limit("records", records, "--records")
@@ -425,7 +428,7 @@ def ssb_search(box: BlackBox, result: WorstCaseResult, prefilter: np.ndarray, re
         peak = float(np.max(np.abs(values)))
         row = {"largest_peak": peak, f"percentile_{percentile:g}": float(np.percentile(np.abs(values), percentile)),
                "rms": rms, "peak_to_rms": peak / rms if rms > 0 else None,
-               "linear_rms": intensity * o.sigma, "rms_ratio_to_linear": rms / (intensity * o.sigma),
+               "linear_rms": intensity * o.A_bar, "rms_ratio_to_linear": rms / (intensity * o.A_bar),
                "linear_mft_peak": intensity * o.K, "peak_ratio_to_linear_mft": peak / (intensity * o.K)}
         if linear:
             same = np.concatenate([r[:, i] for r in linear])

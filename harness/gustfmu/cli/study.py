@@ -39,7 +39,8 @@ def mft(args: argparse.Namespace) -> int:
         return 0
     d, peak, u = report.result.design, report.result.peak, out["time_unit"]
     print(f"matched filter theory ({out['convention']} convention), response {args.response}:")
-    print(f"  sigma_hy = {d.sigma_hy:.6g}, K = {d.K:.6g} (tau0 = {d.tau0:g} {u}, {d.energy_fraction:.4%} of the energy)")
+    print(f"  A_bar = {out['A_bar']:.6g} per m/s (sigma_hy = {d.sigma_hy:.6g} at sigma_g), K = {d.K:.6g} "
+          f"(shift {d.tau0:g} {u}, {d.energy_fraction:.4%} of the energy)")
     print(f"  FMU peak {peak.value:.6g} at {peak.time:.6g} {u}; R = sigma_wg = {d.R:.6g}")
     print(_energies(out["energy"]))
     return 0

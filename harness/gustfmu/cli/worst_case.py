@@ -47,7 +47,7 @@ def _print_search(result: WorstCaseResult) -> None:
     percentile = next(k for k in next(iter(table["outputs"].values())) if k.startswith("percentile_"))
     print(f"  search ssb: {table['records']} records of {table['record_length']:g} s, RMS {table['intensity']:g} m/s, "
           f"seed {table['seed']}; {table['runs']} runs, {table['steps']} steps; linear: the design's response to the "
-          "same records (stationary: sigma and K above)")
+          "same records (stationary: A_bar and K above)")
     print(f"  {'output':10s} {'largest':>12s} {percentile.replace('percentile_', 'p'):>12s} {'RMS':>12s} "
           f"{'linear RMS':>12s} {'RMS ratio':>9s} {'linear max':>12s} {'peak ratio':>10s}")
     for y, o in table["outputs"].items():
@@ -84,7 +84,7 @@ def worst_case(args: argparse.Namespace) -> int:
           f"{result.runs} FMU runs (at most {result.planned_runs['total']}, budget {result.max_runs}), "
           f"{result.steps} steps")
     for y, o in result.outputs.items():
-        print(f"  {y:10s} sigma {o.sigma:12.6g}  K {o.K:12.6g}  FMU peak {o.peak:12.6g} at {o.t_peak:.4g} s")
+        print(f"  {y:10s} A_bar {o.A_bar:12.6g}  K {o.K:12.6g}  FMU peak {o.peak:12.6g} at {o.t_peak:.4g} s")
     if result.search is not None:
         _print_search(result)
     return 0
