@@ -15,6 +15,7 @@ from gustfmu.lco import classify, lco_sweep
 from gustfmu_physics.freeplay import FreeplayStepper
 from gustfmu_physics.lco import amplitude_ratio, dead_zone_gain, describing_function
 from gustfmu_physics.model import build_model
+from tests.helpers import check_document
 
 DELTA = CASES["conner1997"].beta_freeplay
 DT = 2e-3
@@ -164,6 +165,8 @@ def test_cli_lco_json(built_fmu, capsys, tmp_path):
     doc = json.loads(capsys.readouterr().out)
     assert doc["case"] == "conner1997" and doc["delta"] == pytest.approx(math.radians(2.12))
     assert doc["points"][0]["kind"] == "lco_symmetric"
+    check_document("lco", doc)
+    assert doc["units"]["delta"] == "rad" and doc["units"]["amplitude"]["beta"] == "rad"
     assert {p.name for p in (tmp_path / "lco").iterdir() if not p.name.startswith(".gustfmu")} == {
         "lco.json", "bifurcation.png", "history_lco_symmetric.png", "phase_lco_symmetric.png"}
 

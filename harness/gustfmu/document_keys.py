@@ -46,7 +46,9 @@ from collections.abc import Iterator, Mapping
 from dataclasses import dataclass
 from typing import Any
 
+from gustfmu_physics.dof import DEGREES_OF_FREEDOM
 from gustfmu_physics.flight_point import FLIGHT_POINT_UNITS
+from gustfmu_physics.model import OUTPUT_INFO
 from gustfmu_physics.parameters import GUST_PARAMETER_INFO, PARAMETER_INFO
 
 __all__ = ["DeprecatedKey", "DEPRECATED_KEYS", "DOCUMENTS", "with_deprecated_keys", "document_units", "unit_of",
@@ -112,6 +114,8 @@ _CHECKS = {"checks": {"record": "s", "tolerances": "1", "linearity": "1", "refer
                       "tail_energy": "1", "peak_vs_K": "1", "step": {"dt": "s", "estimated_sigma_error": "1"}}}
 #: The discrete gusts' largest gust angle and pitch (:func:`gustfmu_physics.model.linear_validity`).
 _VALIDITY = {"linear_validity": {"gust_angle_max": "rad", "alpha_max": "rad", "limit": "rad"}}
+#: The degrees of freedom and their rates, as the contract declares them (:data:`~gustfmu_physics.model.OUTPUT_INFO`).
+_MOTIONS = {name: OUTPUT_INFO[name][0] for d in DEGREES_OF_FREEDOM for name in (d.name, d.rate)}
 #: Values of every document that has them, under the same name.
 _COMMON: dict[str, Any] = {
     "t0": "s", "t_peak": "s", "t_max": "s", "t_min": "s", "dt": "s", "duration": "s", "elapsed_seconds": "s",
@@ -152,6 +156,9 @@ _DOCUMENT_UNITS: dict[str, dict[str, Any]] = {
                               "linear_rms_same_records": "output unit", "rms_ratio_to_linear_same_records": "1",
                               "linear_largest_peak_same_records": "output unit",
                               "peak_ratio_to_linear_same_records": "1"}},
+    "lco": {"delta": "rad", "onset": "m/s TAS", "amplitude": _MOTIONS, "mean": _MOTIONS, "frequency": "Hz",
+            "period": "1", "beta_over_delta": "1", "kappa": "1", "branch": "1", "time": "s", "steps": "1",
+            "cost": {"runs": "1", "steps": "1", "seconds": "s"}},
     "controller": {"A": "1/s", "B": "state unit per input unit s", "C": "output unit per state unit",
                    "D": "output unit per input unit",
                    "design": {"weights": "1 (beta_c: 1/rad^2)", "sensor_noise": "1"}},

@@ -46,6 +46,7 @@ from gustfmu_physics.model import build_model
 from gustfmu_physics.parameters import SectionParameters
 
 from .configuration import LCO_DEFAULTS
+from .document_keys import document_units
 from .fmu_run import FmuSession, FmuSimulationError, check_run_length
 
 __all__ = ["LcoKind", "LcoPoint", "LcoResult", "classify", "lco_sweep"]
@@ -156,6 +157,7 @@ class LcoResult:
             "describing_function": [p.to_json() for p in self.describing_function],
             "cost": {"runs": self.runs, "steps": self.steps, "seconds": self.seconds},
             "parameters": self.params.as_dict(),
+            "units": document_units("lco"),
         }
 
 
