@@ -107,7 +107,7 @@ def with_deprecated_keys(document: str, doc: dict[str, Any], convention: str | N
 
 # ----------------------------------------------------------------------------- units
 #: Per unit RMS gust velocity (true airspeed).
-PER_GUST = "output unit per m/s TAS"
+_PER_GUST = "output unit per m/s TAS"
 #: The identification's checks (:func:`gustfmu.identification.identify`): relative deviations
 #: and tolerances, the linearity records' length.
 _CHECKS = {"checks": {"record": "s", "tolerances": "1", "linearity": "1", "reference_linearity": "1",
@@ -124,6 +124,9 @@ _COMMON: dict[str, Any] = {
     "flutter_frequency": "rad/s", "omega": "rad/s", "energy": "J/m", "energy_fraction": "1", "dof": "1",
     "fmu_runs": "1", "fmu_steps": "1", "max_runs": "1", "impulse_response_length": "1",
 }
+#: The shared part of ``mft`` and ``one-minus-cosine``: the gust energy's root ``R`` (eq 45) and
+#: the working time (:attr:`gustfmu_physics.conventions.Convention.time_unit`).
+_STUDY = {"R": "m/s time_unit^0.5", "tau0": "time_unit", "tau_peak": "time_unit"}
 #: Each document's own values (module notes): where a name's unit depends on the document.
 _DOCUMENT_UNITS: dict[str, dict[str, Any]] = {
     "flutter": {"mode": {"h_over_b": "1", "alpha": "rad", "beta": "rad"},
@@ -132,24 +135,24 @@ _DOCUMENT_UNITS: dict[str, dict[str, Any]] = {
                            "H_peaks": "[rad/s, output unit per input unit]",
                            "GH": "output unit per unit-intensity white noise",
                            "GH_peaks": "[rad/s, output unit per unit-intensity white noise]"},
-    "mft": {"A_bar": PER_GUST, "sigma_hy": "output unit", "K": "output unit", "peak": "output unit"},
+    "mft": {"A_bar": _PER_GUST, "sigma_hy": "output unit", "K": "output unit", "peak": "output unit", **_STUDY},
     "one-minus-cosine": {"peak": "output unit", "peak_per_unit_x_prime": "output unit", "x_prime_energy": "1",
                          "peak_velocity": "m/s TAS", "peak_gust_velocity": "m/s TAS", "n": "chords",
-                         "n_tuned": "chords"},
-    "loads": {"A_bar": PER_GUST, "A_bar_exact_spectrum": PER_GUST, "N0": "1/s", "design": "output unit",
+                         "n_tuned": "chords", **_STUDY},
+    "loads": {"A_bar": _PER_GUST, "A_bar_exact_spectrum": _PER_GUST, "N0": "1/s", "design": "output unit",
               "correlation": "1", "estimated_error": "1", "max": "output unit", "min": "output unit",
-              "peak": PER_GUST, "K": PER_GUST, "correlated": PER_GUST, "mft_peak": PER_GUST,
+              "peak": _PER_GUST, "K": _PER_GUST, "correlated": _PER_GUST, "mft_peak": _PER_GUST,
               "identification_runs": "1", "identification_steps": "1", **_CHECKS, **_VALIDITY},
-    "gla": {"A_bar": PER_GUST, "mft_K": PER_GUST, "mft_peak": PER_GUST, "mft_t_peak": "s",
+    "gla": {"A_bar": _PER_GUST, "mft_K": _PER_GUST, "mft_peak": _PER_GUST, "mft_t_peak": "s",
             "discrete_max": "output unit", "discrete_H": "m", "beta_c_max": "rad", "beta_max": "rad",
             "beta_rate_max": "rad/s", "reduction_percent": "%", "cosim": "1", "controller": {"states": "1"},
             "actuator": {"beta": "rad", "beta_rate": "rad/s"},
-            "convergence": {"A_bar_sampled": PER_GUST, "mft_K": PER_GUST, "A_bar_deviation": "1"}, **_VALIDITY},
-    "worst-case": {"A_bar": PER_GUST, "K": PER_GUST, "peak": PER_GUST, "planned_runs": "1", **_CHECKS,
+            "convergence": {"A_bar_sampled": _PER_GUST, "mft_K": _PER_GUST, "A_bar_deviation": "1"}, **_VALIDITY},
+    "worst-case": {"A_bar": _PER_GUST, "K": _PER_GUST, "peak": _PER_GUST, "planned_runs": "1", **_CHECKS,
                    "search": {"levels": "m/s TAS", "design_intensity": "m/s TAS", "intensity": "m/s TAS",
                               "record_length": "s", "records": "1", "seed": "1", "runs": "1", "steps": "1",
                               "peak": "output unit", "ratio_to_linear": "1", "worst_level": "m/s TAS",
-                              "worst_peak_per_unit_intensity": PER_GUST, "linear_K": PER_GUST,
+                              "worst_peak_per_unit_intensity": _PER_GUST, "linear_K": _PER_GUST,
                               "largest_peak": "output unit", "percentile_99": "output unit", "rms": "output unit",
                               "peak_to_rms": "1", "linear_rms": "output unit", "rms_ratio_to_linear": "1",
                               "linear_mft_peak": "output unit", "peak_ratio_to_linear_mft": "1",
@@ -162,27 +165,20 @@ _DOCUMENT_UNITS: dict[str, dict[str, Any]] = {
     "controller": {"A": "1/s", "B": "state unit per input unit s", "C": "output unit per state unit",
                    "D": "output unit per input unit",
                    "design": {"weights": "1 (beta_c: 1/rad^2)", "sensor_noise": "1"}},
+    # results.json: per convention the study's values (document_units), the published statements
+    "paper": {
+        "flutter": {"omega_beta": "rad/s", "lowest_flutter_omega_beta": "rad/s", "lowest_flutter_speed": "m/s TAS",
+                    "flutter_free_above_omega_beta": "rad/s"},
+        "published": {"flutter_speed_2dof": "m/s TAS", "lowest_flutter_omega_beta": "rad/s",
+                      "flutter_free_above_omega_beta": "rad/s", "mft_peak": "m", "tau0": "tau", "n_tuned": "chords",
+                      "energy_ratio_h": "1"},
+        "conventions": {"omega_beta": "rad/s", "energy_ratio_h": "1", "n_tuned": "chords", "mft_energy": "J/m",
+                        "cos_energy": "J/m", "mft_peak": "m", "cos_peak": "m", "K": "m", "sigma_hy": "m",
+                        "sigma_exact_spectrum": "m", "peak": "m", "peak_per_unit_x_prime": "m",
+                        "gust_energy": "m^2/s^2 time_unit", "step": "time_unit",
+                        "n_sweep": {"n": "chords", "peak": "m"}},
+    },
 }
-#: The shared part of ``mft`` and ``one-minus-cosine``: the gust energy's root ``R`` (eq 45) and
-#: the working time (:attr:`gustfmu_physics.conventions.Convention.time_unit`).
-_STUDY = {"R": "m/s time_unit^0.5", "tau0": "time_unit", "tau_peak": "time_unit"}
-_DOCUMENT_UNITS["one-minus-cosine"].update(_STUDY)
-_DOCUMENT_UNITS["mft"].update(_STUDY)
-#: The paper job's results.json: per convention the study's values, the published statements.
-_DOCUMENT_UNITS["paper"] = {
-    "flutter": {"omega_beta": "rad/s", "lowest_flutter_omega_beta": "rad/s", "lowest_flutter_speed": "m/s TAS",
-                "flutter_free_above_omega_beta": "rad/s"},
-    "published": {"flutter_speed_2dof": "m/s TAS", "lowest_flutter_omega_beta": "rad/s",
-                  "flutter_free_above_omega_beta": "rad/s", "mft_peak": "m", "tau0": "tau", "n_tuned": "chords",
-                  "energy_ratio_h": "1"},
-    "conventions": {"omega_beta": "rad/s", "energy_ratio_h": "1", "n_tuned": "chords", "mft_energy": "J/m",
-                    "cos_energy": "J/m", "mft_peak": "m", "cos_peak": "m", "K": "m", "sigma_hy": "m", "sigma_exact_spectrum": "m", "peak": "m", "peak_per_unit_x_prime": "m",
-                    "x_prime_energy": "1", "peak_gust_velocity": "m/s TAS", "n": "chords",
-                    "gust_energy": "m^2/s^2 time_unit",
-                    "n_sweep": {"n": "chords", "peak": "m"}},
-}
-
-
 #: The documents of :func:`document_units`.
 DOCUMENTS: tuple[str, ...] = tuple(_DOCUMENT_UNITS)
 
@@ -213,8 +209,8 @@ def document_units(document: str, outputs: Mapping[str, str] | None = None, time
     """
     own = _DOCUMENT_UNITS[document]
     if document == "paper":
-        own = {**own, "conventions": {name: _time({**_DOCUMENT_UNITS["mft"], **_DOCUMENT_UNITS["one-minus-cosine"],
-                                                    **own["conventions"], "step": "time_unit"}, unit)
+        study = {**_DOCUMENT_UNITS["mft"], **_DOCUMENT_UNITS["one-minus-cosine"], **own["conventions"]}
+        own = {**own, "conventions": {name: _time(study, unit)
                                       for name, unit in (("consistent", "s"), ("paper", "tau"))}}
     elif time_unit is not None:
         own = _time(own, time_unit)
