@@ -18,6 +18,7 @@ from gustfmu.lco import classify, lco_sweep
 from gustfmu_physics.freeplay import FreeplayStepper
 from gustfmu_physics.lco import amplitude_ratio, dead_zone_gain, describing_function
 from gustfmu_physics.model import build_model
+from tests.helpers import check_document
 
 DELTA = CASES["conner1997"].beta_freeplay
 DT = 2e-3
@@ -204,6 +205,8 @@ def test_cli_lco_json(native_fmus, capsys, tmp_path):
     assert doc["points"][0]["kind"] == "lco_symmetric"
     assert doc["fmu"]["model"] == "GustSectionNative" and len(doc["fmu"]["files"]) == 1
     assert doc["fmu"]["files"][0].startswith(str(native_fmus.native_folder)) and "(GustSectionNative-" in err
+    check_document("lco", doc)
+    assert doc["units"]["delta"] == "rad" and doc["units"]["amplitude"]["beta"] == "rad"
     assert {p.name for p in (tmp_path / "lco").iterdir() if not p.name.startswith(".gustfmu")} == {
         "lco.json", "bifurcation.png", "history_lco_symmetric.png", "phase_lco_symmetric.png"}
 

@@ -52,6 +52,7 @@ from gustfmu_physics.model import build_model
 from gustfmu_physics.parameters import ModelOptions, SectionParameters
 
 from .configuration import FREEPLAY_NAME, LCO_DEFAULTS
+from .document_keys import document_units
 from .fmu_provider import SectionFmus
 from .fmu_run import FmuSession, check_run_length
 from .section_state import SectionState, load, save
@@ -172,6 +173,7 @@ class LcoResult:
             "cost": {"runs": self.runs, "steps": self.steps, "seconds": self.seconds},
             "fmu": {"model": self.fmu_model, "files": self.fmu_files},
             "parameters": self.params.as_dict(),
+            "units": document_units("lco"),
         }
 
 
