@@ -56,6 +56,24 @@ def test_the_realization_of_the_sections_sampled_impulse_response_is_the_section
     assert np.max(error / np.max(np.abs(fine), axis=0)) <= 1e-10
 
 
+def test_the_realization_equals_python_controls_eigensystem_realization():
+    """python-control's ERA of the same samples (at the order found) is the same system: equal Markov
+    parameters to 1e-11 over 20 s, after the held-input sampling."""
+    control = pytest.importorskip("control")
+    section = build_model().select(inputs="w_G")
+    g = held_discretisation(section, DT).impulse_response(2000)
+    scale = np.max(np.abs(g), axis=0)
+    system = realize(g, DT)
+    era, _ = control.eigensys_realization((g / scale).T[:, None, :], system.n_states, m=100, n=100, dt=True)
+    A, B, C, D = (np.asarray(m) for m in (era.A, era.B, era.C, era.D))
+    markov = np.empty_like(g)
+    markov[0], x = D[:, 0] * scale, B
+    for k in range(1, g.shape[0]):
+        markov[k], x = (C @ x)[:, 0] * scale, A @ x
+    ours = held_discretisation(system, DT).impulse_response(g.shape[0])
+    assert np.max(np.abs(ours - markov) / scale) <= 1e-11  # 1.3e-12: round-off over 2,000 steps
+
+
 def test_a_mode_beyond_the_nyquist_frequency_is_aliased():
     """The samples at 10 ms cannot tell a 400 rad/s mode from its alias below pi / dt = 314 rad/s: the
     realization reproduces them, yet misses the response at 1 ms. This is why the identification

@@ -27,7 +27,7 @@ two steps.
 **An exact reduced model.** The sampled impulse response of an FMU that is a linear ODE
 with held inputs is that of the sampled system ``z_{k+1} = Phi z_k + Gamma u_k``,
 ``o_k = C z_{k+1} + D u_k``: ``o_0 = C Gamma + D`` and ``o_k = C Phi^k Gamma``. The
-eigensystem realization algorithm (ERA, python-control's ``eigensys_realization``) recovers
+eigensystem realization algorithm (ERA, Juang & Pappa 1985) recovers
 ``(Phi, Gamma, C Phi, C Gamma + D)`` up to a change of state from a few hundred samples, its
 order from the gap in the Hankel matrix's singular values, and the held-input sampling is
 inverted by one matrix logarithm, ``log [[Phi, Gamma], [0, 1]] = [[A, B], [0, 0]] dt``
@@ -73,6 +73,42 @@ class RealizationError(ValueError):
 REALIZATION_DEFAULTS: dict[str, float] = {"hankel": 100, "order_rtol": 1e-11, "rtol": 1e-10}
 
 
+def _eigensystem_realization(g: np.ndarray, blocks: int, order_rtol: float) -> tuple[np.ndarray, ...]:
+    """ERA (Juang & Pappa 1985) of the Markov parameters ``g_0, g_1, ...`` (shape (N, p), one input):
+    ``(A, B, C, D)`` with ``g_0 = D`` and ``g_k = C A^(k-1) B``, of the order of the Hankel singular values
+    above ``order_rtol`` times the largest.
+
+    python-control's ``eigensys_realization`` is the same algorithm (``tests/test_identification.py``
+    holds it as the oracle), but it takes the order as given and computes the full SVD of the Hankel
+    matrix (``U`` of ``p blocks`` squared) at each call: reading the singular values and then
+    realizing costs it two, some seconds on a loaded 2-core machine, where the thin SVD here costs
+    milliseconds.
+
+    Raises
+    ------
+    RealizationError
+        Without a gap in the singular values below order ``blocks``.
+    """
+    p = g.shape[1]
+    rows = np.arange(blocks)[:, None] + np.arange(blocks)[None, :]
+    # block row i, column j: g_{i+j+1} (H0) and g_{i+j+2} (H1), each block a column of p outputs
+    H0 = g[1 + rows].transpose(0, 2, 1).reshape(blocks * p, blocks)
+    H1 = g[2 + rows].transpose(0, 2, 1).reshape(blocks * p, blocks)
+    U, singular, Vt = np.linalg.svd(H0, full_matrices=False)
+    if singular[0] == 0.0:
+        raise RealizationError("the impulse response vanishes after its first sample: nothing to realize")
+    order = int(np.count_nonzero(singular > order_rtol * singular[0]))
+    if order >= blocks:
+        raise RealizationError(f"the Hankel singular values show no gap below {order_rtol:g} within order {blocks}: "
+                               "no low-order realization")
+    root = np.sqrt(singular[:order])
+    left, right = U[:, :order] / root, Vt[:order].T / root
+    A = left.T @ H1 @ right
+    B = (root[:, None] * Vt[:order, :1])
+    C = U[:p, :order] * root
+    return A, B, C, g[:1].T
+
+
 def realize(g: np.ndarray, dt: float, output_names: tuple[str, ...] | None = None,
             input_name: str | None = None, hankel: int = int(REALIZATION_DEFAULTS["hankel"]),
             order_rtol: float = REALIZATION_DEFAULTS["order_rtol"],
@@ -113,27 +149,17 @@ def realize(g: np.ndarray, dt: float, output_names: tuple[str, ...] | None = Non
     >>> float(realize(g, 0.1).A[0, 0]).__round__(9)
     -1.0
     """
-    import control  # python-control's ERA; imported here, where it is used, as by the GLA design
-
     g = np.asarray(g, dtype=float)
     if g.ndim != 2 or g.shape[0] < 8 or not np.all(np.isfinite(g)):
         raise RealizationError(f"the impulse response (shape {g.shape}) must be finite, of shape (N >= 8, p)")
     scale = np.max(np.abs(g), axis=0)
     scale[scale == 0.0] = 1.0
     blocks = int(min(hankel, (g.shape[0] - 1) // 2))
-    markov = (g / scale).T[:, None, :]
-    with np.errstate(all="ignore"):  # the first call only reads the singular values
-        _, singular = control.eigensys_realization(markov, 1, m=blocks, n=blocks, dt=True)
-    order = int(np.count_nonzero(singular > order_rtol * singular[0]))
-    if order == 0:
-        raise RealizationError("the impulse response vanishes after its first sample: nothing to realize")
-    if order >= blocks:
-        raise RealizationError(f"the Hankel singular values show no gap below {order_rtol:g} within order {blocks}: "
-                               "no low-order realization")
-    era, _ = control.eigensys_realization(markov, order, m=blocks, n=blocks, dt=True)
-    Phi, Gamma = np.asarray(era.A), np.asarray(era.B)
-    C = np.asarray(era.C) @ np.linalg.inv(Phi) * scale[:, None]
-    D = np.asarray(era.D) * scale[:, None] - C @ Gamma
+    Phi, Gamma, C, D = _eigensystem_realization(g / scale, blocks, order_rtol)
+    C, D = C * scale[:, None], D * scale[:, None]
+    C = C @ np.linalg.inv(Phi)  # o_k = C Phi^k Gamma for k >= 1, and o_0 = C Gamma + D
+    D = D - C @ Gamma
+    order = Phi.shape[0]
     augmented = np.block([[Phi, Gamma], [np.zeros((1, order)), np.ones((1, 1))]])
     logarithm = linalg.logm(augmented) / dt
     if np.max(np.abs(np.imag(logarithm))) > 1e-8 * max(np.max(np.abs(logarithm)), 1e-300):

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import contextlib
 import gc
 import importlib
 import os
@@ -16,6 +17,28 @@ from .common import UsageError
 from .parser import build_parser
 
 __all__ = ["main", "Terminated"]
+
+
+#: The variables by which a user chooses BLAS threads; read before this module sets any.
+_BLAS_VARIABLES = ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS")
+_USER_CHOSE_BLAS_THREADS = any(name in os.environ for name in _BLAS_VARIABLES)
+
+
+def _one_blas_thread() -> contextlib.AbstractContextManager:
+    """One BLAS thread for the command and for the processes it starts (Dask's workers), unless the user
+    chose (one of :data:`_BLAS_VARIABLES` set).
+
+    The project's matrices are small (tens of states, Hankel matrices of a thousand rows), where BLAS
+    threads only cost, and on a shared machine they cost much: on a 2-core machine at a load of 4, the
+    thin SVD of a 1000 x 100 matrix took 1.75 s with OpenBLAS's two threads and 8 ms with one, and
+    `gustfmu loads --fmu native` at the paper's point 12.0 s against 9.1 s.
+    """
+    if _USER_CHOSE_BLAS_THREADS:
+        return contextlib.nullcontext()
+    os.environ["OPENBLAS_NUM_THREADS"] = "1"  # inherited by the processes it starts
+    from threadpoolctl import threadpool_limits
+
+    return threadpool_limits(limits=1, user_api="blas")
 
 
 def _show_warning(message, category, filename, lineno, file=None, line=None) -> None:  # noqa: ANN001 (warnings' API)
@@ -89,7 +112,8 @@ def _run(argv: Sequence[str] | None) -> int:
     shown, warnings.showwarning = warnings.showwarning, _show_warning  # the FMU's warnings, one line each
     previous = signal.signal(signal.SIGTERM, _terminate) if threading.current_thread() is threading.main_thread() else None
     try:
-        return _command(argv)
+        with _one_blas_thread():
+            return _command(argv)
     except (UsageError, ValueError) as exc:
         print(f"gustfmu: error: {exc}", file=sys.stderr)
         return 2
