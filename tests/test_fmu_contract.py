@@ -151,6 +151,28 @@ def test_both_inputs_are_stepped_exactly(backend_session):
         assert rel(result[name], _exact(only_command)[name]) <= 1e-10, name
 
 
+def test_the_identification_realizes_the_section(backend):
+    """The identification of each back-end (gustfmu.identification: linearity, the realization of 20 s
+    at 10 ms, its check at the step) gives the section itself: its realization's impulse response at
+    1 ms over 60 s, three times the record it was made from, equals the model's to 1e-10, and so
+    does its frequency response (the Wagner and Kussner lags near -1.13 1/s, 0.6 % apart, are
+    ill-conditioned as a pair: their poles alone may move by 5e-3 with the response unchanged)."""
+    from gustfmu.identification import BlackBox, identify
+    from gustfmu_physics.lti import held_discretisation
+
+    outputs = ("h", "beta", "h_ddot", "M_beta")
+    with BlackBox(backend[1], "w_G", outputs, {}) as box:
+        ident = identify(box, dt=DT, duration=60.0)
+    assert ident.checks["realization"]["used"] and ident.checks["realization"]["check"]["error"] <= 1e-10
+    section = MODEL.select(outputs, "w_G")
+    exact = held_discretisation(section, DT).impulse_response(ident.g.shape[0])
+    assert np.max(np.abs(ident.g - exact) / np.max(np.abs(exact), axis=0)) <= 1e-10
+    assert ident.realization.n_states == MODEL.A.shape[0]
+    for omega in (0.5, 29.0, 130.0):
+        expected = section.transfer(1j * omega)[:, 0]
+        assert np.max(np.abs(ident.realization.transfer(1j * omega)[:, 0] / expected - 1)) <= 1e-8, omega
+
+
 def test_runs_of_equal_inputs_are_held_exactly(backend_session):
     """simulate sets an input row only when it changes: a gust that stops, a command held over
     runs of steps and a gust that starts again give the exact response all the same."""
