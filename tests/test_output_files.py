@@ -4,6 +4,7 @@ impossible paths, another filesystem's temp folder; and the command line's answe
 from __future__ import annotations
 
 import json
+import re
 import os
 import stat
 import subprocess
@@ -338,3 +339,80 @@ def test_an_interrupt_during_the_renames_waits_for_them(tmp_path, monkeypatch):
     tree = _tree(tmp_path)
     assert (tree["a.txt"], tree["b.txt"], tree["c.txt"]) == (b"a", b"b", b"c")
     assert json.loads(tree[MANIFEST])["files"] == {"a.txt": "job", "b.txt": "job", "c.txt": "job"}
+
+
+# ---------------------------------------------------------------- the commands added since (issue 23)
+#: The output options of the commands added since issue 24: (argv with {out}, the kind of output).
+NEW_OUTPUTS = {
+    "loads": (["loads", "--out", "{out}"], "folder"),
+    "sweep": (["sweep", "{cases}", "--out", "{out}", "--fmu", "{fmu}"], "folder"),
+    "gla": (["gla", "--controller", "{ctrl}", "--fmu", "{fmu}", "--out", "{out}"], "folder"),
+    "worst-case": (["worst-case", "--fmu", "{fmu}", "--input", "w_G", "--output", "h", "--out", "{out}"], "folder"),
+    "cross-check": (["cross-check", "-o", "{out}"], "folder"),
+    "design-gla": (["design-gla", "-o", "{out}"], "file"),
+    "export-controller": (["export-controller", "{ctrl}", "-o", "{out}", "--no-windows"], "file"),
+}
+#: target -> (the kinds of output it is refused as, what the one line says)
+BAD_TARGETS = {
+    "link to a file": ("folder", "is not a folder"),
+    "link to a folder": ("file", "is a directory"),
+    "folder": ("file", "is a directory"),
+    "regular file": ("folder", "is not a folder"),
+    "fifo": ("file folder", "is not a regular file|is not a folder"),
+    "/dev/null": ("file folder", "is not a regular file|is not a folder"),
+    "/dev/full": ("file folder", "is not a regular file|is not a folder"),
+    "fifo lock": ("folder", r"\.gustfmu\.lock: is not a regular file"),
+    "fifo manifest": ("folder", r"\.gustfmu-manifest\.json: is not a regular file"),
+    "dangling manifest link": ("folder", r"\.gustfmu-manifest\.json: is not a regular file"),
+}
+
+
+def _bad_target(tmp_path: Path, target: str) -> Path:
+    """Make ``target`` (a key of :data:`BAD_TARGETS`) beside the user's files; returns the path to give."""
+    (tmp_path / "mine.txt").write_text("mine")
+    (tmp_path / "mine").mkdir()
+    if target.startswith("/dev/"):
+        return Path(target)
+    path = tmp_path / "target"
+    if target == "link to a file":
+        path.symlink_to(tmp_path / "mine.txt")
+    elif target == "link to a folder" or target == "folder":
+        path.mkdir() if target == "folder" else path.symlink_to(tmp_path / "mine")
+    elif target == "regular file":
+        path.write_text("mine")
+    elif target == "fifo":
+        os.mkfifo(path)
+    else:  # a folder whose lock or manifest is not a regular file
+        path.mkdir()
+        inside = path / (".gustfmu.lock" if target == "fifo lock" else MANIFEST)
+        os.mkfifo(inside) if target.startswith("fifo") else inside.symlink_to(tmp_path / "nowhere")
+    return path
+
+
+def _state(tmp_path: Path) -> dict[str, tuple[int, bytes | None]]:
+    """Every path under ``tmp_path`` with its type and (for a regular file) its content."""
+    return {str(p.relative_to(tmp_path)): (os.lstat(p).st_mode, p.read_bytes() if p.is_file() and not p.is_symlink()
+                                           else None) for p in tmp_path.rglob("*")}
+
+
+#: The rows: each command with each target its kind of output is refused onto.
+BAD_OUTPUT_CASES = [(c, t) for c in NEW_OUTPUTS for t in BAD_TARGETS if NEW_OUTPUTS[c][1] in BAD_TARGETS[t][0].split()]
+
+
+@pytest.mark.parametrize("command, target", BAD_OUTPUT_CASES)
+def test_each_new_command_refuses_each_bad_output_target(tmp_path, capsys, native_fmu, command, target):
+    """Commands x targets: one line, exit 2, nothing of the user's changed, no read or write of
+    the FIFO (a FIFO opened for writing would block). A symlink to a file given as a file output
+    is written through (:func:`test_a_symlink_is_written_through`), so it is no row here."""
+    argv, message = NEW_OUTPUTS[command][0], BAD_TARGETS[target][1]
+    (tmp_path / "ctrl.json").write_text('{"inputs": ["alpha_dot"], "outputs": ["beta_c"], "A": [], "B": [], "C": [], '
+                                        '"D": [[-0.05]]}')
+    (tmp_path / "cases.csv").write_text("case_id,omega_beta\na,60\n")
+    out = _bad_target(tmp_path, target)
+    before = _state(tmp_path)
+    fill = {"out": out, "ctrl": tmp_path / "ctrl.json", "cases": tmp_path / "cases.csv", "fmu": native_fmu}
+    assert main([a.format(**fill) for a in argv]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and err.startswith("gustfmu: error: ") and "Traceback" not in err, err
+    assert re.search(message, err) and str(out) in err, err
+    assert _state(tmp_path) == before

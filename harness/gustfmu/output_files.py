@@ -27,7 +27,12 @@ and nothing else in the folder is touched.
   renames run (milliseconds), and a rename that fails puts every earlier file back. A
   run that fails or is interrupted before that leaves the folder as it was.
 * One command at a time: the folder is locked (``.gustfmu.lock``, ``flock``) while a
-  command stages or writes in it; a second one is refused in one line.
+  command stages or writes in it; a second one is refused in one line. A lock file or a
+  manifest that is not a regular file (a FIFO, a folder, a symlink) is refused in one line,
+  before any work, and never opened for reading or written through.
+* A run that fails or is interrupted takes back what its claim made: the lock file and the
+  manifest it created (while it still holds the lock; the next command checks that the
+  file it locked is still the one at the path), and the folders it created, if empty.
 * The top of a version-controlled checkout (a folder holding ``.git``, ``.hg`` or
   ``.svn``), the home folder and the filesystem's root are refused: results go into a
   folder of their own.
@@ -200,45 +205,79 @@ class _Claim:
             if os.path.lexists(real / marker):
                 raise OutputError(f"{folder}: is the top of a checkout ({marker}); give the results a folder of their "
                                   f"own, e.g. {self.given / (command + '-results')}")
+        self.created = [f for f in (real, *real.parents) if not f.exists()]  # the folders this claim makes
         self.folder = ensure_folder(real)
-        self._lock = self._acquire()
+        self.made_lock = not os.path.lexists(self.folder / _LOCK)
+        self.made_manifest = not os.path.lexists(self.folder / MANIFEST)
+        self._lock = -1
         try:
+            self._lock = self._acquire()
             self.files = self._read_manifest()
             for name in expected:
                 self.refuse_foreign(name)
         except BaseException:
-            self.release()
+            self.release(undo=True)
             raise
 
     def _acquire(self) -> int:
+        """Lock the folder: a regular lock file, locked, and still the one at its path (a run that
+        failed removes the lock file it made while holding it: one who opened it before then
+        holds a file that is no longer there, and locks the new one)."""
         path = self.folder / _LOCK
-        try:
-            fd = os.open(path, os.O_RDWR | os.O_CREAT | os.O_NOFOLLOW, 0o666 & ~umask())
-        except OSError as exc:
-            raise OutputError(f"{self.given}: cannot be written ({exc.strerror})") from None
-        try:
-            fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
-        except OSError as exc:
-            holder = os.pread(fd, 200, 0).decode(errors="replace").strip() or "another command"
-            os.close(fd)
-            if exc.errno in (errno.EAGAIN, errno.EACCES):
-                raise OutputError(f"{self.given}: {holder} is writing there; wait for it to finish or give another "
-                                  "folder") from None
-            raise OutputError(f"{self.given}: cannot be locked ({exc.strerror})") from None
-        os.ftruncate(fd, 0)
-        os.pwrite(fd, f"gustfmu {self.command} (pid {os.getpid()})\n".encode(), 0)
-        return fd
+        while True:
+            try:  # non-blocking: a FIFO at the path must not block the open
+                fd = os.open(path, os.O_RDWR | os.O_CREAT | os.O_NOFOLLOW | os.O_NONBLOCK, 0o666 & ~umask())
+            except OSError as exc:
+                raise OutputError(f"{self.given}: cannot be written ({path.name}: {exc.strerror})") from None
+            try:
+                if not stat.S_ISREG(os.fstat(fd).st_mode):
+                    raise OutputError(f"{path}: is not a regular file, so not gustfmu's lock of the folder; remove it "
+                                      "or give another folder")
+                try:
+                    fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
+                except OSError as exc:
+                    holder = os.pread(fd, 200, 0).decode(errors="replace").strip() or "another command"
+                    if exc.errno in (errno.EAGAIN, errno.EACCES):
+                        raise OutputError(f"{self.given}: {holder} is writing there; wait for it to finish or give "
+                                          "another folder") from None
+                    raise OutputError(f"{self.given}: cannot be locked ({exc.strerror})") from None
+                if _same_file(fd, path):
+                    os.ftruncate(fd, 0)
+                    os.pwrite(fd, f"gustfmu {self.command} (pid {os.getpid()})\n".encode(), 0)
+                    return fd
+            except BaseException:
+                os.close(fd)
+                raise
+            os.close(fd)  # removed under us by a run that failed: lock the file at the path now
 
-    def release(self) -> None:
-        """Unlock the folder (the lock file stays: removing it would race the next command)."""
-        if self._lock >= 0:
-            os.close(self._lock)
-            self._lock = -1
+    def release(self, undo: bool = False) -> None:
+        """Unlock the folder; with ``undo`` (the run failed) first remove what the claim made (module notes).
+
+        After a run that wrote there the lock file stays, a record of who wrote last.
+        """
+        if self._lock < 0:
+            return
+        if undo:
+            if self.made_manifest and not any(os.path.lexists(self.folder / r) for r in self.files):
+                (self.folder / MANIFEST).unlink(missing_ok=True)
+            if self.made_lock:
+                (self.folder / _LOCK).unlink(missing_ok=True)
+        os.close(self._lock)
+        self._lock = -1
+        if undo:
+            for folder in self.created:
+                try:
+                    folder.rmdir()  # only an empty one
+                except OSError:
+                    break
 
     def _read_manifest(self) -> dict[str, str]:
         path = self.folder / MANIFEST
-        if not path.is_file():
+        if not os.path.lexists(path):
             return {}
+        if path.is_symlink() or not path.is_file():  # never read a FIFO, never write through a link
+            raise OutputError(f"{self.given / MANIFEST}: is not a regular file, so not gustfmu's manifest of the "
+                              "folder; remove it or give another folder")
         try:
             files = json.loads(path.read_text())["files"]
             if isinstance(files, dict) and all(isinstance(k, str) and isinstance(v, str) for k, v in files.items()):
@@ -260,6 +299,16 @@ class _Claim:
     def write_manifest(self) -> None:
         write_output(self.folder / MANIFEST, json.dumps({"format": 1, "files": dict(sorted(self.files.items()))},
                                                         indent=1) + "\n")
+
+
+def _same_file(fd: int, path: Path) -> bool:
+    """Whether the open file ``fd`` is the file at ``path`` (not one removed since it was opened)."""
+    try:
+        there = os.lstat(path)
+    except FileNotFoundError:
+        return False
+    here = os.fstat(fd)
+    return (here.st_dev, here.st_ino) == (there.st_dev, there.st_ino)
 
 
 def _files_under(root: Path) -> list[str]:
@@ -358,8 +407,10 @@ def result_folder(folder: str | Path, command: str, expected: Iterable[str] = ()
             _commit(claim, staging)
         finally:
             shutil.rmtree(staging, ignore_errors=True)
-    finally:
-        claim.release()
+    except BaseException:
+        claim.release(undo=True)
+        raise
+    claim.release()
 
 
 def _carry(claim: _Claim, name: str, staging: Path) -> None:
@@ -389,5 +440,7 @@ def claimed_folder(folder: str | Path, command: str, names: Iterable[str]) -> It
         claim.files.update(dict.fromkeys(names, command))
         claim.write_manifest()
         yield claim.folder
-    finally:
-        claim.release()
+    except BaseException:
+        claim.release(undo=True)
+        raise
+    claim.release()
