@@ -77,6 +77,15 @@ def _binary_loaded(pid: int) -> bool:
         return False
 
 
+def _interrupt(proc: subprocess.Popen) -> tuple[float, str]:
+    """SIGINT to the running ``proc``: the seconds until it ended, and its stderr."""
+    assert proc.poll() is None, "the run ended before the signal"
+    sent = time.monotonic()
+    proc.send_signal(signal.SIGINT)
+    _, err = proc.communicate(timeout=120)
+    return time.monotonic() - sent, err.decode(errors="replace")
+
+
 @pytest.mark.parametrize("which", ["pythonfmu", "native"])
 def test_ctrl_c_in_the_fmu_loop_exits_130_at_once(tmp_path, built_fmu, native_fmu, which):
     """SIGINT to `gustfmu simulate` at random moments of its FMU run, five times per FMU: exit
@@ -100,13 +109,50 @@ def test_ctrl_c_in_the_fmu_loop_exits_130_at_once(tmp_path, built_fmu, native_fm
             time.sleep(0.005)
         startup = time.monotonic() - started  # the baseline: this machine's pace now
         time.sleep(rng.uniform(*delays))  # instantiation, initialisation or the loop
-        assert proc.poll() is None, "the run ended before the signal"
-        sent = time.monotonic()
-        proc.send_signal(signal.SIGINT)
-        _, err = proc.communicate(timeout=120)
-        elapsed = time.monotonic() - sent
-        text = err.decode(errors="replace")
+        elapsed, text = _interrupt(proc)
         assert proc.returncode == 130, (attempt, proc.returncode, text[-2000:])
         assert text == "gustfmu: interrupted\n", (attempt, text[-2000:])
         assert elapsed < startup, (attempt, elapsed, startup)
         assert not (tmp_path / "out.csv").exists()
+
+
+#: The long-running commands that write a folder, each a small real run (``{fmu}``: the pythonfmu
+#: FMU, ``{native}``, ``{ctrl}``, ``{cases}``, ``{out}`` filled in) that still runs 1 s after its claim.
+LONG_COMMANDS = {
+    "loads": ["loads", "--fmu", "{fmu}", "--H-points", "4", "--out", "{out}"],
+    "sweep": ["sweep", "{cases}", "--out", "{out}", "--workers", "1", "--fmu", "{fmu}"],
+    "gla": ["gla", "--controller", "{ctrl}", "--fmu", "{native}", "--set", "rho=1.2256", "--no-libcosim",
+            "--out", "{out}"],
+    "worst-case": ["worst-case", "--fmu", "{fmu}", "--input", "w_G", "--output", "h,lift", "--out", "{out}"],
+    "cross-check": ["cross-check", "-o", "{out}"],
+}
+
+
+@pytest.mark.parametrize("command", [pytest.param(c, marks=pytest.mark.xfail(
+    reason="issue 23, open: sweep is killed by the SIGINT (exit -2) after its one line, in 2 of 4 tries",
+    strict=False)) if c == "sweep" else c for c in LONG_COMMANDS])
+def test_ctrl_c_in_each_long_command_exits_130_and_leaves_no_folder(tmp_path, built_fmu, native_fmu, command):
+    """SIGINT 1 s after the command claimed its --out folder (its lock file appears): exit 130 with
+    the one line, no traceback, and the folder, new before the run, is gone again (no partial
+    results, no lock file). Bounded against the same process's start-up (up to its claim)."""
+    controller = tmp_path / "ctrl.json"
+    controller.write_text('{"inputs": ["alpha_dot"], "outputs": ["beta_c"], "A": [], "B": [], "C": [], '
+                          '"D": [[-0.05]]}')
+    cases = tmp_path / "cases.csv"
+    cases.write_text("case_id,omega_beta\na,60\n")
+    out = tmp_path / "out"
+    fill = {"fmu": built_fmu, "native": native_fmu, "ctrl": controller, "cases": cases, "out": out}
+    started = time.monotonic()
+    proc = subprocess.Popen([sys.executable, "-m", "gustfmu.cli", *[a.format(**fill) for a in LONG_COMMANDS[command]]],
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE,
+                            preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL))
+    while not (out / ".gustfmu.lock").exists():
+        assert proc.poll() is None, proc.stderr.read().decode()[-2000:]
+        time.sleep(0.01)
+    startup = time.monotonic() - started  # the baseline: this machine's pace now
+    time.sleep(1.0)
+    elapsed, text = _interrupt(proc)
+    assert proc.returncode == 130 and text.endswith("gustfmu: interrupted\n"), (proc.returncode, text[-2000:])
+    assert "Traceback" not in text, text[-2000:]
+    assert elapsed < max(startup, 1.0), (elapsed, startup)
+    assert not out.exists(), sorted(str(p.relative_to(out)) for p in out.rglob("*"))

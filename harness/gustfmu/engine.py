@@ -261,8 +261,11 @@ def dask_client(scheduler: str | None = None, workers: int | None = None) -> Ite
             yield client
         except BaseException:
             failed = True
-            # the scheduler's complaints about the tasks cut short ("Couldn't gather keys") are not news
+            # the scheduler's complaints about the tasks cut short ("Couldn't gather keys") are not news,
+            # nor, from the event loop, the tracebacks of the workers whose start an interrupt cut short
             stack.enter_context(_quiet_logger("distributed"))
+            # (those come from callbacks the event loop runs as the process ends: quiet from now on)
+            logging.getLogger("tornado.application").setLevel(logging.CRITICAL)
             if cluster is not None:
                 _kill_local_workers(cluster, earlier)
             raise

@@ -56,6 +56,7 @@ from .loads import LOAD_OUTPUTS, LOADS_DEFAULTS, LOADS_PREFILTER, LoadsResult, r
 from .file_text import csv_text, write_csv
 from .fmu_provider import SectionFmus
 from .input_files import open_input
+from .interrupts import signals_deferred
 from .output_files import claimed_folder, ensure_folder, write_output
 
 __all__ = [
@@ -337,13 +338,22 @@ class SweepResults:
             self.rows[case.key] = {c: given.get(c) for c in self.columns}
 
     def flush(self, at_most_every: float = 0.0) -> None:
-        """Write ``results.csv`` and ``results.parquet``, unless written less than ``at_most_every`` s
-        ago, or less than one second per :data:`_ROWS_PER_SECOND` rows ago (rewriting many rows
-        stays a small part of the run)."""
+        """Write ``results.csv``, ``results.parquet`` and the settings (:data:`SETTINGS_FILE`), unless
+        written less than ``at_most_every`` s ago, or less than one second per :data:`_ROWS_PER_SECOND`
+        rows ago (rewriting many rows stays a small part of the run).
+
+        The three together, SIGINT and SIGTERM held back meanwhile: the settings never describe
+        rows they were not the settings of (an interrupted ``--force-new`` run kept the old rows
+        under the new settings when the settings were written first).
+        """
         if at_most_every and time.monotonic() - self._flushed < max(at_most_every, len(self.rows) / _ROWS_PER_SECOND):
             return
-        write_csv(self.folder / "results.csv", self.columns, ([row[c] for c in self.columns] for row in self.rows.values()))
-        write_output(self.folder / "results.parquet", self._parquet())
+        with signals_deferred():
+            write_csv(self.folder / "results.csv", self.columns,
+                      ([row[c] for c in self.columns] for row in self.rows.values()))
+            write_output(self.folder / "results.parquet", self._parquet())
+            if self.settings is not None:
+                write_output(self.folder / SETTINGS_FILE, json.dumps(self.settings, indent=1))
         self._flushed = time.monotonic()
 
     def _parquet(self) -> bytes:
@@ -497,7 +507,6 @@ def run_sweep(
         if not same:
             say(f"--force-new: the {len(results.rows)} rows of other settings in {Path(out) / 'results.csv'} are dropped")
             results.rows.clear()
-        write_output(results.folder / SETTINGS_FILE, json.dumps(settings, indent=1))
         failed_before = {k for k, row in results.rows.items() if row["status"] == "error"} if retry_failed else set()
         todo = [c for c in cases if c.key not in results.rows or c.key in failed_before]
         retried = sum(c.key in failed_before for c in todo)
@@ -523,6 +532,8 @@ def run_sweep(
             finally:
                 if ran:
                     results.flush()
+        else:
+            results.flush()  # nothing to run: the files are written as they are
         done = {c.key for c in cases}
         files = [results.folder / "results.csv", results.folder / "results.parquet", results.folder / SETTINGS_FILE]
         files += write_envelope([row for key, row in results.rows.items() if key in done], list(cases[0].inputs), results.folder)
