@@ -40,6 +40,21 @@ BOUNDS = [
     (["design-gla", "-o", "{out}/c.json", "--sensor-noise", "1e308"], "`--sensor-noise` = 1e+308 is out of range"),
     (["one-minus-cosine", "--H", "10", "--peak-velocity", "1e308"], "`--peak-velocity` = 1e+308 is out of range: it must be in [-100, 100]"),
     (["one-minus-cosine", "--n", "1e-9"], "`--n` = 1e-09 is out of range: it must be in [0.01, 1000]"),
+    # issue 23: the commands added since issue 24 (before, each of these ran: for ever, or to exit 0 or 1)
+    (["loads", "--step", "1e-9"], "`--step` = 1e-09 is out of range: it must be in [1e-06, 10]"),
+    (["loads", "--step", "1e9"], "`--step` = 1000000000.0 is out of range: it must be in [1e-06, 10]"),
+    (["sweep", "{cases}", "--out", "{out}/s", "--fmu", "{fmu}", "--step", "1e-9"], "`--step` = 1e-09 is out of range"),
+    (["sweep", "{cases}", "--out", "{out}/s", "--fmu", "{fmu}", "--workers", "100000"],
+     "`workers` = 100000 is out of range: it must be in [1, 64]"),
+    ([*GLA, "--energy-fraction", "1e-9"], "`--energy-fraction` = 1e-09 is out of range: it must be in [0.5, 0.999999]"),
+    ([*WORST, "--energy-fraction", "1e-12"], "`--energy-fraction` = 1e-12 is out of range"),
+    ([*WORST, "--amplitude", "1e308"], "`--amplitude` = 1e+308 is out of range: it must be in [1e-09, 1e+06]"),
+    ([*WORST, "--U", "1e9"], "`--U` = 1000000000.0 is out of range: it must be in (0, 1000)"),
+    ([*WORST, "--search", "ssb", "--intensity", "1e308"], "`--intensity` = 1e+308 is out of range: it must be in [-100, 100]"),
+    ([*WORST, "--search", "ssb", "--seed", "-1"], "`--seed` = -1 is out of range: it must be an integer >= 0"),
+    ([*WORST, "--search", "mfb", "--levels", "1e308"], "`--levels` = 1e+308 is out of range: it must be in [-100, 100]"),
+    ([*WORST, "--search", "mfb", "--levels", ""], "`--levels`: '' is not a number"),
+    ([*WORST, "--levels", "nan"], "--levels 'nan' goes with --search mfb"),
 ]
 
 #: Every command with --set: an overflowing parameter is a range error in each (the FMU's range in worst-case).
@@ -90,3 +105,18 @@ def test_every_parameter_range_and_limit_is_finite_and_listed_in_the_readme():
         assert f"| `{name}` | {'[' if name in CLOSED_BELOW else '('}{low:g}, {high:g}) |" in readme, name
     for name, (low, high, _) in ANALYSIS_LIMITS.items():
         assert f"| `{name}` | [{low:g}, {high:g}] |" in readme, name
+
+
+def test_an_identification_run_is_refused_before_its_input_is_made(monkeypatch, native_fmu):
+    """The run limit is checked before an identification's input is made (at a step of 1e-9 s the
+    input alone took gigabytes before ``BlackBox.run`` refused it); lowered here to 1000 steps, so
+    that the 20 s impulse response at 0.01 s (2000 steps) is refused and the 1 s linearity record
+    (100 steps) is not."""
+    import gustfmu.fmu_run
+    from gustfmu.identification import BlackBox, identify
+
+    monkeypatch.setattr(gustfmu.fmu_run, "MAX_COMMUNICATION_STEPS", 1000)
+    with BlackBox(native_fmu, "w_G", ["h"], {}) as box:
+        with pytest.raises(ValueError, match=r"communication steps of 0.01 .duration 20.; at most 1000 are allowed"):
+            identify(box, dt=0.01)
+        assert box.runs == 4  # the linearity record's: scaling and superposition, two runs each

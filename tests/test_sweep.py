@@ -78,7 +78,7 @@ def test_a_bad_matrix_is_one_line_naming_row_and_column(tmp_path, capsys, conten
 @pytest.mark.parametrize(
     "options, message",
     [
-        (["--workers", "0"], "`workers` = 0 must be >= 1"),
+        (["--workers", "0"], "`workers` = 0 is out of range: it must be in [1, 64]"),
         (["--workers", "2", "--scheduler", "tcp://127.0.0.1:9"], "`workers` goes with the local cluster"),
         (["--H-points", "1"], "`--H-points` = 1 is out of range: it must be in [2, 1000]"),
         (["--scheduler", "tcp://127.0.0.1:9"], "`scheduler` = 'tcp://127.0.0.1:9': no Dask scheduler answers there"),

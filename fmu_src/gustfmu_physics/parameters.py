@@ -151,12 +151,15 @@ ANALYSIS_LIMITS: dict[str, tuple[float, float, str]] = {
     "H_points": (2, 1000, "--H-points of loads, gla and sweep: two FMU runs each"),
     "frequency_points": (2, 20_000, "frequency-response --points"),
     "controller_states": (0, 4096, "states of a controller file: the native C core's limit (lti_core.c)"),
-    "worst_case_dt": (1e-6, 10.0, "worst-case --dt [s]"),
+    "communication_step": (1e-6, 10.0, "--step of loads and sweep, worst-case --dt [s]"),
+    "workers": (1, 64, "worker processes of the local Dask cluster (sweep --workers, paper --jobs), some 150 MB each"),
+    "energy_fraction": (0.5, 0.999999, "--energy-fraction of gla and worst-case, of each matched excitation"),
+    "pulse_amplitude": (1e-9, 1e6, "worst-case --amplitude, the identification pulse [the input's unit]"),
     "records": (1, 1000, "worst-case --records of the ssb search"),
     "lqr_weight": (0.0, 1e9, "design-gla --weight W (outputs normalised by their open-loop A_bar; beta_c in 1/rad^2)"),
     "sensor_noise": (1e-9, 1e3, "design-gla --sensor-noise, a fraction of each sensor's A_bar"),
     "gradient_chords": (0.01, 1000.0, "one-minus-cosine --n, the gradient distance in chords"),
-    "gust_velocity": (-100.0, 100.0, "one-minus-cosine --peak-velocity [m/s]"),
+    "gust_velocity": (-100.0, 100.0, "one-minus-cosine --peak-velocity, worst-case --levels and --intensity [m/s]"),
     "fmu_expansion": (0.0, 100.0, "an FMU's unpacked size / its file's size (a zip bomb; 100 MiB always allowed)"),
 }
 

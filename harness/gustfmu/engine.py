@@ -47,6 +47,8 @@ from collections.abc import Callable, Iterable, Iterator, Sequence
 from contextlib import ExitStack, contextmanager
 from typing import Any
 
+from gustfmu_physics.parameters import check_limit
+
 from .fmu_run import FmuSession
 
 __all__ = ["ENGINE_DEFAULTS", "check_engine", "dask_client", "dashboard_address", "submit", "as_finished",
@@ -184,15 +186,15 @@ def check_engine(scheduler: str | None, workers: int | None) -> None:
     Raises
     ------
     ValueError
-        For ``workers`` < 1, or ``workers`` with ``scheduler``.
+        For ``workers`` outside ``ANALYSIS_LIMITS["workers"]``, or ``workers`` with ``scheduler``.
 
     Warns
     -----
     UserWarning
         For a local cluster of more workers than the cores this process may use.
     """
-    if workers is not None and workers < 1:
-        raise ValueError(f"`workers` = {workers!r} must be >= 1")
+    if workers is not None:
+        check_limit("workers", workers, "workers")
     if scheduler is not None and workers is not None:
         raise ValueError("`workers` goes with the local cluster; a cluster given by `scheduler` has its own workers")
     cores = len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else os.cpu_count() or 1

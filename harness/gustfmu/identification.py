@@ -48,15 +48,15 @@ from gustfmu_physics.identification import (
     richardson,
     spectral_covariance,
 )
-from gustfmu_physics.parameters import GustParameters
+from gustfmu_physics.parameters import PARAMETER_RANGES, GustParameters
 from gustfmu_physics.regulations import TURBULENCE_SCALE
 from gustfmu_physics.vonkarman import PrefilterFit, sampled_prefilter, von_karman_psd
 
 from .fmu_file import read_fmu_description
-from .fmu_run import MAX_COMMUNICATION_STEPS, FmuSession
+from .fmu_run import MAX_COMMUNICATION_STEPS, FmuSession, check_run_length
 
 __all__ = ["IDENTIFICATION_DEFAULTS", "NonlinearFmuError", "RunBudget", "BlackBox", "Identification", "airspeed", "probe_gust",
-           "check_linearity", "identify", "covering"]
+           "check_airspeed", "check_linearity", "identify", "covering"]
 
 #: Defaults of the identification (module notes).
 IDENTIFICATION_DEFAULTS: dict[str, float] = {
@@ -65,6 +65,9 @@ IDENTIFICATION_DEFAULTS: dict[str, float] = {
 }
 
 Progress = Callable[[str], None]
+
+#: What sets the length of an identification run, for its one-line refusal.
+_LENGTH_ARGUMENTS = "the step (--step, --dt) or --duration"
 
 
 def _quiet(_: str) -> None:
@@ -174,6 +177,14 @@ class BlackBox:
         self.close()
 
 
+def check_airspeed(U: float) -> float:
+    """``--U``, the airspeed of the prefilter, within the range of the section's ``U``; one-line ValueError."""
+    low, high = PARAMETER_RANGES["U"]
+    if not (np.isfinite(U) and low < U < high):
+        raise ValueError(f"`--U` = {U!r} is out of range: it must be in ({low:g}, {high:g}) [m/s]")
+    return float(U)
+
+
 def airspeed(box: BlackBox, U: float | None) -> float:
     """The airspeed that scales the prefilter: ``U``, else the FMU's parameter or constant ``U``.
 
@@ -183,9 +194,7 @@ def airspeed(box: BlackBox, U: float | None) -> float:
         If neither exists (one line naming ``--U``).
     """
     if U is not None:
-        if not (np.isfinite(U) and U > 0):
-            raise ValueError(f"`--U` = {U!r} must be finite and > 0 [m/s]")
-        return float(U)
+        return check_airspeed(U)
     if "U" in box.start_values:
         return float(box.start_values["U"])
     variable = box.variables.get("U")  # a parameter, or a constant frozen into the FMU
@@ -226,6 +235,7 @@ def check_linearity(box: BlackBox, dt: float, amplitude: float, remedy: str | No
     """
     tolerance = IDENTIFICATION_DEFAULTS["linearity_rtol"]
     count = max(int(round(IDENTIFICATION_DEFAULTS["linearity_record"] / dt)), 10)
+    check_run_length(count * dt, dt, _LENGTH_ARGUMENTS)
     test = probe_gust(count, dt, amplitude)
 
     def refuse(what: str, value: float) -> None:
@@ -248,6 +258,7 @@ def check_linearity(box: BlackBox, dt: float, amplitude: float, remedy: str | No
 
 
 def _impulse(box: BlackBox, dt: float, duration: float, amplitude: float) -> np.ndarray:
+    check_run_length(duration, dt, _LENGTH_ARGUMENTS)  # before the input is made: at 1e-9 s it would not fit
     u = np.zeros(int(round(duration / dt)))
     u[0] = amplitude
     return box.run(u, dt) / amplitude

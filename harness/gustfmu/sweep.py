@@ -496,8 +496,7 @@ def run_sweep(
     say = say or (lambda line: print(f"gustfmu sweep: {line}", file=sys.stderr, flush=True))
     cases = read_cases(cases_path)
     check_limit("H_points", H_points, "--H-points")
-    if not (math.isfinite(step) and step > 0):
-        raise ValueError(f"`step` = {step!r} must be finite and > 0")
+    check_limit("communication_step", step, "--step")
     check_engine(scheduler, workers)
     inputs = list(cases[0].inputs)
     settings = sweep_settings(fmus, H_points, step)

@@ -78,6 +78,7 @@ from .identification import (
     BlackBox,
     NonlinearFmuError,
     RunBudget,
+    check_airspeed,
     check_linearity,
     covering,
     identify,
@@ -171,6 +172,9 @@ def _search_runs(search: str | None, outputs: int, options: dict[str, Any]) -> i
         return len(_levels(options.get("levels"))) * outputs
     if search == "ssb":
         check_limit("records", options.get("records", 10), "--records")
+        check_limit("gust_velocity", options.get("intensity", 1.0), "--intensity")
+        if int(options.get("seed", 0)) < 0:
+            raise ValueError(f"`--seed` = {options['seed']!r} is out of range: it must be an integer >= 0")
         return int(options.get("records", 10))
     return 0
 
@@ -260,15 +264,17 @@ def worst_case(
     """
     d = WORST_CASE_DEFAULTS
     options = dict(search_options or {})
-    if not 0.0 < energy_fraction < 1.0:
-        raise ValueError(f"`--energy-fraction` = {energy_fraction!r} must be in (0, 1)")
+    check_limit("energy_fraction", energy_fraction, "--energy-fraction")
+    check_limit("pulse_amplitude", amplitude, "--amplitude")
+    if U is not None:
+        check_airspeed(U)
     if search not in (None, "mfb", "ssb"):
         raise ValueError(f"`--search` = {search!r} must be 'mfb' or 'ssb'")
     for name, value in (("--dt", dt), ("--duration", duration)):
         if value is not None and not (np.isfinite(value) and value > 0):
             raise ValueError(f"`{name}` = {value!r} must be finite and > 0 [s]")
     if dt is not None:
-        check_limit("worst_case_dt", dt, "--dt")
+        check_limit("communication_step", dt, "--dt")
     i = IDENTIFICATION_DEFAULTS
     probe, length = i["dt_start"] if dt is None else dt, i["duration_start"] if duration is None else duration
     if length / probe < 2:
@@ -347,6 +353,8 @@ def _levels(levels: Sequence[float] | None) -> np.ndarray:
     values = DESIGN_INTENSITY * np.asarray(MFB_LEVELS) if levels is None else np.asarray(levels, dtype=float)
     if values.ndim != 1 or values.size == 0 or not np.all(np.isfinite(values) & (values > 0)):
         raise ValueError(f"`--levels` = {levels!r} must be finite intensities > 0 [m/s], comma-separated")
+    for value in values:
+        check_limit("gust_velocity", float(value), "--levels")
     return values
 
 

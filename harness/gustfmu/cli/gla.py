@@ -85,6 +85,7 @@ def _print(result: GlaResult) -> int:
 def gla(args: argparse.Namespace) -> int:
     """``gustfmu gla``."""
     check_limit("H_points", args.H_points, "--H-points")
+    check_limit("energy_fraction", args.energy_fraction, "--energy-fraction")
     controller = read_controller(args.controller)
     point = flight_point(args)
     say = progress("gla", args.quiet)

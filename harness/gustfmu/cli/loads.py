@@ -25,6 +25,7 @@ __all__ = ["loads"]
 def _check(args: argparse.Namespace) -> tuple[str, ...]:
     """The grid's and the budget's options; returns the outputs."""
     check_limit("H_points", args.H_points, "--H-points")
+    check_limit("communication_step", args.step, "--step")
     if args.max_runs < 1:
         raise UsageError(f"--max-runs {args.max_runs!r} must be >= 1")
     if not (H_RANGE[0] <= args.H_min < args.H_max <= H_RANGE[1]):

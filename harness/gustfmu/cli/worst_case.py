@@ -21,10 +21,12 @@ __all__ = ["worst_case", "lco"]
 
 def _search_options(args: argparse.Namespace) -> dict[str, Any]:
     """The options of ``--search``: ssb's records, or mfb's ``--levels``."""
+    if args.levels is not None and args.search != "mfb":
+        raise UsageError(f"--levels {args.levels!r} goes with --search mfb (the intensities of its search)")
     if args.search == "ssb":
         return {"records": args.records, "record_length": args.record_length, "intensity": args.intensity,
                 "seed": args.seed}
-    if args.search == "mfb" and args.levels:
+    if args.search == "mfb" and args.levels is not None:
         return {"levels": [parse_number("--levels", v.strip()) for v in args.levels.split(",")]}
     return {}
 
