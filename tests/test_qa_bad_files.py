@@ -61,6 +61,24 @@ FMU_COMMANDS = {
     "simulate": ["simulate", "--gust", "{gust}", "--out", "{out}/o.csv", "--fmu", "{fmu}"],
     "worst-case": ["worst-case", "--fmu", "{fmu}", "--input", "w_G", "--output", "h"],
     "mft": ["mft", "--fmu", "{fmu}"],
+    "loads": ["loads", "--fmu", "{fmu}"],
+    "gla": ["gla", "--controller", "{ctrl}", "--fmu", "{fmu}"],
+    "sweep": ["sweep", "{cases}", "--out", "{out}/s", "--fmu", "{fmu}"],
+}
+#: Foreign files given as --fmu: (how to make it in a folder, what the one line says), per command
+#: (``"*"``: every command).
+FOREIGN_FMUS: dict[str, tuple[Callable[[Path], Path], dict[str, str]]] = {
+    "text file": (lambda d: _written(d / "notes.fmu", b"just text\n"), {"*": "is not an FMU"}),
+    "empty file": (lambda d: _written(d / "empty.fmu", b""), {"*": "is not an FMU"}),
+    "folder": (lambda d: _folder(d / "folder.fmu"), {"*": "must be a regular file; this is a folder"}),
+    "nothing": (lambda d: d / "missing.fmu", {"worst-case": "cannot read --fmu (No such file or directory)",
+                                              "*": "no such file; give an FMU, 'native', or no --fmu"}),
+    "controller FMU": (lambda d: d / "GustController.fmu",
+                       {"worst-case": "`--input` 'w_G' is not a Real input of GustController.fmu",
+                        "loads": "has no variable `U`: give the true airspeed with --U",
+                        "sweep": "is an FMU of the model 'GustController', not of the section",
+                        "simulate": "unknown input(s) ['w_G']; the FMU's inputs are alpha_dot",
+                        "*": "unknown output(s)"}),
 }
 
 
@@ -110,10 +128,47 @@ def _refused(capsys, argv: list[str]) -> str:
 def test_each_malformed_fmu_is_one_line_in_each_command(capsys, tmp_path, bad_fmus, no_hang, command, defect):
     gust = tmp_path / "gust.csv"
     gust.write_text("time,w_G\n0,0\n0.001,1\n")
-    fill = {"fmu": str(bad_fmus[defect]), "gust": str(gust), "out": str(tmp_path)}
+    ctrl, cases = tmp_path / "ctrl.json", tmp_path / "cases.csv"
+    ctrl.write_text('{"inputs": ["alpha_dot"], "outputs": ["beta_c"], "A": [], "B": [], "C": [], "D": [[-0.05]]}')
+    cases.write_text("case_id,omega_beta\na,60\n")
+    fill = {"fmu": str(bad_fmus[defect]), "gust": str(gust), "out": str(tmp_path), "ctrl": str(ctrl),
+            "cases": str(cases)}
     err = _refused(capsys, [a.format(**fill) for a in FMU_COMMANDS[command]])
     assert str(bad_fmus[defect]) in err and {**{k: v[1] for k, v in BAD_FMUS.items()}, **OTHER_FMUS}[defect] in err
     assert not (tmp_path / "o.csv").exists()
+
+
+def _written(path: Path, data: bytes) -> Path:
+    path.write_bytes(data)
+    return path
+
+
+def _folder(path: Path) -> Path:
+    path.mkdir()
+    return path
+
+
+@pytest.mark.parametrize("command", FMU_COMMANDS)
+@pytest.mark.parametrize("foreign", FOREIGN_FMUS)
+def test_each_foreign_file_as_fmu_is_one_line_in_each_command(capsys, tmp_path, no_hang, command, foreign):
+    """Commands x foreign files (issue 23): one line, exit 2, nothing made at the path (a missing
+    --fmu was built into before, and the analysis ran on the project's section)."""
+    from gustfmu.controller_file import read_controller
+    from gustfmu.native_export import export_controller
+
+    ctrl, gust, cases = tmp_path / "ctrl.json", tmp_path / "gust.csv", tmp_path / "cases.csv"
+    ctrl.write_text('{"inputs": ["alpha_dot"], "outputs": ["beta_c"], "A": [], "B": [], "C": [], "D": [[-0.05]]}')
+    gust.write_text("time,w_G\n0,0\n0.001,1\n")
+    cases.write_text("case_id,omega_beta\na,60\n")
+    make, messages = FOREIGN_FMUS[foreign]
+    fmu = make(tmp_path)
+    if foreign == "controller FMU":
+        export_controller(read_controller(ctrl), fmu, platforms=("linux",))
+    before = sorted(p.name for p in tmp_path.iterdir())
+    fill = {"fmu": str(fmu), "gust": str(gust), "out": str(tmp_path), "ctrl": str(ctrl), "cases": str(cases)}
+    err = _refused(capsys, [a.format(**fill) for a in FMU_COMMANDS[command]])
+    assert messages.get(command, messages["*"]) in err, err
+    assert sorted(p.name for p in tmp_path.iterdir()) == before
 
 
 def test_the_unpacking_cap_is_against_the_archives_size(bad_fmus, built_fmu):

@@ -38,8 +38,8 @@ if TYPE_CHECKING:
     from gustfmu_physics.lti import StateSpace
     from gustfmu_physics.parameters import ModelOptions, SectionParameters
 
-__all__ = ["SECTION_MODELS", "FmuKind", "FmuChoice", "SectionFmus", "user_cache", "section_fmus", "linear_reference",
-           "controller_fmu"]
+__all__ = ["SECTION_MODELS", "FmuKind", "FmuChoice", "SectionFmus", "user_cache", "section_fmus", "check_section_fmu",
+           "linear_reference", "controller_fmu"]
 
 #: ``--fmu``'s word for the native FMU of the configuration.
 NATIVE_WORD = "native"
@@ -150,7 +150,8 @@ def section_fmus(choice: FmuChoice, build: Path | None = None, native_folder: Pa
     Raises
     ------
     ValueError
-        If the FMU's path holds a file that is not an FMU (it is left alone).
+        If the FMU's path holds a file that is not an FMU (it is left alone), or nothing (a user's
+        path is never built into: only the project's own places are).
     """
     if choice.kind is FmuKind.NATIVE or (choice.kind is FmuKind.BUILD and freeplay):
         from .native_export import native_binary
@@ -160,10 +161,32 @@ def section_fmus(choice: FmuChoice, build: Path | None = None, native_folder: Pa
     from .fmu_build import ensure_fmu
 
     if choice.kind is FmuKind.FILE:
+        if not os.path.lexists(choice.path):  # type: ignore[arg-type]  # a user's path: never built into
+            raise ValueError(f"--fmu {choice.path}: no such file; give an FMU, {NATIVE_WORD!r}, or no --fmu (the "
+                             "project's build)")
         return SectionFmus(ensure_fmu(choice.path))  # type: ignore[arg-type]
     if build is None:
         build = Path(os.environ["GUSTFMU_FMU"]) if os.environ.get("GUSTFMU_FMU") else user_cache() / "GustSection.fmu"
     return SectionFmus(ensure_fmu(build))
+
+
+def check_section_fmu(fmu: str | Path, command: str) -> Path:
+    """``fmu`` if it is one of the section's FMUs (:data:`SECTION_MODELS`), checked by :mod:`gustfmu.fmu_file`.
+
+    For a job that sets the section's parameters in the FMU (``sweep``) on workers: any other
+    FMU, or one that cannot be loaded, is one line naming ``--fmu`` and the file, before any work
+    (each of its cases failed before, and the job ended with exit status 0). The FMU is loaded and
+    instantiated once here (:class:`gustfmu.fmu_run.FmuSession`: every check of :mod:`gustfmu.fmu_file`).
+    """
+    from .fmu_file import read_fmu_description
+    from .fmu_run import FmuSession
+
+    FmuSession(fmu, outputs=()).close()
+    identifier = read_fmu_description(fmu, "--fmu").coSimulation.modelIdentifier
+    if identifier not in SECTION_MODELS:
+        raise ValueError(f"{fmu}: --fmu is an FMU of the model {identifier!r}, not of the section "
+                         f"({' or '.join(SECTION_MODELS)}), whose parameters {command} sets")
+    return Path(fmu)
 
 
 def linear_reference(fmu: str | Path, start_values: dict[str, float]) -> tuple[Path, dict[str, float]] | None:

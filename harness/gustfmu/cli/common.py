@@ -38,7 +38,7 @@ class Parser(argparse.ArgumentParser):
         raise UsageError(message)
 
 
-FMU_HELP = ("FMU to use (default $GUSTFMU_FMU or ~/.cache/gustfmu/GustSection.fmu, built if missing or stale; "
+FMU_HELP = ("FMU to use, an existing file (default $GUSTFMU_FMU or ~/.cache/gustfmu/GustSection.fmu, built if missing or stale; "
             "another FMU is used as it is); 'native': the native FMU of the configuration, exported once")
 
 

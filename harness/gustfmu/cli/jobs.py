@@ -12,7 +12,7 @@ from gustfmu_physics.model import LINEAR_ANGLE_LIMIT
 from gustfmu_physics.parameters import check_limit
 
 from ..configuration import apply_settings, parse_settings
-from ..fmu_provider import FmuChoice, section_fmus
+from ..fmu_provider import FmuChoice, check_section_fmu, section_fmus
 from .common import UsageError, result_folder
 
 __all__ = ["paper", "sweep", "cross_check"]
@@ -42,8 +42,11 @@ def sweep(args: argparse.Namespace) -> int:
 
     read_cases(args.cases)  # a bad matrix is refused before the FMU is built
     check_limit("H_points", args.H_points, "--H-points")
-    summary = run_sweep(args.cases, args.out, section_fmus(FmuChoice.parse(args.fmu)), args.scheduler, args.workers,
-                        args.H_points, args.step, args.retry_failed, force_new=args.force_new)
+    fmus = section_fmus(FmuChoice.parse(args.fmu))
+    if fmus.fmu is not None:
+        check_section_fmu(fmus.fmu, "sweep")
+    summary = run_sweep(args.cases, args.out, fmus, args.scheduler, args.workers, args.H_points, args.step,
+                        args.retry_failed, force_new=args.force_new)
     print(f"{summary.cases} cases: {summary.skipped} done before, {summary.ran} run now, {summary.failed} of them "
           f"failed; wrote {', '.join(p.name for p in summary.files)} in {args.out}")
     if summary.beyond_linear:
