@@ -129,7 +129,8 @@ LONG_COMMANDS = {
 
 
 @pytest.mark.parametrize("command", [pytest.param(c, marks=pytest.mark.xfail(
-    reason="issue 23, open: sweep is killed by the SIGINT (exit -2) after its one line, in 2 of 4 tries",
+    reason="issue 23, open: sweep is killed by the SIGINT (exit -2) after its one line: 2 of 5 tries in "
+           "pytest, 2 of 20 from a script",
     strict=False)) if c == "sweep" else c for c in LONG_COMMANDS])
 def test_ctrl_c_in_each_long_command_exits_130_and_leaves_no_folder(tmp_path, built_fmu, native_fmu, command):
     """SIGINT 1 s after the command claimed its --out folder (its lock file appears): exit 130 with
