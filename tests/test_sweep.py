@@ -14,13 +14,11 @@ import sys
 import time
 from pathlib import Path
 
-import numpy as np
 import pyarrow.parquet as pq
 import pytest
 
 from gustfmu.cli import main
 from gustfmu.fmu_provider import SectionFmus
-from gustfmu.loads import LOAD_OUTPUTS
 from gustfmu.sweep import SweepResults, case_key, read_cases, result_columns, run_case
 from gustfmu.sweep_report import sweep_envelope
 
@@ -78,7 +76,7 @@ def test_a_bad_matrix_is_one_line_naming_row_and_column(tmp_path, capsys, conten
 @pytest.mark.parametrize(
     "options, message",
     [
-        (["--workers", "0"], "`workers` = 0 must be >= 1"),
+        (["--workers", "0"], "`workers` = 0 is out of range: it must be in [1, 64]"),
         (["--workers", "2", "--scheduler", "tcp://127.0.0.1:9"], "`workers` goes with the local cluster"),
         (["--H-points", "1"], "`--H-points` = 1 is out of range: it must be in [2, 1000]"),
         (["--scheduler", "tcp://127.0.0.1:9"], "`scheduler` = 'tcp://127.0.0.1:9': no Dask scheduler answers there"),
