@@ -16,6 +16,17 @@ from tests.helpers import ALL_OUTPUTS, FMI_C_CODE, SCRIPTS
 collect_ignore = ["scripts"]
 
 
+@pytest.fixture(scope="session", autouse=True)
+def one_blas_thread():
+    """One BLAS thread in the test process, as the command line runs (``gustfmu.cli.main``): the
+    pythonfmu FMUs the tests load run their exponentials in this process, and with two threads on a
+    loaded 2-core machine a test of 1,500 variable freeplay steps took 62 s instead of 2 s."""
+    from threadpoolctl import threadpool_limits
+
+    with threadpool_limits(limits=1, user_api="blas"):
+        yield
+
+
 @pytest.fixture
 def paper_params() -> SectionParameters:
     return SectionParameters()
