@@ -123,7 +123,9 @@ LONG_COMMANDS = {
     "sweep": ["sweep", "{cases}", "--out", "{out}", "--workers", "1", "--fmu", "{fmu}"],
     "gla": ["gla", "--controller", "{ctrl}", "--fmu", "{native}", "--set", "rho=1.2256", "--no-libcosim",
             "--out", "{out}"],
-    "worst-case": ["worst-case", "--fmu", "{fmu}", "--input", "w_G", "--output", "h,lift", "--out", "{out}"],
+    # the linear worst case now ends within 2 s (its realization): the freeplay search runs for minutes
+    "worst-case": ["worst-case", "--fmu", "{fmu}", "--set", "beta_freeplay=0.01", "--input", "w_G", "--output", "h",
+                   "--search", "ssb", "--records", "20", "--out", "{out}"],
     "cross-check": ["cross-check", "-o", "{out}"],
 }
 
