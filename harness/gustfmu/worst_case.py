@@ -8,8 +8,9 @@ read at the end of each step. Matched filter theory needs nothing else
 (:mod:`gustfmu_physics.discrete_mft`).
 
 The sampled impulse responses come from the one identification
-(:func:`gustfmu.identification.identify`: linearity on short records first, then the
-length and the step from the response). Then the **design and check**: the cascade's
+(:func:`gustfmu.identification.identify`: linearity on short records first, then an
+exact realization of a short record, checked at the final step, and the length and the step
+from its responses). Then the **design and check**: the cascade's
 impulse response is the convolution of the prefilter's and the FMU's; the matched
 excitation of each output (:func:`~gustfmu_physics.discrete_mft.matched_excitation`),
 turned into a gust by the prefilter, runs through the FMU, whose output at the end of the
