@@ -438,7 +438,7 @@ def _check_realization(box: BlackBox, realization: StateSpace, dt: float, amplit
     d = IDENTIFICATION_DEFAULTS
     record = max(int(round(d["realization_check"] / dt)), 10) * dt
     measured = _impulse(box, dt, record, amplitude)
-    error = _deviation(measured - _impulse_source(box, amplitude, realization)(dt, record), measured)
+    error = _deviation(measured - _realized(realization, dt, record), measured)
     progress(f"realization checked at dt {dt:g} s over {record:g} s: {error:.2e} (tolerance {d['realization_rtol']:g})")
     return error <= d["realization_rtol"], {"dt": dt, "record": record, "error": error}
 

@@ -495,13 +495,18 @@ def mft_correlated_loads(
     ident = covered(ident)
     realized = ident.realization is not None
     checked = covered(ident.resampled(ident.checks["realization"]["dt"])) if realized else ident
+    horizons = energy_horizons(ident.cascade(), energy_fraction)
+    check_horizons = energy_horizons(checked.cascade(), energy_fraction) if realized else horizons
     out: dict[str, CorrelatedLoad] = {}
-    for i, (y, N, M) in enumerate(zip(ident.outputs, energy_horizons(ident.cascade(), energy_fraction),
-                                      energy_horizons(checked.cascade(), energy_fraction))):
+    for i, (y, N, M) in enumerate(zip(ident.outputs, horizons, check_horizons)):
         mft, gust = matched_gust(ident, i, N)
-        response = ident.predict(gust, N)[N - 1] if realized else box.run(gust, ident.dt)[N - 1]
-        check, check_gust = matched_gust(checked, i, M) if realized else (mft, gust)
-        fmu_peak = float(box.run(check_gust, checked.dt)[M - 1, i]) if realized else float(response[i])
+        if realized:  # the realization's values; its matched gust at the measured step checks it through the FMU
+            response = ident.predict(gust, N)[N - 1]
+            check, check_gust = matched_gust(checked, i, M)
+            fmu_peak = float(box.run(check_gust, checked.dt)[M - 1, i])
+        else:  # the FMU's values: the run is its own check
+            response = box.run(gust, ident.dt)[N - 1]
+            check, fmu_peak = mft, float(response[i])
         if abs(fmu_peak - check.K) > LOADS_DEFAULTS["peak_rtol"] * check.K:
             raise SelfCheckError(f"self-check failed for {y}: the FMU's MFT peak {fmu_peak:.12g} at dt "
                                  f"{checked.dt:g} s differs from the designed K {check.K:.12g} by more than "
