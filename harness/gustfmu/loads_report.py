@@ -92,8 +92,9 @@ def loads_markdown(result: LoadsResult) -> str:
         "",
         "## Time-correlated loads, matched filter theory",
         "",
-        "Each row: the MFT worst case of the output (unit RMS gust velocity, the rational prefilter of A_bar, through the "
-        "FMU; its peak equals K to 1e-6) and every output at its peak; multiply by U_sigma for the design level.",
+        "Each row: the MFT worst case of the output (unit RMS gust velocity, the rational prefilter of A_bar) and every "
+        "output at its peak; multiply by U_sigma for the design level. Each output's matched gust ran through the FMU "
+        "at the step of `fmu_check` in loads.json, and its peak there equals that step's K to 1e-6.",
         "",
         "| worst case of | peak | K | t_peak [s] | " + " | ".join(outputs) + " |",
         "|---" * (len(outputs) + 4) + "|",
