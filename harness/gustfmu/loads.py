@@ -242,12 +242,17 @@ def discrete_gust_loads(
     dt, outputs, N = ident.dt, ident.outputs, ident.g.shape[0]
     counts = {float(h): _gust_count(point, h, dt) + 1
               for h in H}
-    # the grid, over the whole impulse response
-    grid = {float(h): ident.predict(_gust(point, float(h), 1.0, dt, counts[float(h)]), counts[float(h)] + N)
-            for h in H}
+    # the grid, over the whole impulse response; of each response only its extremes and the step of its
+    # largest magnitude are kept (a response of the section is 18 MB: 1000 of them would not fit)
+    tops, bottoms, lates = [], [], []
+    for h in H:
+        o = ident.predict(_gust(point, float(h), 1.0, dt, counts[float(h)]), counts[float(h)] + N)
+        tops.append([_extreme(o[:, i], True) for i in range(len(outputs))])
+        bottoms.append([_extreme(o[:, i], False) for i in range(len(outputs))])
+        lates.append(np.argmax(np.abs(o), axis=0))
     progress(f"discrete gusts: {H.size} gust gradient distances by convolution")
-    grid_max = {y: np.array([_extreme(grid[float(h)][:, i], True) for h in H]) for i, y in enumerate(outputs)}
-    grid_min = {y: np.array([_extreme(grid[float(h)][:, i], False) for h in H]) for i, y in enumerate(outputs)}
+    grid_max = {y: np.array([top[i] for top in tops]) for i, y in enumerate(outputs)}
+    grid_min = {y: np.array([bottom[i] for bottom in bottoms]) for i, y in enumerate(outputs)}
     maximum: dict[str, Extreme] = {}
     minimum: dict[str, Extreme] = {}
     histories: dict[str, dict[str, np.ndarray]] = {}
@@ -256,8 +261,7 @@ def discrete_gust_loads(
         for largest, table, target in ((True, grid_max[y], maximum), (False, grid_min[y], minimum)):
             k = int(np.argmax(table) if largest else np.argmin(table))
             # the record the refinement and the check need: past the grid extreme's time by a gust length
-            values = grid[float(H[k])][:, i]
-            late = int(np.argmax(np.abs(values)))
+            late = int(lates[k][i])
             record = min(late + 2 * max(counts.values()), counts[float(H[k])] + N)
             candidates = [float(H[k])]
             if refine:
