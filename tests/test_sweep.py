@@ -232,7 +232,7 @@ def test_a_worker_killed_mid_sweep_does_not_stop_it(cluster, local_run, built_fm
     try:
         deadline = time.monotonic() + 300
         while time.monotonic() < deadline and sweep.poll() is None:
-            if (out / "results.csv").is_file() and len(_rows(out)) >= 3:
+            if (out / "results.csv").is_file() and _rows(out):  # the first row (the next flush is 1 s later)
                 break
             time.sleep(0.1)
         assert sweep.poll() is None, "the sweep ended before a worker could be killed"
@@ -250,10 +250,17 @@ def test_a_worker_killed_mid_sweep_does_not_stop_it(cluster, local_run, built_fm
     assert _rows(out) == _rows(folder / "local")
 
 
+N_INTERRUPTED = 32
+
+
 def test_an_interrupted_sweep_keeps_its_rows_and_a_rerun_finishes_it(tmp_path, built_fmu):
     """SIGINT while cases run: exit 130 at once, the finished rows kept, no worker or unzipped FMU
     left; the rerun runs only the rest, and every case is in results.csv once."""
-    cases = _write(tmp_path / "cases.csv", "U\n" + "\n".join(f"{U:g}" for U in (12, 14, 16, 18, 20, 22, 24, 26)) + "\n")
+    # The signal follows the first flush of results.csv (at the first row); the sweep must still be
+    # running then, and its next flush comes a second later: enough cases that they take longer
+    # (a case takes about 0.1 s on each of the two workers).
+    airspeeds = [12 + 0.25 * i for i in range(N_INTERRUPTED)]
+    cases = _write(tmp_path / "cases.csv", "U\n" + "\n".join(f"{U:g}" for U in airspeeds) + "\n")
     temp = tmp_path / "tmp"
     temp.mkdir()
     argv = [sys.executable, "-m", "gustfmu.cli", "sweep", str(cases), "--out", str(tmp_path / "out"), "--workers", "2",
@@ -262,19 +269,19 @@ def test_an_interrupted_sweep_keeps_its_rows_and_a_rerun_finishes_it(tmp_path, b
                             env=dict(os.environ, TMPDIR=str(temp)))
     deadline = time.monotonic() + 300
     while proc.poll() is None and time.monotonic() < deadline:
-        if (tmp_path / "out" / "results.csv").is_file() and len(_rows(tmp_path / "out")) >= 2:
+        if (tmp_path / "out" / "results.csv").is_file() and _rows(tmp_path / "out"):
             break
         time.sleep(0.05)
     assert proc.poll() is None, "the sweep ended before it could be interrupted"
     proc.send_signal(signal.SIGINT)
     assert proc.wait(timeout=30) == 130, proc.stderr.read()[-2000:]
     kept = _rows(tmp_path / "out")
-    assert 2 <= len(kept) < 8 and not list(temp.iterdir())
+    assert 1 <= len(kept) < N_INTERRUPTED and not list(temp.iterdir())
     rerun = subprocess.run(argv, capture_output=True, text=True, timeout=600)
     assert rerun.returncode == 0, rerun.stderr[-3000:]
-    assert f"8 cases: {len(kept)} done before, {8 - len(kept)} run now" in rerun.stdout
+    assert f"{N_INTERRUPTED} cases: {len(kept)} done before, {N_INTERRUPTED - len(kept)} run now" in rerun.stdout
     with open(tmp_path / "out" / "results.csv", newline="") as f:
-        assert sorted(r["case_id"] for r in csv.DictReader(f)) == [str(i) for i in range(1, 9)]
+        assert sorted(int(r["case_id"]) for r in csv.DictReader(f)) == list(range(1, N_INTERRUPTED + 1))
     assert {k: v for k, v in _rows(tmp_path / "out").items() if k in kept} == kept
 
 
