@@ -10,6 +10,7 @@ from scipy import linalg
 
 from gustfmu_physics.discrete_mft import energy_horizon, sampled_sigma
 from gustfmu_physics.identification import (
+    HeldResponses,
     RealizationError,
     cascade_impulse,
     cascade_statistics,
@@ -54,6 +55,30 @@ def test_the_realization_of_the_sections_sampled_impulse_response_is_the_section
     fine = held_discretisation(section, 1e-3).impulse_response(30_000)
     error = np.max(np.abs(held_discretisation(system, 1e-3).impulse_response(30_000) - fine), axis=0)
     assert np.max(error / np.max(np.abs(fine), axis=0)) <= 1e-10
+
+
+def test_held_responses_peak_over_all_time_equals_the_whole_convolution():
+    """The largest magnitude of every output of the section (10 outputs, the flap mode damped at
+    0.04 1/s) over all time, for 1-cos held inputs of 0.3 s to 7.5 s at 1 ms, from the state after
+    the input and the Lyapunov bound: the peaks and their steps equal those of the convolution over
+    the whole 320 s impulse response (to 1e-12 relative). A longer input, or an unstable or
+    two-input system, is refused."""
+    section = build_model().select(inputs="w_G")
+    dt, longest = 1e-3, 7500
+    responses = HeldResponses(section, dt, longest)
+    g = held_discretisation(section, dt).impulse_response(320_000)
+    for n in (300, 2500, longest):
+        u = 0.5 * (1.0 - np.cos(2 * np.pi * (np.arange(n) + 0.5) / n))
+        peak, step = responses.peak_magnitudes(u)
+        whole = np.abs(convolve_held(u, g))
+        np.testing.assert_allclose(peak, whole.max(axis=0), rtol=1e-12, atol=0)
+        assert np.array_equal(step, whole.argmax(axis=0))
+    with pytest.raises(ValueError, match="1 to 7500 held inputs"):
+        responses.peak_magnitudes(np.ones(longest + 1))
+    with pytest.raises(ValueError, match="must be stable, with one input"):
+        HeldResponses(StateSpace(np.eye(1), np.eye(1), np.eye(1), np.zeros((1, 1))), dt, 10)
+    with pytest.raises(ValueError, match="must be stable, with one input"):
+        HeldResponses(build_model(), dt, 10)
 
 
 def test_the_realization_equals_python_controls_eigensystem_realization():

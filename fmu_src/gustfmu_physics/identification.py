@@ -47,6 +47,15 @@ then the hold), with the frequency response
 so that for a stationary input of two-sided spectrum ``Phi(omega)`` the output covariance
 is ``int Re(F_y conj F_z) Phi d omega`` over the whole axis (:func:`spectral_covariance`):
 the von Karman spectrum itself (eq 35), not a rational fit of it.
+
+**A response to the end of time.** The largest magnitude of a response to a finite held input
+(a discrete gust) over all later steps needs, by convolution, the whole impulse response:
+320 s at 1 ms for the section, whose flap mode is damped at 0.04 1/s. A realization needs the
+response only while it can still grow (:class:`HeldResponses`): with ``P`` solving
+``A^T P + P A = -I``, ``V(z) = z^T P z`` falls along every free motion (and so from sample to
+sample), and ``|H_j z| <= sqrt(H_j P^{-1} H_j^T) sqrt(V(z))`` (Cauchy-Schwarz in ``P``'s inner
+product). Once that bound of the state after the input is below the largest magnitude found,
+no later sample can exceed it: for the section's gusts, 4 to 8 s after the gust.
 """
 
 from __future__ import annotations
@@ -55,11 +64,11 @@ from collections.abc import Callable
 from dataclasses import dataclass
 
 import numpy as np
-from scipy import fft, integrate, linalg, signal
+from scipy import fft, integrate, linalg
 
 from .lti import DiscreteStateSpace, StateSpace, held_discretisation
 
-__all__ = ["RealizationError", "realize", "convolve_held", "richardson", "parabolic_peak", "cascade_impulse", "decaying_impulse_response", "energy_horizons", "CascadeStatistics",
+__all__ = ["RealizationError", "realize", "convolve_held", "HeldResponses", "richardson", "parabolic_peak", "cascade_impulse", "decaying_impulse_response", "energy_horizons", "CascadeStatistics",
            "cascade_statistics", "spectral_covariance"]
 
 
@@ -206,12 +215,113 @@ def convolve_held(u: np.ndarray, g: np.ndarray, count: int | None = None) -> np.
     count = full if count is None else int(count)
     uu = u[:count].reshape(min(count, u.shape[0]), -1, 1)  # o_k needs u_j and g_j for j <= k only
     gg = g[:count].reshape(min(count, g.shape[0]), 1, -1)
-    out = signal.fftconvolve(uu, gg, axes=0)
+    length = uu.shape[0] + gg.shape[0] - 1
+    size = fft.next_fast_len(length, real=True)
+    out = fft.irfft(fft.rfft(uu, size, axis=0) * fft.rfft(gg, size, axis=0), size, axis=0)[:length]
     if count > out.shape[0]:
         out = np.concatenate([out, np.zeros((count - out.shape[0], *out.shape[1:]))])
     out = out[:count]
     shape = (count,) + u.shape[1:] + g.shape[1:]
     return out.reshape(shape)
+
+
+class HeldResponses:
+    """Responses of the held-input sampling of a stable continuous system at one step, to the end of
+    time, by state space (module notes).
+
+    Parameters
+    ----------
+    system : StateSpace
+        Stable, one input.
+    dt : float
+        The step [s].
+    longest : int
+        The longest input (steps) that :meth:`peak_magnitudes` will be given.
+
+    Examples
+    --------
+    The lag ``1 / (1 + s)`` sampled at ``ln 2`` after two unit steps: 0.5, 0.75, then halving.
+
+    >>> lag = StateSpace(-np.eye(1), np.eye(1), np.eye(1), np.zeros((1, 1)))
+    >>> peak, step = HeldResponses(lag, np.log(2.0), 2).peak_magnitudes(np.ones(2))
+    >>> round(float(peak[0]), 12), int(step[0])
+    (0.75, 1)
+    """
+
+    #: Steps of each block of the free response.
+    BLOCK = 2048
+
+    def __init__(self, system: StateSpace, dt: float, longest: int) -> None:
+        if system.n_inputs != 1 or (system.n_states and np.max(system.eigenvalues.real) >= 0.0):
+            raise ValueError("`system` must be stable, with one input")
+        if longest < 1:
+            raise ValueError(f"`longest` = {longest!r} must be >= 1")
+        self.sampled = held_discretisation(system, dt)
+        d, n = self.sampled, system.n_states
+        self.longest = int(longest)
+        self._g = d.impulse_response(self.longest)
+        # Phi^m Gamma for m < longest, the state an input leaves behind; newest input first
+        states = np.empty((self.longest, n))
+        z = d.G[:, 0].copy()
+        for m in range(self.longest):
+            states[m] = z
+            z = d.F @ z
+        self._states = states
+        P = linalg.solve_continuous_lyapunov(system.A.T, -np.eye(n))
+        self._P = 0.5 * (P + P.T)
+        self._gain = np.sqrt(np.maximum(np.einsum("ij,ji->i", d.H, np.linalg.solve(self._P, d.H.T)), 0.0))
+        # the free response of a block, H Phi^i for i < BLOCK, and the jump Phi^BLOCK
+        rows = np.empty((self.BLOCK, d.H.shape[0], n))
+        M = d.H.copy()
+        for i in range(self.BLOCK):
+            rows[i] = M
+            M = M @ d.F
+        self._block = rows.reshape(-1, n)
+        self._jump = np.linalg.matrix_power(d.F, self.BLOCK)
+
+    def peak_magnitudes(self, u: np.ndarray, limit: int = 100_000_000) -> tuple[np.ndarray, np.ndarray]:
+        """The largest magnitude of each output over all steps for the held input ``u`` (zero after it),
+        and the step where it is reached.
+
+        Parameters
+        ----------
+        u : array_like, shape (n,)
+            ``n <= longest``.
+        limit : int
+            The most steps looked at (the bound falls below the peak long before, for a stable system).
+
+        Returns
+        -------
+        peak : ndarray, shape (p,)
+        step : ndarray of int, shape (p,)
+
+        Raises
+        ------
+        ValueError
+            If ``u`` is longer than ``longest``, or the bound has not fallen after ``limit`` steps.
+        """
+        u = np.asarray(u, dtype=float)
+        if u.ndim != 1 or not 1 <= u.size <= self.longest:
+            raise ValueError(f"`u` (shape {u.shape}) must hold 1 to {self.longest} held inputs")
+        forced = convolve_held(u, self._g[:u.size], u.size)
+        peak = np.max(np.abs(forced), axis=0)
+        step = np.argmax(np.abs(forced), axis=0)
+        z = self._states[:u.size][::-1].T @ u  # the state after the input
+        p = forced.shape[1]
+        floor = 1e-14 * self._gain * np.sqrt(max(float(z @ self._P @ z), 0.0))
+        start = u.size
+        while True:
+            bound = self._gain * np.sqrt(max(float(z @ self._P @ z), 0.0))
+            if np.all((bound <= peak) | (bound <= floor)):
+                return peak, step
+            if start >= limit:
+                raise ValueError(f"the bound on the free response has not fallen below its peak after {limit} steps")
+            free = np.abs(self._block @ z).reshape(self.BLOCK, p)
+            better = free.max(axis=0) > peak
+            peak = np.where(better, free.max(axis=0), peak)
+            step = np.where(better, start + np.argmax(free, axis=0), step)
+            z = self._jump @ z
+            start += self.BLOCK
 
 
 def richardson(coarse: np.ndarray | float, fine: np.ndarray | float, order: float = 2.0, ratio: float = 2.0
@@ -259,8 +369,9 @@ def cascade_impulse(prefilter: DiscreteStateSpace, g: np.ndarray, fraction: floa
 def decaying_impulse_response(system: DiscreteStateSpace, fraction: float = 1.0 - 1e-10,
                               limit: int = 10_000_000) -> np.ndarray:
     """The impulse response of a stable single-input single-output ``system`` until it holds
-    ``fraction`` of its energy (:func:`~gustfmu_physics.discrete_mft.energy_horizon`), from the
-    eigenvalues of ``F`` at once rather than step by step.
+    ``fraction`` of its energy (:func:`~gustfmu_physics.discrete_mft.energy_horizon`): its length
+    from the spectral radius of ``F``, then the response in blocks
+    (:meth:`~gustfmu_physics.lti.DiscreteStateSpace.impulse_response`).
 
     Examples
     --------
@@ -269,8 +380,7 @@ def decaying_impulse_response(system: DiscreteStateSpace, fraction: float = 1.0 
     >>> decaying_impulse_response(lag, 0.99).round(12).tolist()
     [0.5, 0.25, 0.125, 0.0625]
     """
-    lam, V = np.linalg.eig(system.F)
-    radius = float(np.max(np.abs(lam))) if lam.size else 0.0
+    radius = system.spectral_radius
     if radius >= 1.0:
         raise ValueError(f"the sampled system is unstable (spectral radius {radius:.6g} >= 1)")
     if not 0.0 < fraction < 1.0:
@@ -278,14 +388,7 @@ def decaying_impulse_response(system: DiscreteStateSpace, fraction: float = 1.0 
     # the energy beyond step N falls as radius^(2 N): twice that many steps, then the exact horizon
     energy_horizon_estimate = 2 * int(np.ceil(np.log(1.0 - fraction) / (2 * np.log(max(radius, 1e-300))))) + 16
     count = min(energy_horizon_estimate, limit + 1)
-    left = system.H[0] @ V
-    right = np.linalg.solve(V, system.G[:, 0])
-    out = np.empty(count)
-    out[0] = system.J[0, 0]
-    block = 65536
-    for start in range(1, count, block):
-        k = np.arange(start, min(start + block, count))
-        out[k] = np.real((lam[None, :] ** (k[:, None] - 1)) @ (left * right))
+    out = system.impulse_response(count)[:, 0]
     energy = np.cumsum(out * out)
     N = int(np.searchsorted(energy, fraction * energy[-1]) + 1)
     if N > limit:
@@ -416,7 +519,9 @@ def spectral_covariance(g: np.ndarray, dt: float, spectrum: Callable[[np.ndarray
     omega_1 = m1 * spacing
     # [0, omega_1]: the fine grid
     low = np.arange(m1 * fine + 1) * (spacing / fine)
-    G = signal.zoom_fft(g, [0.0, omega_1], m1 * fine + 1, fs=2 * np.pi / dt, endpoint=True, axis=0)
+    from scipy.signal import zoom_fft  # scipy.signal takes 0.5 s to import: only here
+
+    G = zoom_fft(g, [0.0, omega_1], m1 * fine + 1, fs=2 * np.pi / dt, endpoint=True, axis=0)
     weight = np.full(low.size, spacing / fine)
     weight[0] *= 0.5  # the integrand is even: no correction at 0
     weight[-3:] *= _GREGORY[::-1]

@@ -27,6 +27,7 @@ step averages.
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass
 
 import numpy as np
@@ -39,6 +40,7 @@ __all__ = [
     "sigma_lyapunov",
     "sigma_impulse",
     "sigma_frequency",
+    "frequency_variances",
     "truncated_energy",
     "default_shift",
     "MatchedFilter",
@@ -112,35 +114,63 @@ def sigma_impulse(system: StateSpace, step: float | None = None, tail: float = 1
     return float(np.sqrt(total * step))
 
 
-def sigma_frequency(system: StateSpace, weight=None) -> float:
-    """``sigma_hy`` from ``(1/pi) int_0^inf |H_y(i w)|^2 weight(w) dw`` (adaptive quadrature).
+def frequency_variances(system: StateSpace, weight: Callable[[float], float] | None = None,
+                        epsrel: float = 1e-11) -> tuple[np.ndarray, np.ndarray]:
+    """``(1/pi) int_0^inf |H_y(i w)|^2 weight(w) dw`` of every output ``y`` (adaptive quadrature, all
+    outputs at once), and the estimated relative error of each.
 
-    ``weight`` defaults to 1. With the section alone as ``system`` and
-    ``weight = 2 pi Phi`` (eq 35) it gives the RMS response to the exact von Karman
-    spectrum instead of its rational fit. The integration range is split at the
-    modes' frequencies, where lightly damped modes make narrow peaks, and the tail
-    beyond the fastest one is mapped onto a finite interval.
+    ``weight`` defaults to 1 (then the values are ``sigma_hy^2``, eqs 8-10). With
+    ``weight = 2 pi Phi`` (eq 35) they are the variances of the response to the exact von
+    Karman spectrum instead of its rational fit. The range is split at the modes'
+    frequencies, where lightly damped modes make narrow peaks, and the tail beyond ten times
+    the fastest mode is mapped onto a finite interval. Each output is scaled by its
+    integrand's largest mass per unit of ``log w`` on a grid first, so that outputs of
+    different units are resolved alike.
+
+    Raises
+    ------
+    ValueError
+        If the system has more than one input.
     """
+    if system.n_inputs != 1:
+        raise ValueError(f"`system` must have one input, not {system.n_inputs}")
+    A, B, C, D = system.A, system.B[:, 0], system.C, system.D[:, 0]
+    identity = np.eye(system.n_states)
 
-    def f(w: float) -> float:
-        value = float(np.abs(system.transfer(1j * w)[0, 0]) ** 2)
-        return value if weight is None else value * float(weight(w))
+    def density(w: float) -> np.ndarray:
+        response = C @ np.linalg.solve(1j * w * identity - A, B) + D if system.n_states else D.astype(complex)
+        return (response.real**2 + response.imag**2) * (1.0 if weight is None else float(weight(w)))
 
     ev = system.eigenvalues
     points = [0.0]
     for v in ev:
         if v.imag > 0:  # a peak of half-width ~ |Re v| at ~ Im v
             points += [max(v.imag - 20 * abs(v.real), 0.0), v.imag, v.imag + 20 * abs(v.real)]
-    top = 10.0 * float(np.max(np.abs(ev)))
+    top = 10.0 * float(np.max(np.abs(ev))) if ev.size else 1.0
     points = sorted(set(p for p in points if p < top)) + [top]
-    total = 0.0
-    for lo, hi in zip(points[:-1], points[1:]):
-        if hi > lo:
-            total += integrate.quad(f, lo, hi, limit=400, epsabs=0.0, epsrel=1e-11)[0]
-    # tail: w = top / u, dw = top / u^2 du, u in (0, 1]
-    total += integrate.quad(lambda u: f(top / u) * top / (u * u) if u > 0 else 0.0, 0.0, 1.0, limit=200,
-                            epsabs=0.0, epsrel=1e-11)[0]
-    return float(np.sqrt(total / np.pi))
+    grid = np.concatenate([top * np.logspace(-8, 2, 400), [p for p in points if p > 0]])
+    scale = np.max([density(w) * w for w in grid], axis=0)
+    scale[scale == 0.0] = 1.0
+
+    def scaled(w: float) -> np.ndarray:
+        return density(w) / scale
+
+    def tail(u: float) -> np.ndarray:  # w = top / u, dw = top / u^2 du, u in (0, 1]
+        return scaled(top / u) * top / (u * u) if u > 0 else np.zeros(scale.size)
+
+    body, body_error = integrate.quad_vec(scaled, 0.0, top, points=points[1:-1], epsabs=0.0, epsrel=epsrel,
+                                          norm="max", limit=4000)
+    rest, rest_error = integrate.quad_vec(tail, 0.0, 1.0, epsabs=0.0, epsrel=epsrel, norm="max", limit=4000)
+    total = body + rest
+    with np.errstate(divide="ignore", invalid="ignore"):
+        error = np.where(total > 0, (body_error + rest_error) / total, 0.0)
+    return total * scale / np.pi, error
+
+
+def sigma_frequency(system: StateSpace, weight: Callable[[float], float] | None = None) -> float:
+    """``sigma_hy`` of the first output from ``(1/pi) int_0^inf |H_y(i w)|^2 weight(w) dw``
+    (:func:`frequency_variances`)."""
+    return float(np.sqrt(frequency_variances(system.select(0), weight)[0][0]))
 
 
 @dataclass(frozen=True)

@@ -19,7 +19,13 @@ system driven by unit white noise; its state covariance solves the Lyapunov equa
   variance and ``N0`` is infinite; it is reported as None, not as infinity.
 
 The design value of CS-25.341(b) is ``U_sigma A_bar`` (``U_sigma`` of
-:func:`gustfmu_physics.regulations.turbulence_intensity`).
+:func:`gustfmu_physics.regulations.turbulence_intensity`). CS-25.341(b) names the von
+Karman spectrum itself (eq 35), not a rational fit of it: :func:`exact_spectrum_rms` takes
+``A_bar`` from it by quadrature of ``|H(i omega)|^2 Phi(omega)``.
+
+Any stable linear system with the one input ``w_G`` has these statistics
+(:func:`turbulence_statistics`): the section's model, or an FMU's realization
+(:mod:`gustfmu_physics.identification`).
 """
 
 from __future__ import annotations
@@ -30,12 +36,14 @@ import numpy as np
 from scipy import linalg
 
 from .lti import StateSpace
+from .matched_filter import frequency_variances
 from .model import build_model
 from .parameters import GustParameters, ModelOptions, SectionParameters
 from .regulations import TURBULENCE_SCALE
-from .vonkarman import PrefilterFit, von_karman_prefilter
+from .vonkarman import PrefilterFit, von_karman_prefilter, von_karman_psd
 
-__all__ = ["TurbulenceResponse", "turbulence_response", "turbulence_covariance"]
+__all__ = ["TurbulenceResponse", "turbulence_response", "turbulence_statistics", "turbulence_covariance",
+           "exact_spectrum_rms"]
 
 
 @dataclass(frozen=True)
@@ -53,6 +61,9 @@ class TurbulenceResponse:
         ``rho_yz``.
     covariance : ndarray, shape (p, p)
         ``Sigma_y`` per unit gust variance.
+    residual : float
+        The Lyapunov equation's relative residual ``|A P + P A^T + B B^T| / |B B^T|`` (Frobenius), the
+        backward error of every value.
     """
 
     outputs: tuple[str, ...]
@@ -60,6 +71,7 @@ class TurbulenceResponse:
     N0: dict[str, float | None]
     correlation: dict[str, dict[str, float]]
     covariance: np.ndarray
+    residual: float = 0.0
 
 
 def _state_covariance(system: StateSpace) -> np.ndarray:
@@ -78,12 +90,9 @@ def turbulence_covariance(system: StateSpace, U: float, L: float = TURBULENCE_SC
     Raises
     ------
     ValueError
-        If ``system`` is not stable.
+        If ``system`` is not stable (:func:`turbulence_statistics`).
     """
-    if np.max(system.eigenvalues.real) >= 0.0:
-        raise ValueError("the system is unstable: continuous turbulence has no stationary response")
-    cascade = system.series(von_karman_prefilter(GustParameters(L=L, sigma_g=1.0), U, fit=fit))
-    return cascade.C @ _state_covariance(cascade) @ cascade.C.T
+    return turbulence_statistics(system, U, L, fit).covariance
 
 
 def turbulence_response(
@@ -118,19 +127,37 @@ def turbulence_response(
     if np.max(section.eigenvalues.real) >= 0.0:
         raise ValueError(f"the section is unstable at U = {params.U:g} m/s (at or above its flutter speed): "
                          "continuous turbulence has no stationary response")
-    system = section.series(von_karman_prefilter(GustParameters(L=L, sigma_g=1.0), params.U, fit=fit))
-    P = _state_covariance(system)
-    C = system.C  # D = 0: the prefilter has no feedthrough
+    return turbulence_statistics(section, params.U, L, fit)
+
+
+def turbulence_statistics(system: StateSpace, U: float, L: float = TURBULENCE_SCALE,
+                          fit: PrefilterFit = "eq36") -> TurbulenceResponse:
+    """``A_bar``, ``N0`` and ``rho`` of every output of a stable ``system`` with the one input ``w_G``
+    (module notes), behind the prefilter ``fit`` of unit RMS at the airspeed ``U`` [m/s].
+
+    Raises
+    ------
+    ValueError
+        If ``system`` is unstable, or the covariance cannot be computed (an airspeed so low that
+        the prefilter is ill-conditioned).
+    """
+    if system.n_states and np.max(system.eigenvalues.real) >= 0.0:
+        raise ValueError("the system is unstable: continuous turbulence has no stationary response")
+    cascade = system.series(von_karman_prefilter(GustParameters(L=L, sigma_g=1.0), U, fit=fit))
+    P = _state_covariance(cascade)
+    C = cascade.C  # D = 0: the prefilter has no feedthrough
     covariance = C @ P @ C.T
     if not (np.all(np.isfinite(covariance)) and np.all(np.diag(covariance) >= 0.0)):
-        raise ValueError(f"the turbulence response cannot be computed at U = {params.U:g} m/s: the Lyapunov "
+        raise ValueError(f"the turbulence response cannot be computed at U = {U:g} m/s: the Lyapunov "
                          "equation is too ill-conditioned there (the prefilter's time constant L / U is "
-                         f"{L / params.U:.3g} s)")
+                         f"{L / U:.3g} s)")
+    BB = cascade.B @ cascade.B.T
+    residual = float(np.linalg.norm(cascade.A @ P + P @ cascade.A.T + BB) / np.linalg.norm(BB))
     A_bar = np.sqrt(np.diag(covariance))
-    CA, CB = C @ system.A, (C @ system.B)[:, 0]
+    CA, CB = C @ cascade.A, (C @ cascade.B)[:, 0]
     rate = np.sqrt(np.maximum(np.einsum("ij,jk,ik->i", CA, P, CA), 0.0))
-    names = system.output_names
-    scale = np.abs(C).max(axis=1) * np.abs(system.B).max()
+    names = cascade.output_names
+    scale = np.abs(C).max(axis=1) * np.abs(cascade.B).max()
     N0 = {n: (None if abs(CB[i]) > 1e-12 * scale[i] else float(rate[i] / (2 * np.pi * A_bar[i])))
           for i, n in enumerate(names)}
     rho = covariance / np.outer(A_bar, A_bar)
@@ -140,4 +167,22 @@ def turbulence_response(
         N0,
         {n: {m: float(rho[i, j]) for j, m in enumerate(names)} for i, n in enumerate(names)},
         covariance,
+        residual,
     )
+
+
+def exact_spectrum_rms(system: StateSpace, U: float, L: float = TURBULENCE_SCALE) -> tuple[np.ndarray, np.ndarray]:
+    """``A_bar`` of every output of a stable ``system`` (input ``w_G``) for the von Karman spectrum itself
+    (eq 35, unit RMS, scale ``L``, airspeed ``U``), and the estimated relative error of each
+    (:func:`gustfmu_physics.matched_filter.frequency_variances`; half that of the variance).
+
+    Raises
+    ------
+    ValueError
+        If ``system`` is unstable.
+    """
+    if system.n_states and np.max(system.eigenvalues.real) >= 0.0:
+        raise ValueError("the system is unstable: continuous turbulence has no stationary response")
+    gust = GustParameters(L=L, sigma_g=1.0)
+    variance, error = frequency_variances(system, lambda w: 2 * np.pi * von_karman_psd(w, gust, U))
+    return np.sqrt(variance), 0.5 * error

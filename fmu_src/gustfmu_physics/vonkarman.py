@@ -49,7 +49,6 @@ from __future__ import annotations
 from typing import Literal
 
 import numpy as np
-from scipy import signal
 
 from .lti import DiscreteStateSpace, StateSpace, step_average_discretisation
 from .parameters import GustParameters
@@ -129,6 +128,7 @@ def von_karman_prefilter(
     K = prefilter_gain(gust, U, gain)
     num, den = VON_KARMAN_FITS[fit]["num"], VON_KARMAN_FITS[fit]["den"]
     if fit == "eq36":  # eq (36) in scipy's controllable canonical form, as the paper's results were made
+        from scipy import signal  # 0.5 s to import: only here
         zeros = np.array([-1.0 / (c * T) for c in num])
         poles = np.array([-1.0 / (c * T) for c in den])
         A, B, C, D = signal.zpk2ss(zeros, poles, K * np.prod(num) / np.prod(den) / T)
