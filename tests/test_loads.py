@@ -9,23 +9,24 @@ import json
 import numpy as np
 import pytest
 
-from scipy import optimize
+from scipy import linalg, optimize
 
 from gustfmu.cli import main
 from gustfmu.fmu_run import FmuSession
-from gustfmu.identification import BlackBox, identify
+from gustfmu.identification import IDENTIFICATION_DEFAULTS, BlackBox, identify
 from gustfmu.loads import LOAD_OUTPUTS, LOADS_PREFILTER, discrete_gust_history, run_loads
 from gustfmu.native_export import export_controller, export_native
 from gustfmu_physics.matched_filter import sigma_frequency, sigma_lyapunov
 from gustfmu_physics.discrete_gust import one_minus_cosine
 from gustfmu_physics.flight_point import flight_point
 from gustfmu_physics.identification import parabolic_peak
-from gustfmu_physics.lti import HeldInputStepper, StateSpace, first_order_hold_response, settling_time
+from gustfmu_physics.lti import (HeldInputStepper, StateSpace, first_order_hold_response, held_discretisation,
+                                 settling_time)
 from gustfmu_physics.model import build_model
 from gustfmu_physics.parameters import GustParameters, SectionParameters
 from gustfmu_physics.regulations import H_RANGE, turbulence_intensity
 from gustfmu_physics.turbulence import turbulence_response
-from gustfmu_physics.vonkarman import von_karman_prefilter, von_karman_psd
+from gustfmu_physics.vonkarman import sampled_prefilter, von_karman_prefilter, von_karman_psd
 from tests.helpers import check_document
 
 STEP = 1e-3
@@ -90,7 +91,8 @@ def _model_discrete(point, step: float) -> dict[str, dict[str, tuple[float, floa
 
 def test_the_identification_equals_the_model_based_loads(backend_result, point):
     """One production path: on both section FMUs the identification's loads equal the model-based ones
-    (discrete extremes to 1e-6 and their H to 1e-3 m; A_bar to 0.3 %; correlations to 1e-3)."""
+    (discrete extremes to 1e-6 and their H to 1e-3 m; A_bar to 0.3 %; correlations to 1e-3). The
+    realization is the model: its A_bar and correlations are the Lyapunov equation's to 1e-8."""
     name, result = backend_result
     oracle = _model_discrete(point, STEP)
     lyapunov = turbulence_response(point.params, fit=LOADS_PREFILTER)
@@ -107,6 +109,8 @@ def test_the_identification_equals_the_model_based_loads(backend_result, point):
     print(name, table)
     assert table["discrete"] <= 1e-6 and table["H"] <= 1e-3, table
     assert table["A_bar"] <= 3e-3 and table["correlation"] <= 1e-3, table
+    assert result.identification["checks"]["realization"]["used"]
+    assert table["A_bar"] <= 1e-8 and table["correlation"] <= 1e-8, table
 
 
 def test_refinement_finds_the_grids_extreme_or_better(result):
@@ -173,10 +177,10 @@ def test_A_bar_and_the_exact_spectrum(result, point):
     for y in LOAD_OUTPUTS:
         assert c.A_bar[y] == pytest.approx(lyapunov.A_bar[y], rel=3e-3), y
         exact = sigma_frequency(section.select(y), lambda w: 2 * np.pi * von_karman_psd(w, gust, point.params.U))
-        assert c.A_bar_exact_spectrum[y] == pytest.approx(exact, rel=3e-3), y
+        assert c.A_bar_exact_spectrum[y] == pytest.approx(exact, rel=1e-8), y  # the realization is the model
         assert c.A_bar[y] == pytest.approx(c.A_bar_exact_spectrum[y], rel=1e-2), y
         assert c.design[y] == c.U_sigma * c.A_bar_exact_spectrum[y]
-        assert c.estimated_error[y]["A_bar"] < 3e-3
+        assert c.estimated_error[y]["A_bar"] < 1e-10 and c.estimated_error[y]["A_bar_exact_spectrum"] < 1e-8
     # eq (36)'s spectrum (~ omega^-2) is far below the exact one (~ omega^-5/3) at the flap-pitch mode,
     # 130 rad/s (omega L / U ~ 3500): measured +35 % for beta, +105 % for h_ddot
     assert 1.2 < c.A_bar_exact_spectrum["beta"] / eq36.A_bar["beta"] < 1.5
@@ -186,20 +190,56 @@ def test_A_bar_and_the_exact_spectrum(result, point):
     assert all(c.N0[y] is None for y in ("h_ddot", "lift", "M_alpha", "M_beta"))  # direct feedthrough of the gust
 
 
-def test_mft_correlated_loads_recover_the_correlations(result):
-    """z(t_peak) / y_peak -> rho_yz A_bar_z / A_bar_y: the correlation read off the FMU's MFT runs
-    (0.9999 of the energy, 1 ms steps) equals the cascade's at that step to 1e-3 for every pair, so the
-    reported (extrapolated) correlation within 1e-3 and its estimated step error; each FMU peak equals K
-    to 1e-6."""
-    c = result.continuous
+def _sampled_covariance(point, step: float) -> np.ndarray:
+    """The output covariance of the model's sampled cascade (prefilter, then the section, both held at
+    ``step``) for held unit white noise: the discrete Lyapunov equation."""
+    section = held_discretisation(build_model(point.params).select(LOAD_OUTPUTS, "w_G"), step)
+    cascade = section.series(sampled_prefilter(point.params.U, step, fit=LOADS_PREFILTER))
+    P = linalg.solve_discrete_lyapunov(cascade.F, cascade.G @ cascade.G.T)
+    return (cascade.J @ cascade.J.T + cascade.H @ P @ cascade.H.T) / step
+
+
+def test_mft_correlated_loads_recover_the_correlations(result, point):
+    """z(t_peak) / y_peak -> rho_yz A_bar_z / A_bar_y at the MFT's step: K (0.9999 of the energy) within
+    1e-4 of the sampled cascade's A_bar at 1 ms, the correlation read off the MFT within 1e-3 of that
+    cascade's; each FMU peak equals K to 1e-6. The sampled values differ from the continuous ones
+    (``continuous``) by the step's error: up to 0.15 % for h_ddot's A_bar (fed through, O(dt))."""
+    covariance = _sampled_covariance(point, STEP)
+    A_bar = np.sqrt(np.diag(covariance))
     worst = 0.0
-    for y in LOAD_OUTPUTS:
+    for i, y in enumerate(LOAD_OUTPUTS):
         m = result.mft[y]
-        assert m.peak == pytest.approx(m.K, rel=1e-6) and m.K == pytest.approx(c.A_bar[y], rel=1e-3)
-        for z in LOAD_OUTPUTS:
-            rho = m.correlated[z] / m.peak * c.A_bar[y] / c.A_bar[z]
-            worst = max(worst, abs(rho - c.correlation[y][z]) - c.estimated_error[y]["correlation"])
+        assert m.peak == pytest.approx(m.K, rel=1e-6) and m.K == pytest.approx(A_bar[i], rel=1e-4)
+        assert abs(m.K / result.continuous.A_bar[y] - 1) < 2e-3, y
+        for j, z in enumerate(LOAD_OUTPUTS):
+            rho = m.correlated[z] / m.peak * A_bar[i] / A_bar[j]
+            worst = max(worst, abs(rho - covariance[i, j] / (A_bar[i] * A_bar[j])))
     assert worst <= 1e-3
+
+
+def test_the_realized_and_the_measured_paths_agree(point, native_point_fmu, monkeypatch):
+    """Without a realization (its check made to fail) the loads come from the measured responses at the
+    same step (5 ms here): the discrete extremes and the MFT values equal the realization's to 1e-9;
+    the sampled cascade's A_bar and exact-spectrum A_bar (at the step) and correlations (extrapolated)
+    are within twice their estimated errors (Richardson's; plus 1e-5) of the realization's exact ones."""
+    step = 5e-3
+    with FmuSession(native_point_fmu, outputs=LOAD_OUTPUTS) as session:
+        realized = run_loads(point, session, GRID, step)
+        monkeypatch.setitem(IDENTIFICATION_DEFAULTS, "realization_rtol", 0.0)
+        measured = run_loads(point, session, GRID, step)
+    assert realized.identification["checks"]["realization"]["used"]
+    assert not measured.identification["checks"]["realization"]["used"]
+    r, m = realized.continuous, measured.continuous
+    for y in LOAD_OUTPUTS:
+        for a, b in ((realized.discrete.maximum[y], measured.discrete.maximum[y]),
+                     (realized.discrete.minimum[y], measured.discrete.minimum[y])):
+            assert b.value == pytest.approx(a.value, rel=1e-9) and b.H == pytest.approx(a.H, abs=1e-9), y
+        for z in LOAD_OUTPUTS:
+            assert measured.mft[y].correlated[z] == pytest.approx(realized.mft[y].correlated[z], rel=1e-9,
+                                                                  abs=1e-9 * abs(realized.mft[z].peak)), (y, z)
+            assert abs(m.correlation[y][z] - r.correlation[y][z]) <= 2 * m.estimated_error[y]["correlation"] + 1e-5
+        for key in ("A_bar", "A_bar_exact_spectrum"):
+            assert abs(getattr(m, key)[y] / getattr(r, key)[y] - 1) <= 2 * m.estimated_error[y][key] + 1e-5, (y, key)
 
 
 def test_direct_equals_the_identification_on_a_linear_fmu(point, native_point_fmu, backend_result):
@@ -275,7 +315,7 @@ def test_loads_command_json_and_files(tmp_path, capsys, native_fmu):
     assert j["units"]["outputs"]["lift"] == "N/m" and j["units"]["outputs"]["h_ddot"] == "m/s2"
     assert j["units"]["H"] == "m" and j["units"]["flight_point"]["U"] == "m/s TAS"
     check_document("loads", j)
-    assert "gustfmu loads: linearity on 1 s" in captured.err and "by convolution" in captured.err
+    assert "gustfmu loads: linearity on 1 s" in captured.err and "by the realization" in captured.err
     assert "exact spectrum" in (out / "loads.md").read_text()
     assert json.loads((out / "loads.json").read_text())["rho"] == 1.2256
     assert "| lift | N/m |" in (out / "loads.md").read_text()

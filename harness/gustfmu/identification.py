@@ -53,6 +53,7 @@ from scipy import fft
 
 from gustfmu_physics.identification import (
     CascadeStatistics,
+    HeldResponses,
     RealizationError,
     cascade_statistics,
     convolve_held,
@@ -315,6 +316,8 @@ class Identification:
     prefilter: PrefilterFit = "eq36"
     realization: StateSpace | None = None
     _transforms: dict[tuple[int, int], np.ndarray] = field(default_factory=dict, repr=False)
+    _responses: tuple[tuple[float, int], HeldResponses] | None = field(default=None, repr=False)
+    _derived: dict[tuple[str, bool], np.ndarray] = field(default_factory=dict, repr=False)
 
     def index(self, output: str) -> int:
         """The column of ``output``."""
@@ -322,21 +325,26 @@ class Identification:
 
     def prefilter_impulse(self, coarse: bool = False) -> np.ndarray:
         """The sampled prefilter's impulse response (unit RMS, L = 762 m), until its energy has gone."""
-        return self._prefilter[1 if coarse else 0]
-
-    @cached_property
-    def _prefilter(self) -> tuple[np.ndarray, np.ndarray]:
-        return tuple(decaying_impulse_response(sampled_prefilter(self.U, dt, fit=self.prefilter))
-                     for dt in (self.dt, 2 * self.dt))
+        if ("prefilter", coarse) not in self._derived:
+            dt = 2 * self.dt if coarse else self.dt
+            self._derived["prefilter", coarse] = decaying_impulse_response(sampled_prefilter(self.U, dt,
+                                                                                             fit=self.prefilter))
+        return self._derived["prefilter", coarse]
 
     def cascade(self, coarse: bool = False) -> np.ndarray:
-        """Impulse responses of the prefilter then the FMU, shape (M, p)."""
-        return self._cascades[1 if coarse else 0]
-
-    @cached_property
-    def _cascades(self) -> tuple[np.ndarray, np.ndarray]:
-        return (convolve_held(self.prefilter_impulse(), self.g),
-                convolve_held(self.prefilter_impulse(True), self.g_coarse))
+        """Impulse responses of the prefilter then the FMU, shape (M, p): the convolution of the two,
+        or the realization's cascade in state space (the same samples, without the FFT of M steps)."""
+        if ("cascade", coarse) not in self._derived:
+            prefilter, g = self.prefilter_impulse(coarse), self.g_coarse if coarse else self.g
+            if self.realization is None:
+                c = convolve_held(prefilter, g)
+            else:
+                dt = 2 * self.dt if coarse else self.dt
+                system = held_discretisation(self.realization, dt).series(sampled_prefilter(self.U, dt,
+                                                                                            fit=self.prefilter))
+                c = system.impulse_response(prefilter.size + g.shape[0] - 1)
+            self._derived["cascade", coarse] = c
+        return self._derived["cascade", coarse]
 
     @cached_property
     def statistics(self) -> tuple[CascadeStatistics, CascadeStatistics]:
@@ -366,6 +374,19 @@ class Identification:
                               _realized(self.realization, dt, self.duration),
                               _realized(self.realization, 2 * dt, self.duration), self.feedthrough, self.linear,
                               self.checks, self.prefilter, self.realization)
+
+    def peak_magnitudes(self, u: np.ndarray, longest: int, count: int | None = None) -> tuple[np.ndarray, np.ndarray]:
+        """The largest magnitude of every output over the whole response to the held input ``u``, and its
+        step: from the realization to the end of time (:class:`~gustfmu_physics.identification.HeldResponses`,
+        for inputs of up to ``longest`` steps), else by convolution over ``count`` steps (default the
+        impulse responses' whole length)."""
+        if self.realization is None:
+            o = np.abs(self.predict(u, count))
+            return np.max(o, axis=0), np.argmax(o, axis=0)
+        key = (self.dt, int(longest))
+        if self._responses is None or self._responses[0] != key:
+            self._responses = (key, HeldResponses(self.realization, self.dt, int(longest)))
+        return self._responses[1].peak_magnitudes(u)
 
     def predict(self, u: np.ndarray, count: int | None = None) -> np.ndarray:
         """Every output (shape (count, p)) for the held input ``u`` (shape (n,)), by convolution.

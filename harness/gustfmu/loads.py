@@ -10,24 +10,30 @@ they are exact: the response to any held input is their convolution
 
 * **Discrete gusts** (CS-25.341(a)): the 1-cos gust of every gust gradient distance ``H``
   of a grid over 9.144..106.68 m, ``U_ds`` converted from EAS to TAS, handed over as its
-  exact step averages, by convolution over the whole impulse response (both signs at
-  once: the system is linear). Each output's largest and smallest value over all ``H``
-  is then refined by a bounded 1-D optimisation (Brent) between the grid neighbours of
-  its grid extreme, on the convolution. Each output's critical gusts (max and min) then
+  exact step averages. Over both signs the largest value of a linear response is its
+  largest magnitude and the smallest its negative: that magnitude over the whole response
+  comes from the realization, to the end of time and for a few seconds of response after
+  the gust (:class:`~gustfmu_physics.identification.HeldResponses`), or without one by
+  convolution over the whole impulse response. Each output's largest magnitude over all
+  ``H`` is then refined by a bounded 1-D optimisation (Brent) between the grid neighbours
+  of its grid extreme, the same way. Each output's critical gusts (max and min) then
   run through the FMU once, until a second after the predicted extreme: its value is
   reported, and it must equal the prediction to ``fmu_rtol`` or the analysis fails, naming
   the output.
-* **Continuous turbulence** (CS-25.341(b)): ``A_bar``, ``N0`` and the correlations of the
-  sampled cascade of a rational prefilter (the MFT's; by default the ninth-order fit
-  ``rational9``, within 0.6 % of the spectrum up to ``omega L / U = 10^5``, not eq 36,
-  which leaves the section's ``h_ddot`` half its ``A_bar``:
-  :data:`~gustfmu_physics.vonkarman.VON_KARMAN_FITS`) and the FMU, with
-  Richardson's estimate of their error from twice the step; ``N0`` is None where the
-  gust feeds through (infinite). ``A_bar_exact_spectrum`` is the von Karman spectrum's
-  itself (eq 35, the one CS-25.341(b) names), by quadrature of ``|F|^2 Phi`` with the
-  FMU's frequency response ``F`` (hold included). The design value ``U_sigma A_bar``
-  takes the exact spectrum's ``A_bar`` (``design_spectrum``): a rational fit is an
-  approximation of it, labelled ``prefilter``.
+* **Continuous turbulence** (CS-25.341(b)): ``A_bar``, ``N0`` and the correlations behind a
+  rational prefilter (the MFT's; by default the ninth-order fit ``rational9``, within 0.6 %
+  of the spectrum up to ``omega L / U = 10^5``, not eq 36, which leaves the section's
+  ``h_ddot`` half its ``A_bar``: :data:`~gustfmu_physics.vonkarman.VON_KARMAN_FITS`);
+  ``N0`` is None where the gust feeds through (infinite). ``A_bar_exact_spectrum`` is the
+  von Karman spectrum's itself (eq 35, the one CS-25.341(b) names). With a realization
+  they are its own, exact (:func:`~gustfmu_physics.turbulence.turbulence_statistics`: the
+  Lyapunov equation; :func:`~gustfmu_physics.turbulence.exact_spectrum_rms`: quadrature of
+  ``|H|^2 Phi``), and ``estimated_error`` holds the Lyapunov equation's relative residual
+  and the quadrature's estimate. Without one they are the sampled cascade's of prefilter
+  and FMU, with Richardson's estimate of their error from twice the step (the exact
+  spectrum by quadrature of ``|F|^2 Phi`` with the FMU's sampled frequency response ``F``,
+  hold included). The design value ``U_sigma A_bar`` takes the exact spectrum's ``A_bar``
+  (``design_spectrum``): a rational fit is an approximation of it, labelled ``prefilter``.
 * **Time-correlated loads** by matched filter theory, from the cascade's impulse
   responses: for each output ``y`` its matched excitation of unit energy (unit RMS
   turbulence), turned into a gust by the prefilter, gives ``y``'s peak ``K`` and every
@@ -35,7 +41,9 @@ they are exact: the response to any held input is their convolution
   ``z(t_peak) / y_peak -> rho_yz A_bar_z / A_bar_y``. Each output's matched gust runs
   through the FMU, whose peak must equal ``K`` to ``peak_rtol`` (``fmu_check``). Where the
   identification has a realization (:mod:`gustfmu.identification`, step 2) the values are
-  the realization's at the loads' step and the matched gust designed at the measured step
+  the realization's at the loads' step (each output at ``y``'s peak is the inner product of
+  the two cascade impulse responses: the convolution with the matched excitation, at its
+  end) and the matched gust designed at the measured step
   (10 ms: a tenth of the steps, some 17,000 for the section) runs through the FMU, a check
   of the realization on the longest input the loads use; else the matched gust at the
   loads' step runs through the FMU and the values are the FMU's.
@@ -61,6 +69,7 @@ from gustfmu_physics.flutter import stability_warning
 from gustfmu_physics.identification import convolve_held, energy_horizons, parabolic_peak, richardson
 from gustfmu_physics.model import linear_validity
 from gustfmu_physics.regulations import H_RANGE
+from gustfmu_physics.turbulence import exact_spectrum_rms, turbulence_statistics
 from gustfmu_physics.vonkarman import PrefilterFit
 
 from .document_keys import document_units, with_deprecated_keys
@@ -192,11 +201,6 @@ def _gust(point: FlightPoint, H: float, sign: float, step: float, count: int) ->
     return point.discrete_gust(H, sign).step_averages(count, step)
 
 
-def _extreme(values: np.ndarray, largest: bool) -> float:
-    """The largest (smallest) sample over both signs of a linear response."""
-    return float(max(values.max(), -values.min()) if largest else min(values.min(), -values.max()))
-
-
 def _H_grid(H: np.ndarray | None) -> np.ndarray:
     H = np.linspace(*H_RANGE, int(LOADS_DEFAULTS["H_points"])) if H is None else np.asarray(H, dtype=float)
     if H.ndim != 1 or H.size < 2:
@@ -242,44 +246,46 @@ def discrete_gust_loads(
     dt, outputs, N = ident.dt, ident.outputs, ident.g.shape[0]
     counts = {float(h): _gust_count(point, h, dt) + 1
               for h in H}
-    # the grid, over the whole impulse response; of each response only its extremes and the step of its
-    # largest magnitude are kept (a response of the section is 18 MB: 1000 of them would not fit)
-    tops, bottoms, lates = [], [], []
+    # the grid, over the whole response (a linear one: over both signs, the largest value is the largest
+    # magnitude and the smallest its negative); of each only that and its step are kept
+    peaks, lates = [], []
+    longest = max(counts.values())  # a refinement stays between grid points
     for h in H:
-        o = ident.predict(_gust(point, float(h), 1.0, dt, counts[float(h)]), counts[float(h)] + N)
-        tops.append([_extreme(o[:, i], True) for i in range(len(outputs))])
-        bottoms.append([_extreme(o[:, i], False) for i in range(len(outputs))])
-        lates.append(np.argmax(np.abs(o), axis=0))
-    progress(f"discrete gusts: {H.size} gust gradient distances by convolution")
-    grid_max = {y: np.array([top[i] for top in tops]) for i, y in enumerate(outputs)}
-    grid_min = {y: np.array([bottom[i] for bottom in bottoms]) for i, y in enumerate(outputs)}
+        peak, late = ident.peak_magnitudes(_gust(point, float(h), 1.0, dt, counts[float(h)]), longest)
+        peaks.append(peak)
+        lates.append(late)
+    progress(f"discrete gusts: {H.size} gust gradient distances by "
+             + ("the realization" if ident.realization is not None else "convolution"))
+    grid_max = {y: np.array([peak[i] for peak in peaks]) for i, y in enumerate(outputs)}
+    grid_min = {y: -grid_max[y] for y in outputs}
     maximum: dict[str, Extreme] = {}
     minimum: dict[str, Extreme] = {}
     histories: dict[str, dict[str, np.ndarray]] = {}
     runs: dict[tuple[float, float, int], np.ndarray] = {}
     for i, y in enumerate(outputs):
-        for largest, table, target in ((True, grid_max[y], maximum), (False, grid_min[y], minimum)):
-            k = int(np.argmax(table) if largest else np.argmin(table))
-            # the record the refinement and the check need: past the grid extreme's time by a gust length
-            late = int(lates[k][i])
-            record = min(late + 2 * max(counts.values()), counts[float(H[k])] + N)
-            candidates = [float(H[k])]
-            if refine:
-                lo, hi = float(H[max(k - 1, 0)]), float(H[min(k + 1, H.size - 1)])
+        # the largest and the smallest value over both signs are the largest magnitude and its negative:
+        # one grid extreme, one refinement of the magnitude, then each sign's critical gust
+        k = int(np.argmax(grid_max[y]))
+        # the record the check needs: past the grid extreme's time by a gust length
+        late = int(lates[k][i])
+        record = min(late + 2 * max(counts.values()), counts[float(H[k])] + N)
+        candidates = [float(H[k])]
+        if refine:
+            lo, hi = float(H[max(k - 1, 0)]), float(H[min(k + 1, H.size - 1)])
 
-                def objective(h: float) -> float:
-                    count = _gust_count(point, h, dt) + 1
-                    value = _extreme(ident.predict(_gust(point, h, 1.0, dt, count), record)[:, i], largest)
-                    return -value if largest else value
-
-                res = optimize.minimize_scalar(objective, bounds=(lo, hi), method="bounded",
-                                               options={"xatol": 1e-3 * (hi - lo)})
-                candidates.append(float(res.x))
-            best: tuple[float, float, float, float] | None = None
-            time = np.arange(record + 1) * dt
-            for h in candidates:
+            def objective(h: float) -> float:
                 count = _gust_count(point, h, dt) + 1
-                predicted = ident.predict(_gust(point, h, 1.0, dt, count), record)[:, i]
+                return -float(ident.peak_magnitudes(_gust(point, h, 1.0, dt, count), longest, record)[0][i])
+
+            res = optimize.minimize_scalar(objective, bounds=(lo, hi), method="bounded",
+                                           options={"xatol": 1e-3 * (hi - lo)})
+            candidates.append(float(res.x))
+        time = np.arange(record + 1) * dt
+        predictions = {h: ident.predict(_gust(point, h, 1.0, dt, _gust_count(point, h, dt) + 1), record)[:, i]
+                       for h in candidates}
+        for largest, target in ((True, maximum), (False, minimum)):
+            best: tuple[float, float, float, float] | None = None
+            for h, predicted in predictions.items():
                 for sign in (1.0, -1.0):
                     value, t = parabolic_peak(time, np.concatenate([[0.0], sign * predicted]), largest)
                     if best is None or (value > best[0] if largest else value < best[0]):
@@ -421,7 +427,10 @@ class ContinuousLoads:
 
 
 def continuous_loads(point: FlightPoint, ident: Identification) -> ContinuousLoads:
-    """The continuous-turbulence loads of every output of ``ident`` (module notes)."""
+    """The continuous-turbulence loads of every output of ``ident`` (module notes): of its realization,
+    exact, where it has one; else of its sampled cascade, extrapolated."""
+    if ident.realization is not None:
+        return _realized_continuous_loads(point, ident)
     fine, coarse = ident.statistics
     exact = [np.sqrt(np.diag(c)) for c in ident.exact_spectrum_covariance]
     outputs = ident.outputs
@@ -441,6 +450,27 @@ def continuous_loads(point: FlightPoint, ident: Identification) -> ContinuousLoa
         {y: {z: float(correlation[i, j]) for j, z in enumerate(outputs)} for i, y in enumerate(outputs)},
         {y: {"A_bar": float(error_rational[i]), "A_bar_exact_spectrum": float(error_exact[i]),
              "correlation": float(correlation_error[i])} for i, y in enumerate(outputs)},
+        prefilter=ident.prefilter,
+    )
+
+
+def _realized_continuous_loads(point: FlightPoint, ident: Identification) -> ContinuousLoads:
+    """The continuous loads of the realization (module notes): the Lyapunov equation of the cascade of
+    the rational fit, the exact spectrum by quadrature; their estimated errors are the Lyapunov
+    equation's relative residual and the quadrature's estimate."""
+    rational = turbulence_statistics(ident.realization, ident.U, fit=ident.prefilter)
+    exact, exact_error = exact_spectrum_rms(ident.realization, ident.U)
+    outputs, U_sigma = ident.outputs, point.U_sigma
+    A_bar = [rational.A_bar[y] for y in rational.outputs]
+    return ContinuousLoads(
+        U_sigma,
+        {y: A_bar[i] for i, y in enumerate(outputs)},
+        {y: float(exact[i]) for i, y in enumerate(outputs)},
+        {y: None if ident.feedthrough[i] else rational.N0[y] for i, y in enumerate(outputs)},
+        {y: U_sigma * float(exact[i]) for i, y in enumerate(outputs)},
+        {y: {z: rational.correlation[y][z] for z in outputs} for y in outputs},
+        {y: {"A_bar": rational.residual, "A_bar_exact_spectrum": float(exact_error[i]),
+             "correlation": rational.residual} for i, y in enumerate(outputs)},
         prefilter=ident.prefilter,
     )
 
@@ -503,12 +533,16 @@ def mft_correlated_loads(
     check_horizons = energy_horizons(checked.cascade(), energy_fraction) if realized else horizons
     out: dict[str, CorrelatedLoad] = {}
     for i, (y, N, M) in enumerate(zip(ident.outputs, horizons, check_horizons)):
-        mft, gust = matched_gust(ident, i, N)
         if realized:  # the realization's values; its matched gust at the measured step checks it through the FMU
-            response = ident.predict(gust, N)[N - 1]
+            # every output at the peak of y's matched excitation u_k = c_y[N-1-k] / (K dt) is the
+            # inner product of the cascade's impulse responses: sum_j c_z[j] c_y[j] / (K dt)
+            c = ident.cascade()[:N]
+            mft = matched_excitation(c[:, i], ident.dt)
+            response = c.T @ c[:, i] / (mft.K * ident.dt)
             check, check_gust = matched_gust(checked, i, M)
             fmu_peak = float(box.run(check_gust, checked.dt)[M - 1, i])
         else:  # the FMU's values: the run is its own check
+            mft, gust = matched_gust(ident, i, N)
             response = box.run(gust, ident.dt)[N - 1]
             check, fmu_peak = mft, float(response[i])
         if abs(fmu_peak - check.K) > LOADS_DEFAULTS["peak_rtol"] * check.K:
