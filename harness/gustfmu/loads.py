@@ -517,8 +517,8 @@ def mft_correlated_loads(
     """
     def covered(ident: Identification) -> Identification:
         # g must reach the end of each excitation
-        while max(energy_horizons(ident.cascade(), energy_fraction)) > ident.g.shape[0]:
-            ident = covering(ident, box, max(energy_horizons(ident.cascade(), energy_fraction)), progress=progress)
+        while (needed := max(energy_horizons(ident.cascade(), energy_fraction))) > ident.g.shape[0]:
+            ident = covering(ident, box, needed, progress=progress)
         return ident
 
     def matched_gust(ident: Identification, i: int, N: int) -> tuple[DiscreteMatchedExcitation, np.ndarray]:
