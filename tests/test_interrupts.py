@@ -119,7 +119,8 @@ def test_ctrl_c_in_the_fmu_loop_exits_130_at_once(tmp_path, built_fmu, native_fm
 #: The long-running commands that write a folder, each a small real run (``{fmu}``: the pythonfmu
 #: FMU, ``{native}``, ``{ctrl}``, ``{cases}``, ``{out}`` filled in) that still runs 1 s after its claim.
 LONG_COMMANDS = {
-    "loads": ["loads", "--fmu", "{fmu}", "--H-points", "4", "--out", "{out}"],
+    # (its grid from the realization: some 5 ms a gust gradient distance)
+    "loads": ["loads", "--fmu", "{fmu}", "--H-points", "1000", "--out", "{out}"],
     "sweep": ["sweep", "{cases}", "--out", "{out}", "--workers", "1", "--fmu", "{fmu}"],
     "gla": ["gla", "--controller", "{ctrl}", "--fmu", "{native}", "--set", "rho=1.2256", "--no-libcosim",
             "--out", "{out}"],
@@ -130,10 +131,7 @@ LONG_COMMANDS = {
 }
 
 
-@pytest.mark.parametrize("command", [pytest.param(c, marks=pytest.mark.xfail(
-    reason="issue 23, open: sweep is killed by the SIGINT (exit -2) after its one line: 2 of 5 tries in "
-           "pytest, 2 of 20 from a script",
-    strict=False)) if c == "sweep" else c for c in LONG_COMMANDS])
+@pytest.mark.parametrize("command", LONG_COMMANDS)
 def test_ctrl_c_in_each_long_command_exits_130_and_leaves_no_folder(tmp_path, built_fmu, native_fmu, command):
     """SIGINT 1 s after the command claimed its --out folder (its lock file appears): exit 130 with
     the one line, no traceback, and the folder, new before the run, is gone again (no partial
@@ -159,3 +157,20 @@ def test_ctrl_c_in_each_long_command_exits_130_and_leaves_no_folder(tmp_path, bu
     assert "Traceback" not in text, text[-2000:]
     assert elapsed < max(startup, 1.0), (elapsed, startup)
     assert not out.exists(), sorted(str(p.relative_to(out)) for p in out.rglob("*"))
+
+
+def test_a_ctrl_c_inside_a_string_exec_still_exits_130_under_python_m(tmp_path):
+    """A KeyboardInterrupt that leaves the exec of a string (what a Ctrl-C during the imports meets:
+    dataclasses build their methods so) is marked unhandled by CPython even when main catches it, and
+    a `python -m` run so marked ends by SIGINT (-2) whatever main returns; main clears the mark (the
+    sweep's -2 in 12 of 105 interrupts). Here the command is replaced by such an exec."""
+    package = tmp_path / "interrupted_in_exec"
+    package.mkdir()
+    (package / "__main__.py").write_text(
+        "import importlib, sys\n"
+        "cli = importlib.import_module('gustfmu.cli.main')\n"
+        "cli._command = lambda argv: exec('raise KeyboardInterrupt')\n"
+        "sys.exit(cli.main([]))\n")
+    proc = subprocess.run([sys.executable, "-m", package.name], cwd=tmp_path, capture_output=True, text=True,
+                          timeout=60)
+    assert proc.returncode == 130 and proc.stderr == "gustfmu: interrupted\n", (proc.returncode, proc.stderr)

@@ -63,8 +63,15 @@ def _stopped(message: str, status: int) -> int:
     :func:`gc.freeze` spares Python's final collections a walk over every object numpy,
     scipy and the FMU left: a bare interpreter with those imports took 0.61 s to exit on a
     loaded 2-core machine, 0.13 s frozen.
+
+    The empty ``exec`` keeps the status. CPython marks a ``KeyboardInterrupt`` that leaves the
+    ``exec`` or ``eval`` of a string (``dataclasses`` and ``namedtuple`` build their methods so,
+    at import) as unhandled even when it is caught, and a ``python -m`` run so marked ends by
+    SIGINT (exit -2, not 130) whatever it returns: a Ctrl-C during the imports of ``sweep`` did
+    in 12 of 105 tries. The next ``exec`` of a string clears the mark (CPython 3.8 and later).
     """
     print(message, file=sys.stderr)
+    exec("")  # noqa: S102 (see above)
     gc.freeze()
     return status
 
