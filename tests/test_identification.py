@@ -16,6 +16,8 @@ from gustfmu_physics.identification import (
     cascade_statistics,
     convolve_held,
     decaying_impulse_response,
+    energy_horizons,
+    horizon_impulse_response,
     realize,
     richardson,
     spectral_covariance,
@@ -79,6 +81,20 @@ def test_held_responses_peak_over_all_time_equals_the_whole_convolution():
         HeldResponses(StateSpace(np.eye(1), np.eye(1), np.eye(1), np.zeros((1, 1))), dt, 10)
     with pytest.raises(ValueError, match="must be stable, with one input"):
         HeldResponses(build_model(), dt, 10)
+
+
+def test_horizon_impulse_response_stops_where_every_output_holds_its_fraction():
+    """The section's cascade with the ninth-order prefilter at 1 ms (21 states, the prefilter's
+    L / U = 27 s): the horizons equal energy_horizons' over 800 s of response, the samples the
+    response's, from the discrete Lyapunov equation's whole energies; a bad fraction is refused."""
+    section = held_discretisation(build_model().select(["h", "beta", "lift"], "w_G"), 1e-3)
+    cascade = section.series(sampled_prefilter(28.6, 1e-3, fit="rational9"))
+    c, horizons = horizon_impulse_response(cascade, 0.9999)
+    whole = cascade.impulse_response(800_000)
+    assert horizons == energy_horizons(whole, 0.9999) and c.shape == (max(horizons), 3)
+    np.testing.assert_allclose(c, whole[:c.shape[0]], rtol=0, atol=1e-13 * np.max(np.abs(whole)))
+    with pytest.raises(ValueError, match="must be in"):
+        horizon_impulse_response(cascade, 1.0)
 
 
 def test_the_realization_equals_python_controls_eigensystem_realization():

@@ -346,15 +346,20 @@ def test_loads_bad_input_is_one_line_and_exit_2(capsys, native_fmu, argv, messag
     assert err.count("\n") == 1 and message in err, err
 
 
-def test_the_impulse_response_covers_every_matched_excitation(built_fmu):
+@pytest.mark.parametrize("realized", [True, False])
+def test_the_impulse_response_covers_every_matched_excitation(built_fmu, monkeypatch, realized):
     """At omega_beta = 80 the FMU's impulse response decays within 40 s, but the matched excitations
-    (the prefilter's L / U) last some 170 s: the response is measured again over them, and every
-    MFT peak equals K (a coarse step, 0.1 s, keeps it cheap)."""
+    (the prefilter's L / U) last some 170 s: the realization's cascade reaches them in state space; a
+    measured impulse response is measured again over them. Either way every MFT peak equals K (a
+    coarse step, 0.1 s, keeps it cheap)."""
     point = flight_point({"omega_beta": 80.0})
     messages: list[str] = []
+    if not realized:
+        monkeypatch.setitem(IDENTIFICATION_DEFAULTS, "realization_rtol", 0.0)
     with FmuSession(built_fmu, outputs=LOAD_OUTPUTS) as session:
         result = run_loads(point, session, np.linspace(*H_RANGE, 2), 0.1, messages.append)
-    assert any("to cover" in m for m in messages)
+    assert result.identification["checks"]["realization"]["used"] is realized
+    assert any("to cover" in m for m in messages) is not realized
     for y, m in result.mft.items():
         assert m.peak == pytest.approx(m.K, rel=1e-6), y
     assert max(m.t_peak for m in result.mft.values()) > 100.0 > 40.0 == result.identification["duration"]

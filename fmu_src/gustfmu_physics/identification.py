@@ -68,7 +68,7 @@ from scipy import fft, integrate, linalg
 
 from .lti import DiscreteStateSpace, StateSpace, held_discretisation
 
-__all__ = ["RealizationError", "realize", "convolve_held", "HeldResponses", "richardson", "parabolic_peak", "cascade_impulse", "decaying_impulse_response", "energy_horizons", "CascadeStatistics",
+__all__ = ["RealizationError", "realize", "convolve_held", "HeldResponses", "richardson", "parabolic_peak", "cascade_impulse", "decaying_impulse_response", "energy_horizons", "horizon_impulse_response", "CascadeStatistics",
            "cascade_statistics", "spectral_covariance"]
 
 
@@ -395,6 +395,58 @@ def decaying_impulse_response(system: DiscreteStateSpace, fraction: float = 1.0 
         raise ValueError(f"the impulse response needs more than {limit} steps of {system.dt:g} s to hold "
                          f"{fraction:g} of its energy")
     return out[:N]
+
+
+def horizon_impulse_response(system: DiscreteStateSpace, fraction: float, limit: int = 10_000_000
+                             ) -> tuple[np.ndarray, list[int]]:
+    """The impulse response of every output of a stable single-input ``system`` until each holds
+    ``fraction`` of its whole energy, and each output's horizon (:func:`energy_horizons` of the
+    response without end): the whole energies from the discrete Lyapunov equation, the response in
+    blocks (:meth:`~gustfmu_physics.lti.DiscreteStateSpace.impulse_blocks`) only as far as needed.
+
+    Returns
+    -------
+    c : ndarray, shape (max(horizons), p)
+    horizons : list of int
+
+    Raises
+    ------
+    ValueError
+        If ``fraction`` is not in (0, 1), the system is unstable, or more than ``limit`` steps are needed.
+
+    Examples
+    --------
+    >>> from gustfmu_physics.lti import StateSpace, held_discretisation
+    >>> lag = held_discretisation(StateSpace(-np.eye(1), np.eye(1), np.eye(1), np.zeros((1, 1))), np.log(2.0))
+    >>> c, horizons = horizon_impulse_response(lag, 0.99)
+    >>> c[:, 0].round(12).tolist(), horizons
+    ([0.5, 0.25, 0.125, 0.0625], [4])
+    """
+    if not 0.0 < fraction < 1.0:
+        raise ValueError(f"`fraction` = {fraction!r} must be in (0, 1)")
+    if system.spectral_radius >= 1.0:
+        raise ValueError(f"the sampled system is unstable (spectral radius {system.spectral_radius:.6g} >= 1)")
+    P = linalg.solve_discrete_lyapunov(system.F, system.G[:, :1] @ system.G[:, :1].T)
+    whole = system.J[:, 0] ** 2 + np.einsum("ij,jk,ik->i", system.H, P, system.H)
+    target = fraction * whole
+    chunks: list[np.ndarray] = []
+    captured = np.zeros(whole.size)
+    horizons: list[int | None] = [None] * whole.size
+    steps = 0
+    blocks = system.impulse_blocks(0)
+    while True:
+        chunk = next(blocks)
+        energy = captured + np.cumsum(chunk * chunk, axis=0)
+        for i in range(whole.size):
+            if horizons[i] is None and energy[-1, i] >= target[i]:
+                horizons[i] = steps + int(np.searchsorted(energy[:, i], target[i])) + 1
+        chunks.append(chunk)
+        captured, steps = energy[-1], steps + chunk.shape[0]
+        if all(h is not None for h in horizons):
+            return np.concatenate(chunks)[:max(horizons)], [int(h) for h in horizons]
+        if steps > limit:
+            raise ValueError(f"the impulse response needs more than {limit} steps of {system.dt:g} s to hold "
+                             f"{fraction:g} of its energy")
 
 
 def energy_horizons(c: np.ndarray, fraction: float) -> list[int]:

@@ -25,7 +25,7 @@ over step ``k`` (the held value with the same impulse, fed to an FMU's input).
 from __future__ import annotations
 
 from collections import OrderedDict
-from collections.abc import Sequence
+from collections.abc import Iterator, Sequence
 from dataclasses import dataclass
 from functools import cached_property
 
@@ -547,22 +547,30 @@ class DiscreteStateSpace:
         ``F^b`` times it: a long response (an identified FMU's, 10^5 steps and more) costs
         ``count / b`` products rather than ``count`` Python steps.
         """
-        (j,) = _indices(input, self.input_names, "input")
         out = np.empty((count, self.H.shape[0]))
-        if count:
-            out[0] = self.J[:, j]
-        block = max(min(count - 1, 2048), 1)
+        start = 0
+        for chunk in self.impulse_blocks(input, max(min(count - 1, 2048), 1)):
+            if start >= count:
+                break
+            k = min(chunk.shape[0], count - start)
+            out[start:start + k] = chunk[:k]
+            start += k
+        return out
+
+    def impulse_blocks(self, input: int | str = 0, block: int = 2048) -> Iterator[np.ndarray]:
+        """The impulse response of :meth:`impulse_response` without end, as ``o_0`` (shape (1, p))
+        and then blocks of ``block`` steps (shape (block, p))."""
+        (j,) = _indices(input, self.input_names, "input")
+        yield self.J[:, j][None, :].copy()
         Z = np.empty((self.n_states, block))
         z = self.G[:, j].copy()
         for k in range(block):
             Z[:, k] = z
             z = self.F @ z
         jump = np.linalg.matrix_power(self.F, block)
-        for start in range(1, count, block):
-            k = min(block, count - start)
-            out[start:start + k] = (self.H @ Z[:, :k]).T
+        while True:
+            yield (self.H @ Z).T
             Z = jump @ Z
-        return out
 
 
 def held_discretisation(system: StateSpace, dt: float) -> DiscreteStateSpace:

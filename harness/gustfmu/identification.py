@@ -58,11 +58,13 @@ from gustfmu_physics.identification import (
     cascade_statistics,
     convolve_held,
     decaying_impulse_response,
+    energy_horizons,
+    horizon_impulse_response,
     realize,
     richardson,
     spectral_covariance,
 )
-from gustfmu_physics.lti import StateSpace, held_discretisation
+from gustfmu_physics.lti import DiscreteStateSpace, StateSpace, held_discretisation
 from gustfmu_physics.parameters import PARAMETER_RANGES, GustParameters
 from gustfmu_physics.regulations import TURBULENCE_SCALE
 from gustfmu_physics.vonkarman import PrefilterFit, sampled_prefilter, von_karman_psd
@@ -339,12 +341,23 @@ class Identification:
             if self.realization is None:
                 c = convolve_held(prefilter, g)
             else:
-                dt = 2 * self.dt if coarse else self.dt
-                system = held_discretisation(self.realization, dt).series(sampled_prefilter(self.U, dt,
-                                                                                            fit=self.prefilter))
-                c = system.impulse_response(prefilter.size + g.shape[0] - 1)
+                c = self._cascade_system(2 * self.dt if coarse else self.dt).impulse_response(prefilter.size
+                                                                                            + g.shape[0] - 1)
             self._derived["cascade", coarse] = c
         return self._derived["cascade", coarse]
+
+    def cascade_horizons(self, fraction: float) -> tuple[np.ndarray, list[int]]:
+        """The cascade's impulse responses (at ``dt``) as far as every output holds ``fraction`` of its
+        energy, and each output's horizon: from the realization's state space, only as far as needed
+        (:func:`~gustfmu_physics.identification.horizon_impulse_response`), else cut from :meth:`cascade`."""
+        if self.realization is not None:
+            return horizon_impulse_response(self._cascade_system(self.dt), fraction)
+        horizons = energy_horizons(self.cascade(), fraction)
+        return self.cascade()[:max(horizons)], horizons
+
+    def _cascade_system(self, dt: float) -> DiscreteStateSpace:
+        """The sampled prefilter, then the realization's held-input sampling, at ``dt``."""
+        return held_discretisation(self.realization, dt).series(sampled_prefilter(self.U, dt, fit=self.prefilter))
 
     @cached_property
     def statistics(self) -> tuple[CascadeStatistics, CascadeStatistics]:

@@ -41,9 +41,11 @@ they are exact: the response to any held input is their convolution
   ``z(t_peak) / y_peak -> rho_yz A_bar_z / A_bar_y``. Each output's matched gust runs
   through the FMU, whose peak must equal ``K`` to ``peak_rtol`` (``fmu_check``). Where the
   identification has a realization (:mod:`gustfmu.identification`, step 2) the values are
-  the realization's at the loads' step (each output at ``y``'s peak is the inner product of
-  the two cascade impulse responses: the convolution with the matched excitation, at its
-  end) and the matched gust designed at the measured step
+  the realization's at the loads' step (its cascade in state space, only as far as every
+  output holds ``energy_fraction`` of its whole energy, which the discrete Lyapunov equation
+  gives; each output at ``y``'s peak is the inner product of the two cascade impulse
+  responses: the convolution with the matched excitation, at its end) and the matched gust
+  designed at the measured step
   (10 ms: a tenth of the steps, some 17,000 for the section) runs through the FMU, a check
   of the realization on the longest input the loads use; else the matched gust at the
   loads' step runs through the FMU and the values are the FMU's.
@@ -66,7 +68,7 @@ from gustfmu_contract.section import fmu_start_values
 from gustfmu_physics.discrete_mft import DiscreteMatchedExcitation, matched_excitation
 from gustfmu_physics.flight_point import FlightPoint, flight_point
 from gustfmu_physics.flutter import stability_warning
-from gustfmu_physics.identification import convolve_held, energy_horizons, parabolic_peak, richardson
+from gustfmu_physics.identification import convolve_held, parabolic_peak, richardson
 from gustfmu_physics.model import linear_validity
 from gustfmu_physics.regulations import H_RANGE
 from gustfmu_physics.turbulence import exact_spectrum_rms, turbulence_statistics
@@ -515,34 +517,34 @@ def mft_correlated_loads(
     SelfCheckError
         If an FMU's peak differs from ``K`` by more than ``peak_rtol`` (naming the output).
     """
-    def covered(ident: Identification) -> Identification:
-        # g must reach the end of each excitation
-        while (needed := max(energy_horizons(ident.cascade(), energy_fraction))) > ident.g.shape[0]:
-            ident = covering(ident, box, needed, progress=progress)
-        return ident
-
-    def matched_gust(ident: Identification, i: int, N: int) -> tuple[DiscreteMatchedExcitation, np.ndarray]:
+    def matched_gust(ident: Identification, c: np.ndarray, i: int, N: int
+                     ) -> tuple[DiscreteMatchedExcitation, np.ndarray]:
         check_run_length(N * ident.dt, ident.dt, "--step or `U` (the MFT excitation follows L / U)")
-        mft = matched_excitation(ident.cascade()[:N, i], ident.dt)
+        mft = matched_excitation(c[:N, i], ident.dt)
         return mft, convolve_held(mft.u, ident.prefilter_impulse(), N)
 
-    ident = covered(ident)
     realized = ident.realization is not None
-    checked = covered(ident.resampled(ident.checks["realization"]["dt"])) if realized else ident
-    horizons = energy_horizons(ident.cascade(), energy_fraction)
-    check_horizons = energy_horizons(checked.cascade(), energy_fraction) if realized else horizons
+    if realized:  # the cascades of the realization, as far as their horizons (module notes)
+        checked = ident.resampled(ident.checks["realization"]["dt"])
+        c, horizons = ident.cascade_horizons(energy_fraction)
+        check_c, check_horizons = checked.cascade_horizons(energy_fraction)
+    else:  # the measured g must reach the end of each excitation
+        while (needed := max(ident.cascade_horizons(energy_fraction)[1])) > ident.g.shape[0]:
+            ident = covering(ident, box, needed, progress=progress)
+        checked = ident
+        c, horizons = ident.cascade_horizons(energy_fraction)
+        check_c, check_horizons = c, horizons
     out: dict[str, CorrelatedLoad] = {}
     for i, (y, N, M) in enumerate(zip(ident.outputs, horizons, check_horizons)):
         if realized:  # the realization's values; its matched gust at the measured step checks it through the FMU
             # every output at the peak of y's matched excitation u_k = c_y[N-1-k] / (K dt) is the
             # inner product of the cascade's impulse responses: sum_j c_z[j] c_y[j] / (K dt)
-            c = ident.cascade()[:N]
-            mft = matched_excitation(c[:, i], ident.dt)
-            response = c.T @ c[:, i] / (mft.K * ident.dt)
-            check, check_gust = matched_gust(checked, i, M)
+            mft = matched_excitation(c[:N, i], ident.dt)
+            response = c[:N].T @ c[:N, i] / (mft.K * ident.dt)
+            check, check_gust = matched_gust(checked, check_c, i, M)
             fmu_peak = float(box.run(check_gust, checked.dt)[M - 1, i])
         else:  # the FMU's values: the run is its own check
-            mft, gust = matched_gust(ident, i, N)
+            mft, gust = matched_gust(ident, c, i, N)
             response = box.run(gust, ident.dt)[N - 1]
             check, fmu_peak = mft, float(response[i])
         if abs(fmu_peak - check.K) > LOADS_DEFAULTS["peak_rtol"] * check.K:
