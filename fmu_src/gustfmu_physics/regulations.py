@@ -34,6 +34,7 @@ the tests check them against the printed ones to their last digit.
 
 from __future__ import annotations
 
+import functools
 import math
 
 import numpy as np
@@ -83,11 +84,13 @@ def _interpolate(table: tuple[tuple[float, float], ...], altitude: float) -> flo
     return float(np.interp(altitude, heights, values))
 
 
+@functools.lru_cache(maxsize=256)
 def isa_density(altitude: float) -> float:
     """Air density of the International Standard Atmosphere at the pressure altitude ``altitude`` [kg/m^3].
 
     ``ambiance`` (ICAO 1993) takes geometric heights; the pressure altitude is the
-    geopotential one, converted first.
+    geopotential one, converted first. Kept for the last altitudes asked: a flight point's
+    gusts ask for the sea-level density at each of their hundreds of gusts (0.1 ms a call).
 
     Examples
     --------
