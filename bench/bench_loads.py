@@ -3,7 +3,9 @@
 For each FMU (pythonfmu and native, the paper's configuration) it times, in the same run and
 each as a command (a fresh process: interpreter, FMU load and all), one `gustfmu mft --json`
 call and one `gustfmu loads --json` call, and prints the loads' cost in seconds and as a
-ratio to the MFT call, with the FMU runs and steps the loads took (its `identification`).
+ratio to the MFT call, with the FMU runs and steps the loads took (its `identification`), and the
+analysis alone: `run_loads` in this process on an open FMU (no interpreter start, no imports; what
+each further flight point of a sweep's worker costs).
 Printed, not asserted: the machine's load moves both figures; the ratio less, and the CPU times
 least.
 
@@ -22,7 +24,10 @@ import time
 from pathlib import Path
 
 from gustfmu.fmu_build import build_fmu
+from gustfmu.fmu_run import FmuSession
+from gustfmu.loads import LOAD_OUTPUTS, run_loads
 from gustfmu.native_export import export_native
+from gustfmu_physics.flight_point import flight_point
 
 
 def _timed(argv: list[str]) -> tuple[float, float, dict]:
@@ -33,6 +38,24 @@ def _timed(argv: list[str]) -> tuple[float, float, dict]:
     after = resource.getrusage(resource.RUSAGE_CHILDREN)
     cpu = after.ru_utime - before.ru_utime + after.ru_stime - before.ru_stime
     return time.perf_counter() - start, cpu, json.loads(proc.stdout)
+
+
+def _analysis(fmu: Path, H_points: int, repeat: int) -> float:
+    """The fastest of ``repeat`` calls of `run_loads` at the paper's point on the open ``fmu`` [s], with one
+    BLAS thread, as the command line."""
+    import numpy as np
+    from threadpoolctl import threadpool_limits
+
+    from gustfmu_physics.regulations import H_RANGE
+
+    point = flight_point({"rho": 1.2256})
+    with threadpool_limits(limits=1, user_api="blas"), FmuSession(fmu, outputs=LOAD_OUTPUTS) as session:  # as the CLI
+        times = []
+        for _ in range(repeat):
+            start = time.perf_counter()
+            run_loads(point, session, np.linspace(*H_RANGE, H_points))
+            times.append(time.perf_counter() - start)
+    return min(times)
 
 
 def main() -> None:
@@ -56,6 +79,8 @@ def main() -> None:
                   f"{ident['fmu_runs']} FMU runs, {ident['fmu_steps']} steps "
                   f"(identification {ident['identification_runs']} runs, {ident['identification_steps']} steps), "
                   f"dt {ident['dt']:g} s")
+            print(f"  {name:10s} the analysis alone (run_loads in this process, FMU open): "
+                  f"{_analysis(fmu, args.H_points, args.repeat):.2f} s")
 
 
 if __name__ == "__main__":
