@@ -23,7 +23,7 @@ from gustfmu_physics.identification import (
     spectral_covariance,
 )
 from gustfmu_physics.model import build_model
-from gustfmu_physics.lti import StateSpace, held_discretisation
+from gustfmu_physics.lti import DiscreteStateSpace, StateSpace, held_discretisation
 from gustfmu_physics.parameters import GustParameters
 from gustfmu_physics.turbulence import turbulence_covariance
 from gustfmu_physics.vonkarman import VON_KARMAN_FIT, prefilter_gain, sampled_prefilter, von_karman_prefilter
@@ -60,7 +60,7 @@ def test_the_realization_of_the_sections_sampled_impulse_response_is_the_section
 
 
 def test_held_responses_peak_over_all_time_equals_the_whole_convolution():
-    """The largest magnitude of every output of the section (10 outputs, the flap mode damped at
+    """The largest magnitude of every output of the section (10 outputs, the flap-pitch mode damped at
     0.04 1/s) over all time, for 1-cos held inputs of 0.3 s to 7.5 s at 1 ms, from the state after
     the input and the Lyapunov bound: the peaks and their steps equal those of the convolution over
     the whole 320 s impulse response (to 1e-12 relative). A longer input, or an unstable or
@@ -77,6 +77,10 @@ def test_held_responses_peak_over_all_time_equals_the_whole_convolution():
         assert np.array_equal(step, whole.argmax(axis=0))
     with pytest.raises(ValueError, match="1 to 7500 held inputs"):
         responses.peak_magnitudes(np.ones(longest + 1))
+    # a pure gain (a realization of order 0): the input scaled, nothing after it
+    gain = StateSpace(np.zeros((0, 0)), np.zeros((0, 1)), np.zeros((2, 0)), np.array([[2.0], [0.0]]))
+    peak, step = HeldResponses(gain, dt, 3).peak_magnitudes(np.array([1.0, -3.0, 0.5]))
+    assert peak.tolist() == [6.0, 0.0] and step.tolist() == [1, 0]
     with pytest.raises(ValueError, match="must be stable, with one input"):
         HeldResponses(StateSpace(np.eye(1), np.eye(1), np.eye(1), np.zeros((1, 1))), dt, 10)
     with pytest.raises(ValueError, match="must be stable, with one input"):
@@ -95,6 +99,10 @@ def test_horizon_impulse_response_stops_where_every_output_holds_its_fraction():
     np.testing.assert_allclose(c, whole[:c.shape[0]], rtol=0, atol=1e-13 * np.max(np.abs(whole)))
     with pytest.raises(ValueError, match="must be in"):
         horizon_impulse_response(cascade, 1.0)
+    # an output that never responds holds its nothing at once
+    silent = DiscreteStateSpace(cascade.F, cascade.G, np.vstack([cascade.H[:1], 0.0 * cascade.H[:1]]),
+                                np.zeros((2, 1)), cascade.dt)
+    assert horizon_impulse_response(silent, 0.9999)[1] == [horizons[0], 1]
 
 
 def test_the_realization_equals_python_controls_eigensystem_realization():

@@ -50,7 +50,7 @@ the von Karman spectrum itself (eq 35), not a rational fit of it.
 
 **A response to the end of time.** The largest magnitude of a response to a finite held input
 (a discrete gust) over all later steps needs, by convolution, the whole impulse response:
-320 s at 1 ms for the section, whose flap mode is damped at 0.04 1/s. A realization needs the
+320 s at 1 ms for the section, whose flap-pitch mode is damped at 0.04 1/s. A realization needs the
 response only while it can still grow (:class:`HeldResponses`): with ``P`` solving
 ``A^T P + P A = -I``, ``V(z) = z^T P z`` falls along every free motion (and so from sample to
 sample), and ``|H_j z| <= sqrt(H_j P^{-1} H_j^T) sqrt(V(z))`` (Cauchy-Schwarz in ``P``'s inner
@@ -276,7 +276,7 @@ class HeldResponses:
         for i in range(self.BLOCK):
             rows[i] = M
             M = M @ d.F
-        self._block = rows.reshape(-1, n)
+        self._block = rows.reshape(self.BLOCK * d.H.shape[0], n)
         self._jump = np.linalg.matrix_power(d.F, self.BLOCK)
 
     def peak_magnitudes(self, u: np.ndarray, limit: int = 100_000_000) -> tuple[np.ndarray, np.ndarray]:
@@ -428,7 +428,10 @@ def horizon_impulse_response(system: DiscreteStateSpace, fraction: float, limit:
         raise ValueError(f"the sampled system is unstable (spectral radius {system.spectral_radius:.6g} >= 1)")
     P = linalg.solve_discrete_lyapunov(system.F, system.G[:, :1] @ system.G[:, :1].T)
     whole = system.J[:, 0] ** 2 + np.einsum("ij,jk,ik->i", system.H, P, system.H)
-    target = fraction * whole
+    # an output whose energy is at the round-off of the Lyapunov equation (a response of zero) has
+    # nothing to hold: its horizon is 1 (its energy might not be reached, and the loop run to `limit`)
+    floor = 1e3 * np.finfo(float).eps * (system.J[:, 0] ** 2 + np.sum(system.H**2, axis=1) * np.linalg.norm(P, 2))
+    target = np.where(whole > floor, fraction * whole, 0.0)
     chunks: list[np.ndarray] = []
     captured = np.zeros(whole.size)
     horizons: list[int | None] = [None] * whole.size

@@ -168,9 +168,9 @@ def frequency_variances(system: StateSpace, weight: Callable[[float], float] | N
 
 
 def sigma_frequency(system: StateSpace, weight: Callable[[float], float] | None = None) -> float:
-    """``sigma_hy`` of the first output from ``(1/pi) int_0^inf |H_y(i w)|^2 weight(w) dw``
+    """``sigma_hy`` of the first output for the first input from ``(1/pi) int_0^inf |H_y(i w)|^2 weight(w) dw``
     (:func:`frequency_variances`)."""
-    return float(np.sqrt(frequency_variances(system.select(0), weight)[0][0]))
+    return float(np.sqrt(frequency_variances(system.select(0, 0), weight)[0][0]))
 
 
 @dataclass(frozen=True)

@@ -84,7 +84,6 @@ def _interpolate(table: tuple[tuple[float, float], ...], altitude: float) -> flo
     return float(np.interp(altitude, heights, values))
 
 
-@functools.lru_cache(maxsize=256)
 def isa_density(altitude: float) -> float:
     """Air density of the International Standard Atmosphere at the pressure altitude ``altitude`` [kg/m^3].
 
@@ -97,9 +96,14 @@ def isa_density(altitude: float) -> float:
     >>> round(isa_density(0.0), 4)
     1.225
     """
+    return _isa_density(_check_altitude(altitude))
+
+
+@functools.lru_cache(maxsize=256)
+def _isa_density(altitude: float) -> float:
     from ambiance import Atmosphere
 
-    geometric = Atmosphere.geop2geom_height(_check_altitude(altitude))  # pressure altitudes are geopotential
+    geometric = Atmosphere.geop2geom_height(altitude)  # pressure altitudes are geopotential
     return float(Atmosphere(geometric).density[0])
 
 

@@ -334,8 +334,9 @@ class Identification:
         return self._derived["prefilter", coarse]
 
     def cascade(self, coarse: bool = False) -> np.ndarray:
-        """Impulse responses of the prefilter then the FMU, shape (M, p): the convolution of the two,
-        or the realization's cascade in state space (the same samples, without the FFT of M steps)."""
+        """Impulse responses of the prefilter then the FMU, shape (M, p): the convolution of the two (each cut
+        where its energy has gone), or the realization's cascade in state space over as many steps (the
+        same samples but for that cut's tail, without the FFT of M steps)."""
         if ("cascade", coarse) not in self._derived:
             prefilter, g = self.prefilter_impulse(coarse), self.g_coarse if coarse else self.g
             if self.realization is None:

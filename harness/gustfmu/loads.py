@@ -224,7 +224,8 @@ def discrete_gust_loads(
     refine: bool = True,
     progress: Progress = _quiet,
 ) -> DiscreteGustLoads:
-    """The extremes of every output over the CS-25.341(a) gusts, by convolution, checked through the FMU (module notes).
+    """The extremes of every output over the CS-25.341(a) gusts, from the realization or by convolution, checked
+    through the FMU (module notes).
 
     Parameters
     ----------
@@ -413,9 +414,12 @@ def _sample_extreme(plus: np.ndarray, minus: np.ndarray, largest: bool) -> float
 class ContinuousLoads:
     """CS-25.341(b): ``U_sigma``, and per output ``A_bar`` (the cascade of the rational fit
     ``prefilter``), ``A_bar`` of the exact von Karman spectrum, ``N0`` (None where infinite), the design
-    value ``U_sigma A_bar`` (of :data:`DESIGN_SPECTRUM`), the correlations ``rho`` (Richardson's
-    extrapolation from ``dt`` and ``2 dt``) and Richardson's estimates of the step's relative error of
-    ``A_bar`` and ``A_bar_exact_spectrum`` at ``dt``, and of the correlations' largest absolute one."""
+    value ``U_sigma A_bar`` (of :data:`DESIGN_SPECTRUM`), the correlations ``rho`` and the estimated
+    errors (module notes). Of a realization: exact, with the Lyapunov equation's relative residual (a
+    backward error) for ``A_bar`` and the correlations, and the quadrature's estimated relative error
+    for ``A_bar_exact_spectrum``. Sampled: the correlations extrapolated from ``dt`` and ``2 dt``, and
+    Richardson's estimates of the step's relative error of ``A_bar`` and ``A_bar_exact_spectrum`` at
+    ``dt`` and of the correlations' largest absolute one."""
 
     U_sigma: float
     A_bar: dict[str, float]
@@ -463,10 +467,9 @@ def _realized_continuous_loads(point: FlightPoint, ident: Identification) -> Con
     rational = turbulence_statistics(ident.realization, ident.U, fit=ident.prefilter)
     exact, exact_error = exact_spectrum_rms(ident.realization, ident.U)
     outputs, U_sigma = ident.outputs, point.U_sigma
-    A_bar = [rational.A_bar[y] for y in rational.outputs]
     return ContinuousLoads(
         U_sigma,
-        {y: A_bar[i] for i, y in enumerate(outputs)},
+        {y: rational.A_bar[y] for y in outputs},
         {y: float(exact[i]) for i, y in enumerate(outputs)},
         {y: None if ident.feedthrough[i] else rational.N0[y] for i, y in enumerate(outputs)},
         {y: U_sigma * float(exact[i]) for i, y in enumerate(outputs)},
