@@ -260,13 +260,10 @@ class HeldResponses:
         d, n = self.sampled, system.n_states
         self.longest = int(longest)
         self._g = d.impulse_response(self.longest)
-        # Phi^m Gamma for m < longest, the state an input leaves behind; newest input first
-        states = np.empty((self.longest, n))
-        z = d.G[:, 0].copy()
-        for m in range(self.longest):
-            states[m] = z
-            z = d.F @ z
-        self._states = states
+        # Phi^m Gamma for m < longest, the state an input leaves behind (newest input first): the impulse
+        # response of the states, o_k = z_k = Phi^(k-1) Gamma for k >= 1
+        states = DiscreteStateSpace(d.F, d.G, np.eye(n), np.zeros((n, 1)), dt)
+        self._states = states.impulse_response(self.longest + 1)[1:]
         P = linalg.solve_continuous_lyapunov(system.A.T, -np.eye(n))
         self._P = 0.5 * (P + P.T)
         self._gain = np.sqrt(np.maximum(np.einsum("ij,ji->i", d.H, np.linalg.solve(self._P, d.H.T)), 0.0))

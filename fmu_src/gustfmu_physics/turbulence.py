@@ -74,6 +74,11 @@ class TurbulenceResponse:
     residual: float = 0.0
 
 
+def _check_stable(system: StateSpace) -> None:
+    if system.n_states and np.max(system.eigenvalues.real) >= 0.0:
+        raise ValueError("the system is unstable: continuous turbulence has no stationary response")
+
+
 def _state_covariance(system: StateSpace) -> np.ndarray:
     P = linalg.solve_continuous_lyapunov(system.A, -system.B @ system.B.T)
     return 0.5 * (P + P.T)
@@ -141,8 +146,7 @@ def turbulence_statistics(system: StateSpace, U: float, L: float = TURBULENCE_SC
         If ``system`` is unstable, or the covariance cannot be computed (an airspeed so low that
         the prefilter is ill-conditioned).
     """
-    if system.n_states and np.max(system.eigenvalues.real) >= 0.0:
-        raise ValueError("the system is unstable: continuous turbulence has no stationary response")
+    _check_stable(system)
     cascade = system.series(von_karman_prefilter(GustParameters(L=L, sigma_g=1.0), U, fit=fit))
     P = _state_covariance(cascade)
     C = cascade.C  # D = 0: the prefilter has no feedthrough
@@ -181,8 +185,7 @@ def exact_spectrum_rms(system: StateSpace, U: float, L: float = TURBULENCE_SCALE
     ValueError
         If ``system`` is unstable.
     """
-    if system.n_states and np.max(system.eigenvalues.real) >= 0.0:
-        raise ValueError("the system is unstable: continuous turbulence has no stationary response")
+    _check_stable(system)
     gust = GustParameters(L=L, sigma_g=1.0)
     variance, error = frequency_variances(system, lambda w: 2 * np.pi * von_karman_psd(w, gust, U))
     return np.sqrt(variance), 0.5 * error

@@ -253,8 +253,13 @@ def discrete_gust_loads(
     # magnitude and the smallest its negative); of each only that and its step are kept
     peaks, lates = [], []
     longest = max(counts.values())  # a refinement stays between grid points
+
+    def unit_gust(h: float) -> np.ndarray:
+        """The gust of ``h``, positive, over its own steps."""
+        return _gust(point, h, 1.0, dt, _gust_count(point, h, dt) + 1)
+
     for h in H:
-        peak, late = ident.peak_magnitudes(_gust(point, float(h), 1.0, dt, counts[float(h)]), longest)
+        peak, late = ident.peak_magnitudes(unit_gust(float(h)), longest)
         peaks.append(peak)
         lates.append(late)
     progress(f"discrete gusts: {H.size} gust gradient distances by "
@@ -271,21 +276,19 @@ def discrete_gust_loads(
         k = int(np.argmax(grid_max[y]))
         # the record the check needs: past the grid extreme's time by a gust length
         late = int(lates[k][i])
-        record = min(late + 2 * max(counts.values()), counts[float(H[k])] + N)
+        record = min(late + 2 * longest, counts[float(H[k])] + N)
         candidates = [float(H[k])]
         if refine:
             lo, hi = float(H[max(k - 1, 0)]), float(H[min(k + 1, H.size - 1)])
 
             def objective(h: float) -> float:
-                count = _gust_count(point, h, dt) + 1
-                return -float(ident.peak_magnitudes(_gust(point, h, 1.0, dt, count), longest, record)[0][i])
+                return -float(ident.peak_magnitudes(unit_gust(h), longest, record)[0][i])
 
             res = optimize.minimize_scalar(objective, bounds=(lo, hi), method="bounded",
                                            options={"xatol": 1e-3 * (hi - lo)})
             candidates.append(float(res.x))
         time = np.arange(record + 1) * dt
-        predictions = {h: ident.predict(_gust(point, h, 1.0, dt, _gust_count(point, h, dt) + 1), record)[:, i]
-                       for h in candidates}
+        predictions = {h: ident.predict(unit_gust(h), record)[:, i] for h in candidates}
         for largest, target in ((True, maximum), (False, minimum)):
             best: tuple[float, float, float, float] | None = None
             for h, predicted in predictions.items():
@@ -532,11 +535,11 @@ def mft_correlated_loads(
         c, horizons = ident.cascade_horizons(energy_fraction)
         check_c, check_horizons = checked.cascade_horizons(energy_fraction)
     else:  # the measured g must reach the end of each excitation
-        while (needed := max(ident.cascade_horizons(energy_fraction)[1])) > ident.g.shape[0]:
-            ident = covering(ident, box, needed, progress=progress)
-        checked = ident
         c, horizons = ident.cascade_horizons(energy_fraction)
-        check_c, check_horizons = c, horizons
+        while max(horizons) > ident.g.shape[0]:
+            ident = covering(ident, box, max(horizons), progress=progress)
+            c, horizons = ident.cascade_horizons(energy_fraction)
+        checked, check_c, check_horizons = ident, c, horizons
     out: dict[str, CorrelatedLoad] = {}
     for i, (y, N, M) in enumerate(zip(ident.outputs, horizons, check_horizons)):
         if realized:  # the realization's values; its matched gust at the measured step checks it through the FMU
