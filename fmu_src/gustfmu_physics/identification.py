@@ -60,7 +60,7 @@ no later sample can exceed it: for the section's gusts, 4 to 8 s after the gust.
 
 from __future__ import annotations
 
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 
 import numpy as np
@@ -267,16 +267,17 @@ class HeldResponses:
         P = linalg.solve_continuous_lyapunov(system.A.T, -np.eye(n))
         self._P = 0.5 * (P + P.T)
         self._gain = np.sqrt(np.maximum(np.einsum("ij,ji->i", d.H, np.linalg.solve(self._P, d.H.T)), 0.0))
-        # the free response of a block, H Phi^i for i < BLOCK, and the jump Phi^BLOCK
-        rows = np.empty((self.BLOCK, d.H.shape[0], n))
+        # the free response of a block, H_j Phi^i for i < BLOCK, output by output, and the jump Phi^BLOCK
+        rows = np.empty((d.H.shape[0], self.BLOCK, n))
         M = d.H.copy()
         for i in range(self.BLOCK):
-            rows[i] = M
+            rows[:, i] = M
             M = M @ d.F
-        self._block = rows.reshape(self.BLOCK * d.H.shape[0], n)
+        self._block = rows
         self._jump = np.linalg.matrix_power(d.F, self.BLOCK)
 
-    def peak_magnitudes(self, u: np.ndarray, limit: int = 100_000_000) -> tuple[np.ndarray, np.ndarray]:
+    def peak_magnitudes(self, u: np.ndarray, limit: int = 100_000_000, outputs: Sequence[int] | None = None
+                        ) -> tuple[np.ndarray, np.ndarray]:
         """The largest magnitude of each output over all steps for the held input ``u`` (zero after it),
         and the step where it is reached.
 
@@ -286,37 +287,46 @@ class HeldResponses:
             ``n <= longest``.
         limit : int
             The most steps looked at (the bound falls below the peak long before, for a stable system).
+        outputs : sequence of int, optional
+            The outputs (their indices) to follow, default all: a refinement of one output's extreme costs
+            that output's share only.
 
         Returns
         -------
-        peak : ndarray, shape (p,)
-        step : ndarray of int, shape (p,)
+        peak : ndarray, shape (p,) or (len(outputs),)
+        step : ndarray of int, the same shape
 
         Raises
         ------
         ValueError
-            If ``u`` is longer than ``longest``, or the bound has not fallen after ``limit`` steps.
+            If ``u`` is longer than ``longest``, an output index is out of range, or the bound has not fallen
+            after ``limit`` steps.
         """
         u = np.asarray(u, dtype=float)
         if u.ndim != 1 or not 1 <= u.size <= self.longest:
             raise ValueError(f"`u` (shape {u.shape}) must hold 1 to {self.longest} held inputs")
-        forced = convolve_held(u, self._g[:u.size], u.size)
+        p = self._g.shape[1]
+        chosen = np.arange(p) if outputs is None else np.asarray(outputs, dtype=int).reshape(-1)
+        if chosen.size and (chosen.min() < 0 or chosen.max() >= p):
+            raise ValueError(f"`outputs` = {list(outputs)!r} must be indices of the {p} outputs (0 to {p - 1})")
+        forced = convolve_held(u, self._g[:u.size, chosen], u.size)
         peak = np.max(np.abs(forced), axis=0)
         step = np.argmax(np.abs(forced), axis=0)
         z = self._states[:u.size][::-1].T @ u  # the state after the input
-        p = forced.shape[1]
-        floor = 1e-14 * self._gain * np.sqrt(max(float(z @ self._P @ z), 0.0))
+        gain = self._gain[chosen]
+        block = (self._block if outputs is None else self._block[chosen]).reshape(chosen.size * self.BLOCK, -1)
+        floor = 1e-14 * gain * np.sqrt(max(float(z @ self._P @ z), 0.0))
         start = u.size
         while True:
-            bound = self._gain * np.sqrt(max(float(z @ self._P @ z), 0.0))
+            bound = gain * np.sqrt(max(float(z @ self._P @ z), 0.0))
             if np.all((bound <= peak) | (bound <= floor)):
                 return peak, step
             if start >= limit:
                 raise ValueError(f"the bound on the free response has not fallen below its peak after {limit} steps")
-            free = np.abs(self._block @ z).reshape(self.BLOCK, p)
-            better = free.max(axis=0) > peak
-            peak = np.where(better, free.max(axis=0), peak)
-            step = np.where(better, start + np.argmax(free, axis=0), step)
+            free = np.abs(block @ z).reshape(chosen.size, self.BLOCK)
+            better = free.max(axis=1) > peak
+            peak = np.where(better, free.max(axis=1), peak)
+            step = np.where(better, start + np.argmax(free, axis=1), step)
             z = self._jump @ z
             start += self.BLOCK
 

@@ -389,18 +389,20 @@ class Identification:
                               _realized(self.realization, 2 * dt, self.duration), self.feedthrough, self.linear,
                               self.checks, self.prefilter, self.realization)
 
-    def peak_magnitudes(self, u: np.ndarray, longest: int, count: int | None = None) -> tuple[np.ndarray, np.ndarray]:
-        """The largest magnitude of every output over the whole response to the held input ``u``, and its
-        step: from the realization to the end of time (:class:`~gustfmu_physics.identification.HeldResponses`,
-        for inputs of up to ``longest`` steps), else by convolution over ``count`` steps (default the
-        impulse responses' whole length)."""
+    def peak_magnitudes(self, u: np.ndarray, longest: int, count: int | None = None,
+                        outputs: Sequence[int] | None = None) -> tuple[np.ndarray, np.ndarray]:
+        """The largest magnitude of every output (or of ``outputs``, their indices) over the whole response to
+        the held input ``u``, and its step: from the realization to the end of time
+        (:class:`~gustfmu_physics.identification.HeldResponses`, for inputs of up to ``longest`` steps), else
+        by convolution over ``count`` steps (default the impulse responses' whole length)."""
         if self.realization is None:
             o = np.abs(self.predict(u, count))
+            o = o if outputs is None else o[:, list(outputs)]
             return np.max(o, axis=0), np.argmax(o, axis=0)
         key = (self.dt, int(longest))
         if self._responses is None or self._responses[0] != key:
             self._responses = (key, HeldResponses(self.realization, self.dt, int(longest)))
-        return self._responses[1].peak_magnitudes(u)
+        return self._responses[1].peak_magnitudes(u, outputs=outputs)
 
     def predict(self, u: np.ndarray, count: int | None = None) -> np.ndarray:
         """Every output (shape (count, p)) for the held input ``u`` (shape (n,)), by convolution.

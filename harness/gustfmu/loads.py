@@ -282,7 +282,7 @@ def discrete_gust_loads(
             lo, hi = float(H[max(k - 1, 0)]), float(H[min(k + 1, H.size - 1)])
 
             def objective(h: float) -> float:
-                return -float(ident.peak_magnitudes(unit_gust(h), longest, record)[0][i])
+                return -float(ident.peak_magnitudes(unit_gust(h), longest, record, outputs=[i])[0][0])
 
             res = optimize.minimize_scalar(objective, bounds=(lo, hi), method="bounded",
                                            options={"xatol": 1e-3 * (hi - lo)})
