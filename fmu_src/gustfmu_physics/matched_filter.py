@@ -114,18 +114,18 @@ def sigma_impulse(system: StateSpace, step: float | None = None, tail: float = 1
     return float(np.sqrt(total * step))
 
 
-def frequency_variances(system: StateSpace, weight: Callable[[float], float] | None = None,
+def frequency_variances(system: StateSpace, weight: Callable[[np.ndarray], np.ndarray] | None = None,
                         epsrel: float = 1e-11) -> tuple[np.ndarray, np.ndarray]:
-    """``(1/pi) int_0^inf |H_y(i w)|^2 weight(w) dw`` of every output ``y`` (adaptive quadrature, all
-    outputs at once), and the estimated relative error of each.
+    """``(1/pi) int_0^inf |H_y(i w)|^2 weight(w) dw`` of every output ``y`` (adaptive Gauss-Kronrod
+    quadrature, all outputs and all nodes of a pass at once), and the estimated relative error of each.
 
-    ``weight`` defaults to 1 (then the values are ``sigma_hy^2``, eqs 8-10). With
-    ``weight = 2 pi Phi`` (eq 35) they are the variances of the response to the exact von
-    Karman spectrum instead of its rational fit. The range is split at the modes'
-    frequencies, where lightly damped modes make narrow peaks, and the tail beyond ten times
-    the fastest mode is mapped onto a finite interval. Each output is scaled by its
-    integrand's largest mass per unit of ``log w`` on a grid first, so that outputs of
-    different units are resolved alike.
+    ``weight`` (of an array of frequencies) defaults to 1 (then the values are ``sigma_hy^2``, eqs 8-10).
+    With ``weight = 2 pi Phi`` (eq 35) they are the variances of the response to the exact von Karman
+    spectrum instead of its rational fit. The range is split at the modes' frequencies, where lightly
+    damped modes make narrow peaks, and the tail beyond ten times the fastest mode is mapped onto a
+    finite interval. Each output is scaled by its integrand's largest mass per unit of ``log w`` on a
+    grid first, so that outputs of different units are resolved alike. The integrand takes every node
+    of a pass in one batched solve (``scipy.integrate.cubature``): half the time of one call per node.
 
     Raises
     ------
@@ -134,12 +134,16 @@ def frequency_variances(system: StateSpace, weight: Callable[[float], float] | N
     """
     if system.n_inputs != 1:
         raise ValueError(f"`system` must have one input, not {system.n_inputs}")
-    A, B, C, D = system.A, system.B[:, 0], system.C, system.D[:, 0]
+    A, B, C, D = system.A, system.B, system.C, system.D[:, 0]
     identity = np.eye(system.n_states)
 
-    def density(w: float) -> np.ndarray:
-        response = C @ np.linalg.solve(1j * w * identity - A, B) + D if system.n_states else D.astype(complex)
-        return (response.real**2 + response.imag**2) * (1.0 if weight is None else float(weight(w)))
+    def density(w: np.ndarray) -> np.ndarray:  # shape (m,) -> (m, p)
+        if system.n_states:
+            x = np.linalg.solve(1j * w[:, None, None] * identity - A, np.broadcast_to(B, (w.size, *B.shape)))
+            response = x[..., 0] @ C.T + D
+        else:
+            response = np.broadcast_to(D.astype(complex), (w.size, D.size))
+        return (response.real**2 + response.imag**2) * (1.0 if weight is None else np.asarray(weight(w))[:, None])
 
     ev = system.eigenvalues
     points = [0.0]
@@ -149,21 +153,22 @@ def frequency_variances(system: StateSpace, weight: Callable[[float], float] | N
     top = 10.0 * float(np.max(np.abs(ev))) if ev.size else 1.0
     points = sorted(set(p for p in points if p < top)) + [top]
     grid = np.concatenate([top * np.logspace(-8, 2, 400), [p for p in points if p > 0]])
-    scale = np.max([density(w) * w for w in grid], axis=0)
+    scale = np.max(density(grid) * grid[:, None], axis=0)
     scale[scale == 0.0] = 1.0
 
-    def scaled(w: float) -> np.ndarray:
-        return density(w) / scale
+    def scaled(x: np.ndarray) -> np.ndarray:  # x shape (m, 1)
+        return density(x[:, 0]) / scale
 
-    def tail(u: float) -> np.ndarray:  # w = top / u, dw = top / u^2 du, u in (0, 1]
-        return scaled(top / u) * top / (u * u) if u > 0 else np.zeros(scale.size)
+    def tail(x: np.ndarray) -> np.ndarray:  # w = top / u, dw = top / u^2 du, u in (0, 1]
+        u = x[:, 0]
+        return scaled(top / u[:, None]) * (top / (u * u))[:, None]
 
-    body, body_error = integrate.quad_vec(scaled, 0.0, top, points=points[1:-1], epsabs=0.0, epsrel=epsrel,
-                                          norm="max", limit=4000)
-    rest, rest_error = integrate.quad_vec(tail, 0.0, 1.0, epsabs=0.0, epsrel=epsrel, norm="max", limit=4000)
-    total = body + rest
+    body = integrate.cubature(scaled, [0.0], [top], rtol=epsrel, points=[[p] for p in points[1:-1]],
+                              max_subdivisions=4000)
+    rest = integrate.cubature(tail, [0.0], [1.0], rtol=epsrel, max_subdivisions=4000)
+    total = body.estimate + rest.estimate
     with np.errstate(divide="ignore", invalid="ignore"):
-        error = np.where(total > 0, (body_error + rest_error) / total, 0.0)
+        error = np.where(total > 0, (body.error + rest.error) / total, 0.0)
     return total * scale / np.pi, error
 
 
