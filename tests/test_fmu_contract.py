@@ -12,6 +12,7 @@ import os
 import re
 import subprocess
 import sys
+import urllib.parse
 import zipfile
 from pathlib import Path
 
@@ -354,9 +355,10 @@ MEMORY_GROWTH_CAP_MB = {"pythonfmu": 2.0, "native": 1.0, "native-fmi3": 1.0}
 
 
 def _run_c_host(backend, fmi_host: Path, folder: Path, *arguments: str,
-                env: dict[str, str] | None = None) -> subprocess.CompletedProcess:
+                env: dict[str, str] | None = None, resources: str | None = None) -> subprocess.CompletedProcess:
     """The C host ``tests/scripts/fmi_host.c`` on the back-end's FMU, unzipped into ``folder``, with all
-    outputs; the pythonfmu FMU gets this interpreter's libpython preloaded unless ``env`` is given."""
+    outputs; the pythonfmu FMU gets this interpreter's libpython preloaded unless ``env`` is given. The
+    resource location is the FMU's own unless ``resources`` is given."""
     from tests.second_hosts import ecos_environment
 
     name, fmu = backend
@@ -367,7 +369,8 @@ def _run_c_host(backend, fmi_host: Path, folder: Path, *arguments: str,
     zipfile.ZipFile(fmu).extractall(unzipped)
     platform = "linux64" if md.fmiVersion == "2.0" else "x86_64-linux"
     library = unzipped / "binaries" / platform / f"{md.coSimulation.modelIdentifier}.so"
-    resources = f"file://{unzipped}/resources" if md.fmiVersion == "2.0" else f"{unzipped}/resources/"
+    if resources is None:
+        resources = f"file://{unzipped}/resources" if md.fmiVersion == "2.0" else f"{unzipped}/resources/"
     first = CONTRACT.value_reference(ALL_OUTPUTS[0])
     return subprocess.run([str(fmi_host), md.fmiVersion[0], str(library), resources, md.guid, str(first),
                            str(len(ALL_OUTPUTS)), *arguments], capture_output=True, text=True, timeout=600, env=env)
@@ -399,6 +402,29 @@ def test_host_mistakes_in_a_c_host_are_refused_and_survived(backend, fmi_host, t
     assert proc.stdout.strip() == HOST_MISTAKES[mistake], proc.stderr[-2000:]
     if HOST_MISTAKES[mistake] == "instance: NULL":  # refused with an error message
         assert "[3 logStatusError]" in proc.stderr, proc.stderr[-2000:]
+
+
+def test_the_resource_location_is_read_as_a_file_uri(backend, fmi_host, tmp_path):
+    """FMI 2.0's resource location is a file: URI (RFC 8089), read by one function for the pythonfmu and the
+    native FMU (``fmi2_strings.c``): the FMU unzipped into a folder whose name holds a space and a '%'
+    instantiates from each spelling of its percent-encoded URI; a location that names no local folder is
+    refused (NULL) with the reason logged. Before, the native FMU decoded ``%zz`` as a NUL and read
+    ``file://example.org/x`` as the path ``example.org/x``."""
+    if backend[0] == "native-fmi3":
+        pytest.skip("FMI 3.0 takes the resources as a native path")
+    folder = tmp_path / "a b%c"
+    path = urllib.parse.quote(f"{folder}/fmu/resources")
+    assert "%20" in path and "%25" in path
+    for uri in (f"file://{path}", f"file://localhost{path}", f"file:{path}", f"file://{path}/"):
+        proc = _run_c_host(backend, fmi_host, folder, "--mistake", "none", resources=uri)
+        assert proc.stdout.strip() == "instance: live", (uri, proc.stderr[-2000:])
+    for uri, reason in ((f"file://example.org{path}", "names a host other than localhost"),
+                        (f"file://{path[:-2]}%zz", "holds a bad %%-escape"),
+                        (f"file://{path}%00", "holds a bad %%-escape"),
+                        (path, "is not a file: URI of a local folder")):
+        proc = _run_c_host(backend, fmi_host, folder, "--mistake", "none", resources=uri)
+        assert proc.stdout.strip() == "instance: NULL", uri
+        assert f"the resource location {uri.replace('%', '%%')} {reason}" in proc.stderr, (uri, proc.stderr[-2000:])
 
 
 def test_a_host_without_python_is_told_why(built_fmu, fmi_host, tmp_path):

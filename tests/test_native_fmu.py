@@ -52,7 +52,8 @@ def test_native_fmu_validates_and_states_its_frozen_configuration(native):
         md = read_model_description(str(path))
         assert md.coSimulation.modelIdentifier == "GustSectionNative" and not md.coSimulation.needsExecutionTool
         assert md.buildConfigurations[0].sourceFileSets[0].sourceFiles == ["lti_core.c", "fmi_instance.c",
-                                                                            "live_instances.c", "fmi2_glue.c"]
+                                                                            "live_instances.c", "fmi2_glue.c",
+                                                                            "fmi2_strings.c"]
         assert "FROZEN configuration" in md.description and f"U={CONFIGS[name][0].U:g}" in md.description
         by_name = {v.name: v for v in md.modelVariables}
         assert by_name["U"].variability == "constant" and float(by_name["U"].start) == CONFIGS[name][0].U

@@ -222,7 +222,8 @@ def test_the_fmus_own_sources_build_the_same_fmu(fmus, version, tmp_path):
                 target.parent.mkdir(parents=True, exist_ok=True)
                 target.write_bytes(z.read(name))
     files = _build_files(fmu, version)
-    assert files == ["lti_core.c", "fmi_instance.c", "live_instances.c", f"fmi{version}_glue.c"]
+    assert files == ["lti_core.c", "fmi_instance.c", "live_instances.c", f"fmi{version}_glue.c",
+                     *(["fmi2_strings.c"] if version == 2 else [])]
     built = tmp_path / f"{MODEL_IDENTIFIER}.so"
     proc = subprocess.run(compile_command(PLATFORMS["linux"], sources, files, built), capture_output=True, text=True)
     assert proc.returncode == 0, proc.stderr

@@ -17,6 +17,8 @@ As in the Reference FMUs, the model's mathematics is apart from the FMI plumbing
 * ``live_instances.h`` / ``live_instances.c``: the set of live instances, so that a second
   ``fmi2FreeInstance``/``fmi3FreeInstance`` of one instance is ignored.
 * ``fmi2_glue.c``, ``fmi3_glue.c``: the FMI 2.0 and FMI 3.0 functions over them, side by side.
+* ``fmi2_strings.h`` / ``fmi2_strings.c``: the strings an FMI 2.0 library exchanges with its host (the
+  resources' file: URI, the loggers' format strings), for the FMI 2.0 glue and the pythonfmu FMU's guard.
 
 The physics is computed at export by :mod:`gustfmu_physics` (see ``gustfmu.native_export``).
 """
@@ -29,8 +31,10 @@ _HERE = Path(__file__).parent
 #: The generic core, the shared lifecycle and the live instances: headers and sources.
 CORE_SOURCES = (_HERE / "lti_core.h", _HERE / "lti_core.c", _HERE / "fmi_instance.h", _HERE / "fmi_instance.c",
                 _HERE / "live_instances.h", _HERE / "live_instances.c")
-#: The FMI glue of each FMI version, by version.
-GLUE_SOURCES = {2: _HERE / "fmi2_glue.c", 3: _HERE / "fmi3_glue.c"}
+#: The FMI glue of each FMI version, by version: the glue first, then what only it needs (FMI 2.0's file: URI
+#: of the resources and its loggers' format strings, ``fmi2_strings``, which the pythonfmu FMU's guard shares).
+GLUE_SOURCES = {2: (_HERE / "fmi2_glue.c", _HERE / "fmi2_strings.h", _HERE / "fmi2_strings.c"),
+                3: (_HERE / "fmi3_glue.c",)}
 
 
 def header_define(name: str) -> str:

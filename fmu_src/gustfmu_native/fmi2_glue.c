@@ -27,6 +27,7 @@
 #include <string.h>
 
 #include "fmi2Functions.h"
+#include "fmi2_strings.h"
 #include "fmi_instance.h"
 
 #define MESSAGE_SIZE 2048
@@ -37,36 +38,20 @@ static void emit(const Instance *inst, Status status, const char *category, cons
 {   /* The message goes out with '%' doubled: the logger's message is itself a format string,
        and hosts that do not format it (fmpy's ctypes callbacks) see the text. */
     char escaped[2 * MESSAGE_SIZE];
-    size_t i, k = 0;
-    for (i = 0; message[i] && k + 2 < sizeof escaped; i++) {
-        if (message[i] == '%') escaped[k++] = '%';
-        escaped[k++] = message[i];
-    }
-    escaped[k] = '\0';
+    escape_percent(message, escaped, sizeof escaped);
     ((fmi2CallbackLogger)inst->host.logger)(inst->host.environment, inst->name, (fmi2Status)status, category, escaped);
 }
 
-static void resource_path(const char *location, char *out, size_t size)
-{   /* file:///a%20b/resources -> /a b/resources/lti_model.txt; file:///C:/x/resources -> C:/x/resources/...
-       (RFC 8089: after the authority, a drive letter keeps no leading slash) */
-    const char *s = location ? location : "";
-    size_t k = 0;
-    if (strncmp(s, "file://", 7) == 0) s += 7;
-    else if (strncmp(s, "file:", 5) == 0) s += 5;
-    if (strncmp(s, "localhost/", 10) == 0) s += 9;
-    if (s[0] == '/' && s[1] && s[2] == ':' && ((s[1] >= 'A' && s[1] <= 'Z') || (s[1] >= 'a' && s[1] <= 'z'))) s += 1;
-    while (*s && k + 1 < size) {
-        if (s[0] == '%' && s[1] && s[2]) {
-            char hex[3] = {s[1], s[2], 0};
-            out[k++] = (char)strtol(hex, NULL, 16);
-            s += 3;
-        } else {
-            out[k++] = *s++;
-        }
-    }
-    out[k] = '\0';
+static const char *model_path(const char *location, char *out, size_t size)
+{   /* file:///a%20b/resources -> /a b/resources/lti_model.txt (fmi2_strings.h), or why not */
+    const char *problem = file_uri_path(location, out, size);
+    size_t k;
+    if (problem != NULL) return problem;
+    k = strlen(out);
     if (k > 0 && out[k - 1] == '/') out[--k] = '\0';
-    strncat(out, "/lti_model.txt", size - strlen(out) - 1);
+    if (k + sizeof "/lti_model.txt" > size) return "is too long";
+    strcat(out, "/lti_model.txt");
+    return NULL;
 }
 
 /* ------------------------------------------------------------ FMI functions */
@@ -86,6 +71,7 @@ fmi2Component fmi2Instantiate(fmi2String instanceName, fmi2Type fmuType, fmi2Str
 {
     Host host;
     char path[4096];
+    const char *problem;
     (void)visible;
     if (functions == NULL) return NULL;
     host.version = 2;
@@ -94,7 +80,17 @@ fmi2Component fmi2Instantiate(fmi2String instanceName, fmi2Type fmuType, fmi2Str
     host.emit = emit;
     host.allocate = functions->allocateMemory;
     host.release = functions->freeMemory;
-    resource_path(fmuResourceLocation, path, sizeof path);
+    problem = model_path(fmuResourceLocation, path, sizeof path);
+    if (problem != NULL) {  /* no instance yet: the host's logger directly */
+        char text[MESSAGE_SIZE], escaped[2 * MESSAGE_SIZE];
+        snprintf(text, sizeof text, "fmi2Instantiate: the resource location %s %s",
+                 fmuResourceLocation ? fmuResourceLocation : "(null)", problem);
+        escape_percent(text, escaped, sizeof escaped);
+        if (functions->logger != NULL)
+            functions->logger(functions->componentEnvironment, instanceName ? instanceName : "", fmi2Error,
+                              "logStatusError", escaped);
+        return NULL;
+    }
     return instance_new(&host, fmuType == fmi2ModelExchange ? MODEL_EXCHANGE : CO_SIMULATION, instanceName, fmuGUID,
                         path, loggingOn);
 }

@@ -298,7 +298,7 @@ class SectionSlave(Fmi2Slave):
         ``D (u - u_held)`` to the outputs that depend on it, and to no other (an output
         that does not depend on an input stays finite when that input is NaN).
         """
-        n, m = self._n, self._m
+        n = self._n
         if not n:
             self._stale = False
             return

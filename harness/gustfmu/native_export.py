@@ -109,7 +109,7 @@ PLATFORMS: dict[str, Platform] = {
 
 def _source_files(fmi_version: int) -> list[Path]:
     """The FMU's ``sources/``: the core, the glue of ``fmi_version`` and its FMI headers."""
-    return ([*gustfmu_native.CORE_SOURCES, gustfmu_native.GLUE_SOURCES[fmi_version]]
+    return ([*gustfmu_native.CORE_SOURCES, *gustfmu_native.GLUE_SOURCES[fmi_version]]
             + [_FMI_C_CODE / n for n in _FMI_HEADERS[fmi_version]])
 
 
@@ -278,7 +278,8 @@ def _documentation(interface: FmuInterface, identifier: str, summary: str, froze
 switching function, advanced exactly for held inputs with a [6/6] Pade matrix exponential and each switch located on
 the exact solution, or differentiated for the host's integrator; no physics, no FMI),
 the instance lifecycle FMI 2.0 and 3.0 share, <code>fmi_instance.c</code> (one table of the modes every FMI
-function is allowed in; with <code>live_instances.c</code>, a second free of an instance is ignored), and the FMI {fmi_version}.0 glue <code>{gustfmu_native.GLUE_SOURCES[fmi_version].name}</code>
+function is allowed in; with <code>live_instances.c</code>, a second free of an instance is ignored), and the FMI {fmi_version}.0 glue <code>{gustfmu_native.GLUE_SOURCES[fmi_version][0].name}</code>{
+' (with <code>fmi2_strings.c</code>: the resources URI, the logger format strings)' if fmi_version == 2 else ''}
 beside them. The state space of the configuration above was computed by the gustfmu physics package at export and
 is stored in <code>resources/lti_model.txt</code>.</p>""",
         "Interfaces": f"""<p>{_INTERFACE_NAMES[interfaces].capitalize()}.{

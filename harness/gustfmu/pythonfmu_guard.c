@@ -29,6 +29,7 @@
 #include <sys/stat.h>
 
 #include "fmi2Functions.h"
+#include "fmi2_strings.h"
 #include "live_instances.h"
 
 #ifndef GUARD_GUID
@@ -92,42 +93,21 @@ static void refuse(const fmi2CallbackFunctions *functions, fmi2String instanceNa
 {   /* an error to the host's logger, formatted, with '%' doubled (the logger's message is itself a
        format string, and hosts that do not format it see the text) */
     char text[MESSAGE_SIZE], escaped[2 * MESSAGE_SIZE];
-    size_t i, k = 0;
     va_list args;
     va_start(args, fmt);
     vsnprintf(text, sizeof text, fmt, args);
     va_end(args);
-    for (i = 0; text[i] && k + 2 < sizeof escaped; i++) {
-        if (text[i] == '%') escaped[k++] = '%';
-        escaped[k++] = text[i];
-    }
-    escaped[k] = '\0';
+    escape_percent(text, escaped, sizeof escaped);
     functions->logger(functions->componentEnvironment, instanceName ? instanceName : "", fmi2Error,
                       "logStatusError", escaped);
 }
 
 static const char *resource_folder(fmi2String location, char *out, size_t size)
-{   /* the folder of a file: URI (file:///p, file://localhost/p, file:/p; %XX decoded), or why not */
-    const char *s = location;
-    size_t k = 0;
+{   /* the folder of a file: URI (fmi2_strings.h), if it holds the FMU's resources, or why not */
     struct stat st;
     char probe[PATH_SIZE + 32];
-    if (s == NULL || *s == '\0') return "is empty: it must be the file: URI of the FMU's resources folder";
-    if (strncmp(s, "file://localhost/", 17) == 0) s += 16;
-    else if (strncmp(s, "file:///", 8) == 0) s += 7;
-    else if (strncmp(s, "file:/", 6) == 0 && s[6] != '/') s += 5;
-    else return "is not a file: URI of a local folder (file:///...)";
-    while (*s && k + 1 < size) {
-        if (s[0] == '%' && s[1] && s[2]) {
-            char hex[3] = {s[1], s[2], 0};
-            out[k++] = (char)strtol(hex, NULL, 16);
-            s += 3;
-        } else {
-            out[k++] = *s++;
-        }
-    }
-    out[k] = '\0';
-    if (*s) return "is too long";
+    const char *problem = file_uri_path(location, out, size);
+    if (problem != NULL) return problem;
     if (strstr(out, "%20") != NULL) return "names a folder with \"%20\" in its name, which pythonfmu 0.7.0 misreads";
     snprintf(probe, sizeof probe, "%s/slavemodule.txt", out);
     if (stat(out, &st) != 0 || !S_ISDIR(st.st_mode)) return "is not a folder";

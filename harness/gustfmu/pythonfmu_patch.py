@@ -79,8 +79,9 @@ def patch_exit_destructor(binary: bytes) -> bytes:
 INNER_LIBRARY = "libpythonfmu-export.so"
 _GUARD = Path(__file__).with_name("pythonfmu_guard.c")
 _LIVE = Path(gustfmu_native.__file__).with_name("live_instances.c")
-#: What the guard is compiled from (its headers: the FMI 2.0 ones, ``live_instances.h``).
-GUARD_SOURCES = (_GUARD, _LIVE, _LIVE.with_suffix(".h"))
+_STRINGS = Path(gustfmu_native.__file__).with_name("fmi2_strings.c")
+#: What the guard is compiled from (its headers: the FMI 2.0 ones, ``live_instances.h``, ``fmi2_strings.h``).
+GUARD_SOURCES = (_GUARD, _LIVE, _LIVE.with_suffix(".h"), _STRINGS, _STRINGS.with_suffix(".h"))
 
 
 def _compile_guard(guid: str) -> bytes:
@@ -101,7 +102,7 @@ def _compile_guard(guid: str) -> bytes:
     with tempfile.TemporaryDirectory(prefix="gustfmu_guard_") as tmp:
         target = Path(tmp) / "guard.so"
         command = ["cc", "-std=c99", "-shared", "-fPIC", "-O2", "-Wall", "-Wextra", "-Werror", "-pedantic",
-                   f"-I{_FMI_C_CODE}", f"-I{_LIVE.parent}", f'-DGUARD_GUID="{guid}"', str(_GUARD), str(_LIVE),
+                   f"-I{_FMI_C_CODE}", f"-I{_LIVE.parent}", f'-DGUARD_GUID="{guid}"', str(_GUARD), str(_LIVE), str(_STRINGS),
                    "-o", str(target), "-ldl"]
         proc = subprocess.run(command, capture_output=True, text=True)
         if proc.returncode != 0:
