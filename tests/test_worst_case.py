@@ -11,7 +11,7 @@ import pytest
 from gustfmu.cli import main
 from gustfmu.identification import IDENTIFICATION_DEFAULTS, BlackBox, identify
 from gustfmu.native_export import export_controller, export_native
-from gustfmu.worst_case import NonlinearFmuError, OutputWorstCase, WorstCaseResult, worst_case, write_worst_case
+from gustfmu.worst_case import DESIGN_INTENSITY, NonlinearFmuError, OutputWorstCase, WorstCaseResult, worst_case, write_worst_case
 from gustfmu_contract.section import fmu_start_values
 from gustfmu_physics.lti import StateSpace, held_discretisation
 from gustfmu_physics.model import build_model
@@ -101,6 +101,19 @@ def test_ssb_statistics(built_fmu):
     stats = result.search.table["outputs"]["M_beta"]
     assert stats["largest_peak"] >= stats["percentile_99"] > 0 and stats["peak_to_rms"] > 1
     assert set(stats) >= {"linear_rms", "rms_ratio_to_linear", "peak_ratio_to_linear_mft"}
+
+
+
+def test_ssb_records_have_the_design_intensity_unless_told(built_fmu, capsys):
+    """As mfb's levels (the default was 1 m/s, inside the freeplay band of most sections)."""
+    args = ["worst-case", "--fmu", str(built_fmu), "--input", "w_G", "--output", "M_beta", "--set",
+            "beta_freeplay=0.001", "--dt", "5e-3", "--duration", "20", "--search", "ssb", "--records", "1",
+            "--record-length", "2", "--json"]
+    for extra, intensity in (([], DESIGN_INTENSITY), (["--intensity", "3"], 3.0)):
+        assert main([*args, *extra]) == 0
+        table = json.loads(capsys.readouterr().out)["search"]
+        assert table["intensity"] == intensity and table["records"] == 1 and table["seed"] == 0
+    assert DESIGN_INTENSITY == pytest.approx(27.43, abs=0.005)
 
 
 def test_an_fmu_without_U_needs_the_airspeed(tmp_path, native_cache):

@@ -25,7 +25,7 @@ from gustfmu_physics.parameters import (
 
 __all__ = [
     "ALL_PARAMETER_NAMES", "FREEPLAY_NAME", "NamedCase", "CASES", "parse_number", "parse_settings",
-    "apply_settings", "parse_sweep", "LCO_DEFAULTS",
+    "apply_settings", "parse_sweep", "LCO_DEFAULTS", "SSB_DEFAULTS",
 ]
 
 #: Defaults of the limit-cycle marching (:mod:`gustfmu.lco`): communication step and window [s],
@@ -34,6 +34,11 @@ __all__ = [
 #: Here, light on imports, for the command line's parser.
 LCO_DEFAULTS: dict[str, float] = {"dt": 2e-3, "window": 2.0, "time_limit": 60.0, "tolerance": 1e-3,
                                   "df_refinement": 2}
+
+#: Defaults of worst-case's stochastic search (``--search ssb``, :func:`gustfmu.worst_case.ssb_search`): the
+#: records, their length [s] and the seed; their RMS gust velocity is the design intensity
+#: (:data:`gustfmu.worst_case.DESIGN_INTENSITY`). Here, light on imports, for the command line's parser.
+SSB_DEFAULTS: dict[str, float] = {"records": 10, "record_length": 60.0, "seed": 0}
 
 #: Every name ``--set`` accepts: the section/flow parameters, then the gust's.
 ALL_PARAMETER_NAMES: tuple[str, ...] = tuple(PARAMETER_INFO) + tuple(GUST_PARAMETER_INFO)

@@ -71,6 +71,7 @@ from gustfmu_physics.identification import convolve_held, energy_horizons
 from gustfmu_physics.parameters import check_limit
 from gustfmu_physics.regulations import turbulence_intensity
 
+from .configuration import SSB_DEFAULTS
 from .document_keys import document_units, with_deprecated_keys
 from .file_text import file_stem, write_csv
 from .fmu_provider import linear_reference
@@ -99,7 +100,8 @@ WORST_CASE_DEFAULTS: dict[str, float] = {"peak_rtol": 1e-6, "energy_fraction": 0
                                          "covering_rounds": 2}
 
 #: The design turbulence intensity U_sigma of CS-25.341(b)(3) at sea level, F_g = 1 [m/s TAS]: the
-#: largest (it holds up to 24 000 ft); a black box has no altitude.
+#: largest (it holds up to 24 000 ft); a black box has no altitude. mfb's levels are scaled by it, and ssb's
+#: records have it as their RMS, unless told otherwise.
 DESIGN_INTENSITY = turbulence_intensity(0.0, 1.0)
 
 #: mfb's default intensities [m/s] (:func:`mfb_search`): U_sigma times these.
@@ -175,11 +177,12 @@ def _search_runs(search: str | None, outputs: int, options: dict[str, Any]) -> i
     if search == "mfb":
         return len(_levels(options.get("levels"))) * outputs
     if search == "ssb":
-        check_limit("records", options.get("records", 10), "--records")
-        check_limit("gust_velocity", options.get("intensity", 1.0), "--intensity")
-        if int(options.get("seed", 0)) < 0:
+        options = {**SSB_DEFAULTS, "intensity": DESIGN_INTENSITY, **options}
+        check_limit("records", options["records"], "--records")
+        check_limit("gust_velocity", options["intensity"], "--intensity")
+        if int(options["seed"]) < 0:
             raise ValueError(f"`--seed` = {options['seed']!r} is out of range: it must be an integer >= 0")
-        return int(options.get("records", 10))
+        return int(options["records"])
     return 0
 
 
@@ -286,7 +289,7 @@ def worst_case(
         raise ValueError(f"`--duration` = {length!r} s must cover at least two steps of {probe:g} s (--dt)")
     check_run_length(length, probe, "--duration or --dt")
     if search == "ssb":
-        check_run_length(options.get("record_length", 60.0), probe, "--record-length or --dt")
+        check_run_length(options.get("record_length", SSB_DEFAULTS["record_length"]), probe, "--record-length or --dt")
     budget = RunBudget(max_runs)
     _search_runs(search, len(outputs), options)  # the search's options, before the reference is made
     reference = linear_reference(fmu, start_values or {}) if search else None
@@ -396,11 +399,12 @@ def mfb_search(box: BlackBox, result: WorstCaseResult, levels: Sequence[float] |
     return SearchResult("mfb", table)
 
 
-def ssb_search(box: BlackBox, result: WorstCaseResult, prefilter: np.ndarray, records: int = 10,
-               record_length: float = 60.0, intensity: float = 1.0, seed: int = 0, percentile: float = 99.0,
+def ssb_search(box: BlackBox, result: WorstCaseResult, prefilter: np.ndarray,
+               records: int = int(SSB_DEFAULTS["records"]), record_length: float = SSB_DEFAULTS["record_length"],
+               intensity: float = DESIGN_INTENSITY, seed: int = int(SSB_DEFAULTS["seed"]), percentile: float = 99.0,
                progress: Progress = _quiet, impulse: np.ndarray | None = None) -> SearchResult:
-    """Stochastic simulation: ``records`` seeded von Karman records of RMS ``intensity`` [m/s] and
-    ``record_length`` [s]; per output the largest peak, the ``percentile`` of ``|y|``, the RMS and
+    """Stochastic simulation: ``records`` seeded von Karman records of RMS ``intensity`` [m/s] (default the
+    design intensity, 27.43 m/s, as mfb's levels) and ``record_length`` [s]; per output the largest peak, the ``percentile`` of ``|y|``, the RMS and
     the peak-to-RMS ratio, beside the linear ``intensity * A_bar`` (stationary) and ``intensity * K``;
     ``runs`` and ``steps`` of the search.
 

@@ -11,7 +11,7 @@ import argparse
 from gustfmu_physics.dof import DEGREES_OF_FREEDOM, GUST_INPUT, input_names
 from gustfmu_physics.parameters import ACTUATOR_LIMITS, CONVENTION_NAMES, FLUTTER_DEFAULTS
 
-from ..configuration import LCO_DEFAULTS
+from ..configuration import LCO_DEFAULTS, SSB_DEFAULTS
 from .common import (FMU_HELP, Parser, add_common, add_convention, add_flight_point, add_options, add_quiet, add_set,
                      positive, runs)
 
@@ -203,10 +203,13 @@ def _worst_case(sub: _Sub) -> None:
                    "27.43 m/s times 0.01, 0.03, 0.1, 0.3, 1, 2)")
     p.add_argument("--max-runs", type=int, default=200, help="the budget of FMU runs (default %(default)s); the "
                    "analysis states the runs it may take before the first")
-    p.add_argument("--records", type=int, default=10, help="ssb: number of records (default %(default)s)")
-    p.add_argument("--record-length", type=positive, default=60.0, help="ssb: record length [s] (default %(default)s)")
-    p.add_argument("--intensity", type=positive, default=1.0, help="ssb: RMS gust velocity [m/s] (default %(default)s)")
-    p.add_argument("--seed", type=int, default=0, help="ssb: random seed (default %(default)s)")
+    p.add_argument("--records", type=int, default=SSB_DEFAULTS["records"], help="ssb: number of records (default %(default)s)")
+    p.add_argument("--record-length", type=positive, default=SSB_DEFAULTS["record_length"],
+                   help="ssb: record length [s] (default %(default)s)")
+    p.add_argument("--intensity", type=positive, default=None,
+                   help="ssb: RMS gust velocity [m/s] (default the design intensity U_sigma, CS-25.341(b)(3) at sea "
+                   "level)")
+    p.add_argument("--seed", type=int, default=SSB_DEFAULTS["seed"], help="ssb: random seed (default %(default)s)")
     p.add_argument("--json", action="store_true", help="print one JSON object")
     p.add_argument("--out", default=None, help="folder for worst_case.json and the gust histories (CSV)")
     runs(p, "worst_case", "worst_case")

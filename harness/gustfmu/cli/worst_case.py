@@ -23,8 +23,9 @@ def _search_options(args: argparse.Namespace) -> dict[str, Any]:
     if args.levels is not None and args.search != "mfb":
         raise UsageError(f"--levels {args.levels!r} goes with --search mfb (the intensities of its search)")
     if args.search == "ssb":
-        return {"records": args.records, "record_length": args.record_length, "intensity": args.intensity,
-                "seed": args.seed}
+        chosen = {"records": args.records, "record_length": args.record_length, "intensity": args.intensity,
+                  "seed": args.seed}
+        return {name: value for name, value in chosen.items() if value is not None}  # None: the design intensity
     if args.search == "mfb" and args.levels is not None:
         return {"levels": [parse_number("--levels", v.strip()) for v in args.levels.split(",")]}
     return {}
