@@ -409,19 +409,22 @@ def test_the_resource_location_is_read_as_a_file_uri(backend, fmi_host, tmp_path
     native FMU (``fmi2_strings.c``): the FMU unzipped into a folder whose name holds a space and a '%'
     instantiates from each spelling of its percent-encoded URI; a location that names no local folder is
     refused (NULL) with the reason logged. Before, the native FMU decoded ``%zz`` as a NUL and read
-    ``file://example.org/x`` as the path ``example.org/x``."""
+    ``file://example.org/x`` as the path ``example.org/x``. (Windows' drive letters: the DLL's run under
+    Wine in test_native_platforms.py.)"""
     if backend[0] == "native-fmi3":
         pytest.skip("FMI 3.0 takes the resources as a native path")
     folder = tmp_path / "a b%c"
     path = urllib.parse.quote(f"{folder}/fmu/resources")
     assert "%20" in path and "%25" in path
-    for uri in (f"file://{path}", f"file://localhost{path}", f"file:{path}", f"file://{path}/"):
+    for uri in (f"file://{path}", f"file://localhost{path}", f"FILE://LocalHost{path}", f"file:{path}",
+                f"file://{path}/"):
         proc = _run_c_host(backend, fmi_host, folder, "--mistake", "none", resources=uri)
         assert proc.stdout.strip() == "instance: live", (uri, proc.stderr[-2000:])
     for uri, reason in ((f"file://example.org{path}", "names a host other than localhost"),
                         (f"file://{path[:-2]}%zz", "holds a bad %%-escape"),
                         (f"file://{path}%00", "holds a bad %%-escape"),
-                        (path, "is not a file: URI of a local folder")):
+                        (path, "is not a file: URI of a local folder"),
+                        ("file://localhost", "names no absolute path")):
         proc = _run_c_host(backend, fmi_host, folder, "--mistake", "none", resources=uri)
         assert proc.stdout.strip() == "instance: NULL", uri
         assert f"the resource location {uri.replace('%', '%%')} {reason}" in proc.stderr, (uri, proc.stderr[-2000:])

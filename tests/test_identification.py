@@ -75,13 +75,15 @@ def test_held_responses_peak_over_all_time_equals_the_whole_convolution():
         whole = np.abs(convolve_held(u, g))
         np.testing.assert_allclose(peak, whole.max(axis=0), rtol=1e-12, atol=0)
         assert np.array_equal(step, whole.argmax(axis=0))
-        # one output followed alone (a refinement's call) or a few: the same peaks and steps
-        for chosen in ([3], [9, 0]):
+        # one output followed alone (a refinement's call) or a few: the same peaks and steps (at n = 300
+        # outputs 5 and 6 peak in the free response, after the input)
+        for chosen in ([5], [9, 6, 0]):
             one_peak, one_step = responses.peak_magnitudes(u, outputs=chosen)
             np.testing.assert_allclose(one_peak, peak[chosen], rtol=1e-13, atol=0)
             assert one_step.tolist() == step[chosen].tolist()
-    with pytest.raises(ValueError, match=r"`outputs` = \[10\] must be indices of the 10 outputs \(0 to 9\)"):
-        responses.peak_magnitudes(np.ones(10), outputs=[10])
+    for bad in ([10], [-1], [], [1.5]):
+        with pytest.raises(ValueError, match=r"`outputs` = .* must be one or more indices of the 10 outputs \(0 to 9\)"):
+            responses.peak_magnitudes(np.ones(10), outputs=bad)
     with pytest.raises(ValueError, match="1 to 7500 held inputs"):
         responses.peak_magnitudes(np.ones(longest + 1))
     # a pure gain (a realization of order 0): the input scaled, nothing after it

@@ -155,8 +155,10 @@ def freeplay_fmus(native_cache, tmp_path_factory) -> dict[int, Path]:
 
 @pytest.mark.parametrize("version", [2, 3])
 def test_windows_freeplay_dll_under_wine_equals_the_linux_binary(freeplay_fmus, hosts, version, tmp_path):
-    """The piecewise-linear core in the DLL: the same switches, the Linux binary's outputs bit for bit."""
+    """The piecewise-linear core in the DLL: the same switches, the Linux binary's outputs bit for bit. (FMI
+    2.0: the resources as ``file://Z:/...``, the drive letter in the authority, as some Windows hosts send it.)"""
     resources, library = _unzipped(freeplay_fmus[version], version, tmp_path / "fmu")
+    resources["windows"] = resources["windows"].replace("file:///Z:", "file://Z:")
     token = read_model_description(str(freeplay_fmus[version])).guid
     steps, inputs = _inputs(1500, seed=20 + version)
     inputs["beta_c"] *= 3.0  # through the band and back (|beta_c| up to ~0.2 rad, the band 0.037 rad)

@@ -11,9 +11,10 @@
 #include <stddef.h>
 
 /* The local path of the file: URI `uri` into `out` (of `size` bytes): file:///p, file://localhost/p
-   and file:/p name /p, file:///C:/p names C:/p (a drive letter keeps no leading slash), and each
-   %XX is decoded. NULL, or why `uri` names no local path (to follow "the resource location <uri>"):
-   NULL or empty, not a file: URI, a host other than localhost, a bad %-escape, too long. */
+   and file:/p name /p (scheme and host in any case); on Windows file:///C:/p and file://C:/p name C:/p
+   (a drive letter keeps no leading slash); each %XX is decoded. NULL, or why `uri` names no local path
+   (to follow "the resource location <uri>"), with `out` empty: NULL or empty, not a file: URI, a host
+   other than localhost, no absolute path, a bad %-escape or %00, too long. */
 const char *file_uri_path(const char *uri, char *out, size_t size);
 
 /* `text` into `out` (of `size` bytes) with every '%' doubled, as a logger's format string prints

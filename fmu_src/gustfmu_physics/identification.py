@@ -68,7 +68,7 @@ from scipy import fft, integrate, linalg
 
 from .lti import DiscreteStateSpace, StateSpace, held_discretisation
 
-__all__ = ["RealizationError", "realize", "convolve_held", "HeldResponses", "richardson", "parabolic_peak", "cascade_impulse", "decaying_impulse_response", "energy_horizons", "horizon_impulse_response", "CascadeStatistics",
+__all__ = ["RealizationError", "realize", "convolve_held", "output_indices", "HeldResponses", "richardson", "parabolic_peak", "cascade_impulse", "decaying_impulse_response", "energy_horizons", "horizon_impulse_response", "CascadeStatistics",
            "cascade_statistics", "spectral_covariance"]
 
 
@@ -225,6 +225,21 @@ def convolve_held(u: np.ndarray, g: np.ndarray, count: int | None = None) -> np.
     return out.reshape(shape)
 
 
+def output_indices(outputs: Sequence[int], count: int) -> np.ndarray:
+    """``outputs`` as an array of indices into ``count`` outputs, checked.
+
+    Raises
+    ------
+    ValueError
+        Unless ``outputs`` holds one or more integers in ``0 .. count - 1``.
+    """
+    chosen = np.asarray(outputs).reshape(-1)
+    if chosen.size == 0 or chosen.dtype.kind not in "iu" or chosen.min() < 0 or chosen.max() >= count:
+        raise ValueError(f"`outputs` = {chosen.tolist()!r} must be one or more indices of the {count} outputs "
+                         f"(0 to {count - 1})")
+    return chosen.astype(int)
+
+
 class HeldResponses:
     """Responses of the held-input sampling of a stable continuous system at one step, to the end of
     time, by state space (module notes).
@@ -306,9 +321,7 @@ class HeldResponses:
         if u.ndim != 1 or not 1 <= u.size <= self.longest:
             raise ValueError(f"`u` (shape {u.shape}) must hold 1 to {self.longest} held inputs")
         p = self._g.shape[1]
-        chosen = np.arange(p) if outputs is None else np.asarray(outputs, dtype=int).reshape(-1)
-        if chosen.size and (chosen.min() < 0 or chosen.max() >= p):
-            raise ValueError(f"`outputs` = {list(outputs)!r} must be indices of the {p} outputs (0 to {p - 1})")
+        chosen = np.arange(p) if outputs is None else output_indices(outputs, p)
         forced = convolve_held(u, self._g[:u.size, chosen], u.size)
         peak = np.max(np.abs(forced), axis=0)
         step = np.argmax(np.abs(forced), axis=0)

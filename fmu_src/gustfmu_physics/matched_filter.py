@@ -114,18 +114,20 @@ def sigma_impulse(system: StateSpace, step: float | None = None, tail: float = 1
     return float(np.sqrt(total * step))
 
 
-def frequency_variances(system: StateSpace, weight: Callable[[np.ndarray], np.ndarray] | None = None,
+def frequency_variances(system: StateSpace, weight: Callable[[np.ndarray], np.ndarray | float] | None = None,
                         epsrel: float = 1e-11) -> tuple[np.ndarray, np.ndarray]:
     """``(1/pi) int_0^inf |H_y(i w)|^2 weight(w) dw`` of every output ``y`` (adaptive Gauss-Kronrod
     quadrature, all outputs and all nodes of a pass at once), and the estimated relative error of each.
 
-    ``weight`` (of an array of frequencies) defaults to 1 (then the values are ``sigma_hy^2``, eqs 8-10).
+    ``weight`` (of an array of frequencies; a constant is broadcast) defaults to 1 (then the values are ``sigma_hy^2``, eqs 8-10).
     With ``weight = 2 pi Phi`` (eq 35) they are the variances of the response to the exact von Karman
     spectrum instead of its rational fit. The range is split at the modes' frequencies, where lightly
     damped modes make narrow peaks, and the tail beyond ten times the fastest mode is mapped onto a
     finite interval. Each output is scaled by its integrand's largest mass per unit of ``log w`` on a
-    grid first, so that outputs of different units are resolved alike. The integrand takes every node
-    of a pass in one batched solve (``scipy.integrate.cubature``): half the time of one call per node.
+    grid first, so that outputs of different units are resolved alike. The integrand takes the nodes of
+    each region (``scipy.integrate.cubature``'s Gauss-Kronrod 21 and its error estimate) in one batched
+    solve: half the time of one call per node. A quadrature that stops unconverged (at
+    ``max_subdivisions``) shows it in the estimated error it returns.
 
     Raises
     ------
@@ -143,7 +145,8 @@ def frequency_variances(system: StateSpace, weight: Callable[[np.ndarray], np.nd
             response = x[..., 0] @ C.T + D
         else:
             response = np.broadcast_to(D.astype(complex), (w.size, D.size))
-        return (response.real**2 + response.imag**2) * (1.0 if weight is None else np.asarray(weight(w))[:, None])
+        factor = 1.0 if weight is None else np.broadcast_to(np.asarray(weight(w), dtype=float), w.shape)[:, None]
+        return (response.real**2 + response.imag**2) * factor
 
     ev = system.eigenvalues
     points = [0.0]
@@ -172,7 +175,7 @@ def frequency_variances(system: StateSpace, weight: Callable[[np.ndarray], np.nd
     return total * scale / np.pi, error
 
 
-def sigma_frequency(system: StateSpace, weight: Callable[[float], float] | None = None) -> float:
+def sigma_frequency(system: StateSpace, weight: Callable[[np.ndarray], np.ndarray | float] | None = None) -> float:
     """``sigma_hy`` of the first output for the first input from ``(1/pi) int_0^inf |H_y(i w)|^2 weight(w) dw``
     (:func:`frequency_variances`)."""
     return float(np.sqrt(frequency_variances(system.select(0, 0), weight)[0][0]))

@@ -60,6 +60,7 @@ from gustfmu_physics.identification import (
     decaying_impulse_response,
     energy_horizons,
     horizon_impulse_response,
+    output_indices,
     realize,
     richardson,
     spectral_covariance,
@@ -397,7 +398,7 @@ class Identification:
         by convolution over ``count`` steps (default the impulse responses' whole length)."""
         if self.realization is None:
             o = np.abs(self.predict(u, count))
-            o = o if outputs is None else o[:, list(outputs)]
+            o = o if outputs is None else o[:, output_indices(outputs, o.shape[1])]
             return np.max(o, axis=0), np.argmax(o, axis=0)
         key = (self.dt, int(longest))
         if self._responses is None or self._responses[0] != key:
