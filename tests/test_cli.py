@@ -64,6 +64,9 @@ def test_flutter_plot_fig3b_and_fig4(capsys, tmp_path):
         (["flutter", "--U-stop", "-3"], "argument --U-stop: '-3' must be a finite number > 0"),
         (["frequency-response", "--omega-min", "10", "--omega-max", "5"], "--omega-max 5.0 must be > --omega-min 10.0"),
         (["nonsense"], "invalid choice: 'nonsense'"),
+        (["loads", "--altitude", "-1e5"], "argument --altitude: expected one argument (a value that starts with '-', "
+                                          "such as -1e5, is written --altitude=VALUE)"),
+        (["loads", "--altitude=-1e5"], "`altitude` = -100000.0 m is out of range: it must be in [0, 18288] m"),
     ],
 )
 def test_bad_arguments_exit_2_with_one_line(capsys, argv, message):

@@ -7,6 +7,7 @@ is imported when it runs.
 from __future__ import annotations
 
 import argparse
+import re
 import sys
 from collections.abc import Callable, Sequence
 from contextlib import nullcontext
@@ -32,9 +33,18 @@ class UsageError(Exception):
 
 
 class Parser(argparse.ArgumentParser):
-    """An argument parser whose errors are one line (:class:`UsageError`), no usage block."""
+    """An argument parser whose errors are one line (:class:`UsageError`), no usage block.
+
+    argparse takes a value such as ``-1e5`` for an option (its negative numbers have no exponent), and
+    says only that the option expected one argument: the message then names the ``--option=VALUE``
+    spelling, which it reads as a value.
+    """
 
     def error(self, message: str) -> NoReturn:
+        found = re.fullmatch(r"argument (\S+): expected one argument", message)
+        if found:
+            flag = found.group(1).split("/")[-1]
+            message += f" (a value that starts with '-', such as -1e5, is written {flag}=VALUE)"
         raise UsageError(message)
 
 
