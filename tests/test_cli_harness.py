@@ -6,6 +6,7 @@ import json
 import os
 import subprocess
 import sys
+import zipfile
 from pathlib import Path
 
 import numpy as np
@@ -182,23 +183,32 @@ def test_paper_job_writes_figures_report_and_json(tmp_path, built_fmu):
 
 
 def test_plain_install_builds_the_fmu_from_package_data(tmp_path):
-    """After a non-editable install, from another folder, the FMU's sources ship with the package."""
+    """After a non-editable install, from another folder, the FMU's sources ship with the package. The
+    wheel holds every module and data file of the source tree's packages (gustfmu.cli was missing
+    from it once: the editable install of the test environment resolves a missing subpackage from
+    the source tree, so the run below alone cannot see it)."""
     wheels = tmp_path / "wheels"
     subprocess.run([sys.executable, "-m", "pip", "wheel", "--no-deps", "-q", "-w", str(wheels), str(ROOT)],
                    check=True, capture_output=True, timeout=600)
     site = tmp_path / "site"
     wheel = next(wheels.glob("gustfmu-*.whl"))
+    roots = {"gustfmu": ROOT / "harness" / "gustfmu",
+             **{p.name: p for p in (ROOT / "fmu_src").iterdir() if (p / "__init__.py").is_file()}}
+    sources = {f"{name}/{f.relative_to(folder).as_posix()}" for name, folder in roots.items()
+               for f in folder.rglob("*") if f.suffix in (".py", ".c", ".h", ".html") and "__pycache__" not in f.parts}
+    assert sources - set(zipfile.ZipFile(wheel).namelist()) == set()
     subprocess.run([sys.executable, "-m", "pip", "install", "--no-deps", "-q", "--target", str(site), str(wheel)],
                    check=True, capture_output=True, timeout=600)
     work = tmp_path / "elsewhere"
     work.mkdir()
     env = dict(os.environ, PYTHONPATH=str(site), GUSTFMU_FMU=str(work / "cache" / "GustSection.fmu"))
-    code = "import gustfmu, sys; from gustfmu.cli import main; print(gustfmu.__file__); sys.exit(main(['mft', '--json', '--convention', 'paper']))"
+    code = ("import gustfmu, gustfmu.cli, sys; from gustfmu.cli import main; print(gustfmu.__file__); "
+            "print(gustfmu.cli.__file__); sys.exit(main(['mft', '--json', '--convention', 'paper']))")
     proc = subprocess.run([sys.executable, "-c", code], cwd=work, env=env, capture_output=True, text=True, timeout=600)
     assert proc.returncode == 0, proc.stderr[-3000:]
-    first, second = proc.stdout.splitlines()[:2]
-    assert first.startswith(str(site))  # the installed copy, not the source tree
-    assert json.loads(second)["K"] == pytest.approx(0.016748, rel=1e-4)
+    first, second, third = proc.stdout.splitlines()[:3]
+    assert first.startswith(str(site)) and second.startswith(str(site))  # the installed copy, not the source tree
+    assert json.loads(third)["K"] == pytest.approx(0.016748, rel=1e-4)
     assert (work / "cache" / "GustSection.fmu").is_file()
 
 
