@@ -183,4 +183,5 @@ def test_help_imports_neither_scipy_nor_the_fmu_machinery():
             "print('scipy' in sys.modules, file=sys.stderr)\n")
     proc = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
     assert "usage: gustfmu" in proc.stdout
+    assert "The gustfmu command line: worst-case gust loads of a typical section" in proc.stdout
     assert proc.stderr.splitlines() == ["[]", "True"]  # and the check can see a heavy import

@@ -1,4 +1,4 @@
-"""The ``gustfmu`` command line.
+"""The ``gustfmu`` command line: worst-case gust loads of a typical section with a control surface, through FMUs.
 
 Every subcommand prints plain text by default and, with ``--json``, one JSON object
 whose keys are stable (regression scripts parse them). Bad arguments exit with

@@ -249,7 +249,7 @@ def build_parser() -> argparse.ArgumentParser:
     """The argument parser of ``gustfmu``; a command's ``run`` names its group's module and function."""
     from . import __doc__ as doc
 
-    parser = Parser(prog="gustfmu", description=doc.splitlines()[0])
+    parser = Parser(prog="gustfmu", description=doc.splitlines()[0].replace("``", ""))  # no reST in --help
     sub = parser.add_subparsers(dest="command", required=True, parser_class=Parser)
     for group in (_stability, _jobs, _study, _fmus, _loads, _gla, _lco, _worst_case):
         group(sub)
