@@ -103,7 +103,6 @@ def test_ssb_statistics(built_fmu):
     assert set(stats) >= {"linear_rms", "rms_ratio_to_linear", "peak_ratio_to_linear_mft"}
 
 
-
 def test_ssb_records_have_the_design_intensity_unless_told(built_fmu, capsys):
     """As mfb's levels (the default was 1 m/s, inside the freeplay band of most sections)."""
     args = ["worst-case", "--fmu", str(built_fmu), "--input", "w_G", "--output", "M_beta", "--set",

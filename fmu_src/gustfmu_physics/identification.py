@@ -322,26 +322,26 @@ class HeldResponses:
             raise ValueError(f"`u` (shape {u.shape}) must hold 1 to {self.longest} held inputs")
         p = self._g.shape[1]
         chosen = np.arange(p) if outputs is None else output_indices(outputs, p)
-        forced = convolve_held(u, self._g[:u.size, chosen], u.size)
-        peak = np.max(np.abs(forced), axis=0)
-        step = np.argmax(np.abs(forced), axis=0)
+        forced = np.abs(convolve_held(u, self._g[:u.size, chosen], u.size))
+        peak, step = np.max(forced, axis=0), np.argmax(forced, axis=0)
         z = self._states[:u.size][::-1].T @ u  # the state after the input
         gain = self._gain[chosen]
         block = (self._block if outputs is None else self._block[chosen]).reshape(chosen.size * self.BLOCK, -1)
-        floor = 1e-14 * gain * np.sqrt(max(float(z @ self._P @ z), 0.0))
+        bound = gain * np.sqrt(max(float(z @ self._P @ z), 0.0))
+        floor = 1e-14 * bound
         start = u.size
-        while True:
-            bound = gain * np.sqrt(max(float(z @ self._P @ z), 0.0))
-            if np.all((bound <= peak) | (bound <= floor)):
-                return peak, step
+        while not np.all((bound <= peak) | (bound <= floor)):
             if start >= limit:
                 raise ValueError(f"the bound on the free response has not fallen below its peak after {limit} steps")
             free = np.abs(block @ z).reshape(chosen.size, self.BLOCK)
-            better = free.max(axis=1) > peak
-            peak = np.where(better, free.max(axis=1), peak)
+            top = free.max(axis=1)
+            better = top > peak
+            peak = np.where(better, top, peak)
             step = np.where(better, start + np.argmax(free, axis=1), step)
             z = self._jump @ z
             start += self.BLOCK
+            bound = gain * np.sqrt(max(float(z @ self._P @ z), 0.0))
+        return peak, step
 
 
 def richardson(coarse: np.ndarray | float, fine: np.ndarray | float, order: float = 2.0, ratio: float = 2.0

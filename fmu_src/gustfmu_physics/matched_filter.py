@@ -117,10 +117,10 @@ def sigma_impulse(system: StateSpace, step: float | None = None, tail: float = 1
 def frequency_variances(system: StateSpace, weight: Callable[[np.ndarray], np.ndarray | float] | None = None,
                         epsrel: float = 1e-11) -> tuple[np.ndarray, np.ndarray]:
     """``(1/pi) int_0^inf |H_y(i w)|^2 weight(w) dw`` of every output ``y`` (adaptive Gauss-Kronrod
-    quadrature, all outputs and all nodes of a pass at once), and the estimated relative error of each.
+    quadrature, all outputs at once), and the estimated relative error of each.
 
-    ``weight`` (of an array of frequencies; a constant is broadcast) defaults to 1 (then the values are ``sigma_hy^2``, eqs 8-10).
-    With ``weight = 2 pi Phi`` (eq 35) they are the variances of the response to the exact von Karman
+    ``weight`` (of an array of frequencies; a constant is broadcast) defaults to 1 (then the values
+    are ``sigma_hy^2``, eqs 8-10). With ``weight = 2 pi Phi`` (eq 35) they are the variances of the response to the exact von Karman
     spectrum instead of its rational fit. The range is split at the modes' frequencies, where lightly
     damped modes make narrow peaks, and the tail beyond ten times the fastest mode is mapped onto a
     finite interval. Each output is scaled by its integrand's largest mass per unit of ``log w`` on a

@@ -172,12 +172,17 @@ class WorstCaseResult:
         return {**with_deprecated_keys("worst-case", doc), "units": document_units("worst-case", self.output_units)}
 
 
+def _ssb_options(options: dict[str, Any]) -> dict[str, Any]:
+    """ssb's options with their defaults (:data:`~gustfmu.configuration.SSB_DEFAULTS`, the design intensity)."""
+    return {**SSB_DEFAULTS, "intensity": DESIGN_INTENSITY, **options}
+
+
 def _search_runs(search: str | None, outputs: int, options: dict[str, Any]) -> int:
     """The runs of a search (its options checked, before any run)."""
     if search == "mfb":
         return len(_levels(options.get("levels"))) * outputs
     if search == "ssb":
-        options = {**SSB_DEFAULTS, "intensity": DESIGN_INTENSITY, **options}
+        options = _ssb_options(options)
         check_limit("records", options["records"], "--records")
         check_limit("gust_velocity", options["intensity"], "--intensity")
         if int(options["seed"]) < 0:
@@ -289,7 +294,8 @@ def worst_case(
         raise ValueError(f"`--duration` = {length!r} s must cover at least two steps of {probe:g} s (--dt)")
     check_run_length(length, probe, "--duration or --dt")
     if search == "ssb":
-        check_run_length(options.get("record_length", SSB_DEFAULTS["record_length"]), probe, "--record-length or --dt")
+        options = _ssb_options(options)
+        check_run_length(options["record_length"], probe, "--record-length or --dt")
     budget = RunBudget(max_runs)
     _search_runs(search, len(outputs), options)  # the search's options, before the reference is made
     reference = linear_reference(fmu, start_values or {}) if search else None
@@ -404,8 +410,8 @@ def ssb_search(box: BlackBox, result: WorstCaseResult, prefilter: np.ndarray,
                intensity: float = DESIGN_INTENSITY, seed: int = int(SSB_DEFAULTS["seed"]), percentile: float = 99.0,
                progress: Progress = _quiet, impulse: np.ndarray | None = None) -> SearchResult:
     """Stochastic simulation: ``records`` seeded von Karman records of RMS ``intensity`` [m/s] (default the
-    design intensity, 27.43 m/s, as mfb's levels) and ``record_length`` [s]; per output the largest peak, the ``percentile`` of ``|y|``, the RMS and
-    the peak-to-RMS ratio, beside the linear ``intensity * A_bar`` (stationary) and ``intensity * K``;
+    design intensity, 27.43 m/s, as mfb's levels) and ``record_length`` [s]; per output the largest peak,
+    the ``percentile`` of ``|y|``, the RMS and the peak-to-RMS ratio, beside the linear ``intensity * A_bar`` (stationary) and ``intensity * K``;
     ``runs`` and ``steps`` of the search.
 
     ``prefilter`` is the sampled prefilter's impulse response
